@@ -1,0 +1,98 @@
+# hda build: libhda, the hda command, one shared object per plugin, tests, benchmark.
+# The build tree mirrors an install prefix (bin/, lib/, lib/hda/plugins/, share/hda/)
+# so the same relative look-ups work before and after `make install`.
+
+BUILD   ?= build
+PREFIX  ?= /usr/local
+CC      ?= cc
+OPT     ?= -O2
+CFLAGS  ?= $(OPT) -g
+WARN    := -Wall -Wextra -Wshadow -Wstrict-prototypes -Wmissing-prototypes -Wno-unused-parameter
+CPPFLAGS += -Icore/include -DHDA_PREFIX='"$(PREFIX)"' -D_GNU_SOURCE
+ALLCFLAGS = -std=c11 -fPIC $(WARN) $(CFLAGS) $(SANITIZE)
+LDLIBS_CORE = -lyaml -llapacke -llapack -lblas -larpack -ldl -lm
+LDFLAGS += $(SANITIZE)
+
+CORE_SRC := $(wildcard core/src/*.c)
+CLI_SRC  := $(wildcard core/cli/*.c)
+PLUGINS  := $(notdir $(wildcard plugins/*))
+UNIT_SRC := $(wildcard tests/unit/test_*.c)
+TPLUG_SRC := $(wildcard tests/plugins/*.c)
+DATA     := $(wildcard configs/*.yaml) $(wildcard rules/*.yaml)
+
+CORE_OBJ := $(CORE_SRC:%.c=$(BUILD)/obj/%.o)
+CLI_OBJ  := $(CLI_SRC:%.c=$(BUILD)/obj/%.o)
+LIBHDA   := $(BUILD)/lib/libhda.so
+HDA      := $(BUILD)/bin/hda
+PLUGIN_SO := $(PLUGINS:%=$(BUILD)/lib/hda/plugins/%.so)
+UNIT_BIN := $(UNIT_SRC:tests/unit/%.c=$(BUILD)/tests/%)
+TPLUG_SO := $(TPLUG_SRC:tests/plugins/%.c=$(BUILD)/tests/plugins/%.so) $(BUILD)/tests/plugins/not-elf.so
+DATA_OUT := $(addprefix $(BUILD)/share/hda/,$(notdir $(DATA)))
+HEADERS  := $(wildcard core/include/hda/*.h)
+
+.PHONY: all deps run check check-asan check-valgrind bench install clean
+all: $(LIBHDA) $(HDA) $(PLUGIN_SO) $(DATA_OUT)
+
+deps:
+	@sh scripts/install-deps
+
+run: deps
+	@$(MAKE) --no-print-directory all
+	$(HDA) modes configs/examples/paper-cantilever.yaml
+
+$(BUILD)/obj/%.o: %.c $(HEADERS) $(wildcard core/src/*.h)
+	@mkdir -p $(dir $@)
+	$(CC) $(CPPFLAGS) $(ALLCFLAGS) -c $< -o $@
+
+$(LIBHDA): $(CORE_OBJ)
+	@mkdir -p $(dir $@)
+	$(CC) -shared -Wl,-soname,libhda.so $(LDFLAGS) $^ -o $@ $(LDLIBS_CORE)
+
+$(HDA): $(CLI_OBJ) $(LIBHDA)
+	@mkdir -p $(dir $@)
+	$(CC) $(LDFLAGS) $(CLI_OBJ) -o $@ -L$(BUILD)/lib -lhda -Wl,-rpath,'$$ORIGIN/../lib' -lm
+
+# Each plugin is every .c in its directory, linked as one shared object that
+# needs nothing from the host but the table it is handed.
+.SECONDEXPANSION:
+$(BUILD)/lib/hda/plugins/%.so: $$(wildcard plugins/%/*.c) $(HEADERS)
+	@mkdir -p $(dir $@)
+	$(CC) $(CPPFLAGS) $(ALLCFLAGS) -shared $(LDFLAGS) $(filter %.c,$^) -o $@ -lm
+
+$(BUILD)/share/hda/%.yaml: configs/%.yaml
+	@mkdir -p $(dir $@)
+	cp $< $@
+$(BUILD)/share/hda/%.yaml: rules/%.yaml
+	@mkdir -p $(dir $@)
+	cp $< $@
+
+$(BUILD)/tests/plugins/%.so: tests/plugins/%.c $(HEADERS)
+	@mkdir -p $(dir $@)
+	$(CC) $(CPPFLAGS) $(ALLCFLAGS) -shared $(LDFLAGS) $< -o $@
+$(BUILD)/tests/plugins/not-elf.so:
+	@mkdir -p $(dir $@)
+	echo "this is a text file, not a shared object" > $@
+
+$(BUILD)/tests/%: tests/unit/%.c tests/unit/unit.h $(LIBHDA)
+	@mkdir -p $(dir $@)
+	$(CC) $(CPPFLAGS) $(ALLCFLAGS) $< -o $@ -L$(BUILD)/lib -lhda -Wl,-rpath,'$$ORIGIN/../lib' -lcunit -lm
+
+check: all $(UNIT_BIN) $(TPLUG_SO)
+	@sh tests/run.sh $(BUILD)
+
+check-asan:
+	@$(MAKE) --no-print-directory BUILD=build-asan OPT=-O1 \
+	  SANITIZE="-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined" check
+
+check-valgrind: all $(UNIT_BIN) $(TPLUG_SO)
+	@HDA_VALGRIND=1 sh tests/run.sh $(BUILD)
+
+$(BUILD)/bench/bench: bench/bench.c $(LIBHDA) $(PLUGIN_SO)
+	@mkdir -p $(dir $@)
+	$(CC) $(CPPFLAGS) $(ALLCFLAGS) $< -o $@ -L$(BUILD)/lib -lhda -Wl,-rpath,'$$ORIGIN/../lib' -lm
+
+bench: all $(BUILD)/bench/bench
+	$(BUILD)/bench/bench
+
+clean:
+	rm -rf build build-asan

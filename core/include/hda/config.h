@@ -1,0 +1,236 @@
+/* YAML configs: unit strings, located nodes for error messages, the material
+ * and transducer libraries, and the parsed beam/mesh/analysis/design contract. */
+#ifndef HDA_CONFIG_H
+#define HDA_CONFIG_H
+
+#include <complex.h>
+#include <stddef.h>
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+/* ---- Units ------------------------------------------------------------ */
+
+/* Physical dimensions a config value may have.  HDA_DIM_NONE is a plain
+ * number (ratios, loss factors, counts). */
+typedef enum hda_dim {
+    HDA_DIM_NONE = 0,
+    HDA_DIM_LENGTH,      /* m */
+    HDA_DIM_PRESSURE,    /* Pa: moduli */
+    HDA_DIM_DENSITY,     /* kg/m^3 */
+    HDA_DIM_TEMPERATURE, /* K; "20 degC" is 293.15 */
+    HDA_DIM_FREQUENCY,   /* Hz */
+    HDA_DIM_CAPACITANCE, /* F */
+    HDA_DIM_MASS,        /* kg */
+    HDA_DIM_VOLTAGE,     /* V */
+    HDA_DIM_TIME,        /* s */
+    HDA_DIM_CHARGE_PER_FORCE, /* C/N = m/V: d31 */
+    HDA_DIM_COMPLIANCE,  /* m^2/N: s11 */
+    HDA_DIM_FIELD_PER_STRESS, /* V m/N: g31 */
+    HDA_DIM_AREAL_DENSITY, /* kg/m^2 */
+    HDA_DIM_CURRENT,     /* A */
+    HDA_DIM_COUNT_
+} hda_dim;
+
+/* Parses "286.8 mm", "3 MPa", "20 degC", "2 kHz" or a plain number (taken as
+ * SI) into SI units of dimension dim.  On failure returns HDA_EINPUT and
+ * writes a reason ("unit 'mm' is a length, expected a frequency") to why. */
+int hda_unit_parse(const char *text, hda_dim dim, double *si, char *why, size_t whylen);
+
+/* The SI unit name of a dimension ("m", "Pa", "K"...) and its description
+ * ("length"), for messages. */
+const char *hda_dim_unit(hda_dim dim);
+const char *hda_dim_name(hda_dim dim);
+
+/* ---- Located YAML nodes ----------------------------------------------- */
+
+typedef struct hda_doc hda_doc; /* one loaded YAML file */
+
+/* A node of a loaded document together with its key path ("beam.width",
+ * "patches[1].core.thickness").  Plain value; valid while its document lives.
+ * id 0 means "absent". */
+typedef struct hda_node {
+    const hda_doc *doc;
+    int id;
+    char path[192];
+} hda_node;
+
+typedef enum hda_node_kind {
+    HDA_NODE_NONE = 0,
+    HDA_NODE_SCALAR,
+    HDA_NODE_SEQ,
+    HDA_NODE_MAP
+} hda_node_kind;
+
+/* Loads file; a YAML syntax error is HDA_EINPUT with file:line:column.  The
+ * caller frees the document with hda_doc_free(). */
+int hda_doc_load(const char *file, hda_doc **out);
+/* Same, from text in memory; name is used in messages. */
+int hda_doc_load_string(const char *text, const char *name, hda_doc **out);
+void hda_doc_free(hda_doc *doc);
+const char *hda_doc_file(const hda_doc *doc);
+
+hda_node hda_doc_root(const hda_doc *doc);
+hda_node_kind hda_node_kind_of(hda_node n);
+int hda_node_present(hda_node n);
+int hda_node_line(hda_node n);   /* 1-based */
+int hda_node_column(hda_node n); /* 1-based */
+
+/* The value of key in a mapping (absent node if missing or n is no map). */
+hda_node hda_node_get(hda_node map, const char *key);
+/* Number of items of a sequence or pairs of a mapping. */
+int hda_node_len(hda_node n);
+hda_node hda_node_at(hda_node seq, int i);
+/* The i-th key of a mapping and its value. */
+const char *hda_node_key_at(hda_node map, int i, hda_node *value);
+/* The text of a scalar, NULL for other kinds. */
+const char *hda_node_scalar(hda_node n);
+
+/* Formats "file:line:column: path: message" for node n, records it with
+ * hda_error() and returns HDA_EINPUT. */
+int hda_node_error(hda_node n, const char *fmt, ...) __attribute__((format(printf, 2, 3)));
+
+/* Fails (HDA_EINPUT) unless n is a mapping whose keys are all in the
+ * NULL-terminated list allowed; the message lists the allowed keys. */
+int hda_node_check_keys(hda_node n, const char *const *allowed);
+/* Fails unless n is a mapping (what describes the expected content). */
+int hda_node_expect_map(hda_node n, const char *what);
+
+/* Flags for the typed getters. */
+enum {
+    HDA_REQUIRED = 1u << 0, /* missing key is an error */
+    HDA_POSITIVE = 1u << 1, /* value > 0 */
+    HDA_NONNEG = 1u << 2,   /* value >= 0 */
+    HDA_FRACTION = 1u << 3  /* value in [0, 1] */
+};
+
+/* Reads a number of dimension dim from scalar node n into *out (SI). */
+int hda_node_number(hda_node n, hda_dim dim, unsigned flags, double *out);
+/* Reads map[key]; when absent and not HDA_REQUIRED, leaves *out unchanged. */
+int hda_cfg_number(hda_node map, const char *key, hda_dim dim, unsigned flags, double *out);
+int hda_cfg_int(hda_node map, const char *key, unsigned flags, long *out);
+int hda_cfg_string(hda_node map, const char *key, unsigned flags, const char **out);
+int hda_cfg_bool(hda_node map, const char *key, unsigned flags, int *out);
+/* A scalar or a sequence of numbers: up to max values into out, count in *n. */
+int hda_cfg_numbers(hda_node map, const char *key, hda_dim dim, unsigned flags, double *out,
+                    int max, int *n);
+
+/* ---- Materials -------------------------------------------------------- */
+
+typedef enum hda_ve_model {
+    HDA_VE_NONE = 0,   /* elastic material: youngs_modulus, loss_factor */
+    HDA_VE_CONSTANT,   /* shear_modulus, loss_factor */
+    HDA_VE_MASTER,     /* tabulated G'(f_R), G''(f_R) with temperature shift */
+    HDA_VE_ZENER       /* fractional Zener G0, Ginf, alpha, tau */
+} hda_ve_model;
+
+typedef struct hda_material {
+    char name[64];
+    char source[512];
+    double density;        /* kg/m^3 */
+    double youngs_modulus; /* Pa; for a viscoelastic core 3 G' at the reference point unless given */
+    double loss_factor;    /* structural loss factor of an elastic material */
+    hda_ve_model model;
+    /* HDA_VE_CONSTANT */
+    double shear_modulus, shear_loss_factor;
+    /* HDA_VE_MASTER: ln-space tables */
+    int nf;
+    double *log_fr, *log_g1, *log_g2;
+    int nt;               /* 0: WLF */
+    double *temp, *log_at; /* temperatures in K, ascending, with ln a_T */
+    double wlf_c1, wlf_c2, wlf_tref;
+    /* HDA_VE_ZENER */
+    double g0, ginf, alpha, tau;
+} hda_material;
+
+/* Complex Young's modulus E(1 + i eta) of an elastic material, or complex
+ * shear modulus G* of a viscoelastic one, at frequency f (Hz) and temperature
+ * T (K).  HDA_EINPUT when T or f lies outside a material's table. */
+int hda_material_modulus(const hda_material *m, double f_hz, double temp_k, double complex *out);
+
+typedef struct hda_library hda_library;
+
+/* The material called name (NULL and HDA_EINPUT-free NULL return when absent). */
+const hda_material *hda_library_material(const hda_library *lib, const char *name);
+/* The YAML node of transducer name (absent node when unknown). */
+hda_node hda_library_transducer(const hda_library *lib, const char *name);
+/* Comma-separated names for "expected one of ..." messages; owned by lib. */
+const char *hda_library_material_names(const hda_library *lib);
+const char *hda_library_transducer_names(const hda_library *lib);
+
+/* Resolves a `material:` value: a library name or an inline mapping.  With
+ * want_viscoelastic set, only a viscoelastic (shear) material is accepted,
+ * otherwise only an elastic one. */
+int hda_library_resolve(const hda_library *lib, hda_node value, int want_viscoelastic,
+                        const hda_material **out);
+
+/* ---- The parsed config ------------------------------------------------ */
+
+typedef enum hda_bc { HDA_BC_CLAMPED = 0, HDA_BC_PINNED, HDA_BC_FREE, HDA_BC_SLIDING } hda_bc;
+
+typedef enum hda_peak_def {
+    HDA_PEAK_LOBE = 0, /* the whole lobe between curvature zeros */
+    HDA_PEAK_ENERGY    /* the central part of a lobe holding a fraction of its energy */
+} hda_peak_def;
+
+#define HDA_MAX_TARGETS 32
+
+typedef struct hda_patch_cfg {
+    const char *method; /* owned by the document */
+    double span[2];     /* x/L */
+    hda_node node;      /* the whole patch mapping, for the plugin */
+} hda_patch_cfg;
+
+typedef struct hda_config {
+    hda_doc *doc;
+    hda_library *lib;
+    char name[128];
+    struct {
+        double length, width, thickness; /* m */
+        const hda_material *material;
+        hda_bc bc[2];
+        hda_node node;
+    } beam;
+    struct {
+        int elements;
+    } mesh;
+    struct {
+        int modes;
+        double temperature;  /* K */
+        double force_at;     /* x/L */
+        double response_at;  /* x/L */
+        double band[2];      /* Hz */
+        hda_peak_def peak_def;
+        double peak_energy;  /* fraction for HDA_PEAK_ENERGY */
+    } analysis;
+    int npatch;
+    hda_patch_cfg *patch;
+    struct {
+        int present;
+        int ntarget;
+        int target[HDA_MAX_TARGETS];
+        char rulebook[64];
+        int budget_transducer; /* budget: transducer */
+        double budget_kg;      /* else a mass */
+        double amplitude[HDA_MAX_TARGETS + 1]; /* by mode index, m; 0 = not given */
+        hda_node methods;
+        hda_node node;
+    } design;
+} hda_config;
+
+/* Loads a config and the shipped libraries from datadir (materials.yaml,
+ * transducers.yaml), applying the config's `materials:`/`transducers:` on top.
+ * Validates everything the core owns; plugin blocks are validated when the
+ * model is built.  The caller frees the result with hda_config_free(). */
+int hda_config_load(const char *file, const char *datadir, hda_config **out);
+int hda_config_load_string(const char *text, const char *name, const char *datadir,
+                           hda_config **out);
+void hda_config_free(hda_config *cfg);
+
+const char *hda_bc_name(hda_bc bc);
+
+#ifdef __cplusplus
+}
+#endif
+#endif

@@ -1,0 +1,12 @@
+/* Umbrella header of libhda, the hybrid damping assistant's library. */
+#ifndef HDA_HDA_H
+#define HDA_HDA_H
+
+#include "hda/error.h"
+#include "hda/config.h"
+#include "hda/model.h"
+#include "hda/plugin.h"
+
+#define HDA_VERSION "0.1.0"
+
+#endif

@@ -1,0 +1,224 @@
+/* The finite-element model of a beam with patches: mesh, DOF map, banded
+ * per-layer matrices, and the solvers and post-processing built on them. */
+#ifndef HDA_MODEL_H
+#define HDA_MODEL_H
+
+#include <complex.h>
+#include "hda/config.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+/* Node fields.  HDA_F_W is the Hermite pair (w, theta); the others are axial
+ * displacements interpolated linearly.  Plugins may use HDA_F_X0.. for fields
+ * of their own. */
+enum {
+    HDA_F_W = 0,
+    HDA_F_UB = 1,
+    HDA_F_UC = 2,
+    HDA_F_X0 = 3,
+    HDA_NFIELD = 8
+};
+#define HDA_FIELD_BIT(f) (1u << (f))
+
+/* DOF slots per node: w, theta, then one per axial field. */
+#define HDA_SLOT_W 0
+#define HDA_SLOT_THETA 1
+#define HDA_SLOT(field) ((field) + 1)
+#define HDA_NSLOT (HDA_NFIELD + 1)
+
+/* Size of an element's local vector for a field mask: 4 Hermite DOFs
+ * (w1, theta1, w2, theta2) when HDA_F_W is set, then (node1, node2) for each
+ * further field in increasing field number.  This is the ordering of every
+ * element matrix handed to the model. */
+int hda_local_size(unsigned fields);
+
+/* A symmetric band matrix in LAPACK 'U' layout: A(i,j), i <= j, is
+ * ab[kd + i - j + j * (kd + 1)]. */
+typedef struct hda_band {
+    int n, kd;
+    double *ab;
+} hda_band;
+
+/* A complex modulus as a function of frequency (Hz) and temperature (K). */
+typedef int (*hda_modulus_fn)(void *data, double f_hz, double temp_k, double complex *out);
+
+/* A layer groups stiffness terms for energies and loss factors. */
+typedef struct hda_layer {
+    char name[32];   /* "base", "viscoelastic", "constraining", "piezo", ... */
+    int patch;       /* -1: the beam itself */
+    int damping;     /* 1: counts as damping layer in phi_system */
+} hda_layer;
+
+/* K(f) = sum over terms of modulus_t(f, T) * S_t. */
+typedef struct hda_term {
+    int layer;
+    hda_modulus_fn modulus;
+    void *data;
+    hda_band S;
+} hda_term;
+
+/* Gain of an active loop at angular frequency omega: the factor g in
+ * (K - omega^2 M - g B C) u = F, polarity included. */
+typedef int (*hda_gain_fn)(void *data, double omega, double complex *g);
+
+typedef struct hda_loop {
+    int patch;
+    double *B, *C; /* ndof */
+    hda_gain_fn gain;
+    void *data;
+} hda_loop;
+
+struct hda_method;
+
+typedef struct hda_patch {
+    const struct hda_method *method;
+    void *method_state;
+    void *state;        /* the plugin's parsed patch */
+    double span[2];     /* x/L */
+    int e0, e1;         /* elements [e0, e1) after meshing */
+    double mass;        /* kg, set at assembly */
+    unsigned fields;    /* fields the patch's elements use */
+} hda_patch;
+
+/* Beam data the model needs; filled from a config or by hand in tests. */
+typedef struct hda_beam {
+    double length, width, thickness;
+    double youngs_modulus, density, loss_factor;
+    hda_bc bc[2];
+} hda_beam;
+
+typedef struct hda_model {
+    hda_beam beam;
+    double temperature;      /* K */
+    const hda_config *cfg;   /* NULL when built by hand */
+    int ne;                  /* elements */
+    double *x;               /* ne + 1 node positions, m */
+    unsigned *elem_fields;   /* per element */
+    int *dof;                /* (ne + 1) * HDA_NSLOT: global index or -1 */
+    int ndof, kd;
+    unsigned fixed[2];       /* slot masks fixed at the left/right end */
+    int nlayer;
+    hda_layer *layer;
+    int nterm;
+    hda_term *term;
+    hda_band M;
+    int nloop;
+    hda_loop *loop;
+    int npatch;
+    hda_patch *patch;
+    double beam_mass;        /* kg */
+} hda_model;
+
+/* Slot mask fixed by a boundary condition: clamped w, theta, u_b; pinned w,
+ * u_b; sliding theta; free nothing. */
+unsigned hda_bc_fixed_slots(hda_bc bc);
+
+/* A model of a bare beam; add patches with hda_model_add_patch(), then
+ * hda_model_mesh() and hda_model_assemble().  Free with hda_model_free(). */
+int hda_model_new(const hda_beam *beam, double temp_k, hda_model **out);
+void hda_model_free(hda_model *m);
+int hda_model_add_patch(hda_model *m, const struct hda_method *method, void *method_state,
+                        void *patch_state, const double span[2], unsigned fields);
+/* Meshes with at least min_elements elements, every patch end on a node;
+ * numbers the DOFs node by node.  fixed[] may be changed between this and
+ * hda_model_assemble() only through hda_model_fix(). */
+int hda_model_mesh(hda_model *m, int min_elements);
+/* Overrides the fixed slot mask at end 0 (x = 0) or 1 (x = L) and renumbers. */
+int hda_model_fix(hda_model *m, int end, unsigned slots);
+/* Builds the bare beam's terms and mass, then each patch's contribution. */
+int hda_model_assemble(hda_model *m);
+
+/* The whole chain from a loaded config: beam, every patch through its plugin,
+ * mesh, assembly. */
+struct hda_plugins;
+int hda_model_from_config(const hda_config *cfg, const struct hda_plugins *plugins,
+                          hda_model **out);
+
+/* Element of x (m), clamped to [0, ne-1], and the local coordinate in it. */
+int hda_model_element_at(const hda_model *m, double x, double *xi);
+
+/* Real stiffness Re K(f) and complex K(f) as symmetric band matrices of the
+ * model's size; out->ab must hold (kd + 1) * ndof values. */
+int hda_model_stiffness_real(const hda_model *m, double f_hz, hda_band *out);
+int hda_model_stiffness_complex(const hda_model *m, double f_hz, double complex *ab);
+
+/* Consistent load vector of a unit transverse force at x (m). */
+void hda_model_point_force(const hda_model *m, double x, double *F);
+/* Vector r with w(x) = r . u. */
+void hda_model_point_output(const hda_model *m, double x, double *r);
+
+/* y = A x for a symmetric band matrix. */
+void hda_band_symv(const hda_band *A, const double *x, double *y);
+
+/* ---- Real eigenmodes -------------------------------------------------- */
+
+typedef enum hda_mode_kind { HDA_MODE_BENDING = 0, HDA_MODE_AXIAL, HDA_MODE_RIGID } hda_mode_kind;
+
+typedef struct hda_modes {
+    int n, ndof;
+    double *lambda;     /* omega^2 */
+    double *freq_hz;
+    double *phi;        /* ndof x n, column-major, phi^T M phi = 1 */
+    hda_mode_kind *kind;
+    double f_ref;       /* frequency the stiffness was evaluated at */
+} hda_modes;
+
+/* The lowest nbending elastic bending modes of (Re K(f_ref), M), together
+ * with every rigid and axial mode below the highest of them, by shift-invert
+ * Lanczos (ARPACK) on a banded Cholesky factorisation.  Free with
+ * hda_modes_free(). */
+int hda_modes_solve(const hda_model *m, double f_ref, int nbending, hda_modes **out);
+void hda_modes_free(hda_modes *modes);
+const char *hda_mode_kind_name(hda_mode_kind k);
+/* Index into modes of the r-th (1-based) elastic bending mode, or -1. */
+int hda_modes_bending(const hda_modes *modes, int r);
+
+/* ---- Complex-symmetric banded solves and the frequency response ------- */
+
+/* Workspace for repeated solves of (K(f) - omega^2 M - loops) u = F. */
+typedef struct hda_frf_ws hda_frf_ws;
+int hda_frf_ws_new(const hda_model *m, hda_frf_ws **out);
+void hda_frf_ws_free(hda_frf_ws *ws);
+/* Solves at f (Hz); closed_loop includes the model's active loops by
+ * Sherman-Morrison-Woodbury.  F and u have ndof entries (u may alias F). */
+int hda_frf_solve(hda_frf_ws *ws, double f_hz, int closed_loop, const double complex *F,
+                  double complex *u);
+/* Receptance w(x_out)/F(x_in) at nf frequencies. */
+int hda_frf_point(const hda_model *m, int closed_loop, double x_in, double x_out, int nf,
+                  const double *f_hz, double complex *H);
+
+/* LDL^T of a complex symmetric band matrix in 'U' layout (kd + 1 rows), in
+ * place, without pivoting; HDA_ENUMERIC when a pivot vanishes. */
+int hda_zsbtrf(int n, int kd, double complex *ab);
+/* Solves with the factor of hda_zsbtrf, nrhs columns of b (leading dim n). */
+void hda_zsbtrs(int n, int kd, const double complex *ab, int nrhs, double complex *b);
+
+/* ---- Energies and peaks ----------------------------------------------- */
+
+/* Strain energy per element and layer, U[e * nlayer + l] = 1/2 u^T Re(K_l^e) u
+ * for a real vector, or 1/2 u^H Re(K_l^e) u for a complex one, at f. */
+int hda_energy_elements(const hda_model *m, double f_hz, const double *u, double *U);
+int hda_energy_elements_complex(const hda_model *m, double f_hz, const double complex *u,
+                                double *U);
+
+/* A lobe of a mode: beam between adjacent curvature zeros or ends. */
+typedef struct hda_lobe {
+    double x0, x1;      /* x/L */
+    double x_max;       /* x/L of the largest bending strain-energy density */
+    double energy;      /* share of the mode's bending strain energy, 0..1 */
+    int boundary;       /* maximum at a clamped or sliding end: no peak */
+    int rank;           /* among peaks by energy, 1 = largest; 0 for boundary lobes */
+    double peak[2];     /* the peak's span by the chosen definition, x/L */
+} hda_lobe;
+
+/* Lobes of mode vector u along the beam, in order of x.  Free *lobes with
+ * free(). */
+int hda_mode_lobes(const hda_model *m, const double *u, hda_peak_def def, double energy_fraction,
+                   hda_lobe **lobes, int *nlobes);
+
+#ifdef __cplusplus
+}
+#endif
+#endif

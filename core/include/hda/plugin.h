@@ -1,0 +1,129 @@
+/* The plugin ABI: the table a damping method exports, the host services handed
+ * to it, and the loader that finds and checks plugins. */
+#ifndef HDA_PLUGIN_H
+#define HDA_PLUGIN_H
+
+#include <stddef.h>
+#include <stdio.h>
+#include "hda/config.h"
+#include "hda/model.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+/* Raised whenever hda_method or hda_host changes incompatibly.  Tables only
+ * grow at the end; the host reads a slot only if the plugin's size covers it. */
+#define HDA_ABI_VERSION 1
+#define HDA_PLUGIN_ENTRY "hda_plugin_entry"
+
+/* Assembly context handed to a patch (opaque; use the host's build_* calls). */
+typedef struct hda_build hda_build;
+
+/* Services the host provides to plugins.  Plugins call the host only through
+ * this table, so they never link against the executable. */
+typedef struct hda_host {
+    unsigned abi;
+    size_t size;
+    /* errors and messages */
+    int (*error)(int status, const char *fmt, ...) __attribute__((format(printf, 2, 3)));
+    void (*warn)(const char *fmt, ...) __attribute__((format(printf, 1, 2)));
+    int (*node_error)(hda_node n, const char *fmt, ...) __attribute__((format(printf, 2, 3)));
+    /* config nodes */
+    hda_node (*node_get)(hda_node map, const char *key);
+    int (*node_len)(hda_node n);
+    hda_node (*node_at)(hda_node seq, int i);
+    hda_node_kind (*node_kind)(hda_node n);
+    const char *(*node_scalar)(hda_node n);
+    int (*node_check_keys)(hda_node n, const char *const *allowed);
+    int (*node_number)(hda_node n, hda_dim dim, unsigned flags, double *out);
+    int (*cfg_number)(hda_node map, const char *key, hda_dim dim, unsigned flags, double *out);
+    int (*cfg_int)(hda_node map, const char *key, unsigned flags, long *out);
+    int (*cfg_string)(hda_node map, const char *key, unsigned flags, const char **out);
+    int (*cfg_numbers)(hda_node map, const char *key, hda_dim dim, unsigned flags, double *out,
+                       int max, int *n);
+    /* libraries */
+    int (*library_resolve)(const hda_library *lib, hda_node value, int want_viscoelastic,
+                           const hda_material **out);
+    hda_node (*library_transducer)(const hda_library *lib, const char *name);
+    const char *(*library_transducer_names)(const hda_library *lib);
+    int (*material_modulus)(const hda_material *m, double f_hz, double temp_k,
+                            double complex *out);
+    /* assembly */
+    const hda_model *(*build_model)(const hda_build *b);
+    int (*build_layer)(hda_build *b, const char *name, int damping);
+    int (*build_term)(hda_build *b, int layer, hda_modulus_fn modulus, void *data);
+    /* Adds a local element matrix (ordering of hda_local_size) to a term, or
+     * to the mass matrix when term is -1. */
+    int (*build_add)(hda_build *b, int term, int element, unsigned fields, const double *local);
+    /* Adds an active loop with full-length vectors B and C (copied). */
+    int (*build_loop)(hda_build *b, const double *B, const double *C, hda_gain_fn gain,
+                      void *data);
+    void (*build_mass)(hda_build *b, double kg);
+    /* solvers, for plugins that tune or analyse */
+    int (*modes_solve)(const hda_model *m, double f_ref, int nbending, hda_modes **out);
+    void (*modes_free)(hda_modes *modes);
+    int (*frf_ws_new)(const hda_model *m, hda_frf_ws **out);
+    void (*frf_ws_free)(hda_frf_ws *ws);
+    int (*frf_solve)(hda_frf_ws *ws, double f_hz, int closed_loop, const double complex *F,
+                     double complex *u);
+} hda_host;
+
+/* A damping method.  Every slot after `summary` may be NULL. */
+typedef struct hda_method {
+    unsigned abi;          /* HDA_ABI_VERSION the plugin was built with */
+    size_t size;           /* sizeof(hda_method) as the plugin saw it */
+    const char *name;      /* the `method:` string in configs */
+    const char *version;
+    const char *summary;
+    /* Called once after loading; *state is handed to every later call. */
+    int (*init)(const hda_host *host, void **state);
+    void (*fini)(void *state);
+    /* Parses and validates a patch mapping (the core has read method/span). */
+    int (*patch_parse)(void *state, const hda_config *cfg, hda_node node, void **patch);
+    void (*patch_free)(void *state, void *patch);
+    /* Field mask the patch's elements use besides HDA_F_W and HDA_F_UB. */
+    unsigned (*patch_fields)(void *state, void *patch);
+    /* Adds layers, terms, element matrices, mass and loops for elements
+     * [patch->e0, patch->e1). */
+    int (*patch_assemble)(void *state, hda_patch *patch, hda_build *b);
+    /* Writes the patch's own keys as YAML at the given indent (layouts). */
+    int (*patch_write)(void *state, void *patch, FILE *out, int indent);
+} hda_method;
+
+/* The one symbol a plugin exports. */
+typedef const hda_method *(*hda_plugin_entry_fn)(void);
+
+/* ---- Loader ----------------------------------------------------------- */
+
+typedef struct hda_plugin {
+    char file[512];
+    void *handle;
+    const hda_method *method;
+    void *state;
+} hda_plugin;
+
+typedef struct hda_plugins {
+    int n;
+    hda_plugin *plugin;
+} hda_plugins;
+
+/* The host table libhda hands to plugins. */
+const hda_host *hda_host_services(void);
+
+/* Loads one plugin file into set; HDA_EPLUGIN with one sentence naming the
+ * file on any failure (missing, not a shared object, no entry symbol, ABI,
+ * short table, duplicate name, failed init). */
+int hda_plugins_load_file(hda_plugins *set, const char *file);
+/* Loads every *.so of each directory in the colon-separated list dirs, in
+ * order; a file name seen in an earlier directory shadows later ones. */
+int hda_plugins_load_dirs(hda_plugins *set, const char *dirs);
+const hda_method *hda_plugins_find(const hda_plugins *set, const char *name);
+/* Comma-separated method names, for messages; caller frees. */
+char *hda_plugins_names(const hda_plugins *set);
+void hda_plugins_unload(hda_plugins *set);
+
+#ifdef __cplusplus
+}
+#endif
+#endif
