@@ -51,12 +51,21 @@ typedef struct hda_layer {
     int damping;     /* 1: counts as damping layer in phi_system */
 } hda_layer;
 
+/* One element matrix of a term, kept for per-element energies. */
+typedef struct hda_term_rec {
+    int element;
+    unsigned fields;
+    double *local; /* hda_local_size(fields)^2, row-major */
+} hda_term_rec;
+
 /* K(f) = sum over terms of modulus_t(f, T) * S_t. */
 typedef struct hda_term {
     int layer;
     hda_modulus_fn modulus;
     void *data;
     hda_band S;
+    int nrec, caprec;
+    hda_term_rec *rec;
 } hda_term;
 
 /* Gain of an active loop at angular frequency omega: the factor g in
@@ -213,10 +222,12 @@ typedef struct hda_lobe {
     double peak[2];     /* the peak's span by the chosen definition, x/L */
 } hda_lobe;
 
-/* Lobes of mode vector u along the beam, in order of x.  Free *lobes with
- * free(). */
-int hda_mode_lobes(const hda_model *m, const double *u, hda_peak_def def, double energy_fraction,
-                   hda_lobe **lobes, int *nlobes);
+/* Lobes of mode vector u along the beam, in order of x, with strain energies
+ * evaluated at f_hz.  Lobes holding less than 0.1 % of the energy (numerical
+ * sign flips of a vanishing curvature) merge into a neighbour.  Free *lobes
+ * with free(). */
+int hda_mode_lobes(const hda_model *m, double f_hz, const double *u, hda_peak_def def,
+                   double energy_fraction, hda_lobe **lobes, int *nlobes);
 
 #ifdef __cplusplus
 }

@@ -1,0 +1,319 @@
+/* Lowest real eigenmodes of (Re K, M) by ARPACK's shift-invert Lanczos on a
+ * banded Cholesky factorisation of K - sigma M: O(N b^2) per solve. */
+#include <arpack/arpack.h>
+#include <lapacke.h>
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+#include "hda/hda.h"
+
+const char *hda_mode_kind_name(hda_mode_kind k)
+{
+    switch (k) {
+    case HDA_MODE_BENDING: return "bending";
+    case HDA_MODE_AXIAL: return "axial";
+    case HDA_MODE_RIGID: return "rigid";
+    }
+    return "?";
+}
+
+void hda_modes_free(hda_modes *modes)
+{
+    if (!modes)
+        return;
+    free(modes->lambda);
+    free(modes->freq_hz);
+    free(modes->phi);
+    free(modes->kind);
+    free(modes);
+}
+
+int hda_modes_bending(const hda_modes *modes, int r)
+{
+    int count = 0;
+    for (int i = 0; i < modes->n; i++)
+        if (modes->kind[i] == HDA_MODE_BENDING && ++count == r)
+            return i;
+    return -1;
+}
+
+/* A reference eigenvalue of the bare beam (first pinned-pinned mode), which
+ * sets the shift and the rigid-body threshold. */
+static double lambda_ref(const hda_model *m)
+{
+    const hda_beam *b = &m->beam;
+    const double k = M_PI / b->length;
+    return pow(k, 4) * b->youngs_modulus * b->thickness * b->thickness / (12.0 * b->density);
+}
+
+typedef struct solve_ws {
+    int n, kd;
+    double *chol; /* Cholesky factor of K - sigma M, 'U' band */
+    const hda_band *M;
+    double *tmp;
+} solve_ws;
+
+static int chol_solve(const solve_ws *w, double *x)
+{
+    return LAPACKE_dpbtrs(LAPACK_COL_MAJOR, 'U', w->n, w->kd, 1, w->chol, w->kd + 1, x, w->n);
+}
+
+/* Dense fallback for models too small for Lanczos. */
+static int dense_eig(const hda_band *K, const hda_band *M, double *lambda, double *vec)
+{
+    const int n = K->n, kd = K->kd;
+    double *B = calloc((size_t)n * n, sizeof *B);
+    if (!B)
+        return hda_error(HDA_ENOMEM, "out of memory in the dense eigen solver");
+    memset(vec, 0, (size_t)n * n * sizeof *vec);
+    for (int j = 0; j < n; j++)
+        for (int i = j - kd > 0 ? j - kd : 0; i <= j; i++) {
+            vec[i + (size_t)j * n] = vec[j + (size_t)i * n] = K->ab[kd + i - j + (size_t)j * (kd + 1)];
+            B[i + (size_t)j * n] = B[j + (size_t)i * n] = M->ab[kd + i - j + (size_t)j * (kd + 1)];
+        }
+    int info = LAPACKE_dsygv(LAPACK_COL_MAJOR, 1, 'V', 'U', n, vec, n, B, n, lambda);
+    free(B);
+    return info ? hda_error(HDA_ENUMERIC, "dense eigen solve failed (info %d)", info) : HDA_OK;
+}
+
+/* nev eigenpairs nearest sigma (from below), ascending, M-orthonormal. */
+static int lanczos(const hda_band *K, const hda_band *M, double sigma, int nev, double *lambda,
+                   double *vec)
+{
+    const int n = K->n, kd = K->kd, ld = kd + 1;
+    solve_ws w = {n, kd, malloc((size_t)ld * n * sizeof(double)), M, NULL};
+    const int ncv = n < 2 * nev + 20 ? n : 2 * nev + 20;
+    const int lworkl = ncv * (ncv + 8);
+    double *resid = calloc((size_t)n, sizeof *resid);
+    double *v = malloc((size_t)n * ncv * sizeof *v);
+    double *workd = malloc(3 * (size_t)n * sizeof *workd);
+    double *workl = malloc((size_t)lworkl * sizeof *workl);
+    double *d = malloc((size_t)ncv * sizeof *d);
+    int *select = calloc((size_t)ncv, sizeof *select);
+    int rc = HDA_OK;
+    if (!w.chol || !resid || !v || !workd || !workl || !d || !select) {
+        rc = hda_error(HDA_ENOMEM, "out of memory in the eigen solver");
+        goto done;
+    }
+    for (size_t k = 0; k < (size_t)ld * n; k++)
+        w.chol[k] = K->ab[k] - sigma * M->ab[k];
+    int info = LAPACKE_dpbtrf(LAPACK_COL_MAJOR, 'U', n, kd, w.chol, ld);
+    if (info) {
+        rc = hda_error(HDA_ENUMERIC, "K - sigma M is not positive definite (pivot %d): the "
+                       "stiffness is not positive semi-definite", info);
+        goto done;
+    }
+    /* A fixed, non-random start vector keeps runs reproducible. */
+    for (int i = 0; i < n; i++)
+        resid[i] = 1.0 + 0.1 * sin(1.7 * i);
+    int iparam[11] = {0}, ipntr[14] = {0};
+    iparam[0] = 1;    /* exact shifts */
+    iparam[2] = 1000; /* max iterations */
+    iparam[6] = 3;    /* shift-invert mode */
+    int ido = 0;
+    info = 1;
+    for (;;) {
+        dsaupd_c(&ido, "G", n, "LM", nev, 0.0, resid, ncv, v, n, iparam, ipntr, workd, workl,
+                 lworkl, &info);
+        double *x = workd + ipntr[0] - 1, *y = workd + ipntr[1] - 1;
+        if (ido == -1) {
+            hda_band_symv(M, x, y);
+            chol_solve(&w, y);
+        } else if (ido == 1) {
+            memcpy(y, workd + ipntr[2] - 1, (size_t)n * sizeof *y);
+            chol_solve(&w, y);
+        } else if (ido == 2) {
+            hda_band_symv(M, x, y);
+        } else {
+            break;
+        }
+    }
+    if (info < 0 || (info != 0 && info != 1)) {
+        rc = hda_error(HDA_ENUMERIC, "ARPACK dsaupd failed (info %d)", info);
+        goto done;
+    }
+    if (iparam[4] < nev) {
+        rc = hda_error(HDA_ENUMERIC, "the eigen solver converged on %d of %d modes", iparam[4], nev);
+        goto done;
+    }
+    dseupd_c(1, "A", select, d, vec, n, sigma, "G", n, "LM", nev, 0.0, resid, ncv, v, n, iparam,
+             ipntr, workd, workl, lworkl, &info);
+    if (info) {
+        rc = hda_error(HDA_ENUMERIC, "ARPACK dseupd failed (info %d)", info);
+        goto done;
+    }
+    /* dseupd returns ascending eigenvalues already; sort defensively. */
+    for (int i = 1; i < nev; i++)
+        for (int j = i; j > 0 && d[j] < d[j - 1]; j--) {
+            double t = d[j];
+            d[j] = d[j - 1];
+            d[j - 1] = t;
+            for (int k = 0; k < n; k++) {
+                double s = vec[k + (size_t)j * n];
+                vec[k + (size_t)j * n] = vec[k + (size_t)(j - 1) * n];
+                vec[k + (size_t)(j - 1) * n] = s;
+            }
+        }
+    memcpy(lambda, d, (size_t)nev * sizeof *lambda);
+done:
+    free(w.chol);
+    free(resid);
+    free(v);
+    free(workd);
+    free(workl);
+    free(d);
+    free(select);
+    return rc;
+}
+
+/* Kinetic energy of the (w, theta) part against the axial part decides the
+ * kind; the sign makes the largest transverse displacement positive. */
+static hda_mode_kind classify(const hda_model *m, double *phi, double lambda, double lref,
+                              double *scratch)
+{
+    const int n = m->ndof;
+    double *pw = scratch, *y = scratch + n;
+    memset(pw, 0, (size_t)n * sizeof *pw);
+    double wmax = 0.0;
+    for (int i = 0; i <= m->ne; i++) {
+        for (int s = 0; s < 2; s++) {
+            int d = m->dof[i * HDA_NSLOT + s];
+            if (d >= 0)
+                pw[d] = phi[d];
+        }
+        int dw = m->dof[i * HDA_NSLOT + HDA_SLOT_W];
+        if (dw >= 0 && fabs(phi[dw]) > fabs(wmax))
+            wmax = phi[dw];
+    }
+    hda_band_symv(&m->M, pw, y);
+    double tb = 0.0, tt = 0.0;
+    for (int i = 0; i < n; i++)
+        tb += pw[i] * y[i];
+    hda_band_symv(&m->M, phi, y);
+    for (int i = 0; i < n; i++)
+        tt += phi[i] * y[i];
+    if (wmax < 0)
+        for (int i = 0; i < n; i++)
+            phi[i] = -phi[i];
+    if (fabs(lambda) < 1e-7 * lref)
+        return HDA_MODE_RIGID;
+    return tb >= 0.5 * tt ? HDA_MODE_BENDING : HDA_MODE_AXIAL;
+}
+
+/* Replaces each elastic eigenvalue by the Rayleigh quotient of its vector,
+ * with the strain energy summed element by element: the vector's error enters
+ * squared, and the element sums avoid the eps N^4 cancellation of phi^T K phi
+ * on fine meshes. */
+static int rayleigh_refine(const hda_model *m, double f_ref, hda_modes *md)
+{
+    const int n = m->ndof;
+    double *U = malloc((size_t)m->ne * m->nlayer * sizeof *U), *y = malloc((size_t)n * sizeof *y);
+    int rc = (!U || !y) ? hda_error(HDA_ENOMEM, "out of memory refining eigenvalues") : HDA_OK;
+    for (int i = 0; i < md->n && !rc; i++) {
+        if (md->kind[i] == HDA_MODE_RIGID) {
+            md->lambda[i] = 0.0;
+            continue;
+        }
+        const double *phi = md->phi + (size_t)i * n;
+        if ((rc = hda_energy_elements(m, f_ref, phi, U)))
+            break;
+        double two_u = 0.0, t = 0.0;
+        for (int k = 0; k < m->ne * m->nlayer; k++)
+            two_u += 2.0 * U[k];
+        hda_band_symv(&m->M, phi, y);
+        for (int k = 0; k < n; k++)
+            t += phi[k] * y[k];
+        if (t > 0 && two_u > 0)
+            md->lambda[i] = two_u / t;
+    }
+    free(U);
+    free(y);
+    return rc;
+}
+
+int hda_modes_solve(const hda_model *m, double f_ref, int nbending, hda_modes **out)
+{
+    *out = NULL;
+    const int n = m->ndof;
+    if (nbending < 1)
+        return hda_error(HDA_EINPUT, "at least one mode must be asked for");
+    hda_band K = {n, m->kd, malloc((size_t)(m->kd + 1) * n * sizeof(double))};
+    if (!K.ab)
+        return hda_error(HDA_ENOMEM, "out of memory for the stiffness matrix");
+    int rc = hda_model_stiffness_real(m, f_ref, &K);
+    if (rc) {
+        free(K.ab);
+        return rc;
+    }
+    const double lref = lambda_ref(m);
+    const double sigma = -0.05 * lref;
+    hda_modes *md = calloc(1, sizeof *md);
+    double *lambda = NULL, *vec = NULL, *scratch = malloc(2 * (size_t)n * sizeof *scratch);
+    hda_mode_kind *kind = NULL;
+    if (!md || !scratch) {
+        rc = hda_error(HDA_ENOMEM, "out of memory for the modes");
+        goto fail;
+    }
+    /* Room for rigid and axial modes below the wanted bending ones; grow
+     * until enough elastic bending modes are in. */
+    int nev = nbending + 4, got = 0, last = -1;
+    for (;;) {
+        const int dense = nev >= n - 1 || n <= 40;
+        const int nv = dense ? n : nev;
+        free(lambda);
+        free(vec);
+        free(kind);
+        lambda = malloc((size_t)n * sizeof *lambda);
+        vec = malloc((size_t)n * (dense ? n : nv) * sizeof *vec);
+        kind = malloc((size_t)n * sizeof *kind);
+        if (!lambda || !vec || !kind) {
+            rc = hda_error(HDA_ENOMEM, "out of memory for the modes");
+            goto fail;
+        }
+        rc = dense ? dense_eig(&K, &m->M, lambda, vec) : lanczos(&K, &m->M, sigma, nv, lambda, vec);
+        if (rc)
+            goto fail;
+        got = 0;
+        last = -1;
+        for (int i = 0; i < nv; i++) {
+            kind[i] = classify(m, vec + (size_t)i * n, lambda[i], lref, scratch);
+            if (kind[i] == HDA_MODE_BENDING && ++got == nbending && last < 0)
+                last = i;
+        }
+        if (last >= 0)
+            break;
+        if (dense) {
+            rc = hda_error(HDA_EINPUT, "the model has only %d bending modes; %d were asked for "
+                           "(refine the mesh)", got, nbending);
+            goto fail;
+        }
+        nev *= 2;
+    }
+    md->n = last + 1;
+    md->ndof = n;
+    md->f_ref = f_ref;
+    md->lambda = lambda;
+    md->kind = kind;
+    md->phi = vec;
+    md->freq_hz = malloc((size_t)md->n * sizeof *md->freq_hz);
+    if (!md->freq_hz) {
+        rc = hda_error(HDA_ENOMEM, "out of memory for the modes");
+        goto fail;
+    }
+    if ((rc = rayleigh_refine(m, f_ref, md)))
+        goto fail;
+    for (int i = 0; i < md->n; i++)
+        md->freq_hz[i] = sqrt(fmax(lambda[i], 0.0)) / (2 * M_PI);
+    free(K.ab);
+    free(scratch);
+    *out = md;
+    return HDA_OK;
+fail:
+    free(K.ab);
+    free(scratch);
+    free(lambda);
+    free(vec);
+    free(kind);
+    free(md);
+    return rc;
+}
