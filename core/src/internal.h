@@ -12,8 +12,4 @@ int hda_build_add(hda_build *b, int term, int element, unsigned fields, const do
 int hda_build_loop(hda_build *b, const double *B, const double *C, hda_gain_fn gain, void *data);
 void hda_build_mass(hda_build *b, double kg);
 
-/* Global DOF indices (-1 fixed) of element e's local vector for a field
- * mask, in the ordering of hda_local_size(); returns the local size. */
-int hda_model_element_dofs(const hda_model *m, int e, unsigned fields, int *map);
-
 #endif

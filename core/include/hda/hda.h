@@ -5,6 +5,7 @@
 #include "hda/error.h"
 #include "hda/config.h"
 #include "hda/model.h"
+#include "hda/analysis.h"
 #include "hda/plugin.h"
 
 #define HDA_VERSION "0.1.0"

@@ -145,6 +145,10 @@ struct hda_plugins;
 int hda_model_from_config(const hda_config *cfg, const struct hda_plugins *plugins,
                           hda_model **out);
 
+/* Global DOF indices (-1 where fixed) of element e's local vector for a field
+ * mask, in the ordering of hda_local_size(); returns the local size. */
+int hda_model_element_dofs(const hda_model *m, int e, unsigned fields, int *map);
+
 /* Element of x (m), clamped to [0, ne-1], and the local coordinate in it. */
 int hda_model_element_at(const hda_model *m, double x, double *xi);
 

@@ -7,6 +7,7 @@
 #include <stdio.h>
 #include "hda/config.h"
 #include "hda/model.h"
+#include "hda/analysis.h"
 
 #ifdef __cplusplus
 extern "C" {
@@ -67,6 +68,24 @@ typedef struct hda_host {
     void (*frf_ws_free)(hda_frf_ws *ws);
     int (*frf_solve)(hda_frf_ws *ws, double f_hz, int closed_loop, const double complex *F,
                      double complex *u);
+    /* model geometry and post-processing */
+    int (*element_dofs)(const hda_model *m, int e, unsigned fields, int *map);
+    int (*element_at)(const hda_model *m, double x, double *xi);
+    void (*point_force)(const hda_model *m, double x, double *F);
+    int (*energy_elements)(const hda_model *m, double f_hz, const double *u, double *U);
+    int (*mode_lobes)(const hda_model *m, double f_hz, const double *u, hda_peak_def def,
+                      double energy_fraction, hda_lobe **lobes, int *nlobes);
+    int (*frf_point)(const hda_model *m, int closed_loop, double x_in, double x_out, int nf,
+                     const double *f_hz, double complex *H);
+    /* loss factors */
+    int (*loss_mse)(const hda_model *m, double f_hz, const double *phi, double *eta,
+                    double *layer_fraction);
+    int (*loss_complex)(const hda_model *m, double f0, const double *phi0, double *f_hz,
+                        double *eta, double complex *phi_out);
+    int (*loss_half_power)(const hda_model *m, int closed_loop, double x_in, double x_out,
+                           double f_lo, double f_hi, hda_half_power *out);
+    int (*mode_at_own_frequency)(const hda_model *m, int r, double f_guess, double *f_hz,
+                                 double *phi);
 } hda_host;
 
 /* A damping method.  Every slot after `summary` may be NULL. */
