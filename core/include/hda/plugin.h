@@ -108,6 +108,13 @@ typedef struct hda_method {
     int (*patch_assemble)(void *state, hda_patch *patch, hda_build *b);
     /* Writes the patch's own keys as YAML at the given indent (layouts). */
     int (*patch_write)(void *state, void *patch, FILE *out, int indent);
+    /* Called on the assembled model before any analysis: validates what needs
+     * the whole model (stability of a loop, HDA_ENUMERIC when unstable) and
+     * may tune the patch's own settings (patch->state is the plugin's). */
+    int (*patch_check)(void *state, hda_patch *patch, const hda_model *m);
+    /* Writes the patch's analysis results for `hda analyze`: a text block, or
+     * with json set the members of a JSON object (no braces). */
+    int (*patch_report)(void *state, hda_patch *patch, const hda_model *m, FILE *out, int json);
 } hda_method;
 
 /* The one symbol a plugin exports. */
