@@ -1,0 +1,14 @@
+/* A plugin claiming ABI 0, from before the ABI was versioned. */
+#include "hda/plugin.h"
+
+const hda_method *hda_plugin_entry(void);
+
+static const hda_method method = {
+    .abi = 0,
+    .size = sizeof method,
+    .name = "test-abi-old",
+    .version = "0.9",
+    .summary = "Built for plugin ABI 0",
+};
+
+const hda_method *hda_plugin_entry(void) { return &method; }

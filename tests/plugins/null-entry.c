@@ -1,0 +1,6 @@
+/* A plugin whose entry point hands back no table. */
+#include "hda/plugin.h"
+
+const hda_method *hda_plugin_entry(void);
+
+const hda_method *hda_plugin_entry(void) { return NULL; }

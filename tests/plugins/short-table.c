@@ -1,0 +1,15 @@
+/* A plugin whose table size stops before `summary`, shorter than ABI 1 allows. */
+#include <stddef.h>
+#include "hda/plugin.h"
+
+const hda_method *hda_plugin_entry(void);
+
+static const hda_method method = {
+    .abi = HDA_ABI_VERSION,
+    .size = offsetof(hda_method, summary),
+    .name = "test-short",
+    .version = "1",
+    .summary = "Never read: the size does not cover it",
+};
+
+const hda_method *hda_plugin_entry(void) { return &method; }
