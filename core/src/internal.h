@@ -12,4 +12,12 @@ int hda_build_add(hda_build *b, int term, int element, unsigned fields, const do
 int hda_build_loop(hda_build *b, const double *B, const double *C, hda_gain_fn gain, void *data);
 void hda_build_mass(hda_build *b, double kg);
 
+/* Strain energy 1/2 Re(m_t) u^T S_t u of each stiffness term (nterm). */
+int hda_energy_terms(const hda_model *m, double f_hz, const double *u, double *Ut);
+
+/* x^T K(f) x (unconjugated) summed element by element, free of the
+ * cancellation of the assembled product on fine meshes. */
+int hda_stiffness_form(const hda_model *m, double f_hz, const double complex *x,
+                       double complex *out);
+
 #endif
