@@ -116,6 +116,8 @@ static hda_method *normalised_copy(const hda_method *m)
  * set->plugin[i].method points to, until hda_plugins_unload(). */
 int hda_plugins_load_file(hda_plugins *set, const char *file)
 {
+    if (!set || !file || !*file)
+        return hda_error(HDA_EPLUGIN, "no plugin file given");
     struct stat st;
     if (stat(file, &st) != 0) {
         if (errno == ENOENT)
