@@ -27,7 +27,32 @@ char *cli_plugin_path(const hda_cli *cli);
 /* Prints "hda: <message>" for the last error and returns the exit status. */
 int cli_fail(int status);
 
+/* Loads the config file and builds its model with the loaded plugins, calling
+ * each patch's check.  Returns an exit status; on success the caller frees
+ * *cfg and *model (hda_model_free, hda_config_free). */
+int cli_load_model(hda_cli *cli, const char *file, hda_config **cfg, hda_model **model);
+/* The same beam without its patches (for bare-beam comparisons). */
+int cli_bare_model(const hda_config *cfg, hda_model **model);
+
+/* Opens -o FILE or returns stdout; NULL (after a message) when it cannot. */
+FILE *cli_output(const hda_cli *cli);
+void cli_close_output(FILE *out);
+
+/* Writes s as a JSON string literal. */
+void cli_json_string(FILE *out, const char *s);
+
+/* Parses the options every file command shares (--json, --csv, -o, --help)
+ * plus extra ones; handler gets the other options.  Returns the index of the
+ * first operand, or -1 after a usage message (exit status 2), or -2 after
+ * --help (exit status 0). */
+typedef int (*cli_opt_handler)(hda_cli *cli, int opt, const char *arg, void *data);
+struct option;
+int cli_parse(hda_cli *cli, int argc, char **argv, const char *usage,
+              const struct option *extra, const char *extra_short, cli_opt_handler handler,
+              void *data);
+
 /* Subcommands: argv[0] is the subcommand's name. */
+int cmd_analyze(hda_cli *cli, int argc, char **argv);
 int cmd_modes(hda_cli *cli, int argc, char **argv);
 int cmd_frf(hda_cli *cli, int argc, char **argv);
 int cmd_plugins(hda_cli *cli, int argc, char **argv);

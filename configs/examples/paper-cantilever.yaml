@@ -1,0 +1,19 @@
+# The cantilever of the paper's §3 (THEORY.md §8): an aluminium beam
+# 286.8 x 40 x 2 mm, clamped at x = 0, disturbed near the root and measured at
+# the tip.  `hda design` chooses the damping for the first three modes.
+hda: 1
+name: Paper example cantilever
+beam:
+  length: 286.8 mm
+  width: 40 mm
+  thickness: 2 mm
+  material: Al-6082
+  boundary: clamped-free
+mesh:
+  elements: 120
+analysis:
+  modes: 4
+  temperature: 20 degC
+  force_at: 0.02
+  response_at: 1.0
+  band: [1 Hz, 1000 Hz]

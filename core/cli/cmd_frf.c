@@ -1,0 +1,140 @@
+/* `hda frf`: the receptance between the config's force and response points
+ * on a logarithmic frequency grid, open or closed loop. */
+#include <getopt.h>
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+#include "cli.h"
+
+#define USAGE                                                                                \
+    "Usage: hda frf [--csv|--json] [--points N] [--band LO HI] [--open] [-o FILE] beam.yaml\n" \
+    "\nReceptance w(response_at) / F(force_at) in m/N on a logarithmic grid over\n"          \
+    "analysis.band, with every active loop closed unless --open.  CSV columns:\n"            \
+    "frequency_hz, magnitude_m_per_n, phase_deg.\n"                                          \
+    "\n  --points N   grid points (default 400, at most 1000000)\n"                          \
+    "  --band LO HI  override analysis.band, in Hz (units allowed: '2 kHz')\n"               \
+    "  --open        open loop (controllers off)\n"                                          \
+    "  --json        {\"frf\": [{\"frequency_hz\", \"magnitude_m_per_n\", \"phase_deg\"}]}\n"   \
+    "  -o FILE       write to FILE\n"
+
+typedef struct frf_opts {
+    long points;
+    int open;
+    const char *band[2];
+} frf_opts;
+
+static int frf_opt(hda_cli *cli, int opt, const char *arg, void *data)
+{
+    frf_opts *o = data;
+    if (opt == 'n') {
+        char *end;
+        o->points = strtol(arg, &end, 10);
+        if (*end || o->points < 2 || o->points > 1000000) {
+            fprintf(stderr, "hda frf: --points expects a whole number from 2 to 1000000, got "
+                    "'%s'\n", arg);
+            return -1;
+        }
+        return 0;
+    }
+    if (opt == 'O') {
+        o->open = 1;
+        return 0;
+    }
+    if (opt == 'b') {
+        o->band[0] = arg;
+        return 0;
+    }
+    return -1;
+}
+
+int cmd_frf(hda_cli *cli, int argc, char **argv)
+{
+    frf_opts o = {400, 0, {NULL, NULL}};
+    static const struct option extra[] = {{"points", required_argument, NULL, 'n'},
+                                          {"open", no_argument, NULL, 'O'},
+                                          {"band", required_argument, NULL, 'b'},
+                                          {NULL, 0, NULL, 0}};
+    int first = cli_parse(cli, argc, argv, USAGE, extra, "", frf_opt, &o);
+    if (first < 0)
+        return first == -2 ? 0 : HDA_EINPUT;
+    /* --band takes two values: the second is the next operand. */
+    if (o.band[0]) {
+        if (first >= argc) {
+            fprintf(stderr, "hda frf: --band needs two frequencies\n%s", USAGE);
+            return HDA_EINPUT;
+        }
+        o.band[1] = argv[first++];
+    }
+    if (argc - first != 1) {
+        fprintf(stderr, "hda frf: expected one config file\n%s", USAGE);
+        return HDA_EINPUT;
+    }
+    double band[2];
+    hda_config *cfg;
+    hda_model *m;
+    int rc = cli_load_model(cli, argv[first], &cfg, &m);
+    if (rc)
+        return rc;
+    band[0] = cfg->analysis.band[0];
+    band[1] = cfg->analysis.band[1];
+    for (int k = 0; k < 2 && o.band[0]; k++) {
+        char why[160];
+        if (hda_unit_parse(o.band[k], HDA_DIM_FREQUENCY, &band[k], why, sizeof why) ||
+            !(band[k] > 0)) {
+            fprintf(stderr, "hda frf: --band: '%s' is not a positive frequency%s%s\n", o.band[k],
+                    *why ? ": " : "", why);
+            rc = HDA_EINPUT;
+        }
+    }
+    if (!rc && !(band[1] > band[0])) {
+        fprintf(stderr, "hda frf: --band: %g Hz is not below %g Hz\n", band[0], band[1]);
+        rc = HDA_EINPUT;
+    }
+    double *f = NULL;
+    double complex *H = NULL;
+    if (!rc) {
+        f = malloc((size_t)o.points * sizeof *f);
+        H = malloc((size_t)o.points * sizeof *H);
+        if (!f || !H)
+            rc = cli_fail(hda_error(HDA_ENOMEM, "out of memory for %ld points", o.points));
+    }
+    if (!rc) {
+        for (long k = 0; k < o.points; k++)
+            f[k] = band[0] * pow(band[1] / band[0], (double)k / (o.points - 1));
+        const double L = cfg->beam.length;
+        rc = hda_frf_point(m, !o.open, cfg->analysis.force_at * L, cfg->analysis.response_at * L,
+                           (int)o.points, f, H);
+        for (long k = 0; !rc && k < o.points; k++)
+            if (!isfinite(cabs(H[k])))
+                rc = hda_error(HDA_ENUMERIC, "the response at %g Hz is not finite", f[k]);
+        if (rc)
+            rc = cli_fail(rc);
+    }
+    if (!rc) {
+        FILE *out = cli_output(cli);
+        if (!out) {
+            rc = HDA_EINPUT;
+        } else {
+            if (cli->json)
+                fputs("{\"frf\": [", out);
+            else
+                fputs("frequency_hz,magnitude_m_per_n,phase_deg\n", out);
+            for (long k = 0; k < o.points; k++) {
+                double mag = cabs(H[k]), ph = carg(H[k]) * 180 / M_PI;
+                if (cli->json)
+                    fprintf(out, "%s\n  {\"frequency_hz\": %.9g, \"magnitude_m_per_n\": %.9g, "
+                            "\"phase_deg\": %.6g}", k ? "," : "", f[k], mag, ph);
+                else
+                    fprintf(out, "%.9g,%.9g,%.6g\n", f[k], mag, ph);
+            }
+            if (cli->json)
+                fputs("]}\n", out);
+            cli_close_output(out);
+        }
+    }
+    free(f);
+    free(H);
+    hda_model_free(m);
+    hda_config_free(cfg);
+    return rc;
+}

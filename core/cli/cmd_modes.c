@@ -1,0 +1,180 @@
+/* `hda modes`: eigenfrequencies, mode kinds and strain-energy lobes/peaks. */
+#include <getopt.h>
+#include <stdlib.h>
+#include <string.h>
+#include "cli.h"
+
+#define USAGE                                                                              \
+    "Usage: hda modes [--json] [--modes N] [--peaks lobe|energy] [-o FILE] beam.yaml\n"    \
+    "\nEigenfrequencies of the beam with its patches, each mode's kind (bending, axial,\n" \
+    "rigid) and its strain-energy lobes: stretches between curvature zeros.  A lobe\n"     \
+    "whose maximum sits at a clamped or sliding end is a boundary lobe; the others are\n"  \
+    "strain-energy peaks, ranked by the energy they hold.  Spans are in x/L.\n"            \
+    "\n  --modes N       bending modes to report (default: analysis.modes)\n"              \
+    "  --peaks DEF     peak length: lobe (whole lobe) or energy (the central part\n"       \
+    "                  holding analysis.peak_energy of the lobe's energy)\n"               \
+    "  --json          machine output\n  -o FILE         write to FILE\n"
+
+typedef struct modes_opts {
+    int modes;
+    int peak_def; /* -1: from the config */
+} modes_opts;
+
+static int modes_opt(hda_cli *cli, int opt, const char *arg, void *data)
+{
+    modes_opts *o = data;
+    if (opt == 'n') {
+        char *end;
+        long v = strtol(arg, &end, 10);
+        if (*end || v < 1 || v > 50) {
+            fprintf(stderr, "hda modes: --modes expects a whole number from 1 to 50, got '%s'\n",
+                    arg);
+            return -1;
+        }
+        o->modes = (int)v;
+        return 0;
+    }
+    if (opt == 'p') {
+        if (!strcmp(arg, "lobe"))
+            o->peak_def = HDA_PEAK_LOBE;
+        else if (!strcmp(arg, "energy"))
+            o->peak_def = HDA_PEAK_ENERGY;
+        else {
+            fprintf(stderr, "hda modes: --peaks expects lobe or energy, got '%s'\n", arg);
+            return -1;
+        }
+        return 0;
+    }
+    return -1;
+}
+
+static void print_text(FILE *out, const hda_config *cfg, const hda_model *m, const hda_modes *md,
+                       hda_lobe **lobes, const int *nl)
+{
+    fprintf(out, "%s: %.1f x %.1f x %.2f mm %s, %s-%s, %d elements, %d DOFs\n", cfg->name,
+            cfg->beam.length * 1e3, cfg->beam.width * 1e3, cfg->beam.thickness * 1e3,
+            cfg->beam.material->name, hda_bc_name(cfg->beam.bc[0]), hda_bc_name(cfg->beam.bc[1]),
+            m->ne, m->ndof);
+    fprintf(out, "%4s  %-8s %13s  %4s  %-13s %7s %7s  %s\n", "mode", "kind", "frequency", "lobe",
+            "span (x/L)", "max at", "energy", "peak");
+    int index = 0;
+    for (int i = 0; i < md->n; i++) {
+        char idx[16] = "-";
+        if (md->kind[i] == HDA_MODE_BENDING)
+            snprintf(idx, sizeof idx, "%d", ++index);
+        fprintf(out, "%4s  %-8s %10.3f Hz", idx, hda_mode_kind_name(md->kind[i]), md->freq_hz[i]);
+        if (md->kind[i] != HDA_MODE_BENDING || !lobes[i]) {
+            fputc('\n', out);
+            continue;
+        }
+        for (int k = 0; k < nl[i]; k++) {
+            const hda_lobe *lb = &lobes[i][k];
+            if (k > 0)
+                fprintf(out, "%28s", "");
+            fprintf(out, "  %4d  %.3f-%.3f   %7.3f %6.1f%%  ", k + 1, lb->x0, lb->x1, lb->x_max,
+                    100 * lb->energy);
+            if (lb->boundary)
+                fputs("boundary lobe\n", out);
+            else
+                fprintf(out, "peak %d: %.3f-%.3f\n", lb->rank, lb->peak[0], lb->peak[1]);
+        }
+    }
+}
+
+static void print_json(FILE *out, const hda_modes *md, hda_lobe **lobes, const int *nl)
+{
+    fputs("{\"modes\": [", out);
+    int index = 0;
+    for (int i = 0; i < md->n; i++) {
+        fprintf(out, "%s\n  {", i ? "," : "");
+        if (md->kind[i] == HDA_MODE_BENDING)
+            fprintf(out, "\"index\": %d, ", ++index);
+        fprintf(out, "\"kind\": \"%s\", \"frequency_hz\": %.9g", hda_mode_kind_name(md->kind[i]),
+                md->freq_hz[i]);
+        if (md->kind[i] == HDA_MODE_BENDING && lobes[i]) {
+            fputs(", \"lobes\": [", out);
+            for (int k = 0; k < nl[i]; k++) {
+                const hda_lobe *lb = &lobes[i][k];
+                fprintf(out, "%s{\"span\": [%.6g, %.6g], \"max_at\": %.6g, \"energy\": %.6g, "
+                        "\"boundary\": %s}", k ? ", " : "", lb->x0, lb->x1, lb->x_max,
+                        lb->energy, lb->boundary ? "true" : "false");
+            }
+            fputs("], \"peaks\": [", out);
+            int first = 1;
+            for (int rank = 1; rank <= nl[i]; rank++)
+                for (int k = 0; k < nl[i]; k++) {
+                    const hda_lobe *lb = &lobes[i][k];
+                    if (lb->boundary || lb->rank != rank)
+                        continue;
+                    fprintf(out, "%s{\"rank\": %d, \"span\": [%.6g, %.6g], \"max_at\": %.6g, "
+                            "\"energy\": %.6g}", first ? "" : ", ", rank, lb->peak[0],
+                            lb->peak[1], lb->x_max, lb->energy);
+                    first = 0;
+                }
+            fputc(']', out);
+        }
+        fputc('}', out);
+    }
+    fputs("]}\n", out);
+}
+
+int cmd_modes(hda_cli *cli, int argc, char **argv)
+{
+    modes_opts o = {0, -1};
+    static const struct option extra[] = {{"modes", required_argument, NULL, 'n'},
+                                          {"peaks", required_argument, NULL, 'p'},
+                                          {NULL, 0, NULL, 0}};
+    int first = cli_parse(cli, argc, argv, USAGE, extra, "", modes_opt, &o);
+    if (first < 0)
+        return first == -2 ? 0 : HDA_EINPUT;
+    if (argc - first != 1) {
+        fprintf(stderr, "hda modes: expected one config file\n%s", USAGE);
+        return HDA_EINPUT;
+    }
+    hda_config *cfg;
+    hda_model *m;
+    int rc = cli_load_model(cli, argv[first], &cfg, &m);
+    if (rc)
+        return rc;
+    const int nmodes = o.modes ? o.modes : cfg->analysis.modes;
+    const hda_peak_def def = o.peak_def >= 0 ? (hda_peak_def)o.peak_def : cfg->analysis.peak_def;
+    /* The moduli are evaluated at the first mode's own frequency (they matter only
+     * with frequency-dependent cores; `hda analyze` iterates per mode). */
+    hda_modes *md = NULL;
+    double f1 = 0;
+    double *phi = malloc((size_t)m->ndof * sizeof *phi);
+    rc = phi ? hda_mode_at_own_frequency(m, 1, 0, &f1, phi) : hda_error(HDA_ENOMEM, "out of memory");
+    if (!rc)
+        rc = hda_modes_solve(m, f1, nmodes, &md);
+    free(phi);
+    hda_lobe **lobes = md ? calloc((size_t)md->n, sizeof *lobes) : NULL;
+    int *nl = md ? calloc((size_t)md->n, sizeof *nl) : NULL;
+    if (!rc && (!lobes || !nl))
+        rc = hda_error(HDA_ENOMEM, "out of memory");
+    for (int i = 0; !rc && i < md->n; i++)
+        if (md->kind[i] == HDA_MODE_BENDING)
+            rc = hda_mode_lobes(m, md->f_ref, md->phi + (size_t)i * m->ndof, def,
+                                cfg->analysis.peak_energy, &lobes[i], &nl[i]);
+    if (!rc) {
+        FILE *out = cli_output(cli);
+        if (!out)
+            rc = HDA_EINPUT;
+        else {
+            if (cli->json)
+                print_json(out, md, lobes, nl);
+            else
+                print_text(out, cfg, m, md, lobes, nl);
+            cli_close_output(out);
+        }
+    } else {
+        rc = cli_fail(rc);
+    }
+    for (int i = 0; md && lobes && i < md->n; i++)
+        free(lobes[i]);
+    free(lobes);
+    free(nl);
+    hda_modes_free(md);
+    hda_model_free(m);
+    hda_config_free(cfg);
+    return rc;
+}

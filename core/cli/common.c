@@ -1,0 +1,125 @@
+/* What every file-reading subcommand shares: option parsing, loading a config
+ * and its model, output files, JSON strings. */
+#include <errno.h>
+#include <getopt.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include "cli.h"
+
+int cli_parse(hda_cli *cli, int argc, char **argv, const char *usage,
+              const struct option *extra, const char *extra_short, cli_opt_handler handler,
+              void *data)
+{
+    struct option opts[32];
+    int n = 0;
+    opts[n++] = (struct option){"json", no_argument, NULL, 'j'};
+    opts[n++] = (struct option){"csv", no_argument, NULL, 'c'};
+    opts[n++] = (struct option){"output", required_argument, NULL, 'o'};
+    opts[n++] = (struct option){"help", no_argument, NULL, 'h'};
+    for (const struct option *o = extra; o && o->name && n < 31; o++)
+        opts[n++] = *o;
+    opts[n] = (struct option){NULL, 0, NULL, 0};
+    char shorts[64];
+    snprintf(shorts, sizeof shorts, "+o:h%s", extra_short ? extra_short : "");
+    optind = 1;
+    opterr = 0;
+    int c;
+    while ((c = getopt_long(argc, argv, shorts, opts, NULL)) != -1) {
+        switch (c) {
+        case 'j': cli->json = 1; break;
+        case 'c': cli->csv = 1; break;
+        case 'o': cli->output = optarg; break;
+        case 'h': fputs(usage, stdout); return -2;
+        case '?':
+        case ':':
+            fprintf(stderr, "hda %s: %s option '%s'\n%s", argv[0],
+                    c == ':' ? "missing argument to" : "unknown", argv[optind - 1], usage);
+            return -1;
+        default:
+            if (!handler || handler(cli, c, optarg, data)) {
+                fprintf(stderr, "%s", usage);
+                return -1;
+            }
+        }
+    }
+    return optind;
+}
+
+int cli_bare_model(const hda_config *cfg, hda_model **model)
+{
+    const hda_material *mat = cfg->beam.material;
+    hda_beam bm = {cfg->beam.length, cfg->beam.width, cfg->beam.thickness, mat->youngs_modulus,
+                   mat->density, mat->loss_factor, {cfg->beam.bc[0], cfg->beam.bc[1]}};
+    hda_model *m = NULL;
+    int rc = hda_model_new(&bm, cfg->analysis.temperature, &m);
+    if (!rc && !(rc = hda_model_mesh(m, cfg->mesh.elements)))
+        rc = hda_model_assemble(m);
+    if (rc) {
+        hda_model_free(m);
+        return rc;
+    }
+    m->cfg = cfg;
+    *model = m;
+    return HDA_OK;
+}
+
+int cli_load_model(hda_cli *cli, const char *file, hda_config **cfg, hda_model **model)
+{
+    *cfg = NULL;
+    *model = NULL;
+    int rc = hda_config_load(file, cli->datadir, cfg);
+    if (rc)
+        return cli_fail(rc);
+    if ((rc = hda_model_from_config(*cfg, &cli->plugins, model))) {
+        hda_config_free(*cfg);
+        *cfg = NULL;
+        return cli_fail(rc);
+    }
+    hda_model *m = *model;
+    for (int p = 0; p < m->npatch; p++) {
+        hda_patch *pt = &m->patch[p];
+        if (pt->method->patch_check && (rc = pt->method->patch_check(pt->method_state, pt, m))) {
+            hda_model_free(m);
+            hda_config_free(*cfg);
+            *model = NULL;
+            *cfg = NULL;
+            return cli_fail(rc);
+        }
+    }
+    return HDA_OK;
+}
+
+FILE *cli_output(const hda_cli *cli)
+{
+    if (!cli->output || !strcmp(cli->output, "-"))
+        return stdout;
+    FILE *f = fopen(cli->output, "w");
+    if (!f)
+        fprintf(stderr, "hda: cannot write %s: %s\n", cli->output, strerror(errno));
+    return f;
+}
+
+void cli_close_output(FILE *out)
+{
+    if (out && out != stdout)
+        fclose(out);
+    else if (out)
+        fflush(out);
+}
+
+void cli_json_string(FILE *out, const char *s)
+{
+    fputc('"', out);
+    for (const unsigned char *p = (const unsigned char *)s; p && *p; p++) {
+        if (*p == '"' || *p == '\\')
+            fprintf(out, "\\%c", *p);
+        else if (*p == '\n')
+            fputs("\\n", out);
+        else if (*p < 0x20)
+            fprintf(out, "\\u%04x", *p);
+        else
+            fputc(*p, out);
+    }
+    fputc('"', out);
+}
