@@ -9,7 +9,9 @@ OPT     ?= -O2
 CFLAGS  ?= $(OPT) -g
 WARN    := -Wall -Wextra -Wshadow -Wstrict-prototypes -Wmissing-prototypes -Wno-unused-parameter
 CPPFLAGS += -Icore/include -DHDA_PREFIX='"$(PREFIX)"' -D_GNU_SOURCE
-ALLCFLAGS = -std=c11 -fPIC $(WARN) $(CFLAGS) $(SANITIZE)
+# -fcx-limited-range: complex products and quotients as plain arithmetic; the
+# default inf/NaN-safe library calls cost a third of a complex band solve.
+ALLCFLAGS = -std=c11 -fPIC -fcx-limited-range $(WARN) $(CFLAGS) $(SANITIZE)
 LDLIBS_CORE = -lyaml -llapacke -llapack -lblas -larpack -ldl -lm
 LDFLAGS += $(SANITIZE)
 
@@ -87,9 +89,12 @@ check-asan:
 check-valgrind: all $(UNIT_BIN) $(TPLUG_SO)
 	@HDA_VALGRIND=1 sh tests/run.sh $(BUILD)
 
-$(BUILD)/bench/bench: bench/bench.c $(LIBHDA) $(PLUGIN_SO)
+# The benchmark links libhda like any client; the plugins' parts (bench_*.c)
+# call their plugin's functions compiled in, as the unit tests do.
+BENCH_SRC := $(wildcard bench/*.c)
+$(BUILD)/bench/bench: $(BENCH_SRC) bench/bench.h $(LIBHDA) $(PLUGIN_SO)
 	@mkdir -p $(dir $@)
-	$(CC) $(CPPFLAGS) $(ALLCFLAGS) $< -o $@ -L$(BUILD)/lib -lhda -Wl,-rpath,'$$ORIGIN/../lib' -lm
+	$(CC) $(CPPFLAGS) $(ALLCFLAGS) $(BENCH_SRC) -o $@ -L$(BUILD)/lib -lhda -Wl,-rpath,'$$ORIGIN/../lib' -lm
 
 bench: all $(BUILD)/bench/bench
 	$(BUILD)/bench/bench

@@ -53,9 +53,26 @@ typedef struct solve_ws {
     double *tmp;
 } solve_ws;
 
-static int chol_solve(const solve_ws *w, double *x)
+/* Solves (U^T U) x = b with the band Cholesky factor of dpbtrf.  Written out
+ * rather than calling dpbtrs because the two band triangular solves are tiny
+ * and OpenBLAS spent more time scheduling threads for them than solving. */
+static void chol_solve(const solve_ws *w, double *x)
 {
-    return LAPACKE_dpbtrs(LAPACK_COL_MAJOR, 'U', w->n, w->kd, 1, w->chol, w->kd + 1, x, w->n);
+    const int n = w->n, kd = w->kd, ld = kd + 1;
+    const double *U = w->chol;
+    for (int j = 0; j < n; j++) { /* U^T y = b */
+        const double *col = U + (size_t)j * ld + kd - j;
+        double s = x[j];
+        for (int i = j - kd > 0 ? j - kd : 0; i < j; i++)
+            s -= col[i] * x[i];
+        x[j] = s / col[j];
+    }
+    for (int j = n - 1; j >= 0; j--) { /* U x = y */
+        const double *col = U + (size_t)j * ld + kd - j;
+        const double xj = x[j] /= col[j];
+        for (int i = j - kd > 0 ? j - kd : 0; i < j; i++)
+            x[i] -= col[i] * xj;
+    }
 }
 
 /* Dense fallback for models too small for Lanczos. */
@@ -82,7 +99,10 @@ static int lanczos(const hda_band *K, const hda_band *M, double sigma, int nev, 
 {
     const int n = K->n, kd = K->kd, ld = kd + 1;
     solve_ws w = {n, kd, malloc((size_t)ld * n * sizeof(double)), M, NULL};
-    const int ncv = n < 2 * nev + 20 ? n : 2 * nev + 20;
+    /* ARPACK's recommended minimum 2 nev + 1 Lanczos vectors: more vectors
+     * cost more per restart than the restarts they save here (measured:
+     * 0.31 ms against 0.7 ms with 2 nev + 20 at 100 elements). */
+    const int ncv = n < 2 * nev + 1 ? n : 2 * nev + 1;
     const int lworkl = ncv * (ncv + 8);
     double *resid = calloc((size_t)n, sizeof *resid);
     double *v = malloc((size_t)n * ncv * sizeof *v);
@@ -97,7 +117,7 @@ static int lanczos(const hda_band *K, const hda_band *M, double sigma, int nev, 
     }
     for (size_t k = 0; k < (size_t)ld * n; k++)
         w.chol[k] = K->ab[k] - sigma * M->ab[k];
-    int info = LAPACKE_dpbtrf(LAPACK_COL_MAJOR, 'U', n, kd, w.chol, ld);
+    int info = LAPACKE_dpbtrf_work(LAPACK_COL_MAJOR, 'U', n, kd, w.chol, ld);
     if (info) {
         rc = hda_error(HDA_ENUMERIC, "K - sigma M is not positive definite (pivot %d): the "
                        "stiffness is not positive semi-definite", info);
@@ -254,9 +274,9 @@ int hda_modes_solve(const hda_model *m, double f_ref, int nbending, hda_modes **
         rc = hda_error(HDA_ENOMEM, "out of memory for the modes");
         goto fail;
     }
-    /* Room for rigid and axial modes below the wanted bending ones; grow
-     * until enough elastic bending modes are in. */
-    int nev = nbending + 4, got = 0, last = -1;
+    /* One spare mode; when rigid or axial modes crowd the wanted bending ones
+     * out, ask for twice as many until enough elastic bending modes are in. */
+    int nev = nbending + 1, got = 0, last = -1;
     for (;;) {
         const int dense = nev >= n - 1 || n <= 40;
         const int nv = dense ? n : nev;

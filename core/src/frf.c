@@ -74,7 +74,7 @@ static int lu_factor(hda_frf_ws *ws)
             ws->G[2 * kd + i - j + (size_t)j * ldg] = a; /* A(i, j) */
             ws->G[2 * kd + j - i + (size_t)i * ldg] = a; /* A(j, i) */
         }
-    int info = LAPACKE_zgbtrf(LAPACK_COL_MAJOR, n, n, kd, kd, (lapack_complex_double *)ws->G, ldg,
+    int info = LAPACKE_zgbtrf_work(LAPACK_COL_MAJOR, n, n, kd, kd, (lapack_complex_double *)ws->G, ldg,
                               ws->ipiv);
     return info ? hda_error(HDA_ENUMERIC, "the dynamic stiffness is singular (undamped "
                             "resonance hit exactly?)") : HDA_OK;
@@ -114,10 +114,10 @@ int hda_frf_solve(hda_frf_ws *ws, double f_hz, int closed_loop, const double com
         use_lu = 1;
     }
     if (use_lu) {
-        LAPACKE_zgbtrs(LAPACK_COL_MAJOR, 'N', n, kd, kd, 1, (lapack_complex_double *)ws->G,
+        LAPACKE_zgbtrs_work(LAPACK_COL_MAJOR, 'N', n, kd, kd, 1, (lapack_complex_double *)ws->G,
                        3 * kd + 1, ws->ipiv, (lapack_complex_double *)u, n);
         if (nl)
-            LAPACKE_zgbtrs(LAPACK_COL_MAJOR, 'N', n, kd, kd, nl, (lapack_complex_double *)ws->G,
+            LAPACKE_zgbtrs_work(LAPACK_COL_MAJOR, 'N', n, kd, kd, nl, (lapack_complex_double *)ws->G,
                            3 * kd + 1, ws->ipiv, (lapack_complex_double *)ws->Y, n);
     } else {
         hda_zsbtrs(n, kd, ws->Z, 1, u);
@@ -144,7 +144,7 @@ int hda_frf_solve(hda_frf_ws *ws, double f_hz, int closed_loop, const double com
             ws->S[i + (size_t)j * nl] = (i == j ? 1.0 : 0.0) - g * cy;
         }
     }
-    int info = LAPACKE_zgesv(LAPACK_COL_MAJOR, nl, 1, (lapack_complex_double *)ws->S, nl,
+    int info = LAPACKE_zgesv_work(LAPACK_COL_MAJOR, nl, 1, (lapack_complex_double *)ws->S, nl,
                              ws->spiv, (lapack_complex_double *)ws->c, nl);
     if (info)
         return hda_error(HDA_ENUMERIC, "the closed loop is singular at %.6g Hz", f_hz);

@@ -225,9 +225,10 @@ int hda_model_mesh(hda_model *m, int min_elements)
             m->elem_fields[i] |= pt->fields;
     }
     if (ne > 1000)
-        hda_warn("%d elements: beyond about 1000 the round-off in the assembled fourth-order "
-                 "stiffness (about eps*N^4) exceeds the discretisation error; a coarser mesh is "
-                 "more accurate", ne);
+        hda_warn("%d elements: beyond about 1000 the round-off of solves with the assembled "
+                 "fourth-order stiffness (about eps*N^4 relative) exceeds the discretisation "
+                 "error; frequencies stay accurate (they are refined element by element), "
+                 "responses do not: a coarser mesh is more accurate", ne);
     return number_dofs(m);
 }
 
