@@ -1,0 +1,493 @@
+/* The config keys the core owns (DESIGN.md "Config"): read, checked against
+ * physics and the schema, with defaults filled in; plugin blocks are kept as
+ * nodes for their plugins. */
+#include <errno.h>
+#include <limits.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include "hda/config.h"
+#include "hda/error.h"
+#include "library.h"
+
+#define MAX_MODES 50
+#define MIN_ELEMENTS 8
+#define ELEMENTS_PER_MODE 4
+#define MAX_ELEMENTS 100000
+
+/* Frees cfg with its library, patches and document; NULL is allowed. */
+void hda_config_free(hda_config *cfg)
+{
+    if (!cfg)
+        return;
+    free(cfg->patch);
+    hda_library_free(cfg->lib);
+    hda_doc_free(cfg->doc);
+    free(cfg);
+}
+
+/* The name of a boundary condition ("clamped"); a static string. */
+const char *hda_bc_name(hda_bc bc)
+{
+    switch (bc) {
+    case HDA_BC_CLAMPED: return "clamped";
+    case HDA_BC_PINNED: return "pinned";
+    case HDA_BC_FREE: return "free";
+    case HDA_BC_SLIDING: return "sliding";
+    }
+    return "?";
+}
+
+/* Reads scalar n as a whole number in [lo, hi]; what names it in messages. */
+static int node_int(hda_node n, long lo, long hi, const char *what, long *out)
+{
+    const char *text = hda_node_scalar(n);
+    if (!text)
+        return hda_node_error(n, "expected %s (a whole number), got %s", what,
+                              hda_node_kind_of(n) == HDA_NODE_MAP   ? "a mapping"
+                              : hda_node_kind_of(n) == HDA_NODE_SEQ ? "a sequence"
+                                                                    : "nothing");
+    char *end;
+    errno = 0;
+    long v = strtol(text, &end, 10);
+    if (end == text || *end || errno)
+        return hda_node_error(n, "expected %s (a whole number), got '%s'", what, text);
+    if (v < lo || v > hi)
+        return hda_node_error(n, "%s must lie between %ld and %ld, got %ld", what, lo, hi, v);
+    *out = v;
+    return HDA_OK;
+}
+
+/* Copies a string value into a fixed buffer, refusing one that does not fit. */
+static int copy_name(hda_node n, const char *text, char *dst, size_t len)
+{
+    if (strlen(text) >= len)
+        return hda_node_error(n, "is longer than %zu characters", len - 1);
+    memcpy(dst, text, strlen(text) + 1);
+    return HDA_OK;
+}
+
+/* ---- Sections ---------------------------------------------------------- */
+
+static int parse_analysis(hda_config *cfg, hda_node root)
+{
+    static const char *const keys[] = {"modes", "temperature", "force_at", "response_at",
+                                       "band", "peaks", "peak_energy", NULL};
+    cfg->analysis.modes = 4;
+    cfg->analysis.temperature = 293.15;
+    cfg->analysis.force_at = 0.02;
+    cfg->analysis.response_at = 1.0;
+    cfg->analysis.band[0] = 1.0;
+    cfg->analysis.band[1] = 1000.0;
+    cfg->analysis.peak_def = HDA_PEAK_LOBE;
+    cfg->analysis.peak_energy = 0.9;
+
+    hda_node a = hda_node_get(root, "analysis");
+    if (!hda_node_present(a))
+        return HDA_OK;
+    int rc;
+    long modes = cfg->analysis.modes;
+    const char *peaks = NULL;
+    if ((rc = hda_node_check_keys(a, keys)))
+        return rc;
+    hda_node mn = hda_node_get(a, "modes");
+    if (hda_node_present(mn)) {
+        if ((rc = node_int(mn, 1, MAX_MODES, "the number of modes", &modes)))
+            return rc;
+        cfg->analysis.modes = (int)modes;
+    }
+    if ((rc = hda_cfg_number(a, "temperature", HDA_DIM_TEMPERATURE, 0,
+                             &cfg->analysis.temperature)) ||
+        (rc = hda_cfg_number(a, "force_at", HDA_DIM_NONE, HDA_FRACTION,
+                             &cfg->analysis.force_at)) ||
+        (rc = hda_cfg_number(a, "response_at", HDA_DIM_NONE, HDA_FRACTION,
+                             &cfg->analysis.response_at)))
+        return rc;
+
+    hda_node band = hda_node_get(a, "band");
+    if (hda_node_present(band)) {
+        double b[2];
+        int n;
+        if (hda_node_kind_of(band) != HDA_NODE_SEQ || hda_node_len(band) != 2)
+            return hda_node_error(band, "expected two frequencies [low, high], "
+                                        "e.g. [1 Hz, 1000 Hz]");
+        if ((rc = hda_cfg_numbers(a, "band", HDA_DIM_FREQUENCY, HDA_POSITIVE, b, 2, &n)))
+            return rc;
+        if (!(b[0] < b[1]))
+            return hda_node_error(band, "the band must run from low to high, got %g Hz to "
+                                        "%g Hz", b[0], b[1]);
+        cfg->analysis.band[0] = b[0];
+        cfg->analysis.band[1] = b[1];
+    }
+
+    if ((rc = hda_cfg_string(a, "peaks", 0, &peaks)))
+        return rc;
+    if (peaks) {
+        if (!strcmp(peaks, "lobe"))
+            cfg->analysis.peak_def = HDA_PEAK_LOBE;
+        else if (!strcmp(peaks, "energy"))
+            cfg->analysis.peak_def = HDA_PEAK_ENERGY;
+        else
+            return hda_node_error(hda_node_get(a, "peaks"), "unknown peak definition '%s'; "
+                                  "expected lobe or energy", peaks);
+    }
+    if ((rc = hda_cfg_number(a, "peak_energy", HDA_DIM_NONE, HDA_POSITIVE,
+                             &cfg->analysis.peak_energy)))
+        return rc;
+    if (cfg->analysis.peak_energy > 1)
+        return hda_node_error(hda_node_get(a, "peak_energy"), "is a fraction of the lobe's "
+                              "energy and must not exceed 1, got %g",
+                              cfg->analysis.peak_energy);
+    return HDA_OK;
+}
+
+/* Parses "<left>-<right>" into bc[2]. */
+static int parse_boundary(hda_node n, const char *text, hda_bc bc[2])
+{
+    static const char *const names[] = {"clamped", "pinned", "free", "sliding"};
+    const char *dash = strchr(text, '-');
+    int found = 0;
+    if (dash) {
+        size_t l0 = (size_t)(dash - text);
+        const char *right = dash + 1;
+        for (int i = 0; i < 4; i++) {
+            if (strlen(names[i]) == l0 && !strncmp(text, names[i], l0)) {
+                bc[0] = (hda_bc)i;
+                found |= 1;
+            }
+            if (!strcmp(right, names[i])) {
+                bc[1] = (hda_bc)i;
+                found |= 2;
+            }
+        }
+    }
+    if (found == 3)
+        return HDA_OK;
+    return hda_node_error(n, "unknown boundary '%s'; expected <left>-<right> with each "
+                          "side clamped, pinned, free or sliding (e.g. clamped-free)", text);
+}
+
+static int parse_beam(hda_config *cfg, hda_node root)
+{
+    static const char *const keys[] = {"length", "width", "thickness", "material",
+                                       "boundary", NULL};
+    hda_node b = hda_node_get(root, "beam");
+    int rc;
+    const char *boundary;
+    if (!hda_node_present(b))
+        return hda_node_error(root, "missing required key 'beam'");
+    if ((rc = hda_node_check_keys(b, keys)) ||
+        (rc = hda_cfg_number(b, "length", HDA_DIM_LENGTH, HDA_REQUIRED | HDA_POSITIVE,
+                             &cfg->beam.length)) ||
+        (rc = hda_cfg_number(b, "width", HDA_DIM_LENGTH, HDA_REQUIRED | HDA_POSITIVE,
+                             &cfg->beam.width)) ||
+        (rc = hda_cfg_number(b, "thickness", HDA_DIM_LENGTH, HDA_REQUIRED | HDA_POSITIVE,
+                             &cfg->beam.thickness)) ||
+        (rc = hda_cfg_string(b, "boundary", HDA_REQUIRED, &boundary)) ||
+        (rc = parse_boundary(hda_node_get(b, "boundary"), boundary, cfg->beam.bc)))
+        return rc;
+    hda_node mat = hda_node_get(b, "material");
+    if (!hda_node_present(mat))
+        return hda_node_error(b, "missing required key 'material'");
+    if ((rc = hda_library_resolve(cfg->lib, mat, 0, &cfg->beam.material)))
+        return rc;
+    cfg->beam.node = b;
+    return HDA_OK;
+}
+
+static int parse_mesh(hda_config *cfg, hda_node root)
+{
+    static const char *const keys[] = {"elements", NULL};
+    int modes = cfg->analysis.modes;
+    int need = ELEMENTS_PER_MODE * modes > MIN_ELEMENTS ? ELEMENTS_PER_MODE * modes
+                                                          : MIN_ELEMENTS;
+    /* Ten elements per mode keep Hermite-cubic frequencies well inside 0.1 %. */
+    cfg->mesh.elements = 10 * modes > 40 ? 10 * modes : 40;
+
+    hda_node m = hda_node_get(root, "mesh");
+    if (!hda_node_present(m))
+        return HDA_OK;
+    int rc = hda_node_check_keys(m, keys);
+    if (rc)
+        return rc;
+    hda_node e = hda_node_get(m, "elements");
+    if (!hda_node_present(e))
+        return HDA_OK;
+    long n;
+    if ((rc = node_int(e, 1, MAX_ELEMENTS, "the number of elements", &n)))
+        return rc;
+    if (n < need)
+        return hda_node_error(e, "mesh too coarse: %ld elements for %d mode%s; at least %d "
+                              "are needed (%d, and %d per mode)", n, modes,
+                              modes == 1 ? "" : "s", need, MIN_ELEMENTS, ELEMENTS_PER_MODE);
+    cfg->mesh.elements = (int)n;
+    return HDA_OK;
+}
+
+/* Reads one end of a span: a plain number is x/L, a length is divided by L. */
+static int span_end(hda_node n, double length, double *out)
+{
+    const char *text = hda_node_scalar(n);
+    double v;
+    if (!text)
+        return hda_node_error(n, "expected a position (x/L, or a length such as '110 mm')");
+    if (hda_unit_parse(text, HDA_DIM_NONE, &v, NULL, 0) == HDA_OK) {
+        if (!(v >= 0 && v <= 1))
+            return hda_node_error(n, "position %s lies outside the beam: a plain number is "
+                                  "x/L and must lie between 0 and 1", text);
+    } else {
+        char why[400];
+        if (hda_unit_parse(text, HDA_DIM_LENGTH, &v, why, sizeof why))
+            return hda_node_error(n, "expected a position (x/L, or a length such as "
+                                  "'110 mm'): %s", why);
+        v /= length;
+        /* A length equal to the beam's may differ from it by rounding. */
+        if (v > 1 && v < 1 + 1e-12)
+            v = 1;
+        if (!(v >= 0 && v <= 1))
+            return hda_node_error(n, "position %s lies outside the beam (0 to %g mm)", text,
+                                  length * 1e3);
+    }
+    *out = v;
+    return HDA_OK;
+}
+
+static int parse_patches(hda_config *cfg, hda_node root)
+{
+    hda_node ps = hda_node_get(root, "patches");
+    if (!hda_node_present(ps))
+        return HDA_OK;
+    if (hda_node_kind_of(ps) != HDA_NODE_SEQ)
+        return hda_node_error(ps, "expected a sequence of patches (each '- method: ...')");
+    int n = hda_node_len(ps);
+    if (n == 0)
+        return HDA_OK;
+    cfg->patch = calloc((size_t)n, sizeof *cfg->patch);
+    if (!cfg->patch)
+        return hda_error(HDA_ENOMEM, "out of memory reading patches");
+    for (int i = 0; i < n; i++) {
+        hda_node p = hda_node_at(ps, i);
+        hda_patch_cfg *pc = &cfg->patch[i];
+        int rc;
+        if ((rc = hda_node_expect_map(p, "a patch (a mapping with method, span, ...)")) ||
+            (rc = hda_cfg_string(p, "method", HDA_REQUIRED, &pc->method)))
+            return rc;
+        hda_node span = hda_node_get(p, "span");
+        if (!hda_node_present(span))
+            return hda_node_error(p, "missing required key 'span'");
+        if (hda_node_kind_of(span) != HDA_NODE_SEQ || hda_node_len(span) != 2)
+            return hda_node_error(span, "expected two positions [start, end], as x/L "
+                                        "(e.g. [0.38, 0.64]) or lengths");
+        for (int k = 0; k < 2; k++)
+            if ((rc = span_end(hda_node_at(span, k), cfg->beam.length, &pc->span[k])))
+                return rc;
+        if (!(pc->span[0] < pc->span[1]))
+            return hda_node_error(span, "a span must run from start to end along the beam, "
+                                  "got %g to %g (x/L)", pc->span[0], pc->span[1]);
+        pc->node = p;
+        cfg->npatch = i + 1;
+    }
+    return HDA_OK;
+}
+
+static int parse_targets(hda_config *cfg, hda_node d)
+{
+    hda_node t = hda_node_get(d, "targets");
+    int n = 0;
+    if (!hda_node_present(t)) {
+        int m = cfg->analysis.modes < HDA_MAX_TARGETS ? cfg->analysis.modes : HDA_MAX_TARGETS;
+        for (int i = 0; i < m; i++)
+            cfg->design.target[i] = i + 1;
+        cfg->design.ntarget = m;
+        return HDA_OK;
+    }
+    int seq = hda_node_kind_of(t) == HDA_NODE_SEQ;
+    int count = seq ? hda_node_len(t) : 1;
+    if (hda_node_kind_of(t) == HDA_NODE_MAP || count == 0)
+        return hda_node_error(t, "expected a list of mode numbers, e.g. [1, 2, 3]");
+    if (count > HDA_MAX_TARGETS)
+        return hda_node_error(t, "at most %d target modes, got %d", HDA_MAX_TARGETS, count);
+    for (int i = 0; i < count; i++) {
+        hda_node item = seq ? hda_node_at(t, i) : t;
+        long v;
+        int rc = node_int(item, 1, HDA_MAX_TARGETS, "a target mode number", &v);
+        if (rc)
+            return rc;
+        for (int j = 0; j < n; j++)
+            if (cfg->design.target[j] == (int)v)
+                return hda_node_error(item, "mode %ld is listed twice", v);
+        cfg->design.target[n++] = (int)v;
+    }
+    cfg->design.ntarget = n;
+    return HDA_OK;
+}
+
+static int parse_design(hda_config *cfg, hda_node root)
+{
+    static const char *const keys[] = {"targets", "rulebook", "budget", "amplitude", "methods",
+                                       NULL};
+    hda_node d = hda_node_get(root, "design");
+    int rc;
+    snprintf(cfg->design.rulebook, sizeof cfg->design.rulebook, "paper-2020");
+    cfg->design.budget_transducer = 1;
+    cfg->design.node = d;
+    cfg->design.methods = hda_node_get(d, "methods");
+    cfg->design.present = hda_node_present(d);
+    if (cfg->design.present && (rc = hda_node_check_keys(d, keys)))
+        return rc;
+    if ((rc = parse_targets(cfg, d)))
+        return rc;
+    if (!cfg->design.present)
+        return HDA_OK;
+
+    const char *rulebook = NULL;
+    if ((rc = hda_cfg_string(d, "rulebook", 0, &rulebook)))
+        return rc;
+    if (rulebook && (rc = copy_name(hda_node_get(d, "rulebook"), rulebook, cfg->design.rulebook,
+                                    sizeof cfg->design.rulebook)))
+        return rc;
+
+    hda_node budget = hda_node_get(d, "budget");
+    if (hda_node_present(budget)) {
+        const char *text = hda_node_scalar(budget);
+        if (text && !strcmp(text, "transducer")) {
+            cfg->design.budget_transducer = 1;
+        } else {
+            char why[400];
+            if (!text || hda_unit_parse(text, HDA_DIM_MASS, &cfg->design.budget_kg, why,
+                                        sizeof why))
+                return hda_node_error(budget, "expected 'transducer' or a mass such as "
+                                      "'8 g'%s%s", text ? ": " : "", text ? why : "");
+            if (!(cfg->design.budget_kg > 0))
+                return hda_node_error(budget, "must be positive, got '%s'", text);
+            cfg->design.budget_transducer = 0;
+        }
+    }
+
+    hda_node amp = hda_node_get(d, "amplitude");
+    if (hda_node_present(amp)) {
+        if ((rc = hda_node_expect_map(amp, "a mapping of mode number to tip amplitude, "
+                                           "e.g. {1: 1 mm, 2: 0.3 mm}")))
+            return rc;
+        for (int i = 0; i < hda_node_len(amp); i++) {
+            hda_node v;
+            const char *key = hda_node_key_at(amp, i, &v);
+            char *end;
+            errno = 0;
+            long mode = strtol(key, &end, 10);
+            if (end == key || *end || errno || mode < 1 || mode > HDA_MAX_TARGETS)
+                return hda_node_error(v, "'%s' is not a mode number (a whole number from 1 "
+                                      "to %d)", key, HDA_MAX_TARGETS);
+            if ((rc = hda_node_number(v, HDA_DIM_LENGTH, HDA_REQUIRED | HDA_POSITIVE,
+                                      &cfg->design.amplitude[mode])))
+                return rc;
+        }
+    }
+
+    if (hda_node_present(cfg->design.methods) &&
+        (rc = hda_node_expect_map(cfg->design.methods, "a mapping of method names to their "
+                                                       "settings")))
+        return rc;
+    return HDA_OK;
+}
+
+/* ---- Loading ------------------------------------------------------------ */
+
+/* The base name of path without a .yaml/.yml extension, into buf. */
+static void default_name(const char *path, char *buf, size_t len)
+{
+    const char *base = strrchr(path, '/');
+    base = base ? base + 1 : path;
+    size_t n = strlen(base);
+    if (n > 5 && !strcmp(base + n - 5, ".yaml"))
+        n -= 5;
+    else if (n > 4 && !strcmp(base + n - 4, ".yml"))
+        n -= 4;
+    if (n >= len)
+        n = len - 1;
+    memcpy(buf, base, n);
+    buf[n] = '\0';
+}
+
+/* Builds a config from a loaded document, which it takes over (freed on
+ * failure too). */
+static int config_from_doc(hda_doc *doc, const char *datadir, hda_config **out)
+{
+    static const char *const keys[] = {"hda", "name", "materials", "transducers", "beam",
+                                       "mesh", "analysis", "patches", "design", NULL};
+    hda_config *cfg = calloc(1, sizeof *cfg);
+    if (!cfg) {
+        hda_doc_free(doc);
+        return hda_error(HDA_ENOMEM, "out of memory loading a config");
+    }
+    cfg->doc = doc;
+    hda_node root = hda_doc_root(doc);
+    long version = 0;
+    const char *name = NULL;
+    int rc;
+    if (!hda_node_present(root)) {
+        rc = hda_error(HDA_EINPUT, "%s: the config is empty", hda_doc_file(doc));
+        goto fail;
+    }
+    if ((rc = hda_node_check_keys(root, keys)))
+        goto fail;
+    hda_node vn = hda_node_get(root, "hda");
+    if (!hda_node_present(vn)) {
+        rc = hda_node_error(root, "missing required key 'hda' (the schema version: "
+                                  "write 'hda: 1')");
+        goto fail;
+    }
+    if ((rc = node_int(vn, LONG_MIN, LONG_MAX, "the schema version", &version)))
+        goto fail;
+    if (version != 1) {
+        rc = hda_node_error(vn, "unsupported schema version %ld (this hda reads 'hda: 1')",
+                            version);
+        goto fail;
+    }
+    if ((rc = hda_cfg_string(root, "name", 0, &name)))
+        goto fail;
+    if (name) {
+        if ((rc = copy_name(hda_node_get(root, "name"), name, cfg->name, sizeof cfg->name)))
+            goto fail;
+    } else {
+        default_name(hda_doc_file(doc), cfg->name, sizeof cfg->name);
+    }
+
+    if ((rc = hda_library_new(&cfg->lib)) ||
+        (datadir && (rc = hda_library_load(cfg->lib, datadir))) ||
+        (rc = hda_library_add_materials(cfg->lib, hda_node_get(root, "materials"), 0)) ||
+        (rc = hda_library_add_transducers(cfg->lib, hda_node_get(root, "transducers"), 0)) ||
+        (rc = parse_analysis(cfg, root)) || (rc = parse_beam(cfg, root)) ||
+        (rc = parse_mesh(cfg, root)) || (rc = parse_patches(cfg, root)) ||
+        (rc = parse_design(cfg, root)))
+        goto fail;
+    *out = cfg;
+    return HDA_OK;
+fail:
+    hda_config_free(cfg);
+    return rc;
+}
+
+/* Loads config file with the shipped libraries of datadir (NULL: none, only
+ * the config's own entries).  Returns HDA_OK and *out, which the caller frees
+ * with hda_config_free(), or HDA_EINPUT naming file:line:column and key. */
+int hda_config_load(const char *file, const char *datadir, hda_config **out)
+{
+    hda_doc *doc;
+    int rc = hda_doc_load(file, &doc);
+    if (rc)
+        return rc;
+    return config_from_doc(doc, datadir, out);
+}
+
+/* Same as hda_config_load() from text in memory; name is used in messages
+ * and as the default `name:`. */
+int hda_config_load_string(const char *text, const char *name, const char *datadir,
+                           hda_config **out)
+{
+    hda_doc *doc;
+    int rc = hda_doc_load_string(text, name, &doc);
+    if (rc)
+        return rc;
+    return config_from_doc(doc, datadir, out);
+}

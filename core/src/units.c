@@ -1,0 +1,296 @@
+/* Unit strings in configs: "286.8 mm", "3 MPa", "20 degC" parsed into SI by a
+ * hand-written table, with messages that name the dimensions involved. */
+#include <ctype.h>
+#include <stdarg.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <strings.h>
+#include "hda/config.h"
+#include "hda/error.h"
+
+/* One accepted unit symbol: SI value = number * scale + offset. */
+typedef struct unit {
+    const char *symbol;
+    hda_dim dim;
+    double scale, offset;
+} unit;
+
+#define PI_ 3.14159265358979323846
+#define MICRO "\u00B5" /* the micro sign most keyboards produce */
+#define MU "\u03BC"    /* the Greek letter mu, which looks the same */
+
+/* Every symbol is spelled out: a prefix parser would accept nonsense such as
+ * "kkg" or "mdegC", and the list is short enough to read. */
+static const unit units[] = {
+    {"m", HDA_DIM_LENGTH, 1, 0},
+    {"mm", HDA_DIM_LENGTH, 1e-3, 0},
+    {"cm", HDA_DIM_LENGTH, 1e-2, 0},
+    {"um", HDA_DIM_LENGTH, 1e-6, 0},
+    {MICRO "m", HDA_DIM_LENGTH, 1e-6, 0},
+    {MU "m", HDA_DIM_LENGTH, 1e-6, 0},
+    {"nm", HDA_DIM_LENGTH, 1e-9, 0},
+    {"in", HDA_DIM_LENGTH, 0.0254, 0},
+
+    {"Pa", HDA_DIM_PRESSURE, 1, 0},
+    {"kPa", HDA_DIM_PRESSURE, 1e3, 0},
+    {"MPa", HDA_DIM_PRESSURE, 1e6, 0},
+    {"GPa", HDA_DIM_PRESSURE, 1e9, 0},
+    /* 1 lbf/in^2 = 0.45359237 kg * 9.80665 m/s^2 / (0.0254 m)^2, exactly. */
+    {"psi", HDA_DIM_PRESSURE, 0.45359237 * 9.80665 / (0.0254 * 0.0254), 0},
+
+    {"kg/m^3", HDA_DIM_DENSITY, 1, 0},
+    {"kg/m3", HDA_DIM_DENSITY, 1, 0},
+    {"g/cm^3", HDA_DIM_DENSITY, 1e3, 0},
+    {"g/cm3", HDA_DIM_DENSITY, 1e3, 0},
+
+    {"K", HDA_DIM_TEMPERATURE, 1, 0},
+    {"degC", HDA_DIM_TEMPERATURE, 1, 273.15},
+    {"\u00B0C", HDA_DIM_TEMPERATURE, 1, 273.15},
+    {"degF", HDA_DIM_TEMPERATURE, 5.0 / 9.0, 273.15 - 32.0 * 5.0 / 9.0},
+    {"\u00B0F", HDA_DIM_TEMPERATURE, 5.0 / 9.0, 273.15 - 32.0 * 5.0 / 9.0},
+
+    {"Hz", HDA_DIM_FREQUENCY, 1, 0},
+    {"kHz", HDA_DIM_FREQUENCY, 1e3, 0},
+    {"MHz", HDA_DIM_FREQUENCY, 1e6, 0},
+    {"rad/s", HDA_DIM_FREQUENCY, 1.0 / (2.0 * PI_), 0},
+
+    {"F", HDA_DIM_CAPACITANCE, 1, 0},
+    {"uF", HDA_DIM_CAPACITANCE, 1e-6, 0},
+    {MICRO "F", HDA_DIM_CAPACITANCE, 1e-6, 0},
+    {MU "F", HDA_DIM_CAPACITANCE, 1e-6, 0},
+    {"nF", HDA_DIM_CAPACITANCE, 1e-9, 0},
+    {"pF", HDA_DIM_CAPACITANCE, 1e-12, 0},
+
+    {"kg", HDA_DIM_MASS, 1, 0},
+    {"g", HDA_DIM_MASS, 1e-3, 0},
+    {"mg", HDA_DIM_MASS, 1e-6, 0},
+
+    {"V", HDA_DIM_VOLTAGE, 1, 0},
+    {"mV", HDA_DIM_VOLTAGE, 1e-3, 0},
+    {"kV", HDA_DIM_VOLTAGE, 1e3, 0},
+
+    {"s", HDA_DIM_TIME, 1, 0},
+    {"ms", HDA_DIM_TIME, 1e-3, 0},
+    {"us", HDA_DIM_TIME, 1e-6, 0},
+    {MICRO "s", HDA_DIM_TIME, 1e-6, 0},
+    {MU "s", HDA_DIM_TIME, 1e-6, 0},
+    {"ns", HDA_DIM_TIME, 1e-9, 0},
+
+    {"C/N", HDA_DIM_CHARGE_PER_FORCE, 1, 0},
+    {"pC/N", HDA_DIM_CHARGE_PER_FORCE, 1e-12, 0},
+    {"m/V", HDA_DIM_CHARGE_PER_FORCE, 1, 0},
+    {"pm/V", HDA_DIM_CHARGE_PER_FORCE, 1e-12, 0},
+
+    {"m^2/N", HDA_DIM_COMPLIANCE, 1, 0},
+    {"m2/N", HDA_DIM_COMPLIANCE, 1, 0},
+
+    {"V*m/N", HDA_DIM_FIELD_PER_STRESS, 1, 0},
+    {"Vm/N", HDA_DIM_FIELD_PER_STRESS, 1, 0},
+    {"V\u00B7m/N", HDA_DIM_FIELD_PER_STRESS, 1, 0},
+    {"mV*m/N", HDA_DIM_FIELD_PER_STRESS, 1e-3, 0},
+    {"mV\u00B7m/N", HDA_DIM_FIELD_PER_STRESS, 1e-3, 0},
+
+    {"kg/m^2", HDA_DIM_AREAL_DENSITY, 1, 0},
+    {"kg/m2", HDA_DIM_AREAL_DENSITY, 1, 0},
+    {"g/m^2", HDA_DIM_AREAL_DENSITY, 1e-3, 0},
+    {"g/m2", HDA_DIM_AREAL_DENSITY, 1e-3, 0},
+
+    {"A", HDA_DIM_CURRENT, 1, 0},
+    {"mA", HDA_DIM_CURRENT, 1e-3, 0},
+};
+#define NUNITS (sizeof units / sizeof units[0])
+
+/* Below this a plain temperature is taken to be a forgotten "degC". */
+#define PLAIN_KELVIN_MIN 150.0
+
+static const struct {
+    const char *unit, *name;
+} dims[HDA_DIM_COUNT_] = {
+    [HDA_DIM_NONE] = {"", "plain number"},
+    [HDA_DIM_LENGTH] = {"m", "length"},
+    [HDA_DIM_PRESSURE] = {"Pa", "pressure"},
+    [HDA_DIM_DENSITY] = {"kg/m^3", "density"},
+    [HDA_DIM_TEMPERATURE] = {"K", "temperature"},
+    [HDA_DIM_FREQUENCY] = {"Hz", "frequency"},
+    [HDA_DIM_CAPACITANCE] = {"F", "capacitance"},
+    [HDA_DIM_MASS] = {"kg", "mass"},
+    [HDA_DIM_VOLTAGE] = {"V", "voltage"},
+    [HDA_DIM_TIME] = {"s", "time"},
+    [HDA_DIM_CHARGE_PER_FORCE] = {"C/N", "charge per force"},
+    [HDA_DIM_COMPLIANCE] = {"m^2/N", "compliance"},
+    [HDA_DIM_FIELD_PER_STRESS] = {"V*m/N", "field per stress"},
+    [HDA_DIM_AREAL_DENSITY] = {"kg/m^2", "areal density"},
+    [HDA_DIM_CURRENT] = {"A", "current"},
+};
+
+/* Returns the SI unit symbol of dim ("" for a plain number, "?" for an
+ * invalid dim); a static string, never freed. */
+const char *hda_dim_unit(hda_dim dim)
+{
+    return (unsigned)dim < HDA_DIM_COUNT_ ? dims[dim].unit : "?";
+}
+
+/* Returns the description of dim ("length"), for messages; a static string. */
+const char *hda_dim_name(hda_dim dim)
+{
+    return (unsigned)dim < HDA_DIM_COUNT_ ? dims[dim].name : "unknown dimension";
+}
+
+/* "a" or "an" before a dimension name, so messages read as sentences. */
+static const char *article(const char *word)
+{
+    return strchr("aeiou", word[0]) ? "an" : "a";
+}
+
+/* Records a failure of hda_unit_parse: the reason goes to why (if given) and
+ * through hda_error(); returns HDA_EINPUT. */
+static int fail(char *why, size_t whylen, const char *fmt, ...)
+    __attribute__((format(printf, 3, 4)));
+static int fail(char *why, size_t whylen, const char *fmt, ...)
+{
+    char buf[512];
+    va_list ap;
+    va_start(ap, fmt);
+    vsnprintf(buf, sizeof buf, fmt, ap);
+    va_end(ap);
+    if (why && whylen)
+        snprintf(why, whylen, "%s", buf);
+    return hda_error(HDA_EINPUT, "%s", buf);
+}
+
+/* Length of the decimal number at the start of s (sign, digits, optional
+ * fraction and exponent), 0 if there is none.  strtod alone would also take
+ * "inf", "nan" and hexadecimal, which a config should never contain. */
+static size_t number_span(const char *s)
+{
+    size_t i = 0, digits = 0;
+    if (s[i] == '+' || s[i] == '-')
+        i++;
+    while (isdigit((unsigned char)s[i]))
+        i++, digits++;
+    if (s[i] == '.') {
+        i++;
+        while (isdigit((unsigned char)s[i]))
+            i++, digits++;
+    }
+    if (!digits)
+        return 0;
+    if (s[i] == 'e' || s[i] == 'E') {
+        size_t j = i + 1;
+        if (s[j] == '+' || s[j] == '-')
+            j++;
+        if (isdigit((unsigned char)s[j])) {
+            while (isdigit((unsigned char)s[j]))
+                j++;
+            i = j;
+        }
+    }
+    return i;
+}
+
+/* Writes the comma-separated symbols of dim into buf (truncated to len). */
+static void list_units(hda_dim dim, char *buf, size_t len)
+{
+    size_t used = 0;
+    buf[0] = '\0';
+    for (size_t i = 0; i < NUNITS && used < len; i++) {
+        if (units[i].dim != dim)
+            continue;
+        int n = snprintf(buf + used, len - used, "%s%s", used ? ", " : "", units[i].symbol);
+        if (n < 0)
+            break;
+        used += (size_t)n;
+    }
+}
+
+/* Parses text into SI units of dimension dim.  Returns HDA_OK and sets *si,
+ * or HDA_EINPUT with a reason in why (whylen bytes, may be NULL) and in
+ * hda_errmsg(); *si is left unchanged on failure. */
+int hda_unit_parse(const char *text, hda_dim dim, double *si, char *why, size_t whylen)
+{
+    if ((unsigned)dim >= HDA_DIM_COUNT_)
+        return fail(why, whylen, "invalid dimension %d", (int)dim);
+    if (!text)
+        return fail(why, whylen, "no value given, expected %s %s", article(dims[dim].name),
+                    dims[dim].name);
+
+    const char *p = text;
+    while (*p == ' ' || *p == '\t')
+        p++;
+    if (!*p)
+        return fail(why, whylen, "empty value, expected %s %s", article(dims[dim].name),
+                    dims[dim].name);
+
+    size_t nlen = number_span(p);
+    if (!nlen)
+        return fail(why, whylen, "'%s' is not a number, expected %s %s%s%s%s", text,
+                    article(dims[dim].name), dims[dim].name, dim ? " (e.g. '2 " : "",
+                    dim ? dims[dim].unit : "", dim ? "')" : "");
+    char num[64];
+    if (nlen >= sizeof num)
+        return fail(why, whylen, "number '%.20s...' is too long", p);
+    memcpy(num, p, nlen);
+    num[nlen] = '\0';
+    double value = strtod(num, NULL);
+    if (!isfinite(value))
+        return fail(why, whylen, "'%s' is out of range", num);
+
+    /* The unit is what follows the number and optional blanks, up to
+     * trailing blanks. */
+    const char *u = p + nlen;
+    while (*u == ' ' || *u == '\t')
+        u++;
+    size_t ulen = strlen(u);
+    while (ulen && (u[ulen - 1] == ' ' || u[ulen - 1] == '\t'))
+        ulen--;
+
+    if (ulen == 0) {
+        if (dim == HDA_DIM_TEMPERATURE && value < PLAIN_KELVIN_MIN)
+            return fail(why, whylen,
+                        "a plain temperature is in kelvin and %s K is almost surely meant "
+                        "in degrees Celsius: write e.g. \"%s degC\"",
+                        num, num);
+        *si = value;
+        return HDA_OK;
+    }
+
+    char sym[32];
+    if (ulen >= sizeof sym || memchr(u, ' ', ulen) || memchr(u, '\t', ulen))
+        return fail(why, whylen, "unexpected text '%s' after the number in '%s'", u, text);
+    memcpy(sym, u, ulen);
+    sym[ulen] = '\0';
+
+    const unit *found = NULL, *nocase = NULL;
+    for (size_t i = 0; i < NUNITS; i++) {
+        if (strcmp(units[i].symbol, sym) == 0) {
+            found = &units[i];
+            break;
+        }
+        if (!nocase && units[i].dim == dim && strcasecmp(units[i].symbol, sym) == 0)
+            nocase = &units[i];
+    }
+    if (!found) {
+        char known[256];
+        if (dim == HDA_DIM_NONE)
+            return fail(why, whylen, "unknown unit '%s' in '%s', expected a plain number", sym,
+                        text);
+        if (nocase)
+            return fail(why, whylen, "unknown unit '%s' in '%s' (units are case-sensitive: "
+                        "did you mean '%s'?)", sym, text, nocase->symbol);
+        list_units(dim, known, sizeof known);
+        return fail(why, whylen, "unknown unit '%s' in '%s'; %s %s takes %s", sym, text,
+                    article(dims[dim].name), dims[dim].name, known);
+    }
+    if (found->dim != dim)
+        return fail(why, whylen, "unit '%s' is %s %s, expected %s %s", sym,
+                    article(dims[found->dim].name), dims[found->dim].name,
+                    article(dims[dim].name), dims[dim].name);
+
+    double v = value * found->scale + found->offset;
+    if (dim == HDA_DIM_TEMPERATURE && !(v > 0))
+        return fail(why, whylen, "temperature '%s' is at or below absolute zero", text);
+    *si = v;
+    return HDA_OK;
+}

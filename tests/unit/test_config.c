@@ -1,0 +1,1013 @@
+/* Configs, located YAML nodes and the material library: every class of input
+ * error with its exact file:line:column and key path, the defaults, and the
+ * complex moduli of each material model. */
+#include <complex.h>
+#include <stdlib.h>
+#include <string.h>
+#include <unistd.h>
+#include "hda/hda.h"
+#include "unit.h"
+
+/* A valid beam occupying lines 1-7; tests append from line 8 on. */
+#define BEAM                                                                             \
+    "hda: 1\n"                                                                           \
+    "beam:\n"                                                                            \
+    "  length: 286.8 mm\n"                                                               \
+    "  width: 40 mm\n"                                                                   \
+    "  thickness: 2 mm\n"                                                                \
+    "  material: Al-6082\n"                                                              \
+    "  boundary: clamped-free\n"
+
+/* The beam with one key's line replaced (for beam-level errors on line 4+). */
+#define BEAM_WITH(length, width, thickness, material, boundary)                          \
+    "hda: 1\n"                                                                           \
+    "beam:\n"                                                                            \
+    "  length: " length "\n"                                                             \
+    "  width: " width "\n"                                                               \
+    "  thickness: " thickness "\n"                                                       \
+    "  material: " material "\n"                                                         \
+    "  boundary: " boundary "\n"
+
+/* Loads yaml (named t.yaml) with the shipped library; the caller frees. */
+static hda_config *load(const char *yaml)
+{
+    hda_config *cfg = NULL;
+    int rc = hda_config_load_string(yaml, "t.yaml", unit_datadir(), &cfg);
+    if (rc)
+        fprintf(stderr, "  unexpected failure: %s\n", hda_errmsg());
+    CU_ASSERT_EQUAL_FATAL(rc, HDA_OK);
+    return cfg;
+}
+
+/* Checks that yaml fails with HDA_EINPUT, that the message starts with where
+ * ("t.yaml:4:10: beam.width: ") and that what follows somewhere after it. */
+static void fails(const char *yaml, const char *where, const char *what, int line)
+{
+    hda_config *cfg = NULL;
+    int rc = hda_config_load_string(yaml, "t.yaml", unit_datadir(), &cfg);
+    const char *msg = hda_errmsg();
+    int at = strncmp(msg, where, strlen(where)) == 0;
+    int says = at && strstr(msg + strlen(where), what) != NULL;
+    if (rc != HDA_EINPUT || !at || !says)
+        fprintf(stderr, "  test_config.c:%d: status %d, message\n    \"%s\"\n  want \"%s...%s\"\n",
+                line, rc, msg, where, what);
+    CU_ASSERT_EQUAL(rc, HDA_EINPUT);
+    CU_ASSERT_PTR_NULL(cfg);
+    CU_ASSERT(at);
+    CU_ASSERT(says);
+    hda_config_free(cfg);
+}
+#define FAILS(yaml, where, what) fails((yaml), (where), (what), __LINE__)
+
+/* ---- Valid configs -------------------------------------------------------- */
+
+static const char full[] =
+    "hda: 1\n"
+    "name: Paper example cantilever\n"
+    "materials:\n"
+    "  my-steel: {youngs_modulus: 207 GPa, density: 7850, loss_factor: 0.001}\n"
+    "  my-core:  {model: constant, shear_modulus: 0.69 MPa, loss_factor: 0.6, density: 968}\n"
+    "transducers:\n"
+    "  my-pzt: {length: 40 mm}\n"
+    "beam:\n"
+    "  length: 286.8 mm\n"
+    "  width: 40 mm\n"
+    "  thickness: 2 mm\n"
+    "  material: Al-6082\n"
+    "  boundary: clamped-free\n"
+    "mesh:\n"
+    "  elements: 120\n"
+    "analysis:\n"
+    "  modes: 4\n"
+    "  temperature: 25 degC\n"
+    "  force_at: 0.03\n"
+    "  response_at: 0.95\n"
+    "  band: [2 Hz, 2 kHz]\n"
+    "  peaks: energy\n"
+    "  peak_energy: 0.85\n"
+    "patches:\n"
+    "  - method: cld\n"
+    "    span: [0.38, 0.64]\n"
+    "    core: {material: ISD112, thickness: 0.254 mm}\n"
+    "    constraining: {material: Al-6082, thickness: 0.5 mm}\n"
+    "  - method: piezo-ad\n"
+    "    span: [17.208 mm, 0.26]\n"
+    "    transducer: P-876.A12\n"
+    "    controller: {law: ppf, mode: 1, cutoff: 23.8 Hz, gain: 4, damping: 0.3}\n"
+    "design:\n"
+    "  targets: [1, 2, 3]\n"
+    "  rulebook: paper-2021\n"
+    "  budget: 8 g\n"
+    "  amplitude: {1: 1 mm, 2: 0.3 mm}\n"
+    "  methods:\n"
+    "    cld:\n"
+    "      cores: [ISD113, ISD112, C-1002-01, C-1002-03]\n";
+
+static void test_full_config(void)
+{
+    hda_config *cfg = load(full);
+    CU_ASSERT_STRING_EQUAL(cfg->name, "Paper example cantilever");
+    UNIT_REL(cfg->beam.length, 0.2868, 1e-14);
+    UNIT_REL(cfg->beam.width, 0.040, 1e-14);
+    UNIT_REL(cfg->beam.thickness, 0.002, 1e-14);
+    CU_ASSERT_STRING_EQUAL(cfg->beam.material->name, "Al-6082");
+    UNIT_REL(cfg->beam.material->youngs_modulus, 70e9, 1e-14);
+    CU_ASSERT_EQUAL(cfg->beam.bc[0], HDA_BC_CLAMPED);
+    CU_ASSERT_EQUAL(cfg->beam.bc[1], HDA_BC_FREE);
+    CU_ASSERT_EQUAL(hda_node_line(cfg->beam.node), 9);
+    CU_ASSERT_EQUAL(cfg->mesh.elements, 120);
+    CU_ASSERT_EQUAL(cfg->analysis.modes, 4);
+    UNIT_REL(cfg->analysis.temperature, 298.15, 1e-14);
+    UNIT_REL(cfg->analysis.force_at, 0.03, 1e-14);
+    UNIT_REL(cfg->analysis.response_at, 0.95, 1e-14);
+    UNIT_REL(cfg->analysis.band[0], 2, 1e-14);
+    UNIT_REL(cfg->analysis.band[1], 2000, 1e-14);
+    CU_ASSERT_EQUAL(cfg->analysis.peak_def, HDA_PEAK_ENERGY);
+    UNIT_REL(cfg->analysis.peak_energy, 0.85, 1e-14);
+
+    CU_ASSERT_EQUAL_FATAL(cfg->npatch, 2);
+    CU_ASSERT_STRING_EQUAL(cfg->patch[0].method, "cld");
+    UNIT_REL(cfg->patch[0].span[0], 0.38, 1e-14);
+    UNIT_REL(cfg->patch[0].span[1], 0.64, 1e-14);
+    CU_ASSERT_STRING_EQUAL(cfg->patch[1].method, "piezo-ad");
+    UNIT_REL(cfg->patch[1].span[0], 0.06, 1e-12);
+    UNIT_REL(cfg->patch[1].span[1], 0.26, 1e-14);
+    CU_ASSERT_STRING_EQUAL(cfg->patch[1].node.path, "patches[1]");
+    CU_ASSERT_EQUAL(hda_node_line(cfg->patch[1].node), 29);
+
+    /* What a plugin does with its patch: resolve the core by name. */
+    hda_node core = hda_node_get(hda_node_get(cfg->patch[0].node, "core"), "material");
+    CU_ASSERT_STRING_EQUAL(core.path, "patches[0].core.material");
+    const hda_material *m = NULL;
+    CU_ASSERT_EQUAL(hda_library_resolve(cfg->lib, core, 1, &m), HDA_OK);
+    CU_ASSERT_PTR_EQUAL(m, hda_library_material(cfg->lib, "ISD112"));
+    double thick = 0;
+    CU_ASSERT_EQUAL(hda_cfg_number(hda_node_get(cfg->patch[0].node, "core"), "thickness",
+                                   HDA_DIM_LENGTH, HDA_REQUIRED | HDA_POSITIVE, &thick),
+                    HDA_OK);
+    UNIT_REL(thick, 0.254e-3, 1e-14);
+
+    CU_ASSERT(cfg->design.present);
+    CU_ASSERT_EQUAL(cfg->design.ntarget, 3);
+    CU_ASSERT_EQUAL(cfg->design.target[0], 1);
+    CU_ASSERT_EQUAL(cfg->design.target[2], 3);
+    CU_ASSERT_STRING_EQUAL(cfg->design.rulebook, "paper-2021");
+    CU_ASSERT_EQUAL(cfg->design.budget_transducer, 0);
+    UNIT_REL(cfg->design.budget_kg, 0.008, 1e-14);
+    UNIT_REL(cfg->design.amplitude[1], 1e-3, 1e-14);
+    UNIT_REL(cfg->design.amplitude[2], 0.3e-3, 1e-14);
+    CU_ASSERT_EQUAL(cfg->design.amplitude[3], 0);
+    CU_ASSERT_EQUAL(hda_node_kind_of(cfg->design.methods), HDA_NODE_MAP);
+    CU_ASSERT_STRING_EQUAL(cfg->design.methods.path, "design.methods");
+    CU_ASSERT_EQUAL(hda_node_len(hda_node_get(hda_node_get(cfg->design.methods, "cld"),
+                                              "cores")), 4);
+
+    /* The config's own library entries sit beside the shipped ones. */
+    const hda_material *ms = hda_library_material(cfg->lib, "my-steel");
+    CU_ASSERT_PTR_NOT_NULL_FATAL(ms);
+    UNIT_REL(ms->youngs_modulus, 207e9, 1e-14);
+    UNIT_REL(ms->loss_factor, 1e-3, 1e-14);
+    CU_ASSERT_STRING_EQUAL(ms->source, "");
+    const hda_material *mc = hda_library_material(cfg->lib, "my-core");
+    CU_ASSERT_PTR_NOT_NULL_FATAL(mc);
+    CU_ASSERT_EQUAL(mc->model, HDA_VE_CONSTANT);
+    UNIT_REL(mc->youngs_modulus, 3 * 0.69e6, 1e-14);
+    CU_ASSERT(hda_node_present(hda_library_transducer(cfg->lib, "P-876.A12")));
+    hda_node mine = hda_library_transducer(cfg->lib, "my-pzt");
+    CU_ASSERT_EQUAL(hda_node_line(mine), 7);
+    CU_ASSERT_PTR_NOT_NULL(strstr(hda_library_transducer_names(cfg->lib),
+                                  "P-876.A12, PIC255-plate, PZT-5A-plate, my-pzt"));
+    CU_ASSERT_PTR_NOT_NULL(strstr(hda_library_material_names(cfg->lib), "my-steel, my-core"));
+    CU_ASSERT(!hda_node_present(hda_library_transducer(cfg->lib, "P-999")));
+    CU_ASSERT_PTR_NULL(hda_library_material(cfg->lib, "P-999"));
+    hda_config_free(cfg);
+}
+
+static void test_defaults(void)
+{
+    hda_config *cfg = load(BEAM);
+    CU_ASSERT_STRING_EQUAL(cfg->name, "t");
+    CU_ASSERT_EQUAL(cfg->analysis.modes, 4);
+    UNIT_REL(cfg->analysis.temperature, 293.15, 1e-15);
+    UNIT_REL(cfg->analysis.force_at, 0.02, 1e-15);
+    UNIT_REL(cfg->analysis.response_at, 1.0, 1e-15);
+    UNIT_REL(cfg->analysis.band[0], 1, 1e-15);
+    UNIT_REL(cfg->analysis.band[1], 1000, 1e-15);
+    CU_ASSERT_EQUAL(cfg->analysis.peak_def, HDA_PEAK_LOBE);
+    UNIT_REL(cfg->analysis.peak_energy, 0.9, 1e-15);
+    CU_ASSERT(cfg->mesh.elements >= 16);
+    CU_ASSERT_EQUAL(cfg->npatch, 0);
+    CU_ASSERT_PTR_NULL(cfg->patch);
+    CU_ASSERT_EQUAL(cfg->design.present, 0);
+    CU_ASSERT_EQUAL(cfg->design.ntarget, 4);
+    CU_ASSERT_EQUAL(cfg->design.target[3], 4);
+    CU_ASSERT_STRING_EQUAL(cfg->design.rulebook, "paper-2020");
+    CU_ASSERT_EQUAL(cfg->design.budget_transducer, 1);
+    CU_ASSERT(!hda_node_present(cfg->design.methods));
+    hda_config_free(cfg);
+
+    /* Modes drive the default targets and the default mesh. */
+    cfg = load(BEAM "analysis: {modes: 7}\ndesign: {rulebook: paper-2020}\n");
+    CU_ASSERT_EQUAL(cfg->design.ntarget, 7);
+    CU_ASSERT(cfg->design.present);
+    CU_ASSERT(cfg->mesh.elements >= 28);
+    hda_config_free(cfg);
+}
+
+static void test_spans_and_boundaries(void)
+{
+    hda_config *cfg = load(BEAM_WITH("400 mm", "40 mm", "2 mm", "steel", "pinned-sliding")
+                           "patches:\n"
+                           "  - {method: cld, span: [100 mm, 20 cm]}\n"
+                           "  - {method: cld, span: [0, 400 mm]}\n"
+                           "  - {method: x, span: [0.5, 1]}\n");
+    CU_ASSERT_EQUAL(cfg->beam.bc[0], HDA_BC_PINNED);
+    CU_ASSERT_EQUAL(cfg->beam.bc[1], HDA_BC_SLIDING);
+    CU_ASSERT_EQUAL_FATAL(cfg->npatch, 3);
+    UNIT_REL(cfg->patch[0].span[0], 0.25, 1e-14);
+    UNIT_REL(cfg->patch[0].span[1], 0.5, 1e-14);
+    CU_ASSERT_EQUAL(cfg->patch[1].span[0], 0);
+    CU_ASSERT_EQUAL(cfg->patch[1].span[1], 1);
+    UNIT_REL(cfg->beam.material->youngs_modulus, 207e9, 1e-14);
+    hda_config_free(cfg);
+
+    cfg = load(BEAM_WITH("1 m", "1 in", "1 mm", "Al-6061", "free-clamped"));
+    CU_ASSERT_EQUAL(cfg->beam.bc[0], HDA_BC_FREE);
+    CU_ASSERT_EQUAL(cfg->beam.bc[1], HDA_BC_CLAMPED);
+    UNIT_REL(cfg->beam.width, 0.0254, 1e-14);
+    hda_config_free(cfg);
+
+    CU_ASSERT_STRING_EQUAL(hda_bc_name(HDA_BC_CLAMPED), "clamped");
+    CU_ASSERT_STRING_EQUAL(hda_bc_name(HDA_BC_PINNED), "pinned");
+    CU_ASSERT_STRING_EQUAL(hda_bc_name(HDA_BC_FREE), "free");
+    CU_ASSERT_STRING_EQUAL(hda_bc_name(HDA_BC_SLIDING), "sliding");
+    CU_ASSERT_STRING_EQUAL(hda_bc_name((hda_bc)9), "?");
+}
+
+static void test_overrides_and_inline(void)
+{
+    hda_config *cfg = load("hda: 1\n"
+                           "materials:\n"
+                           "  Al-6082: {youngs_modulus: 71 GPa, density: 2710}\n"
+                           "beam:\n"
+                           "  length: 1 m\n"
+                           "  width: 1 cm\n"
+                           "  thickness: 1 mm\n"
+                           "  material: {youngs_modulus: 3 GPa, density: 1200, loss_factor: 0.02}\n"
+                           "  boundary: free-free\n");
+    const hda_material *al = hda_library_material(cfg->lib, "Al-6082");
+    UNIT_REL(al->youngs_modulus, 71e9, 1e-14);
+    UNIT_REL(al->density, 2710, 1e-14);
+    CU_ASSERT_EQUAL(al->loss_factor, 0);
+    const hda_material *b = cfg->beam.material;
+    UNIT_REL(b->youngs_modulus, 3e9, 1e-14);
+    CU_ASSERT_STRING_EQUAL(b->name, "beam.material");
+    /* Resolving the same inline node again gives the same material. */
+    const hda_material *again = NULL;
+    CU_ASSERT_EQUAL(hda_library_resolve(cfg->lib, hda_node_get(cfg->beam.node, "material"), 0,
+                                        &again), HDA_OK);
+    CU_ASSERT_PTR_EQUAL(again, b);
+    /* ... and asking for a viscoelastic one from it is refused. */
+    CU_ASSERT_EQUAL(hda_library_resolve(cfg->lib, hda_node_get(cfg->beam.node, "material"), 1,
+                                        &again), HDA_EINPUT);
+    CU_ASSERT_PTR_NOT_NULL(strstr(hda_errmsg(), "t.yaml:8:13: beam.material: expected a "
+                                                "viscoelastic material"));
+    /* A core asked for by a name that is elastic. */
+    hda_node name = hda_node_get(hda_node_get(hda_doc_root(cfg->doc), "beam"), "boundary");
+    CU_ASSERT_EQUAL(hda_library_resolve(cfg->lib, name, 1, &again), HDA_EINPUT);
+    CU_ASSERT_PTR_NOT_NULL(strstr(hda_errmsg(), "t.yaml:9:13: beam.boundary: unknown material "
+                                                "'free-free'; available viscoelastic "
+                                                "materials: ISD112-master, ISD112-zener"));
+    hda_config_free(cfg);
+}
+
+static void test_config_file(void)
+{
+    char path[] = "/tmp/hda-test-config-XXXXXX";
+    int fd = mkstemp(path);
+    CU_ASSERT_FATAL(fd >= 0);
+    const char text[] = BEAM "mesh: {elements: 4}\n";
+    CU_ASSERT_EQUAL(write(fd, text, sizeof text - 1), (ssize_t)(sizeof text - 1));
+    close(fd);
+    hda_config *cfg = NULL;
+    CU_ASSERT_EQUAL(hda_config_load(path, unit_datadir(), &cfg), HDA_EINPUT);
+    char want[128];
+    snprintf(want, sizeof want, "%s:8:18: mesh.elements: mesh too coarse", path);
+    CU_ASSERT_PTR_NOT_NULL(strstr(hda_errmsg(), want));
+    unlink(path);
+
+    CU_ASSERT_EQUAL(hda_config_load(path, unit_datadir(), &cfg), HDA_EINPUT);
+    CU_ASSERT_PTR_NOT_NULL(strstr(hda_errmsg(), "cannot open"));
+    CU_ASSERT_PTR_NULL(cfg);
+
+    CU_ASSERT_EQUAL(hda_config_load_string(BEAM, "t.yaml", "/nonexistent-hda", &cfg),
+                    HDA_EINPUT);
+    CU_ASSERT_STRING_EQUAL(hda_errmsg(), "cannot open '/nonexistent-hda/materials.yaml': "
+                                         "No such file or directory");
+    /* Without a data directory only the config's own materials exist. */
+    CU_ASSERT_EQUAL(hda_config_load_string(BEAM, "t.yaml", NULL, &cfg), HDA_EINPUT);
+    CU_ASSERT_PTR_NOT_NULL(strstr(hda_errmsg(), "unknown material 'Al-6082'; available "
+                                                "elastic materials: (none)"));
+}
+
+/* ---- Error classes -------------------------------------------------------- */
+
+static void test_yaml_syntax(void)
+{
+    FAILS("hda: 1\nbeam:\n  length: 1\n width: 2\n", "t.yaml:4:2: YAML syntax error: ",
+          "did not find expected key while parsing a block mapping");
+    FAILS("hda: 1\nbeam: {length: 1\n", "t.yaml:3:1: YAML syntax error: ",
+          "did not find expected ',' or '}' while parsing a flow mapping");
+    FAILS("hda: 1\nname: \"open\n", "t.yaml:", "YAML syntax error: ");
+    FAILS("hda: 1\nname: \xc3\x28 x\n", "t.yaml:2:8: YAML syntax error: ",
+          "invalid trailing UTF-8 octet");
+    FAILS("hda: 1\n---\nhda: 2\n", "t.yaml:3:1: ", "a second YAML document");
+    FAILS("", "t.yaml: ", "the config is empty");
+    FAILS("# nothing\n", "t.yaml: ", "the config is empty");
+    FAILS("hda: 1\nbeam: &b {x: *b}\n", "t.yaml:2:7: beam.x: ", "an alias refers to a node "
+                                                              "that contains it");
+    FAILS("hda: 1\n? [a]\n: 2\n", "t.yaml:2:3: ", "a mapping key must be plain text");
+    FAILS("hda: 1\nname: \"a\\0b\"\n", "t.yaml:2:7: name: ", "NUL character");
+}
+
+static void test_duplicate_keys(void)
+{
+    FAILS(BEAM "  width: 30 mm\n", "t.yaml:8:3: beam.width: ",
+          "duplicate key 'width' (first given at line 4)");
+    FAILS(BEAM "hda: 1\n", "t.yaml:8:1: hda: ", "duplicate key 'hda' (first given at line 1)");
+    FAILS(BEAM "patches:\n  - {method: cld, span: [0, 1], method: x}\n",
+          "t.yaml:9:33: patches[0].method: ", "duplicate key 'method'");
+}
+
+static void test_unknown_keys(void)
+{
+    FAILS(BEAM "colour: red\n", "t.yaml:8:1: colour: ",
+          "unknown key 'colour'; allowed keys: hda, name, materials, transducers, beam, "
+          "mesh, analysis, patches, design");
+    FAILS(BEAM "  colour: red\n", "t.yaml:8:3: beam.colour: ",
+          "unknown key 'colour'; allowed keys: length, width, thickness, material, boundary");
+    FAILS(BEAM "  Width: 3 mm\n", "t.yaml:8:3: beam.Width: ", "did you mean 'width'?");
+    FAILS(BEAM "mesh:\n  elements: 40\n  order: 3\n", "t.yaml:10:3: mesh.order: ",
+          "allowed keys: elements");
+    FAILS(BEAM "analysis:\n  modes: 3\n  temprature: 20 degC\n",
+          "t.yaml:10:3: analysis.temprature: ", "unknown key 'temprature'");
+    FAILS(BEAM "design:\n  target: [1]\n", "t.yaml:9:3: design.target: ",
+          "allowed keys: targets, rulebook, budget, amplitude, methods");
+    FAILS(BEAM "materials:\n  m: {youngs_modulus: 1 GPa, density: 1, colour: red}\n",
+          "t.yaml:9:42: materials.m.colour: ",
+          "allowed keys: youngs_modulus, density, loss_factor, poisson, source");
+    FAILS(BEAM "materials:\n"
+               "  m:\n"
+               "    model: master-curve\n"
+               "    density: 1000\n"
+               "    frequency: [1 Hz, 10 Hz]\n"
+               "    storage_modulus: [1 MPa, 2 MPa]\n"
+               "    loss_modulus: [1 MPa, 2 MPa]\n"
+               "    shift: {temperature: [0 degC, 10 degC], aT: [1, 2]}\n",
+          "t.yaml:15:45: materials.m.shift.aT: ", "allowed keys: temperature, a_T");
+}
+
+static void test_wrong_types(void)
+{
+    FAILS(BEAM_WITH("286.8 mm", "{a: 1}", "2 mm", "Al-6082", "clamped-free"),
+          "t.yaml:4:10: beam.width: ", "expected a length (number and unit), got a mapping");
+    FAILS(BEAM_WITH("286.8 mm", "wide", "2 mm", "Al-6082", "clamped-free"),
+          "t.yaml:4:10: beam.width: ", "'wide' is not a number, expected a length");
+    FAILS(BEAM_WITH("286.8 mm", "3 Hz", "2 mm", "Al-6082", "clamped-free"),
+          "t.yaml:4:10: beam.width: ", "unit 'Hz' is a frequency, expected a length");
+    FAILS(BEAM_WITH("286.8 mm", "", "2 mm", "Al-6082", "clamped-free"),
+          "t.yaml:4:9: beam.width: ", "got nothing");
+    FAILS(BEAM_WITH("[1, 2]", "40 mm", "2 mm", "Al-6082", "clamped-free"),
+          "t.yaml:3:11: beam.length: ", "got a sequence");
+    FAILS(BEAM_WITH("286.8 mm", "40 mm", "2 mm", "[Al]", "clamped-free"),
+          "t.yaml:6:13: beam.material: ", "expected a material name or a mapping");
+    FAILS(BEAM_WITH("286.8 mm", "40 mm", "2 mm", "Al-6082", "{left: clamped}"),
+          "t.yaml:7:13: beam.boundary: ", "expected a string, got a mapping");
+    FAILS("hda: 1\nbeam: [1, 2]\n", "t.yaml:2:7: beam: ",
+          "expected a mapping with keys length, width, thickness, material, boundary, got a "
+          "sequence");
+    FAILS("[1, 2]\n", "t.yaml:1:1: ", "expected a mapping with keys hda, name");
+    FAILS(BEAM "analysis:\n  modes: 4.5\n", "t.yaml:9:10: analysis.modes: ",
+          "expected the number of modes (a whole number), got '4.5'");
+    FAILS(BEAM "analysis: 3\n", "t.yaml:8:11: analysis: ", "got '3'");
+    FAILS(BEAM "patches: {method: cld}\n", "t.yaml:8:10: patches: ",
+          "expected a sequence of patches");
+    FAILS(BEAM "patches:\n  - cld\n", "t.yaml:9:5: patches[0]: ", "expected a patch");
+    FAILS(BEAM "patches:\n  - {method: cld, span: 0.5}\n", "t.yaml:9:25: patches[0].span: ",
+          "expected two positions [start, end]");
+    FAILS(BEAM "patches:\n  - {method: [cld], span: [0, 1]}\n",
+          "t.yaml:9:14: patches[0].method: ", "expected a string, got a sequence");
+    FAILS(BEAM "patches:\n  - {method: cld, span: [0.1, wide]}\n",
+          "t.yaml:9:31: patches[0].span[1]: ", "expected a position (x/L, or a length");
+    FAILS(BEAM "design:\n  methods: [cld]\n", "t.yaml:9:12: design.methods: ",
+          "expected a mapping of method names to their settings, got a sequence");
+    FAILS(BEAM "design:\n  targets: {1: 2}\n", "t.yaml:9:12: design.targets: ",
+          "expected a list of mode numbers");
+    FAILS(BEAM "materials: [a]\n", "t.yaml:8:12: materials: ",
+          "expected a mapping of material names to entries, got a sequence");
+    FAILS(BEAM "materials:\n  m: 3\n", "t.yaml:9:6: materials.m: ",
+          "expected a material entry (a mapping), got '3'");
+    FAILS(BEAM "transducers:\n  t: [1]\n", "t.yaml:9:6: transducers.t: ",
+          "expected a transducer entry (a mapping), got a sequence");
+    FAILS("hda: one\n", "t.yaml:1:6: hda: ", "expected the schema version (a whole number)");
+}
+
+static void test_missing_keys(void)
+{
+    FAILS("hda: 1\nbeam:\n  length: 1 m\n  thickness: 2 mm\n  material: Al-6082\n"
+          "  boundary: clamped-free\n",
+          "t.yaml:3:3: beam: ", "missing required key 'width'");
+    FAILS("hda: 1\nbeam:\n  length: 1 m\n  width: 2 mm\n  thickness: 2 mm\n"
+          "  boundary: clamped-free\n",
+          "t.yaml:3:3: beam: ", "missing required key 'material'");
+    FAILS("hda: 1\nbeam:\n  length: 1 m\n  width: 2 mm\n  thickness: 2 mm\n"
+          "  material: steel\n",
+          "t.yaml:3:3: beam: ", "missing required key 'boundary'");
+    FAILS("hda: 1\nname: x\n", "t.yaml:1:1: ", "missing required key 'beam'");
+    FAILS("name: x\n", "t.yaml:1:1: ", "missing required key 'hda' (the schema version");
+    FAILS(BEAM "patches:\n  - span: [0.5, 0.6]\n", "t.yaml:9:5: patches[0]: ",
+          "missing required key 'method'");
+    FAILS(BEAM "patches:\n  - method: cld\n  - method: cld\n    core: {}\n",
+          "t.yaml:9:5: patches[0]: ", "missing required key 'span'");
+    FAILS(BEAM "materials:\n  m: {density: 1000}\n", "t.yaml:9:6: materials.m: ",
+          "missing required key 'youngs_modulus'");
+    FAILS(BEAM "materials:\n  m: {model: constant, density: 1000, loss_factor: 1}\n",
+          "t.yaml:9:6: materials.m: ", "missing required key 'shear_modulus'");
+    FAILS(BEAM "materials:\n  m: {shear_modulus: 1 MPa, density: 1000}\n",
+          "t.yaml:9:6: materials.m: ", "a viscoelastic material needs 'model:'");
+}
+
+static void test_non_physical(void)
+{
+    FAILS(BEAM_WITH("0", "40 mm", "2 mm", "Al-6082", "clamped-free"),
+          "t.yaml:3:11: beam.length: ", "must be positive, got '0'");
+    FAILS(BEAM_WITH("-286.8 mm", "40 mm", "2 mm", "Al-6082", "clamped-free"),
+          "t.yaml:3:11: beam.length: ", "must be positive, got '-286.8 mm'");
+    FAILS(BEAM_WITH("286.8 mm", "-40 mm", "2 mm", "Al-6082", "clamped-free"),
+          "t.yaml:4:10: beam.width: ", "must be positive, got '-40 mm'");
+    FAILS(BEAM_WITH("286.8 mm", "40 mm", "0 mm", "Al-6082", "clamped-free"),
+          "t.yaml:5:14: beam.thickness: ", "must be positive, got '0 mm'");
+    FAILS(BEAM "patches:\n  - method: cld\n    span: [0.5, 1.2]\n",
+          "t.yaml:10:17: patches[0].span[1]: ", "position 1.2 lies outside the beam");
+    FAILS(BEAM "patches:\n  - method: cld\n    span: [-0.1, 0.2]\n",
+          "t.yaml:10:12: patches[0].span[0]: ", "must lie between 0 and 1");
+    FAILS(BEAM "patches:\n  - method: cld\n    span: [0.5, 300 mm]\n",
+          "t.yaml:10:17: patches[0].span[1]: ",
+          "position 300 mm lies outside the beam (0 to 286.8 mm)");
+    FAILS(BEAM "patches:\n  - {method: cld, span: [0, 0.1]}\n"
+               "  - method: cld\n    span: [0.64, 0.38]\n",
+          "t.yaml:11:11: patches[1].span: ",
+          "a span must run from start to end along the beam, got 0.64 to 0.38");
+    FAILS(BEAM "patches:\n  - {method: cld, span: [0.3, 0.3]}\n",
+          "t.yaml:9:25: patches[0].span: ", "must run from start to end");
+    FAILS(BEAM "patches:\n  - {method: cld, span: [0.1, 0.2, 0.3]}\n",
+          "t.yaml:9:25: patches[0].span: ", "expected two positions");
+    FAILS(BEAM "mesh: {elements: 10}\n", "t.yaml:8:18: mesh.elements: ",
+          "mesh too coarse: 10 elements for 4 modes; at least 16 are needed");
+    FAILS(BEAM "analysis: {modes: 1}\nmesh: {elements: 7}\n", "t.yaml:9:18: mesh.elements: ",
+          "mesh too coarse: 7 elements for 1 mode; at least 8 are needed");
+    FAILS(BEAM "mesh: {elements: 0}\n", "t.yaml:8:18: mesh.elements: ", "between 1 and");
+    FAILS(BEAM_WITH("286.8 mm", "40 mm", "2 mm", "unobtainium", "clamped-free"),
+          "t.yaml:6:13: beam.material: ",
+          "unknown material 'unobtainium'; available elastic materials: Al-6082, Al-6061, "
+          "steel, 3M-2552-foil");
+    FAILS(BEAM_WITH("286.8 mm", "40 mm", "2 mm", "ISD112", "clamped-free"),
+          "t.yaml:6:13: beam.material: ",
+          "material 'ISD112' is viscoelastic; expected an elastic material");
+    FAILS(BEAM_WITH("286.8 mm", "40 mm", "2 mm", "{model: constant, shear_modulus: 1 MPa, "
+                                                  "loss_factor: 1, density: 1000}",
+                    "clamped-free"),
+          "t.yaml:6:13: beam.material: ", "expected an elastic material");
+    FAILS(BEAM_WITH("286.8 mm", "40 mm", "2 mm", "Al-6082", "clamped-fixed"),
+          "t.yaml:7:13: beam.boundary: ",
+          "unknown boundary 'clamped-fixed'; expected <left>-<right> with each side clamped, "
+          "pinned, free or sliding");
+    FAILS(BEAM_WITH("286.8 mm", "40 mm", "2 mm", "Al-6082", "clamped"),
+          "t.yaml:7:13: beam.boundary: ", "unknown boundary 'clamped'");
+    FAILS(BEAM_WITH("286.8 mm", "40 mm", "2 mm", "Al-6082", "free-free-free"),
+          "t.yaml:7:13: beam.boundary: ", "unknown boundary");
+    FAILS("hda: 2\nbeam: {}\n", "t.yaml:1:6: hda: ", "unsupported schema version 2");
+}
+
+static void test_analysis_values(void)
+{
+    FAILS(BEAM "analysis:\n  temperature: 20\n", "t.yaml:9:16: analysis.temperature: ",
+          "write e.g. \"20 degC\"");
+    FAILS(BEAM "analysis:\n  modes: 0\n", "t.yaml:9:10: analysis.modes: ",
+          "must lie between 1 and 50, got 0");
+    FAILS(BEAM "analysis:\n  modes: 51\n", "t.yaml:9:10: analysis.modes: ",
+          "must lie between 1 and 50, got 51");
+    FAILS(BEAM "analysis:\n  force_at: 1.5\n", "t.yaml:9:13: analysis.force_at: ",
+          "must lie between 0 and 1, got '1.5'");
+    FAILS(BEAM "analysis:\n  response_at: 200 mm\n", "t.yaml:9:16: analysis.response_at: ",
+          "unit 'mm' is a length, expected a plain number");
+    FAILS(BEAM "analysis:\n  band: [100 Hz, 10 Hz]\n", "t.yaml:9:9: analysis.band: ",
+          "the band must run from low to high, got 100 Hz to 10 Hz");
+    FAILS(BEAM "analysis:\n  band: [0 Hz, 10 Hz]\n", "t.yaml:9:10: analysis.band[0]: ",
+          "must be positive");
+    FAILS(BEAM "analysis:\n  band: [1 Hz, 2 mm]\n", "t.yaml:9:16: analysis.band[1]: ",
+          "unit 'mm' is a length, expected a frequency");
+    FAILS(BEAM "analysis:\n  band: 100 Hz\n", "t.yaml:9:9: analysis.band: ",
+          "expected two frequencies [low, high]");
+    FAILS(BEAM "analysis:\n  peaks: middle\n", "t.yaml:9:10: analysis.peaks: ",
+          "unknown peak definition 'middle'; expected lobe or energy");
+    FAILS(BEAM "analysis:\n  peak_energy: 1.5\n", "t.yaml:9:16: analysis.peak_energy: ",
+          "must not exceed 1");
+    FAILS(BEAM "analysis:\n  peak_energy: 0\n", "t.yaml:9:16: analysis.peak_energy: ",
+          "must be positive");
+}
+
+static void test_design_values(void)
+{
+    FAILS(BEAM "design:\n  targets: [1, 1]\n", "t.yaml:9:16: design.targets[1]: ",
+          "mode 1 is listed twice");
+    FAILS(BEAM "design:\n  targets: [0]\n", "t.yaml:9:13: design.targets[0]: ",
+          "a target mode number must lie between 1 and 32, got 0");
+    FAILS(BEAM "design:\n  targets: [2, 33]\n", "t.yaml:9:16: design.targets[1]: ",
+          "between 1 and 32");
+    FAILS(BEAM "design:\n  targets: []\n", "t.yaml:9:12: design.targets: ",
+          "expected a list of mode numbers");
+    FAILS(BEAM "design:\n  budget: lots\n", "t.yaml:9:11: design.budget: ",
+          "expected 'transducer' or a mass such as '8 g'");
+    FAILS(BEAM "design:\n  budget: -8 g\n", "t.yaml:9:11: design.budget: ", "must be positive");
+    FAILS(BEAM "design:\n  amplitude: {x: 1 mm}\n", "t.yaml:9:18: design.amplitude.x: ",
+          "'x' is not a mode number");
+    FAILS(BEAM "design:\n  amplitude: {1: -1 mm}\n", "t.yaml:9:18: design.amplitude.1: ",
+          "must be positive, got '-1 mm'");
+    FAILS(BEAM "design:\n  amplitude: [1 mm]\n", "t.yaml:9:14: design.amplitude: ",
+          "expected a mapping of mode number to tip amplitude");
+    FAILS(BEAM "design:\n  rulebook: [a]\n", "t.yaml:9:13: design.rulebook: ",
+          "expected a string");
+
+    hda_config *cfg = load(BEAM "design:\n  targets: 2\n  budget: transducer\n");
+    CU_ASSERT_EQUAL(cfg->design.ntarget, 1);
+    CU_ASSERT_EQUAL(cfg->design.target[0], 2);
+    CU_ASSERT_EQUAL(cfg->design.budget_transducer, 1);
+    hda_config_free(cfg);
+}
+
+/* A master-curve entry under materials: (line 8 on) with the given tables. */
+#define MASTER(freq, storage, loss, shift)                                               \
+    BEAM "materials:\n"                                                                  \
+         "  m:\n"                                                                        \
+         "    model: master-curve\n"                                                     \
+         "    density: 1000\n"                                                           \
+         "    frequency: " freq "\n"                                                     \
+         "    storage_modulus: " storage "\n"                                            \
+         "    loss_modulus: " loss "\n"                                                  \
+         "    " shift "\n"
+
+static void test_material_errors(void)
+{
+    FAILS(BEAM "materials:\n  m: {model: maxwell, density: 1000}\n",
+          "t.yaml:9:14: materials.m.model: ",
+          "unknown model 'maxwell'; known models: constant, master-curve, fractional-zener");
+    FAILS(MASTER("[1 Hz, 10 Hz, 5 Hz]", "[1 MPa, 2 MPa, 3 MPa]", "[1 MPa, 2 MPa, 3 MPa]",
+                 "wlf: {c1: 8, c2: 100, t_ref: 20 degC}"),
+          "t.yaml:12:30: materials.m.frequency[2]: ",
+          "master curve frequency must increase: 5 Hz follows 10 Hz");
+    FAILS(MASTER("[1 Hz, 1 Hz]", "[1 MPa, 2 MPa]", "[1 MPa, 2 MPa]",
+                 "wlf: {c1: 8, c2: 100, t_ref: 20 degC}"),
+          "t.yaml:12:23: materials.m.frequency[1]: ", "master curve frequency must increase");
+    FAILS(MASTER("[1 Hz, 10 Hz, 100 Hz]", "[1 MPa, 2 MPa]", "[1 MPa, 2 MPa, 3 MPa]",
+                 "wlf: {c1: 8, c2: 100, t_ref: 20 degC}"),
+          "t.yaml:13:22: materials.m.storage_modulus: ", "has 2 values but frequency has 3");
+    FAILS(MASTER("[1 Hz]", "[1 MPa]", "[1 MPa]", "wlf: {c1: 8, c2: 100, t_ref: 20 degC}"),
+          "t.yaml:12:16: materials.m.frequency: ", "at least 2 values");
+    FAILS(MASTER("[1 Hz, 10 Hz]", "[1 MPa, -2 MPa]", "[1 MPa, 2 MPa]",
+                 "wlf: {c1: 8, c2: 100, t_ref: 20 degC}"),
+          "t.yaml:13:30: materials.m.storage_modulus[1]: ", "must be positive");
+    FAILS(MASTER("[1 Hz, 10 Hz]", "[1 MPa, 2 MPa]", "[1 MPa, 2 MPa]",
+                 "shift: {temperature: [10 degC, 0 degC], a_T: [1, 2]}"),
+          "t.yaml:15:36: materials.m.shift.temperature[1]: ", "shift temperatures must increase");
+    FAILS(MASTER("[1 Hz, 10 Hz]", "[1 MPa, 2 MPa]", "[1 MPa, 2 MPa]",
+                 "shift: {temperature: [0 degC, 10 degC], a_T: [1, 0]}"),
+          "t.yaml:15:54: materials.m.shift.a_T[1]: ", "must be positive");
+    FAILS(MASTER("[1 Hz, 10 Hz]", "[1 MPa, 2 MPa]", "[1 MPa, 2 MPa]",
+                 "shift: {temperature: [0 degC, 10 degC, 20 degC], a_T: [1, 2]}"),
+          "t.yaml:15:59: materials.m.shift.a_T: ", "has 2 values but temperature has 3");
+    FAILS(MASTER("[1 Hz, 10 Hz]", "[1 MPa, 2 MPa]", "[1 MPa, 2 MPa]", "source: none"),
+          "t.yaml:10:5: materials.m: ", "a master curve needs 'shift:'");
+    FAILS(MASTER("[1 Hz, 10 Hz]", "[1 MPa, 2 MPa]", "[1 MPa, 2 MPa]",
+                 "wlf: {c1: 8, c2: 100, t_ref: 20}"),
+          "t.yaml:15:34: materials.m.wlf.t_ref: ", "write e.g. \"20 degC\"");
+    FAILS(BEAM "materials:\n  m: {youngs_modulus: 1 GPa, density: 1000, loss_factor: -0.1}\n",
+          "t.yaml:9:58: materials.m.loss_factor: ", "must not be negative, got '-0.1'");
+    FAILS(BEAM "materials:\n  m: {model: constant, shear_modulus: 1 MPa, loss_factor: -1, "
+               "density: 1000}\n",
+          "t.yaml:9:59: materials.m.loss_factor: ", "must not be negative");
+    FAILS(BEAM "materials:\n  m: {youngs_modulus: 1 GPa, density: 0}\n",
+          "t.yaml:9:39: materials.m.density: ", "must be positive");
+    FAILS(BEAM "materials:\n  m: {youngs_modulus: 1 GPa, density: 1, poisson: 0.5}\n",
+          "t.yaml:9:51: materials.m.poisson: ", "between -1 and 0.5");
+    FAILS(BEAM "materials:\n  z: {model: fractional-zener, density: 1000, g0: 1 MPa, "
+               "g_inf: 1 GPa, alpha: 1.2, tau: 1 us}\n",
+          "t.yaml:9:79: materials.z.alpha: ", "strictly between 0 and 1, got 1.2");
+    FAILS(BEAM "materials:\n  z: {model: fractional-zener, density: 1000, g0: 1 MPa, "
+               "g_inf: 0.5 MPa, alpha: 0.5, tau: 1 us}\n",
+          "t.yaml:9:65: materials.z.g_inf: ", "must exceed g0");
+}
+
+/* A data directory holding the given library files, for tests of the shipped
+ * library's own checks; the caller removes it with rm_datadir(). */
+static void make_datadir(char *dir, const char *materials, const char *transducers)
+{
+    strcpy(dir, "/tmp/hda-test-data-XXXXXX");
+    CU_ASSERT_PTR_NOT_NULL_FATAL(mkdtemp(dir));
+    const char *text[2] = {materials, transducers};
+    const char *name[2] = {"materials.yaml", "transducers.yaml"};
+    for (int i = 0; i < 2; i++) {
+        char path[256];
+        snprintf(path, sizeof path, "%s/%s", dir, name[i]);
+        FILE *f = fopen(path, "w");
+        CU_ASSERT_PTR_NOT_NULL_FATAL(f);
+        fputs(text[i], f);
+        fclose(f);
+    }
+}
+
+static void rm_datadir(const char *dir)
+{
+    char path[256];
+    snprintf(path, sizeof path, "%s/materials.yaml", dir);
+    unlink(path);
+    snprintf(path, sizeof path, "%s/transducers.yaml", dir);
+    unlink(path);
+    rmdir(dir);
+}
+
+static void test_shipped_entries_need_source(void)
+{
+    static const char tr_ok[] = "hda: 1\ntransducers:\n  T: {source: datasheet}\n";
+    static const char mat_ok[] = "hda: 1\nmaterials:\n"
+                                 "  Al: {youngs_modulus: 70 GPa, density: 2700, source: x}\n";
+    char dir[64], want[160];
+    hda_config *cfg = NULL;
+
+    make_datadir(dir, "hda: 1\nmaterials:\n  Al: {youngs_modulus: 70 GPa, density: 2700}\n",
+                 tr_ok);
+    CU_ASSERT_EQUAL(hda_config_load_string(BEAM, "t.yaml", dir, &cfg), HDA_EINPUT);
+    snprintf(want, sizeof want, "%s/materials.yaml:3:7: materials.Al: missing required key "
+             "'source'", dir);
+    CU_ASSERT_STRING_EQUAL(hda_errmsg(), want);
+    rm_datadir(dir);
+
+    make_datadir(dir, mat_ok, "hda: 1\ntransducers:\n  T: {length: 1 mm}\n");
+    CU_ASSERT_EQUAL(hda_config_load_string(BEAM, "t.yaml", dir, &cfg), HDA_EINPUT);
+    snprintf(want, sizeof want, "%s/transducers.yaml:3:6: transducers.T: missing required "
+             "key 'source'", dir);
+    CU_ASSERT_STRING_EQUAL(hda_errmsg(), want);
+    rm_datadir(dir);
+
+    make_datadir(dir, "hda: 2\nmaterials: {}\n", tr_ok);
+    CU_ASSERT_EQUAL(hda_config_load_string(BEAM, "t.yaml", dir, &cfg), HDA_EINPUT);
+    CU_ASSERT_PTR_NOT_NULL(strstr(hda_errmsg(), "unsupported library version 2"));
+    rm_datadir(dir);
+
+    make_datadir(dir, "hda: 1\n", tr_ok);
+    CU_ASSERT_EQUAL(hda_config_load_string(BEAM, "t.yaml", dir, &cfg), HDA_EINPUT);
+    CU_ASSERT_PTR_NOT_NULL(strstr(hda_errmsg(), "missing required key 'materials'"));
+    rm_datadir(dir);
+
+    /* A config's own transducers may omit the source. */
+    make_datadir(dir, mat_ok, tr_ok);
+    const char beam_al[] = "hda: 1\ntransducers: {U: {length: 1 mm}}\n"
+                           "beam: {length: 1, width: 0.1, thickness: 0.01, material: Al, "
+                           "boundary: free-free}\n";
+    CU_ASSERT_EQUAL(hda_config_load_string(beam_al, "t.yaml", dir, &cfg), HDA_OK);
+    CU_ASSERT_STRING_EQUAL(hda_library_transducer_names(cfg->lib), "T, U");
+    CU_ASSERT_STRING_EQUAL(hda_library_material_names(cfg->lib), "Al");
+    CU_ASSERT_STRING_EQUAL(cfg->beam.material->source, "x");
+    hda_config_free(cfg);
+    rm_datadir(dir);
+}
+
+/* Every shipped entry loads, names its source and is of the expected kind. */
+static void test_shipped_library(void)
+{
+    static const struct {
+        const char *name;
+        hda_ve_model model;
+    } want[] = {
+        {"Al-6082", HDA_VE_NONE},          {"Al-6061", HDA_VE_NONE},
+        {"steel", HDA_VE_NONE},            {"3M-2552-foil", HDA_VE_NONE},
+        {"ISD112-master", HDA_VE_MASTER},  {"ISD112-zener", HDA_VE_ZENER},
+        {"ISD113", HDA_VE_CONSTANT},       {"ISD112", HDA_VE_CONSTANT},
+        {"C-1002-01", HDA_VE_CONSTANT},    {"C-1002-03", HDA_VE_CONSTANT},
+        {"3M-2552-core", HDA_VE_CONSTANT},
+    };
+    hda_config *cfg = load(BEAM);
+    for (size_t i = 0; i < sizeof want / sizeof want[0]; i++) {
+        const hda_material *m = hda_library_material(cfg->lib, want[i].name);
+        CU_ASSERT_PTR_NOT_NULL_FATAL(m);
+        CU_ASSERT_EQUAL(m->model, want[i].model);
+        CU_ASSERT(strlen(m->source) > 40);
+        CU_ASSERT(strlen(m->source) < sizeof m->source - 1); /* not truncated */
+        CU_ASSERT(m->density > 900 && m->density < 8000);
+        CU_ASSERT(m->youngs_modulus > 0);
+    }
+    static const char *const tr[] = {"P-876.A12", "PIC255-plate", "PZT-5A-plate"};
+    for (int i = 0; i < 3; i++) {
+        hda_node t = hda_library_transducer(cfg->lib, tr[i]);
+        CU_ASSERT_EQUAL(hda_node_kind_of(t), HDA_NODE_MAP);
+        double d31 = 0, c = 0;
+        hda_node cer = hda_node_get(t, "ceramic");
+        CU_ASSERT_EQUAL(hda_cfg_number(cer, "d31", HDA_DIM_CHARGE_PER_FORCE, HDA_REQUIRED, &d31),
+                        HDA_OK);
+        CU_ASSERT(d31 < -170e-12 && d31 > -181e-12);
+        CU_ASSERT_EQUAL(hda_cfg_number(t, "capacitance", HDA_DIM_CAPACITANCE,
+                                       HDA_REQUIRED | HDA_POSITIVE, &c), HDA_OK);
+        CU_ASSERT(c > 80e-9 && c < 130e-9);
+    }
+    double c = 0, s11 = 0, g31 = 0;
+    hda_node p876 = hda_library_transducer(cfg->lib, "P-876.A12");
+    CU_ASSERT_EQUAL(hda_cfg_number(p876, "capacitance", HDA_DIM_CAPACITANCE, 0, &c), HDA_OK);
+    UNIT_REL(c, 90e-9, 1e-14);
+    hda_node cer = hda_node_get(p876, "ceramic");
+    CU_ASSERT_EQUAL(hda_cfg_number(cer, "s11", HDA_DIM_COMPLIANCE, 0, &s11), HDA_OK);
+    UNIT_REL(s11, 16.1e-12, 1e-14);
+    CU_ASSERT_EQUAL(hda_cfg_number(cer, "g31", HDA_DIM_FIELD_PER_STRESS, 0, &g31), HDA_OK);
+    UNIT_REL(g31, -11.3e-3, 1e-14);
+    hda_config_free(cfg);
+}
+
+/* ---- Located nodes --------------------------------------------------------- */
+
+static void test_nodes(void)
+{
+    hda_doc *doc = NULL;
+    const char text[] = "a:\n"
+                        "  list: [1 mm, 2 mm, 3 mm]\n"
+                        "  block:\n"
+                        "    - 4 Hz\n"
+                        "    - 5 Hz\n"
+                        "  one: 7 V\n"
+                        "  flag: yes\n"
+                        "  bad: maybe\n"
+                        "patches:\n"
+                        "  - {core: {thickness: 1 mm}}\n"
+                        "  - core:\n"
+                        "      thickness: 0.254 mm\n";
+    CU_ASSERT_EQUAL_FATAL(hda_doc_load_string(text, "n.yaml", &doc), HDA_OK);
+    CU_ASSERT_STRING_EQUAL(hda_doc_file(doc), "n.yaml");
+    hda_node root = hda_doc_root(doc);
+    CU_ASSERT_EQUAL(hda_node_kind_of(root), HDA_NODE_MAP);
+    CU_ASSERT_EQUAL(hda_node_len(root), 2);
+    hda_node a = hda_node_get(root, "a");
+    double v[4] = {0};
+    int n = -1;
+    CU_ASSERT_EQUAL(hda_cfg_numbers(a, "list", HDA_DIM_LENGTH, HDA_POSITIVE, v, 4, &n), HDA_OK);
+    CU_ASSERT_EQUAL(n, 3);
+    UNIT_REL(v[2], 3e-3, 1e-14);
+    CU_ASSERT_EQUAL(hda_cfg_numbers(a, "block", HDA_DIM_FREQUENCY, 0, v, 4, &n), HDA_OK);
+    CU_ASSERT_EQUAL(n, 2);
+    UNIT_REL(v[1], 5, 1e-14);
+    CU_ASSERT_EQUAL(hda_cfg_numbers(a, "one", HDA_DIM_VOLTAGE, 0, v, 4, &n), HDA_OK);
+    CU_ASSERT_EQUAL(n, 1);
+    UNIT_REL(v[0], 7, 1e-14);
+    CU_ASSERT_EQUAL(hda_cfg_numbers(a, "absent", HDA_DIM_VOLTAGE, 0, v, 4, &n), HDA_OK);
+    CU_ASSERT_EQUAL(n, 0);
+    CU_ASSERT_EQUAL(hda_cfg_numbers(a, "list", HDA_DIM_LENGTH, 0, v, 2, &n), HDA_EINPUT);
+    CU_ASSERT_STRING_EQUAL(hda_errmsg(), "n.yaml:2:9: a.list: takes at most 2 values, got 3");
+    CU_ASSERT_EQUAL(hda_cfg_numbers(a, "block", HDA_DIM_LENGTH, 0, v, 4, &n), HDA_EINPUT);
+    CU_ASSERT_STRING_EQUAL(hda_errmsg(),
+                           "n.yaml:4:7: a.block[0]: unit 'Hz' is a frequency, expected a length");
+    CU_ASSERT_EQUAL(hda_cfg_numbers(a, "absent", HDA_DIM_VOLTAGE, HDA_REQUIRED, v, 4, &n),
+                    HDA_EINPUT);
+    CU_ASSERT_STRING_EQUAL(hda_errmsg(), "n.yaml:2:3: a: missing required key 'absent'");
+
+    int flag = 0;
+    CU_ASSERT_EQUAL(hda_cfg_bool(a, "flag", 0, &flag), HDA_OK);
+    CU_ASSERT_EQUAL(flag, 1);
+    CU_ASSERT_EQUAL(hda_cfg_bool(a, "bad", 0, &flag), HDA_EINPUT);
+    CU_ASSERT_STRING_EQUAL(hda_errmsg(), "n.yaml:8:8: a.bad: expected true or false, got 'maybe'");
+    long i = 5;
+    CU_ASSERT_EQUAL(hda_cfg_int(a, "absent", 0, &i), HDA_OK);
+    CU_ASSERT_EQUAL(i, 5);
+    CU_ASSERT_EQUAL(hda_cfg_int(a, "one", 0, &i), HDA_EINPUT);
+    CU_ASSERT_STRING_EQUAL(hda_errmsg(), "n.yaml:6:8: a.one: expected a whole number, got '7 V'");
+    const char *s = "unchanged";
+    CU_ASSERT_EQUAL(hda_cfg_string(a, "absent", 0, &s), HDA_OK);
+    CU_ASSERT_STRING_EQUAL(s, "unchanged");
+    CU_ASSERT_EQUAL(hda_cfg_string(a, "one", 0, &s), HDA_OK);
+    CU_ASSERT_STRING_EQUAL(s, "7 V");
+    CU_ASSERT_EQUAL(hda_cfg_string(a, "list", 0, &s), HDA_EINPUT);
+    CU_ASSERT_STRING_EQUAL(hda_errmsg(), "n.yaml:2:9: a.list: expected a string, got a sequence");
+    double x = 0;
+    CU_ASSERT_EQUAL(hda_cfg_number(hda_node_get(a, "one"), "k", HDA_DIM_NONE, 0, &x),
+                    HDA_EINPUT);
+    CU_ASSERT_STRING_EQUAL(hda_errmsg(), "n.yaml:6:8: a.one: expected a mapping, got '7 V'");
+
+    /* Paths, positions and keys. */
+    hda_node ps = hda_node_get(root, "patches");
+    hda_node t1 = hda_node_get(hda_node_get(hda_node_at(ps, 1), "core"), "thickness");
+    CU_ASSERT_STRING_EQUAL(t1.path, "patches[1].core.thickness");
+    CU_ASSERT_EQUAL(hda_node_line(t1), 12);
+    CU_ASSERT_EQUAL(hda_node_column(t1), 18);
+    CU_ASSERT_STRING_EQUAL(hda_node_scalar(t1), "0.254 mm");
+    hda_node val;
+    CU_ASSERT_STRING_EQUAL(hda_node_key_at(a, 2, &val), "one");
+    CU_ASSERT_STRING_EQUAL(val.path, "a.one");
+    CU_ASSERT_PTR_NULL(hda_node_key_at(a, 99, &val));
+    CU_ASSERT(!hda_node_present(val));
+    CU_ASSERT_PTR_NULL(hda_node_scalar(a));
+    CU_ASSERT_EQUAL(hda_node_len(t1), 0);
+
+    /* An absent node is placed at its nearest present ancestor. */
+    hda_node gone = hda_node_get(hda_node_at(ps, 1), "constraining");
+    CU_ASSERT(!hda_node_present(gone));
+    CU_ASSERT_EQUAL(hda_node_kind_of(gone), HDA_NODE_NONE);
+    CU_ASSERT_EQUAL(hda_node_line(gone), 0);
+    CU_ASSERT_EQUAL(hda_node_error(gone, "missing layer %d", 2), HDA_EINPUT);
+    CU_ASSERT_STRING_EQUAL(hda_errmsg(), "n.yaml:11:5: patches[1].constraining: missing layer 2");
+    hda_node far = hda_node_at(ps, 7);
+    CU_ASSERT_STRING_EQUAL(far.path, "patches[7]");
+    hda_node_error(far, "x");
+    CU_ASSERT_STRING_EQUAL(hda_errmsg(), "n.yaml:10:3: patches[7]: x");
+    hda_node_error(root, "top");
+    CU_ASSERT_STRING_EQUAL(hda_errmsg(), "n.yaml:1:1: top");
+
+    static const char *const allowed[] = {"core", NULL};
+    CU_ASSERT_EQUAL(hda_node_check_keys(hda_node_at(ps, 0), allowed), HDA_OK);
+    CU_ASSERT_EQUAL(hda_node_check_keys(a, allowed), HDA_EINPUT);
+    CU_ASSERT_STRING_EQUAL(hda_errmsg(),
+                           "n.yaml:2:3: a.list: unknown key 'list'; allowed keys: core");
+    CU_ASSERT_EQUAL(hda_node_expect_map(ps, "patch settings"), HDA_EINPUT);
+    CU_ASSERT_STRING_EQUAL(hda_errmsg(),
+                           "n.yaml:10:3: patches: expected patch settings, got a sequence");
+    hda_doc_free(doc);
+
+    /* An empty document has an absent root; freeing NULL is fine. */
+    CU_ASSERT_EQUAL(hda_doc_load_string("", "e.yaml", &doc), HDA_OK);
+    CU_ASSERT(!hda_node_present(hda_doc_root(doc)));
+    hda_doc_free(doc);
+    hda_doc_free(NULL);
+    hda_config_free(NULL);
+    CU_ASSERT_EQUAL(hda_doc_load("/nonexistent-hda/x.yaml", &doc), HDA_EINPUT);
+    CU_ASSERT_STRING_EQUAL(hda_errmsg(),
+                           "cannot open '/nonexistent-hda/x.yaml': No such file or directory");
+}
+
+/* ---- Material evaluation --------------------------------------------------- */
+
+static const double T20 = 293.15;
+
+static void test_master_curve(void)
+{
+    hda_config *cfg = load(BEAM);
+    const hda_material *m = hda_library_material(cfg->lib, "ISD112-master");
+    double complex g;
+    /* THEORY.md 9: at 20 degC and 100 Hz G' is about 1.0 MPa with eta 0.98. */
+    CU_ASSERT_EQUAL(hda_material_modulus(m, 100, T20, &g), HDA_OK);
+    UNIT_REL(creal(g), 1.0e6, 0.04);
+    UNIT_REL(cimag(g) / creal(g), 0.98, 0.02);
+    /* By hand: a_T(20 degC) = 2.45660e4, so f_R = 2.4566e6 Hz lies 0.39034 of
+     * the way (in log10) from 1e6 to 1e7 Hz; G' = 6.59947e5 (2.06023e6 /
+     * 6.59947e5)^0.39034. */
+    double s = log10(2.45660e6) - 6;
+    UNIT_REL(creal(g), 6.59947e5 * pow(2.06023e6 / 6.59947e5, s), 1e-12);
+    UNIT_REL(cimag(g), 6.57567e5 * pow(1.95406e6 / 6.57567e5, s), 1e-12);
+
+    /* On a table point the curve returns the table's numbers. */
+    CU_ASSERT_EQUAL(hda_material_modulus(m, 1e7 / 2.45660e4, T20, &g), HDA_OK);
+    UNIT_REL(creal(g), 2.06023e6, 1e-12);
+    UNIT_REL(cimag(g), 1.95406e6, 1e-12);
+    /* Halfway between 20 and 30 degC ln a_T is the mean of its neighbours. */
+    double at25 = sqrt(2.45660e4 * 9.00720e3);
+    CU_ASSERT_EQUAL(hda_material_modulus(m, 1e5 / at25, T20 + 5, &g), HDA_OK);
+    UNIT_REL(creal(g), 2.10295e5, 1e-12);
+    UNIT_REL(cimag(g), 1.79910e5, 1e-12);
+    /* Warmer is softer. */
+    double complex cold, hot;
+    CU_ASSERT_EQUAL(hda_material_modulus(m, 100, T20, &g), HDA_OK);
+    CU_ASSERT_EQUAL(hda_material_modulus(m, 100, 273.15, &cold), HDA_OK);
+    CU_ASSERT_EQUAL(hda_material_modulus(m, 100, 323.15, &hot), HDA_OK);
+    CU_ASSERT(creal(cold) > creal(g) && creal(hot) < creal(g));
+
+    /* Outside the shift table or the master curve: a sentence, not a number. */
+    g = 7;
+    CU_ASSERT_EQUAL(hda_material_modulus(m, 100, 403.15, &g), HDA_EINPUT);
+    CU_ASSERT_EQUAL(creal(g), 7);
+    CU_ASSERT_STRING_EQUAL(hda_errmsg(), "material 'ISD112-master': temperature 130 \u00B0C "
+                                         "lies outside its shift table (-10 to 120 \u00B0C)");
+    CU_ASSERT_EQUAL(hda_material_modulus(m, 100, 253.15, &g), HDA_EINPUT);
+    CU_ASSERT_PTR_NOT_NULL(strstr(hda_errmsg(), "temperature -20 \u00B0C lies outside"));
+    CU_ASSERT_EQUAL(hda_material_modulus(m, 1e9, T20, &g), HDA_EINPUT);
+    CU_ASSERT_STRING_EQUAL(hda_errmsg(), "material 'ISD112-master': reduced frequency "
+                                         "2.457e+13 Hz (1e+09 Hz at 20 \u00B0C) lies outside "
+                                         "its master curve (1 to 1e+12 Hz)");
+    CU_ASSERT_EQUAL(hda_material_modulus(m, 0, T20, &g), HDA_EINPUT);
+    CU_ASSERT_PTR_NOT_NULL(strstr(hda_errmsg(), "must be positive"));
+    CU_ASSERT_EQUAL(hda_material_modulus(NULL, 100, T20, &g), HDA_EINPUT);
+    hda_config_free(cfg);
+}
+
+static void test_wlf(void)
+{
+    hda_config *cfg = load(MASTER("[1 Hz, 1 MHz]", "[0.1 MPa, 10 MPa]", "[0.1 MPa, 1 MPa]",
+                                  "wlf: {c1: 8.86, c2: 101.6, t_ref: 20 degC}"));
+    const hda_material *m = hda_library_material(cfg->lib, "m");
+    double complex g;
+    /* At t_ref a_T = 1 and 1 kHz is the log-midpoint of the table. */
+    CU_ASSERT_EQUAL(hda_material_modulus(m, 1e3, T20, &g), HDA_OK);
+    UNIT_REL(creal(g), 1e6, 1e-12);
+    UNIT_REL(cimag(g), sqrt(1e5 * 1e6), 1e-12);
+    /* At 30 degC log10 a_T = -8.86 * 10 / 111.6. */
+    double log_at = -8.86 * 10 / 111.6;
+    double s = (3 + log_at) / 6;
+    CU_ASSERT_EQUAL(hda_material_modulus(m, 1e3, T20 + 10, &g), HDA_OK);
+    UNIT_REL(creal(g), 1e5 * pow(100, s), 1e-12);
+    UNIT_REL(cimag(g), 1e5 * pow(10, s), 1e-12);
+    /* The youngs_modulus of a core defaults to 3 G' at 20 degC and 100 Hz. */
+    CU_ASSERT_EQUAL(hda_material_modulus(m, 100, T20, &g), HDA_OK);
+    UNIT_REL(m->youngs_modulus, 3 * creal(g), 1e-14);
+    /* Below t_ref - c2 the WLF equation has no meaning. */
+    CU_ASSERT_EQUAL(hda_material_modulus(m, 1e3, T20 - 101.6, &g), HDA_EINPUT);
+    CU_ASSERT_PTR_NOT_NULL(strstr(hda_errmsg(), "material 'm': temperature -81.6 \u00B0C is "
+                                                "below the WLF limit"));
+    /* Far from t_ref the reduced frequency leaves the table. */
+    CU_ASSERT_EQUAL(hda_material_modulus(m, 1e3, T20 + 60, &g), HDA_EINPUT);
+    CU_ASSERT_PTR_NOT_NULL(strstr(hda_errmsg(), "lies outside its master curve"));
+    hda_config_free(cfg);
+}
+
+static void test_zener(void)
+{
+    hda_config *cfg = load(BEAM);
+    const hda_material *m = hda_library_material(cfg->lib, "ISD112-zener");
+    const double g0 = 3.504e5, ginf = 3.062e9, alpha = 0.675, tau = 8.230e-9;
+    double complex g;
+    /* At w tau = 1, (i w tau)^a = e^{i a pi/2} =: z and z/(1+z) = (1 + i tan(a pi/4))/2,
+     * so G = (g0 + ginf)/2 + i (ginf - g0) tan(a pi/4)/2. */
+    double f1 = 1 / (2 * M_PI * tau);
+    CU_ASSERT_EQUAL(hda_material_modulus(m, f1, T20, &g), HDA_OK);
+    UNIT_REL(creal(g), (g0 + ginf) / 2, 1e-12);
+    UNIT_REL(cimag(g), (ginf - g0) * tan(alpha * M_PI / 4) / 2, 1e-12);
+    /* Static: G0; at 100 Hz the fit is close to the master curve at 20 degC. */
+    CU_ASSERT_EQUAL(hda_material_modulus(m, 0, T20, &g), HDA_OK);
+    UNIT_REL(creal(g), g0, 1e-15);
+    CU_ASSERT_EQUAL(cimag(g), 0);
+    CU_ASSERT_EQUAL(hda_material_modulus(m, 100, T20, &g), HDA_OK);
+    double x = pow(2 * M_PI * 100 * tau, alpha), c = x * cos(alpha * M_PI / 2),
+           sn = x * sin(alpha * M_PI / 2);
+    /* (g0 + ginf (c + i s)) / (1 + c + i s) with real arithmetic. */
+    double nr = g0 + ginf * c, ni = ginf * sn, dr = 1 + c, di = sn, dd = dr * dr + di * di;
+    UNIT_REL(creal(g), (nr * dr + ni * di) / dd, 1e-12);
+    UNIT_REL(cimag(g), (ni * dr - nr * di) / dd, 1e-12);
+    UNIT_REL(cimag(g) / creal(g), 0.96, 0.02);
+    CU_ASSERT_EQUAL(hda_material_modulus(m, -1, T20, &g), HDA_EINPUT);
+    hda_config_free(cfg);
+}
+
+static void test_constant_and_elastic(void)
+{
+    hda_config *cfg = load(BEAM);
+    double complex g;
+    const hda_material *m = hda_library_material(cfg->lib, "ISD113");
+    CU_ASSERT_EQUAL(hda_material_modulus(m, 123.4, 250, &g), HDA_OK);
+    UNIT_REL(creal(g), 0.8e6, 1e-15);
+    UNIT_REL(cimag(g), 0.8e6 * 1.1, 1e-15);
+    UNIT_REL(m->youngs_modulus, 2.4e6, 1e-15);
+    m = hda_library_material(cfg->lib, "ISD112");
+    CU_ASSERT_EQUAL(hda_material_modulus(m, 5000, 350, &g), HDA_OK);
+    UNIT_REL(creal(g), 3e6, 1e-15);
+    UNIT_REL(cimag(g), 3e6 * 0.98, 1e-15);
+    m = hda_library_material(cfg->lib, "C-1002-03");
+    CU_ASSERT_EQUAL(hda_material_modulus(m, 1, 300, &g), HDA_OK);
+    UNIT_REL(creal(g), 20e6, 1e-15);
+    m = cfg->beam.material;
+    CU_ASSERT_EQUAL(hda_material_modulus(m, 100, T20, &g), HDA_OK);
+    UNIT_REL(creal(g), 70e9, 1e-15);
+    UNIT_REL(cimag(g), 70e9 * 1e-4, 1e-12);
+    UNIT_REL(m->density, 2700, 1e-15);
+    hda_config_free(cfg);
+}
+
+int main(void)
+{
+    static const unit_test tests[] = {
+        {"full config", test_full_config},
+        {"defaults", test_defaults},
+        {"spans and boundaries", test_spans_and_boundaries},
+        {"overrides and inline materials", test_overrides_and_inline},
+        {"config file", test_config_file},
+        {"YAML syntax errors", test_yaml_syntax},
+        {"duplicate keys", test_duplicate_keys},
+        {"unknown keys", test_unknown_keys},
+        {"wrong types", test_wrong_types},
+        {"missing keys", test_missing_keys},
+        {"non-physical values", test_non_physical},
+        {"analysis values", test_analysis_values},
+        {"design values", test_design_values},
+        {"material entry errors", test_material_errors},
+        {"shipped entries need a source", test_shipped_entries_need_source},
+        {"shipped library", test_shipped_library},
+        {"located nodes", test_nodes},
+        {"ISD112 master curve", test_master_curve},
+        {"WLF shift", test_wlf},
+        {"fractional Zener", test_zener},
+        {"constant and elastic", test_constant_and_elastic},
+        {NULL, NULL},
+    };
+    return unit_run("config", tests);
+}
