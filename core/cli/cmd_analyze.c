@@ -103,6 +103,9 @@ int cmd_analyze(hda_cli *cli, int argc, char **argv)
             break;
         }
         mr->f_bare = bm->freq_hz[hda_modes_bending(bm, r)];
+        /* Equal meshes give equal frequencies up to round-off: print 0, not -0.000. */
+        if (fabs(mr->f - mr->f_bare) < 1e-9 * mr->f_bare)
+            mr->f = mr->f_bare;
         if ((rc = hda_loss_mse(m, mr->f, phi, &mr->mse, frac)))
             break;
         for (int l = 0; l < m->nlayer; l++)

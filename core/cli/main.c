@@ -30,6 +30,7 @@ static void usage(FILE *out)
           "  --plugin FILE     load the plugin FILE\n"
           "  -q, --quiet       no warnings\n"
           "  -v, --verbose     more detail\n"
+          "  --json, --csv     machine output, where the command has it\n"
           "  --version         print the version\n"
           "\n`hda COMMAND --help` describes a command.  Exit status: 0 success, 1 failing\n"
           "rules, 2 bad input or usage, 3 numerical failure, 4 plugin load or ABI error.\n",
@@ -56,6 +57,10 @@ static int take_globals(hda_cli *cli, int argc, char **argv)
             cli->plugin_dir = a + 13;
         } else if (!strncmp(a, "--plugin=", 9)) {
             cli->plugin_file = a + 9;
+        } else if (!strcmp(a, "--json")) {
+            cli->json = 1;
+        } else if (!strcmp(a, "--csv")) {
+            cli->csv = 1;
         } else if (!strcmp(a, "-q") || !strcmp(a, "--quiet")) {
             cli->quiet = 1;
         } else if (!strcmp(a, "-v") || !strcmp(a, "--verbose")) {
