@@ -86,6 +86,10 @@ typedef struct hda_host {
                            double f_lo, double f_hi, hda_half_power *out);
     int (*mode_at_own_frequency)(const hda_model *m, int r, double f_guess, double *f_hz,
                                  double *phi);
+    /* Added for the CLD plugin (ABI 1, appended): the message of the last
+     * failure, so that a plugin can put a library's reason behind the
+     * file:line:column of the node it concerns.  May be NULL. */
+    const char *(*errmsg)(void);
 } hda_host;
 
 /* A damping method.  Every slot after `summary` may be NULL. */

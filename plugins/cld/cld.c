@@ -1,0 +1,501 @@
+/* The `cld` damping method: a constrained viscoelastic layer (Mead-Markus
+ * sandwich, THEORY §3) as a plugin, from parsing its patch block to the
+ * element matrices it adds and the report `hda analyze` prints. */
+#include <math.h>
+#include <stddef.h>
+#include <stdlib.h>
+#include <string.h>
+#include "cld.h"
+
+#define CLD_VERSION "1.0.0"
+
+/* Separations below this (x/L) count as one node: the core's mesher merges
+ * break points that close. */
+#define CLD_TOUCH 1e-9
+
+typedef struct cld_state {
+    const hda_host *host;
+} cld_state;
+
+/* Whether the host table is long enough to hold the slot at offset off and
+ * that slot is set (a host older than this plugin's header lacks it). */
+#define HOST_HAS(h, slot)                                                               \
+    ((h)->size >= offsetof(hda_host, slot) + sizeof((h)->slot) && (h)->slot != NULL)
+
+static int cld_init(const hda_host *host, void **state)
+{
+    *state = NULL;
+    if (!host || host->abi != HDA_ABI_VERSION ||
+        host->size < offsetof(hda_host, mode_at_own_frequency) + sizeof host->mode_at_own_frequency)
+        return host && host->error ? host->error(HDA_EPLUGIN, "cld: the host's service table "
+                                                 "is older than this plugin (ABI %u)",
+                                                 HDA_ABI_VERSION)
+                                   : HDA_EPLUGIN;
+    cld_state *s = calloc(1, sizeof *s);
+    if (!s)
+        return host->error(HDA_ENOMEM, "cld: out of memory at initialisation");
+    s->host = host;
+    *state = s;
+    return HDA_OK;
+}
+
+static void cld_fini(void *state) { free(state); }
+
+/* ---- Moduli --------------------------------------------------------------- */
+
+/* K = G*(f, T) S_v for the core, E_c(1 + i eta_c) S_c for the constraining
+ * layer: both come from the material library at the frequency where they act.
+ * A point outside a material's data is an input error located at the
+ * material's key. */
+static int cld_modulus_fn(void *data, double f_hz, double temp_k, double complex *out)
+{
+    const cld_modulus *md = data;
+    const hda_host *h = md->host;
+    int rc = h->material_modulus(md->mat, f_hz, temp_k, out);
+    if (rc == HDA_OK)
+        return HDA_OK;
+    if (rc != HDA_EINPUT)
+        return rc;
+    if (HOST_HAS(h, errmsg))
+        return h->node_error(md->node, "%s", h->errmsg());
+    return h->node_error(md->node, "material '%s' has no data at %g Hz and %.4g \u00B0C",
+                         md->mat->name, f_hz, temp_k - 273.15);
+}
+
+/* ---- Parsing -------------------------------------------------------------- */
+
+/* Reads a layer block {material, thickness} at key of the patch node into
+ * spec; viscoelastic selects which kind of material is accepted.  Returns
+ * HDA_OK or HDA_EINPUT (message located at the offending node). */
+static int parse_layer(const hda_host *h, const hda_config *cfg, hda_node patch,
+                       const char *key, int viscoelastic, cld_layer_spec *spec,
+                       cld_modulus *mod)
+{
+    static const char *const keys[] = {"material", "thickness", NULL};
+    hda_node n = h->node_get(patch, key);
+    if (h->node_kind(n) == HDA_NODE_NONE)
+        return h->node_error(patch, "missing required key '%s' (%s layer: {material: ..., "
+                             "thickness: ...})", key, viscoelastic ? "the viscoelastic core"
+                                                                   : "the constraining");
+    int rc = h->node_check_keys(n, keys);
+    if (rc)
+        return rc;
+    hda_node mn = h->node_get(n, "material");
+    if (h->node_kind(mn) == HDA_NODE_NONE)
+        return h->node_error(n, "missing required key 'material'");
+    if ((rc = h->library_resolve(cfg->lib, mn, viscoelastic, &spec->mat)) ||
+        (rc = h->cfg_number(n, "thickness", HDA_DIM_LENGTH, HDA_REQUIRED | HDA_POSITIVE,
+                            &spec->thickness)))
+        return rc;
+    spec->inline_material = h->node_kind(mn) == HDA_NODE_MAP;
+    mod->host = h;
+    mod->mat = spec->mat;
+    mod->node = mn;
+    return HDA_OK;
+}
+
+/* Face of a patch node: +1 top (the default), -1 bottom, 0 when the value is
+ * neither (*text then holds it, or NULL when it is no scalar). */
+static int face_of(const hda_host *h, hda_node patch, const char **text)
+{
+    *text = NULL;
+    hda_node n = h->node_get(patch, "face");
+    if (h->node_kind(n) == HDA_NODE_NONE)
+        return 1;
+    const char *s = h->node_scalar(n);
+    *text = s;
+    if (!s)
+        return 0;
+    return !strcmp(s, "top") ? 1 : !strcmp(s, "bottom") ? -1 : 0;
+}
+
+/* Chooses the node field of this patch's u_c so that constraining layers of
+ * different patches are never tied together: on one face, patches that touch
+ * at a node alternate between two fields, and overlapping ones are refused
+ * (stacked layers are not modelled).  Returns HDA_OK with p->field set, or
+ * HDA_EINPUT naming both patches. */
+static int choose_field(const hda_host *h, const hda_config *cfg, hda_node node, int face,
+                        cld_patch *p)
+{
+    const int base = face > 0 ? CLD_F_UC_TOP : CLD_F_UC_BOTTOM;
+    const int alt = face > 0 ? CLD_F_UC_TOP_ALT : CLD_F_UC_BOTTOM_ALT;
+    p->field = base;
+    int self = -1;
+    for (int k = 0; k < cfg->npatch; k++)
+        if (cfg->patch[k].node.doc == node.doc && cfg->patch[k].node.id == node.id)
+            self = k;
+    if (self < 0)
+        return HDA_OK; /* a patch built outside the config's list stands alone */
+
+    /* The same-face CLD patches in order of their start. */
+    int *idx = malloc((size_t)cfg->npatch * sizeof *idx);
+    if (!idx)
+        return h->error(HDA_ENOMEM, "cld: out of memory ordering patches");
+    int n = 0;
+    for (int k = 0; k < cfg->npatch; k++) {
+        const char *t;
+        if (!cfg->patch[k].method || strcmp(cfg->patch[k].method, "cld") ||
+            face_of(h, cfg->patch[k].node, &t) != face)
+            continue;
+        int at = n++;
+        while (at > 0 && cfg->patch[idx[at - 1]].span[0] > cfg->patch[k].span[0]) {
+            idx[at] = idx[at - 1];
+            at--;
+        }
+        idx[at] = k;
+    }
+    int use_alt = 0, rc = HDA_OK;
+    for (int i = 0; i < n; i++) {
+        const hda_patch_cfg *cur = &cfg->patch[idx[i]];
+        if (i > 0) {
+            const hda_patch_cfg *prev = &cfg->patch[idx[i - 1]];
+            double gap = cur->span[0] - prev->span[1];
+            if (gap < -CLD_TOUCH && (idx[i] == self || idx[i - 1] == self)) {
+                rc = h->node_error(h->node_get(cur->node, "span"),
+                                   "this cld patch overlaps patches[%d] (x/L %g to %g) on "
+                                   "the %s face; stacked constraining layers are not "
+                                   "modelled: move one patch or put it on the other face",
+                                   idx[i - 1], prev->span[0], prev->span[1],
+                                   face > 0 ? "top" : "bottom");
+                break;
+            }
+            use_alt = gap <= CLD_TOUCH ? !use_alt : 0;
+        }
+        if (idx[i] == self)
+            p->field = use_alt ? alt : base;
+    }
+    free(idx);
+    return rc;
+}
+
+/* A representative frequency of the analysis: the geometric mean of its band. */
+static double band_centre(const hda_config *cfg)
+{
+    double a = cfg->analysis.band[0], b = cfg->analysis.band[1];
+    return a > 0 && b > 0 ? sqrt(a * b) : 100.0;
+}
+
+static int cld_patch_parse(void *state, const hda_config *cfg, hda_node node, void **out)
+{
+    static const char *const keys[] = {"method", "span", "core", "constraining", "face",
+                                       "width", NULL};
+    const hda_host *h = ((cld_state *)state)->host;
+    *out = NULL;
+    int rc = h->node_check_keys(node, keys);
+    if (rc)
+        return rc;
+    cld_patch *p = calloc(1, sizeof *p);
+    if (!p)
+        return h->error(HDA_ENOMEM, "cld: out of memory reading a patch");
+    p->host = h;
+    p->node = node;
+    p->layer_v = p->layer_c = -1;
+    if ((rc = parse_layer(h, cfg, node, "core", 1, &p->core, &p->core_mod)) ||
+        (rc = parse_layer(h, cfg, node, "constraining", 0, &p->constraining, &p->cons_mod)))
+        goto fail;
+
+    const char *face_text;
+    p->face = face_of(h, node, &face_text);
+    if (p->face == 0) {
+        rc = face_text ? h->node_error(h->node_get(node, "face"),
+                                       "expected top or bottom, got '%s'", face_text)
+                       : h->node_error(h->node_get(node, "face"), "expected top or bottom");
+        goto fail;
+    }
+    p->width = cfg->beam.width;
+    hda_node wn = h->node_get(node, "width");
+    if (h->node_kind(wn) != HDA_NODE_NONE) {
+        if ((rc = h->cfg_number(node, "width", HDA_DIM_LENGTH, HDA_POSITIVE, &p->width)))
+            goto fail;
+        if (p->width > cfg->beam.width * (1 + 1e-12)) {
+            rc = h->node_error(wn, "the patch (%g mm) is wider than the beam (%g mm)",
+                               p->width * 1e3, cfg->beam.width * 1e3);
+            goto fail;
+        }
+        p->width_given = 1;
+    }
+
+    /* The core must have data at the analysis temperature; finding out here
+     * puts the message on the material rather than deep inside a solve. */
+    double complex g;
+    const double f = band_centre(cfg), T = cfg->analysis.temperature;
+    if (h->material_modulus(p->core.mat, f, T, &g) != HDA_OK) {
+        const char *why = HOST_HAS(h, errmsg) ? h->errmsg() : "no data there";
+        rc = h->node_error(p->core_mod.node, "cannot be evaluated at the analysis temperature "
+                           "(analysis.temperature, %.4g \u00B0C) and %.4g Hz: %s",
+                           T - 273.15, f, why);
+        goto fail;
+    }
+    if (!(creal(g) > 0) || !(cimag(g) >= 0) || !isfinite(creal(g)) || !isfinite(cimag(g))) {
+        rc = h->node_error(p->core_mod.node, "gives G* = %g + %gi Pa at %.4g Hz and %.4g "
+                           "\u00B0C; a core needs G' > 0 and G'' >= 0", creal(g), cimag(g),
+                           f, T - 273.15);
+        goto fail;
+    }
+    if ((rc = choose_field(h, cfg, node, p->face, p)))
+        goto fail;
+    *out = p;
+    return HDA_OK;
+fail:
+    free(p);
+    return rc;
+}
+
+static void cld_patch_free(void *state, void *patch) { free(patch); }
+
+static unsigned cld_patch_fields(void *state, void *patch)
+{
+    const cld_patch *p = patch;
+    return HDA_FIELD_BIT(p ? p->field : CLD_F_UC_TOP);
+}
+
+/* ---- Assembly ------------------------------------------------------------- */
+
+/* The section of patch p on the beam of model m. */
+static cld_section section_of(const cld_patch *p, const hda_model *m)
+{
+    cld_section s = {m->beam.thickness, p->core.thickness, p->constraining.thickness,
+                     p->width, p->core.mat->density, p->constraining.mat->density, p->face};
+    return s;
+}
+
+static int cld_patch_assemble(void *state, hda_patch *patch, hda_build *b)
+{
+    const hda_host *h = ((cld_state *)state)->host;
+    cld_patch *p = patch->state;
+    const hda_model *m = h->build_model(b);
+    const cld_section s = section_of(p, m);
+    int lv = h->build_layer(b, "viscoelastic", 1);
+    if (lv < 0)
+        return -lv;
+    int lc = h->build_layer(b, "constraining", 0);
+    if (lc < 0)
+        return -lc;
+    int tv = h->build_term(b, lv, cld_modulus_fn, &p->core_mod);
+    if (tv < 0)
+        return -tv;
+    int tc = h->build_term(b, lc, cld_modulus_fn, &p->cons_mod);
+    if (tc < 0)
+        return -tc;
+    p->layer_v = lv;
+    p->layer_c = lc;
+    const unsigned fields =
+        HDA_FIELD_BIT(HDA_F_W) | HDA_FIELD_BIT(HDA_F_UB) | HDA_FIELD_BIT(p->field);
+    double Sv[CLD_NLOCAL * CLD_NLOCAL], Sc[CLD_NLOCAL * CLD_NLOCAL], M[CLD_NLOCAL * CLD_NLOCAL];
+    for (int e = patch->e0; e < patch->e1; e++) {
+        cld_element(&s, m->x[e + 1] - m->x[e], Sv, Sc, M);
+        int rc;
+        if ((rc = h->build_add(b, tv, e, fields, Sv)) || (rc = h->build_add(b, tc, e, fields, Sc)) ||
+            (rc = h->build_add(b, -1, e, fields, M)))
+            return rc;
+    }
+    h->build_mass(b, cld_section_mass_per_length(&s) * (m->x[patch->e1] - m->x[patch->e0]));
+    return HDA_OK;
+}
+
+/* ---- Checks on the assembled model --------------------------------------- */
+
+/* Warns when the mesh cannot resolve the shear lag: near a patch end the
+ * core's shear decays over l_s = 1/sqrt(g), g = (G' b_c/h_v)(1/E_bA_b +
+ * 1/E_cA_c) (THEORY §10's g* per unit width), and the linear axial fields
+ * need several elements over that length for the loss factor to converge. */
+static int cld_patch_check(void *state, hda_patch *patch, const hda_model *m)
+{
+    const hda_host *h = ((cld_state *)state)->host;
+    const cld_patch *p = patch->state;
+    double f = m->cfg ? band_centre(m->cfg) : 100.0;
+    double complex G, Ec;
+    int rc;
+    if ((rc = cld_modulus_fn((void *)&p->core_mod, f, m->temperature, &G)) ||
+        (rc = cld_modulus_fn((void *)&p->cons_mod, f, m->temperature, &Ec)))
+        return rc;
+    const double EAb = m->beam.youngs_modulus * m->beam.width * m->beam.thickness;
+    const double EAc = creal(Ec) * p->width * p->constraining.thickness;
+    const double g = creal(G) * p->width / p->core.thickness * (1 / EAb + 1 / EAc);
+    const double ls = 1 / sqrt(g);
+    double hmax = 0;
+    for (int e = patch->e0; e < patch->e1; e++)
+        hmax = fmax(hmax, m->x[e + 1] - m->x[e]);
+    if (hmax > 0.25 * ls) {
+        double need = ceil(4 * m->beam.length / ls);
+        h->warn("cld patch at x/L %g to %g: its elements (%.3g mm) are long against the "
+                "core's shear-lag length (%.3g mm); mesh.elements of at least %.0f gives "
+                "converged loss factors", patch->span[0], patch->span[1], hmax * 1e3, ls * 1e3,
+                need);
+    }
+    return HDA_OK;
+}
+
+/* ---- Writing a layout ----------------------------------------------------- */
+
+/* Writes a length in mm (the unit configs use for layers). */
+static void put_mm(FILE *out, double m) { fprintf(out, "%.15g mm", m * 1e3); }
+
+/* Writes a list of n values exp(v[i]) (or v[i] when raw) with a unit. */
+static void put_list(FILE *out, const double *v, int n, int raw, const char *unit)
+{
+    fputc('[', out);
+    for (int i = 0; i < n; i++)
+        fprintf(out, "%s%.15g%s%s", i ? ", " : "", raw ? v[i] : exp(v[i]), unit ? " " : "",
+                unit ? unit : "");
+    fputc(']', out);
+}
+
+/* Writes a material as an inline mapping at indent ind (an inline material has
+ * no library name another config could look up). */
+static void put_material(FILE *out, const hda_material *mt, int ind)
+{
+    const int i = ind;
+    switch (mt->model) {
+    case HDA_VE_NONE:
+        fprintf(out, "%*syoungs_modulus: %.15g Pa\n%*sloss_factor: %.15g\n", i, "",
+                mt->youngs_modulus, i, "", mt->loss_factor);
+        break;
+    case HDA_VE_CONSTANT:
+        fprintf(out, "%*smodel: constant\n%*sshear_modulus: %.15g Pa\n%*sloss_factor: %.15g\n",
+                i, "", i, "", mt->shear_modulus, i, "", mt->shear_loss_factor);
+        break;
+    case HDA_VE_ZENER:
+        fprintf(out, "%*smodel: fractional-zener\n%*sg0: %.15g Pa\n%*sg_inf: %.15g Pa\n"
+                "%*salpha: %.15g\n%*stau: %.15g s\n", i, "", i, "", mt->g0, i, "", mt->ginf,
+                i, "", mt->alpha, i, "", mt->tau);
+        break;
+    case HDA_VE_MASTER:
+        fprintf(out, "%*smodel: master-curve\n%*sfrequency: ", i, "", i, "");
+        put_list(out, mt->log_fr, mt->nf, 0, "Hz");
+        fprintf(out, "\n%*sstorage_modulus: ", i, "");
+        put_list(out, mt->log_g1, mt->nf, 0, "Pa");
+        fprintf(out, "\n%*sloss_modulus: ", i, "");
+        put_list(out, mt->log_g2, mt->nf, 0, "Pa");
+        fputc('\n', out);
+        if (mt->nt > 0) {
+            fprintf(out, "%*sshift:\n%*stemperature: ", i, "", i + 2, "");
+            put_list(out, mt->temp, mt->nt, 1, "K");
+            fprintf(out, "\n%*sa_T: ", i + 2, "");
+            put_list(out, mt->log_at, mt->nt, 0, NULL);
+            fputc('\n', out);
+        } else {
+            fprintf(out, "%*swlf: {c1: %.15g, c2: %.15g, t_ref: %.15g K}\n", i, "", mt->wlf_c1,
+                    mt->wlf_c2, mt->wlf_tref);
+        }
+        break;
+    }
+    fprintf(out, "%*sdensity: %.15g kg/m^3\n", i, "", mt->density);
+}
+
+static void put_layer(FILE *out, const char *key, const cld_layer_spec *l, int ind)
+{
+    if (!l->inline_material) {
+        fprintf(out, "%*s%s: {material: %s, thickness: ", ind, "", key, l->mat->name);
+        put_mm(out, l->thickness);
+        fputs("}\n", out);
+        return;
+    }
+    fprintf(out, "%*s%s:\n%*smaterial:\n", ind, "", key, ind + 2, "");
+    put_material(out, l->mat, ind + 4);
+    fprintf(out, "%*sthickness: ", ind + 2, "");
+    put_mm(out, l->thickness);
+    fputc('\n', out);
+}
+
+/* Writes the patch's own keys (core, constraining, face, and width when it
+ * was given) in the config format, so that a written layout reads back to
+ * the same patch. */
+static int cld_patch_write(void *state, void *patch, FILE *out, int indent)
+{
+    const cld_patch *p = patch;
+    put_layer(out, "core", &p->core, indent);
+    put_layer(out, "constraining", &p->constraining, indent);
+    fprintf(out, "%*sface: %s\n", indent, "", p->face > 0 ? "top" : "bottom");
+    if (p->width_given) {
+        fprintf(out, "%*swidth: ", indent, "");
+        put_mm(out, p->width);
+        fputc('\n', out);
+    }
+    return ferror(out) ? ((cld_state *)state)->host->error(HDA_EINPUT, "cld: writing the "
+                                                          "layout failed")
+                       : HDA_OK;
+}
+
+/* ---- Report --------------------------------------------------------------- */
+
+static void json_string(FILE *out, const char *s)
+{
+    fputc('"', out);
+    for (; *s; s++) {
+        unsigned char c = (unsigned char)*s;
+        if (c == '"' || c == '\\')
+            fprintf(out, "\\%c", c);
+        else if (c < 0x20)
+            fprintf(out, "\\u%04x", c);
+        else
+            fputc(c, out);
+    }
+    fputc('"', out);
+}
+
+static const char *model_name(hda_ve_model m)
+{
+    switch (m) {
+    case HDA_VE_CONSTANT: return "constant";
+    case HDA_VE_MASTER: return "master curve";
+    case HDA_VE_ZENER: return "fractional Zener";
+    case HDA_VE_NONE: default: return "elastic";
+    }
+}
+
+/* Writes the patch's layers and added mass: a text block of indented lines,
+ * or with json the members "mass_kg", "face", "width_m", "core" and
+ * "constraining" (no braces around them). */
+static int cld_patch_report(void *state, hda_patch *patch, const hda_model *m, FILE *out,
+                            int json)
+{
+    const cld_patch *p = patch->state;
+    const double mass = isfinite(patch->mass) ? patch->mass : 0.0;
+    const char *face = p->face > 0 ? "top" : "bottom";
+    if (json) {
+        fprintf(out, "\"mass_kg\": %.6g, \"face\": \"%s\", \"width_m\": %.6g, ", mass, face,
+                p->width);
+        fputs("\"core\": {\"material\": ", out);
+        json_string(out, p->core.mat->name);
+        fprintf(out, ", \"model\": \"%s\", \"thickness_m\": %.6g}, ",
+                model_name(p->core.mat->model), p->core.thickness);
+        fputs("\"constraining\": {\"material\": ", out);
+        json_string(out, p->constraining.mat->name);
+        fprintf(out, ", \"thickness_m\": %.6g}", p->constraining.thickness);
+    } else {
+        fprintf(out, "  core          %s (%s), %.4g mm\n", p->core.mat->name,
+                model_name(p->core.mat->model), p->core.thickness * 1e3);
+        fprintf(out, "  constraining  %s, %.4g mm\n", p->constraining.mat->name,
+                p->constraining.thickness * 1e3);
+        fprintf(out, "  %s face, width %.4g mm, added mass %.4g g\n", face, p->width * 1e3,
+                mass * 1e3);
+    }
+    return ferror(out) ? ((cld_state *)state)->host->error(HDA_EINPUT, "cld: writing the "
+                                                          "report failed")
+                       : HDA_OK;
+}
+
+/* ---- The method table ----------------------------------------------------- */
+
+static const hda_method cld_method = {
+    .abi = HDA_ABI_VERSION,
+    .size = sizeof(hda_method),
+    .name = "cld",
+    .version = CLD_VERSION,
+    .summary = "constrained layer damping: viscoelastic core under a stiff layer "
+               "(Mead-Markus sandwich)",
+    .init = cld_init,
+    .fini = cld_fini,
+    .patch_parse = cld_patch_parse,
+    .patch_free = cld_patch_free,
+    .patch_fields = cld_patch_fields,
+    .patch_assemble = cld_patch_assemble,
+    .patch_write = cld_patch_write,
+    .patch_check = cld_patch_check,
+    .patch_report = cld_patch_report,
+};
+
+/* The plugin's one exported symbol; the table is static and never freed. */
+const hda_method *hda_plugin_entry(void);
+const hda_method *hda_plugin_entry(void) { return &cld_method; }

@@ -1,0 +1,79 @@
+/* Private declarations of the CLD plugin: the Mead-Markus sandwich section,
+ * its element matrices and the parsed patch (not installed). */
+#ifndef HDA_CLD_H
+#define HDA_CLD_H
+
+#include "hda/error.h"
+#include "hda/plugin.h"
+
+/* Functions shared between the plugin's files but not exported from the
+ * shared object (the host looks up hda_plugin_entry only). */
+#define CLD_INTERNAL __attribute__((visibility("hidden")))
+
+/* Fields that carry the constraining layer's axial displacement.  A patch on
+ * the top face uses HDA_F_UC; a second top patch that touches the first at a
+ * node takes CLD_F_UC_TOP_ALT so that the two layers are not joined at the
+ * shared node; the bottom face has its own pair, so a top and a bottom patch
+ * over the same elements stay independent. */
+#define CLD_F_UC_TOP HDA_F_UC
+#define CLD_F_UC_TOP_ALT (HDA_F_X0 + 0)
+#define CLD_F_UC_BOTTOM (HDA_F_X0 + 1)
+#define CLD_F_UC_BOTTOM_ALT (HDA_F_X0 + 2)
+
+/* Local element size of the CLD element: w1 theta1 w2 theta2, u_b1 u_b2,
+ * u_c1 u_c2 (the ordering of hda_local_size(), whichever field holds u_c,
+ * since every u_c field comes after HDA_F_UB). */
+#define CLD_NLOCAL 8
+
+/* Cross-section of a CLD-covered element (SI units). */
+typedef struct cld_section {
+    double hb;    /* base beam thickness */
+    double hv;    /* viscoelastic core thickness */
+    double hc;    /* constraining layer thickness */
+    double bc;    /* patch width (core and constraining layer) */
+    double rho_v; /* core density */
+    double rho_c; /* constraining layer density */
+    int face;     /* +1: top (+z) face, -1: bottom face */
+} cld_section;
+
+/* Fills the unit-modulus stiffness matrices and the mass matrix of one CLD
+ * element of length l, each CLD_NLOCAL x CLD_NLOCAL, row-major, local order
+ * w1 theta1 w2 theta2 ub1 ub2 uc1 uc2:
+ *   Sv  multiplies the core's G*(f, T): shear of the core and its own bending;
+ *   Sc  multiplies the constraining layer's E_c(1 + i eta_c);
+ *   M   is the mass of core and constraining layer (the base's is the core's).
+ * Any of the three may be NULL. */
+CLD_INTERNAL void cld_element(const cld_section *s, double l, double *Sv, double *Sc,
+                              double *M);
+
+/* Mass per unit length of the patch's two layers, kg/m. */
+CLD_INTERNAL double cld_section_mass_per_length(const cld_section *s);
+
+/* Modulus callback data of one stiffness term. */
+typedef struct cld_modulus {
+    const hda_host *host;
+    const hda_material *mat;
+    hda_node node; /* the `material:` value, for messages */
+} cld_modulus;
+
+/* One layer of the patch as parsed from the config. */
+typedef struct cld_layer_spec {
+    const hda_material *mat; /* owned by the config's library */
+    double thickness;        /* m */
+    int inline_material;     /* given as a mapping rather than a library name */
+} cld_layer_spec;
+
+/* A parsed `method: cld` patch; freed by the plugin's patch_free. */
+typedef struct cld_patch {
+    const hda_host *host;
+    hda_node node;            /* the patch mapping, for messages */
+    cld_layer_spec core, constraining;
+    int face;                 /* +1 top, -1 bottom */
+    double width;             /* m */
+    int width_given;
+    int field;                /* node field of u_c (one of CLD_F_UC_*) */
+    cld_modulus core_mod, cons_mod;
+    int layer_v, layer_c;     /* model layers, set at assembly (-1 before) */
+} cld_patch;
+
+#endif
