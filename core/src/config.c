@@ -69,6 +69,8 @@ static int copy_name(hda_node n, const char *text, char *dst, size_t len)
 
 /* ---- Sections ---------------------------------------------------------- */
 
+/* Reads `analysis:` (all optional) into cfg, defaults first.  Returns HDA_OK
+ * or HDA_EINPUT; the same holds for the other parse_* functions. */
 static int parse_analysis(hda_config *cfg, hda_node root)
 {
     static const char *const keys[] = {"modes", "temperature", "force_at", "response_at",
@@ -167,6 +169,7 @@ static int parse_boundary(hda_node n, const char *text, hda_bc bc[2])
                           "side clamped, pinned, free or sliding (e.g. clamped-free)", text);
 }
 
+/* Reads the required `beam:`; its material must be elastic. */
 static int parse_beam(hda_config *cfg, hda_node root)
 {
     static const char *const keys[] = {"length", "width", "thickness", "material",
@@ -195,6 +198,8 @@ static int parse_beam(hda_config *cfg, hda_node root)
     return HDA_OK;
 }
 
+/* Reads `mesh:`, refusing fewer elements than the analysis needs; runs
+ * after parse_analysis(). */
 static int parse_mesh(hda_config *cfg, hda_node root)
 {
     static const char *const keys[] = {"elements", NULL};
@@ -252,6 +257,8 @@ static int span_end(hda_node n, double length, double *out)
     return HDA_OK;
 }
 
+/* Reads each patch's method and span into cfg->patch (freed with cfg);
+ * the rest of a patch is its plugin's.  Runs after parse_beam(). */
 static int parse_patches(hda_config *cfg, hda_node root)
 {
     hda_node ps = hda_node_get(root, "patches");
@@ -290,6 +297,7 @@ static int parse_patches(hda_config *cfg, hda_node root)
     return HDA_OK;
 }
 
+/* Reads design.targets; absent, every analysed mode is a target. */
 static int parse_targets(hda_config *cfg, hda_node d)
 {
     hda_node t = hda_node_get(d, "targets");
@@ -322,6 +330,8 @@ static int parse_targets(hda_config *cfg, hda_node d)
     return HDA_OK;
 }
 
+/* Reads `design:`, filling defaults even when it is absent (for `hda
+ * recommend`); design.methods is left to the plugins. */
 static int parse_design(hda_config *cfg, hda_node root)
 {
     static const char *const keys[] = {"targets", "rulebook", "budget", "amplitude", "methods",

@@ -49,6 +49,7 @@ struct hda_library {
 
 /* ---- Allocation ------------------------------------------------------- */
 
+/* Frees m and its tables; NULL is allowed. */
 static void material_free(hda_material *m)
 {
     if (!m)
@@ -403,6 +404,7 @@ static int refresh_names(hda_library *lib)
     return HDA_OK;
 }
 
+/* The index of material name in lib, -1 when absent. */
 static int find_material(const hda_library *lib, const char *name)
 {
     for (int i = 0; i < lib->nmat; i++)
@@ -411,6 +413,7 @@ static int find_material(const hda_library *lib, const char *name)
     return -1;
 }
 
+/* The index of transducer name in lib, -1 when absent. */
 static int find_transducer(const hda_library *lib, const char *name)
 {
     for (int i = 0; i < lib->ntr; i++)
@@ -580,6 +583,8 @@ static int check_kind(const hda_library *lib, hda_node v, const hda_material *m,
 int hda_library_resolve(const hda_library *lib, hda_node value, int want_viscoelastic,
                         const hda_material **out)
 {
+    if (!lib)
+        return hda_node_error(value, "no material library to resolve the material from");
     hda_node_kind kind = hda_node_kind_of(value);
     if (kind == HDA_NODE_NONE)
         return hda_node_error(value, "missing material (a library name or a mapping)");
@@ -636,6 +641,7 @@ int hda_library_resolve(const hda_library *lib, hda_node value, int want_viscoel
 
 /* ---- Evaluation ---------------------------------------------------------- */
 
+/* Formats a reason into why (len bytes) without recording an error. */
 static void say(char *why, size_t len, const char *fmt, ...) __attribute__((format(printf, 3, 4)));
 static void say(char *why, size_t len, const char *fmt, ...)
 {
@@ -673,8 +679,11 @@ static double interp(const double *x, const double *y, int n, double v)
     return y[i] + s * (y[i + 1] - y[i]);
 }
 
+/* Kelvin to degrees Celsius, for messages. */
 static double celsius(double k) { return k - 273.15; }
 
+/* Evaluates m at f (Hz) and t (K) into *out; HDA_OK, or HDA_EINPUT with the
+ * reason in why and no error recorded (the caller decides whether it is one). */
 static int modulus_eval(const hda_material *m, double f, double t, double complex *out,
                         char *why, size_t len)
 {

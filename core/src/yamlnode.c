@@ -63,6 +63,7 @@ static hda_node child_index(hda_node parent, int id, int i)
     return n;
 }
 
+/* The NUL-terminated text of scalar y, owned by its document. */
 static const char *scalar_text(const yaml_node_t *y)
 {
     return (const char *)y->data.scalar.value;
@@ -533,6 +534,7 @@ int hda_node_expect_map(hda_node n, const char *what)
 
 /* ---- Typed getters ---------------------------------------------------- */
 
+/* "a" or "an" before a dimension name; a static string. */
 static const char *article(const char *word)
 {
     return strchr("aeiou", word[0]) ? "an" : "a";
