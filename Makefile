@@ -77,7 +77,7 @@ $(BUILD)/tests/plugins/not-elf.so:
 
 $(BUILD)/tests/%: tests/unit/%.c tests/unit/unit.h $(LIBHDA)
 	@mkdir -p $(dir $@)
-	$(CC) $(CPPFLAGS) $(ALLCFLAGS) $< -o $@ -L$(BUILD)/lib -lhda -Wl,-rpath,'$$ORIGIN/../lib' -lcunit -lm
+	$(CC) $(CPPFLAGS) $(ALLCFLAGS) $< -o $@ -L$(BUILD)/lib -lhda -Wl,-rpath,'$$ORIGIN/../lib' -lcunit -llapacke -lm
 
 check: all $(UNIT_BIN) $(TPLUG_SO)
 	@sh tests/run.sh $(BUILD)

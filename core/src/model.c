@@ -389,13 +389,20 @@ int hda_build_add(hda_build *b, int term, int element, unsigned fields, const do
 
 int hda_build_loop(hda_build *b, const double *B, const double *C, hda_gain_fn gain, void *data)
 {
-    hda_model *m = b->m;
+    return hda_model_add_loop(b->m, b->patch, B, C, gain, data);
+}
+
+int hda_model_add_loop(hda_model *m, int patch, const double *B, const double *C,
+                       hda_gain_fn gain, void *data)
+{
+    if (!gain || !B || !C)
+        return hda_error(HDA_EINPUT, "a loop needs B, C and a gain");
     hda_loop *l = realloc(m->loop, (size_t)(m->nloop + 1) * sizeof *l);
     if (!l)
         return hda_error(HDA_ENOMEM, "out of memory adding a loop");
     m->loop = l;
     hda_loop *lp = &l[m->nloop];
-    lp->patch = b->patch;
+    lp->patch = patch;
     lp->gain = gain;
     lp->data = data;
     lp->B = malloc((size_t)m->ndof * sizeof *lp->B);

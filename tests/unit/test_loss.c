@@ -2,6 +2,7 @@
  * three methods have the exact answer eta_b (stiffness-proportional damping). */
 #include <complex.h>
 #include <string.h>
+#include <lapacke.h>
 #include "hda/hda.h"
 #include "unit.h"
 
@@ -65,12 +66,89 @@ static void test_energy_ratio_bare(void)
     hda_model_free(m);
 }
 
+/* A constant complex gain, for the loop test. */
+static int const_gain(void *data, double omega, double complex *g)
+{
+    *g = *(const double complex *)data * (1.0 + 1e-3 * omega);
+    return HDA_OK;
+}
+
+/* Two rank-one loops coupling distant DOFs, solved by Woodbury, against a
+ * dense solve of the same matrix. */
+static void test_woodbury_equals_dense(void)
+{
+    hda_model *m = damped_cantilever(0.01, 12);
+    const int n = m->ndof, kd = m->kd;
+    double *B1 = calloc((size_t)n, sizeof *B1), *C1 = calloc((size_t)n, sizeof *C1);
+    double *B2 = calloc((size_t)n, sizeof *B2), *C2 = calloc((size_t)n, sizeof *C2);
+    B1[1] = 0.7; B1[n - 2] = -0.4; C1[4] = 1.3e2; C1[n - 1] = 2.2e1;
+    B2[7] = 1.1; C2[10] = -0.9e2; C2[2] = 0.3e2;
+    double complex g1 = 3.0e3 + 1.0e3 * I, g2 = -2.0e3 + 0.5e3 * I;
+    CU_ASSERT_FATAL(hda_model_add_loop(m, -1, B1, C1, const_gain, &g1) == HDA_OK);
+    CU_ASSERT_FATAL(hda_model_add_loop(m, -1, B2, C2, const_gain, &g2) == HDA_OK);
+    CU_ASSERT(hda_model_add_loop(m, -1, B2, C2, NULL, &g2) == HDA_EINPUT);
+    hda_frf_ws *ws;
+    CU_ASSERT_FATAL(hda_frf_ws_new(m, &ws) == HDA_OK);
+    double complex *F = malloc((size_t)n * sizeof *F), *u = malloc((size_t)n * sizeof *u);
+    double complex *Zb = malloc((size_t)(kd + 1) * n * sizeof *Zb);
+    double complex *A = calloc((size_t)n * n, sizeof *A);
+    int *piv = malloc((size_t)n * sizeof *piv);
+    const double freqs[] = {7.3, 130.0, 512.5};
+    for (int k = 0; k < 3; k++) {
+        const double f = freqs[k], w = 2 * M_PI * f;
+        for (int i = 0; i < n; i++)
+            F[i] = cos(0.3 * i) + 0.2 * I * sin(0.7 * i);
+        CU_ASSERT_FATAL(hda_frf_solve(ws, f, 1, F, u) == HDA_OK);
+        /* dense (K - w^2 M - g1 B1 C1^T - g2 B2 C2^T) x = F */
+        CU_ASSERT(hda_model_stiffness_complex(m, f, Zb) == HDA_OK);
+        memset(A, 0, (size_t)n * n * sizeof *A); /* zgesv left its factors here */
+        for (int j = 0; j < n; j++)
+            for (int i = j - kd > 0 ? j - kd : 0; i <= j; i++) {
+                double complex a = Zb[kd + i - j + j * (kd + 1)] - w * w * m->M.ab[kd + i - j + j * (kd + 1)];
+                A[i + j * n] = A[j + i * n] = a;
+            }
+        double complex G1, G2;
+        const_gain(&g1, w, &G1);
+        const_gain(&g2, w, &G2);
+        for (int i = 0; i < n; i++)
+            for (int j = 0; j < n; j++)
+                A[i + j * n] -= G1 * B1[i] * C1[j] + G2 * B2[i] * C2[j];
+        double complex *x = malloc((size_t)n * sizeof *x);
+        for (int i = 0; i < n; i++)
+            x[i] = cos(0.3 * i) + 0.2 * I * sin(0.7 * i);
+        CU_ASSERT(LAPACKE_zgesv(LAPACK_COL_MAJOR, n, 1, (lapack_complex_double *)A, n, piv,
+                                (lapack_complex_double *)x, n) == 0);
+        double err = 0, nrm = 0;
+        for (int i = 0; i < n; i++) {
+            err = fmax(err, cabs(u[i] - x[i]));
+            nrm = fmax(nrm, cabs(x[i]));
+        }
+        if (!(err <= 1e-10 * nrm))
+            fprintf(stderr, "  f = %g: Woodbury vs dense %.3g relative\n", f, err / nrm);
+        CU_ASSERT(err <= 1e-10 * nrm);
+        /* the loops matter: the open-loop answer differs */
+        double complex *v = malloc((size_t)n * sizeof *v);
+        CU_ASSERT(hda_frf_solve(ws, f, 0, F, v) == HDA_OK);
+        double diff = 0;
+        for (int i = 0; i < n; i++)
+            diff = fmax(diff, cabs(v[i] - x[i]));
+        CU_ASSERT(diff > 1e-6 * nrm);
+        free(v);
+        free(x);
+    }
+    free(F); free(u); free(Zb); free(A); free(piv);
+    free(B1); free(C1); free(B2); free(C2);
+    hda_frf_ws_free(ws);
+    hda_model_free(m);
+}
+
 int main(void)
 {
     static const unit_test tests[] = {
         {"MSE, complex and half-power equal eta_b", test_three_ways_agree},
         {"half-power errors", test_half_power_errors},
         {"energy ratio of a bare beam", test_energy_ratio_bare},
+        {"Woodbury closed loop equals a dense solve", test_woodbury_equals_dense},
         {NULL, NULL}};
     return unit_run("loss", tests);
 }

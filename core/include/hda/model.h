@@ -136,6 +136,12 @@ int hda_model_add_patch(hda_model *m, const struct hda_method *method, void *met
 int hda_model_mesh(hda_model *m, int min_elements);
 /* Overrides the fixed slot mask at end 0 (x = 0) or 1 (x = L) and renumbers. */
 int hda_model_fix(hda_model *m, int end, unsigned slots);
+/* Adds an active loop -g(omega) B C^T to the dynamic stiffness after
+ * assembly (B and C have ndof entries and are copied); patch is the owning
+ * patch or -1.  Plugins add theirs through the host's build_loop. */
+int hda_model_add_loop(hda_model *m, int patch, const double *B, const double *C,
+                       hda_gain_fn gain, void *data);
+
 /* Builds the bare beam's terms and mass, then each patch's contribution. */
 int hda_model_assemble(hda_model *m);
 
