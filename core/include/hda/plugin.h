@@ -5,6 +5,7 @@
 
 #include <stddef.h>
 #include <stdio.h>
+#include "hda/error.h"
 #include "hda/config.h"
 #include "hda/model.h"
 #include "hda/analysis.h"
@@ -123,6 +124,7 @@ typedef struct hda_method {
 
 /* The one symbol a plugin exports. */
 typedef const hda_method *(*hda_plugin_entry_fn)(void);
+const hda_method *hda_plugin_entry(void);
 
 /* ---- Loader ----------------------------------------------------------- */
 
