@@ -84,6 +84,21 @@ assert "layout" not in d and "rules" not in d
 ' "$OUT"
 fi
 
+# ---- config errors: file:line:column, the key, what was expected; exit 2 ----------
+C=tests/cli/configs
+expect_status 2 hda modes $C/bad-unit.yaml
+expect_stderr_lines 1
+expect_stderr_text "$C/bad-unit.yaml:4:10: beam.width:"
+expect_stderr 'frequency'
+expect_status 2 hda analyze $C/bad-key.yaml
+expect_stderr_text "$C/bad-key.yaml:9:3: analysis"
+expect_stderr "modez"
+expect_status 2 hda frf $C/bad-method.yaml
+expect_stderr_text "$C/bad-method.yaml:4:13: patches[0].method: unknown method 'magnets'"
+expect_status 2 hda modes $C/bad-syntax.yaml
+expect_stderr_text "$C/bad-syntax.yaml:"
+expect_stderr 'YAML'
+
 # ---- help and usage on every command --------------------------------------------
 for c in modes frf analyze plugins; do
     expect_status 0 hda $c --help

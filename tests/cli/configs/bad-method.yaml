@@ -1,0 +1,5 @@
+hda: 1
+beam: {length: 286.8 mm, width: 40 mm, thickness: 2 mm, material: Al-6082, boundary: clamped-free}
+patches:
+  - method: magnets
+    span: [0.1, 0.3]

@@ -1,0 +1,3 @@
+hda: 1
+beam:
+  length: [286.8 mm
