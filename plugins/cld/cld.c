@@ -3,6 +3,7 @@
  * element matrices it adds and the report `hda analyze` prints. */
 #include <math.h>
 #include <stddef.h>
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 #include "cld.h"
@@ -41,6 +42,8 @@ static int cld_init(const hda_host *host, void **state)
 
 static void cld_fini(void *state) { free(state); }
 
+static void reason(const hda_host *h, const hda_material *mt, double T, char *why, size_t len);
+
 /* ---- Moduli --------------------------------------------------------------- */
 
 /* K = G*(f, T) S_v for the core, E_c(1 + i eta_c) S_c for the constraining
@@ -56,10 +59,10 @@ static int cld_modulus_fn(void *data, double f_hz, double temp_k, double complex
         return HDA_OK;
     if (rc != HDA_EINPUT)
         return rc;
-    if (HOST_HAS(h, errmsg))
-        return h->node_error(md->node, "%s", h->errmsg());
-    return h->node_error(md->node, "material '%s' has no data at %g Hz and %.4g \u00B0C",
-                         md->mat->name, f_hz, temp_k - 273.15);
+    char why[512];
+    reason(h, md->mat, temp_k, why, sizeof why);
+    return h->node_error(md->node, "material '%s' cannot be evaluated at %.4g Hz and %.4g "
+                         "\u00B0C: %s", md->mat->name, f_hz, temp_k - 273.15, why);
 }
 
 /* ---- Parsing -------------------------------------------------------------- */
@@ -175,6 +178,29 @@ static double band_centre(const hda_config *cfg)
     return a > 0 && b > 0 ? sqrt(a * b) : 100.0;
 }
 
+/* Why material mt could not be evaluated at temperature T: the library's
+ * own sentence when the host passes it on, else what the material's data
+ * show. */
+static void reason(const hda_host *h, const hda_material *mt, double T, char *why, size_t len)
+{
+    if (HOST_HAS(h, errmsg)) {
+        snprintf(why, len, "%s", h->errmsg());
+        return;
+    }
+    if (mt->model == HDA_VE_MASTER && mt->nt > 0 &&
+        (T < mt->temp[0] || T > mt->temp[mt->nt - 1]))
+        snprintf(why, len, "the temperature lies outside its shift table (%.4g to %.4g "
+                 "\u00B0C)", mt->temp[0] - 273.15, mt->temp[mt->nt - 1] - 273.15);
+    else if (mt->model == HDA_VE_MASTER && mt->nt == 0 && !(mt->wlf_c2 + T - mt->wlf_tref > 0))
+        snprintf(why, len, "the temperature lies below the WLF limit t_ref - c2 = %.4g \u00B0C",
+                 mt->wlf_tref - mt->wlf_c2 - 273.15);
+    else if (mt->model == HDA_VE_MASTER)
+        snprintf(why, len, "the reduced frequency lies outside its master curve (%.4g to "
+                 "%.4g Hz)", exp(mt->log_fr[0]), exp(mt->log_fr[mt->nf - 1]));
+    else
+        snprintf(why, len, "the material has no data there");
+}
+
 static int cld_patch_parse(void *state, const hda_config *cfg, hda_node node, void **out)
 {
     static const char *const keys[] = {"method", "span", "core", "constraining", "face",
@@ -220,7 +246,8 @@ static int cld_patch_parse(void *state, const hda_config *cfg, hda_node node, vo
     double complex g;
     const double f = band_centre(cfg), T = cfg->analysis.temperature;
     if (h->material_modulus(p->core.mat, f, T, &g) != HDA_OK) {
-        const char *why = HOST_HAS(h, errmsg) ? h->errmsg() : "no data there";
+        char why[512];
+        reason(h, p->core.mat, T, why, sizeof why);
         rc = h->node_error(p->core_mod.node, "cannot be evaluated at the analysis temperature "
                            "(analysis.temperature, %.4g \u00B0C) and %.4g Hz: %s",
                            T - 273.15, f, why);
