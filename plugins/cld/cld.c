@@ -18,8 +18,8 @@ typedef struct cld_state {
     const hda_host *host;
 } cld_state;
 
-/* Whether the host table is long enough to hold the slot at offset off and
- * that slot is set (a host older than this plugin's header lacks it). */
+/* Whether the host table is long enough to hold slot and the slot is set (a
+ * host built before the slot was appended lacks it). */
 #define HOST_HAS(h, slot)                                                               \
     ((h)->size >= offsetof(hda_host, slot) + sizeof((h)->slot) && (h)->slot != NULL)
 
@@ -42,7 +42,28 @@ static int cld_init(const hda_host *host, void **state)
 
 static void cld_fini(void *state) { free(state); }
 
-static void reason(const hda_host *h, const hda_material *mt, double T, char *why, size_t len);
+/* Why material mt could not be evaluated at temperature T: the library's
+ * own sentence when the host passes it on, else what the material's data
+ * show. */
+static void reason(const hda_host *h, const hda_material *mt, double T, char *why, size_t len)
+{
+    if (HOST_HAS(h, errmsg)) {
+        snprintf(why, len, "%s", h->errmsg());
+        return;
+    }
+    if (mt->model == HDA_VE_MASTER && mt->nt > 0 &&
+        (T < mt->temp[0] || T > mt->temp[mt->nt - 1]))
+        snprintf(why, len, "the temperature lies outside its shift table (%.4g to %.4g "
+                 "\u00B0C)", mt->temp[0] - 273.15, mt->temp[mt->nt - 1] - 273.15);
+    else if (mt->model == HDA_VE_MASTER && mt->nt == 0 && !(mt->wlf_c2 + T - mt->wlf_tref > 0))
+        snprintf(why, len, "the temperature lies below the WLF limit t_ref - c2 = %.4g \u00B0C",
+                 mt->wlf_tref - mt->wlf_c2 - 273.15);
+    else if (mt->model == HDA_VE_MASTER)
+        snprintf(why, len, "the reduced frequency lies outside its master curve (%.4g to "
+                 "%.4g Hz)", exp(mt->log_fr[0]), exp(mt->log_fr[mt->nf - 1]));
+    else
+        snprintf(why, len, "the material has no data there");
+}
 
 /* ---- Moduli --------------------------------------------------------------- */
 
@@ -61,6 +82,10 @@ static int cld_modulus_fn(void *data, double f_hz, double temp_k, double complex
         return rc;
     char why[512];
     reason(h, md->mat, temp_k, why, sizeof why);
+    /* An inline material's name is its key path, which the message leads with. */
+    if (h->node_kind(md->node) == HDA_NODE_MAP)
+        return h->node_error(md->node, "cannot be evaluated at %.4g Hz and %.4g \u00B0C: %s",
+                             f_hz, temp_k - 273.15, why);
     return h->node_error(md->node, "material '%s' cannot be evaluated at %.4g Hz and %.4g "
                          "\u00B0C: %s", md->mat->name, f_hz, temp_k - 273.15, why);
 }
@@ -176,29 +201,6 @@ static double band_centre(const hda_config *cfg)
 {
     double a = cfg->analysis.band[0], b = cfg->analysis.band[1];
     return a > 0 && b > 0 ? sqrt(a * b) : 100.0;
-}
-
-/* Why material mt could not be evaluated at temperature T: the library's
- * own sentence when the host passes it on, else what the material's data
- * show. */
-static void reason(const hda_host *h, const hda_material *mt, double T, char *why, size_t len)
-{
-    if (HOST_HAS(h, errmsg)) {
-        snprintf(why, len, "%s", h->errmsg());
-        return;
-    }
-    if (mt->model == HDA_VE_MASTER && mt->nt > 0 &&
-        (T < mt->temp[0] || T > mt->temp[mt->nt - 1]))
-        snprintf(why, len, "the temperature lies outside its shift table (%.4g to %.4g "
-                 "\u00B0C)", mt->temp[0] - 273.15, mt->temp[mt->nt - 1] - 273.15);
-    else if (mt->model == HDA_VE_MASTER && mt->nt == 0 && !(mt->wlf_c2 + T - mt->wlf_tref > 0))
-        snprintf(why, len, "the temperature lies below the WLF limit t_ref - c2 = %.4g \u00B0C",
-                 mt->wlf_tref - mt->wlf_c2 - 273.15);
-    else if (mt->model == HDA_VE_MASTER)
-        snprintf(why, len, "the reduced frequency lies outside its master curve (%.4g to "
-                 "%.4g Hz)", exp(mt->log_fr[0]), exp(mt->log_fr[mt->nf - 1]));
-    else
-        snprintf(why, len, "the material has no data there");
 }
 
 static int cld_patch_parse(void *state, const hda_config *cfg, hda_node node, void **out)
@@ -471,32 +473,35 @@ static const char *model_name(hda_ve_model m)
     }
 }
 
-/* Writes the patch's layers and added mass: a text block of indented lines,
- * or with json the members "mass_kg", "face", "width_m", "core" and
- * "constraining" (no braces around them). */
+/* Writes the patch's layers and their masses: a text block of indented
+ * lines, or with json the members "face", "width_m", "core" and
+ * "constraining" (no braces around them).  The host writes the patch's total
+ * "mass_kg" itself, so the JSON gives each layer's share inside its object. */
 static int cld_patch_report(void *state, hda_patch *patch, const hda_model *m, FILE *out,
                             int json)
 {
     const cld_patch *p = patch->state;
-    const double mass = isfinite(patch->mass) ? patch->mass : 0.0;
+    const double len = m->x[patch->e1] - m->x[patch->e0];
+    const double mv = len * p->width * p->core.thickness * p->core.mat->density;
+    const double mc = len * p->width * p->constraining.thickness * p->constraining.mat->density;
     const char *face = p->face > 0 ? "top" : "bottom";
     if (json) {
-        fprintf(out, "\"mass_kg\": %.6g, \"face\": \"%s\", \"width_m\": %.6g, ", mass, face,
+        fprintf(out, "\"face\": \"%s\", \"width_m\": %.6g, \"core\": {\"material\": ", face,
                 p->width);
-        fputs("\"core\": {\"material\": ", out);
         json_string(out, p->core.mat->name);
-        fprintf(out, ", \"model\": \"%s\", \"thickness_m\": %.6g}, ",
-                model_name(p->core.mat->model), p->core.thickness);
+        fprintf(out, ", \"model\": \"%s\", \"thickness_m\": %.6g, \"mass_kg\": %.6g}, ",
+                model_name(p->core.mat->model), p->core.thickness, mv);
         fputs("\"constraining\": {\"material\": ", out);
         json_string(out, p->constraining.mat->name);
-        fprintf(out, ", \"thickness_m\": %.6g}", p->constraining.thickness);
+        fprintf(out, ", \"thickness_m\": %.6g, \"mass_kg\": %.6g}", p->constraining.thickness,
+                mc);
     } else {
-        fprintf(out, "  core          %s (%s), %.4g mm\n", p->core.mat->name,
-                model_name(p->core.mat->model), p->core.thickness * 1e3);
-        fprintf(out, "  constraining  %s, %.4g mm\n", p->constraining.mat->name,
-                p->constraining.thickness * 1e3);
-        fprintf(out, "  %s face, width %.4g mm, added mass %.4g g\n", face, p->width * 1e3,
-                mass * 1e3);
+        fprintf(out, "  core          %s (%s), %.4g mm, %.3g g\n", p->core.mat->name,
+                model_name(p->core.mat->model), p->core.thickness * 1e3, mv * 1e3);
+        fprintf(out, "  constraining  %s, %.4g mm, %.3g g\n", p->constraining.mat->name,
+                p->constraining.thickness * 1e3, mc * 1e3);
+        fprintf(out, "  %s face, width %.4g mm, added mass %.3g g\n", face, p->width * 1e3,
+                (mv + mc) * 1e3);
     }
     return ferror(out) ? ((cld_state *)state)->host->error(HDA_EINPUT, "cld: writing the "
                                                           "report failed")

@@ -775,19 +775,27 @@ static void test_report(void)
     CU_ASSERT(p->method->patch_report(p->method_state, p, m, out, 1) == HDA_OK);
     fputc('}', out);
     fclose(out);
-    char want[256];
-    snprintf(want, sizeof want, "{\"mass_kg\": %.6g, \"face\": \"top\"", p->mass);
-    CU_ASSERT(strncmp(text, want, strlen(want)) == 0);
-    CU_ASSERT(strstr(text, "\"core\": {\"material\": \"ISD112\", \"model\": \"constant\", "
-                           "\"thickness_m\": 0.000254}") != NULL);
-    CU_ASSERT(strstr(text, "\"constraining\": {\"material\": \"Al-6082\", \"thickness_m\": "
-                           "0.0005}") != NULL);
+    /* the layers' masses add up to the patch's */
+    const cld_patch *cp = p->state;
+    const double plen = m->x[p->e1] - m->x[p->e0];
+    const double mv = plen * 0.040 * 0.254e-3 * 1000, mc = plen * 0.040 * 0.5e-3 * 2700;
+    UNIT_REL(mv + mc, p->mass, 1e-12);
+    CU_ASSERT(cp->width == 0.040);
+    char want[512];
+    snprintf(want, sizeof want, "{\"face\": \"top\", \"width_m\": 0.04, \"core\": {\"material\": "
+             "\"ISD112\", \"model\": \"constant\", \"thickness_m\": 0.000254, \"mass_kg\": %.6g}, "
+             "\"constraining\": {\"material\": \"Al-6082\", \"thickness_m\": 0.0005, "
+             "\"mass_kg\": %.6g}}", mv, mc);
+    if (strcmp(text, want))
+        fprintf(stderr, "  report\n    %s\n  want\n    %s\n", text, want);
+    CU_ASSERT_STRING_EQUAL(text, want);
     CU_ASSERT(strstr(text, "nan") == NULL && strstr(text, "inf") == NULL);
     free(text);
     out = open_memstream(&text, &len);
     CU_ASSERT(p->method->patch_report(p->method_state, p, m, out, 0) == HDA_OK);
     fclose(out);
     CU_ASSERT(strstr(text, "ISD112 (constant), 0.254 mm") != NULL);
+    CU_ASSERT(strstr(text, "top face, width 40 mm") != NULL);
     CU_ASSERT(strstr(text, "added mass") != NULL);
     free(text);
     hda_model_free(m);
