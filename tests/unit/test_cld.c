@@ -243,32 +243,37 @@ static void test_element_mirror(void)
     "    span: [0, 1]\n"                                                                 \
     "    core: {material: core0, thickness: %.17g}\n"                                    \
     "    constraining: {material: face0, thickness: %.17g}\n"                            \
-    "    face: %s\n"
+    "    face: %s\n"                                                                       \
+    "    width: %.17g\n"
 
 typedef struct ss_case {
-    double L, G, eta_v, hv, hc;
+    double L, G, eta_v, hv, hc, bc;
 } ss_case;
 
 /* omega*^2 of mode n from the closed form (complex), core bending included
- * (E_v = 3 G*, as in the element; it adds b E_v h_v^3/12 to D_f). */
+ * (E_v = 3 G*, as in the element; it adds b_c E_v h_v^3/12 to D_f).  A patch
+ * narrower than the beam (b_c < b) enters as the width of core and
+ * constraining layer: the shear flow is G* b_c gamma. */
 static double complex ss_exact(const ss_case *c, int n)
 {
-    const double b = 0.040, E1 = 70e9, h1 = 2e-3, E3 = 70e9, h3 = c->hc, rho = 2700;
+    const double b = 0.040, bc = c->bc, E1 = 70e9, h1 = 2e-3, E3 = 70e9, h3 = c->hc;
+    const double rho = 2700;
     const double complex G = c->G * (1 + I * c->eta_v);
     const double k = n * M_PI / c->L;
     const double d = c->hv + 0.5 * (h1 + h3);
-    const double complex Df = b * (E1 * pow(h1, 3) + E3 * pow(h3, 3)) / 12 + 3 * G * b * pow(c->hv, 3) / 12;
-    const double Ebar = 1 / (1 / (b * E1 * h1) + 1 / (b * E3 * h3));
-    const double complex g = G * b / c->hv / Ebar;
+    const double complex Df =
+        (b * E1 * pow(h1, 3) + bc * E3 * pow(h3, 3)) / 12 + 3 * G * bc * pow(c->hv, 3) / 12;
+    const double Ebar = 1 / (1 / (b * E1 * h1) + 1 / (bc * E3 * h3));
+    const double complex g = G * bc / c->hv / Ebar;
     const double complex D = Df + Ebar * d * d * g / (k * k + g);
-    const double mass = b * (rho * h1 + 1000 * c->hv + rho * h3);
+    const double mass = b * rho * h1 + bc * (1000 * c->hv + rho * h3);
     return pow(k, 4) * D / mass;
 }
 
 static void check_ss(const ss_case *c, const char *face, double ftol, double etol)
 {
     char yaml[2048];
-    snprintf(yaml, sizeof yaml, SS_CONFIG, c->G, c->eta_v, c->L, 160, c->hv, c->hc, face);
+    snprintf(yaml, sizeof yaml, SS_CONFIG, c->G, c->eta_v, c->L, 160, c->hv, c->hc, face, c->bc);
     hda_config *cfg = load(yaml);
     hda_model *m = NULL;
     /* pinned: w and u_b fixed at x = 0; w only at x = L */
@@ -293,11 +298,13 @@ static void test_ss_sandwich(void)
 {
     /* G and h_v put the shear parameter g* / k^2 at about 3.5, 0.9 and 0.4 for
      * modes 1-3: the loss factor's peak lies among them. */
-    const ss_case light = {0.2868, 3e6, 0.1, 0.254e-3, 0.5e-3};
-    const ss_case heavy = {0.2868, 3e6, 1.0, 0.254e-3, 0.5e-3};
+    const ss_case light = {0.2868, 3e6, 0.1, 0.254e-3, 0.5e-3, 0.040};
+    const ss_case heavy = {0.2868, 3e6, 1.0, 0.254e-3, 0.5e-3, 0.040};
+    const ss_case narrow = {0.4, 0.8e6, 1.0, 0.508e-3, 1e-3, 0.025};
     check_ss(&light, "top", 5e-3, 1e-2);
     check_ss(&heavy, "top", 5e-3, 1e-2);
     check_ss(&heavy, "bottom", 5e-3, 1e-2);
+    check_ss(&narrow, "top", 5e-3, 1e-2);
 }
 
 /* ---- MSE against complex eigenvalues ------------------------------------- */
