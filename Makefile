@@ -15,7 +15,7 @@ ALLCFLAGS = -std=c11 -fPIC -fcx-limited-range $(WARN) $(CFLAGS) $(SANITIZE)
 LDLIBS_CORE = -lyaml -llapacke -llapack -lblas -larpack -ldl -lm
 LDFLAGS += $(SANITIZE)
 
-CORE_SRC := $(wildcard core/src/*.c)
+CORE_SRC := $(wildcard core/src/*.c) $(wildcard rules/*.c)
 CLI_SRC  := $(wildcard core/cli/*.c)
 PLUGINS  := $(notdir $(wildcard plugins/*))
 UNIT_SRC := $(wildcard tests/unit/test_*.c)
@@ -42,7 +42,7 @@ run: deps
 	@$(MAKE) --no-print-directory all
 	$(HDA) modes configs/examples/paper-cantilever.yaml
 
-$(BUILD)/obj/%.o: %.c $(HEADERS) $(wildcard core/src/*.h)
+$(BUILD)/obj/%.o: %.c $(HEADERS) $(wildcard core/src/*.h) $(wildcard rules/*.h)
 	@mkdir -p $(dir $@)
 	$(CC) $(CPPFLAGS) $(ALLCFLAGS) -c $< -o $@
 

@@ -31,8 +31,6 @@ int cli_fail(int status);
  * each patch's check.  Returns an exit status; on success the caller frees
  * *cfg and *model (hda_model_free, hda_config_free). */
 int cli_load_model(hda_cli *cli, const char *file, hda_config **cfg, hda_model **model);
-/* The same beam without its patches (for bare-beam comparisons). */
-int cli_bare_model(const hda_config *cfg, hda_model **model);
 
 /* Opens -o FILE or returns stdout; NULL (after a message) when it cannot. */
 FILE *cli_output(const hda_cli *cli);
@@ -53,6 +51,10 @@ int cli_parse(hda_cli *cli, int argc, char **argv, const char *usage,
 
 /* Subcommands: argv[0] is the subcommand's name. */
 int cmd_analyze(hda_cli *cli, int argc, char **argv);
+int cmd_design(hda_cli *cli, int argc, char **argv);
+int cmd_verify(hda_cli *cli, int argc, char **argv);
+int cmd_recommend(hda_cli *cli, int argc, char **argv);
+int cmd_rules(hda_cli *cli, int argc, char **argv);
 int cmd_modes(hda_cli *cli, int argc, char **argv);
 int cmd_frf(hda_cli *cli, int argc, char **argv);
 int cmd_plugins(hda_cli *cli, int argc, char **argv);

@@ -88,7 +88,7 @@ int cmd_analyze(hda_cli *cli, int argc, char **argv)
         rc = hda_error(HDA_ENOMEM, "out of memory");
     const int nnames = rc ? 0 : layer_names(m, names, of_layer);
     /* Bare frequencies, one more than reported to bound the last half-power band. */
-    if (!rc && !(rc = cli_bare_model(cfg, &bare)))
+    if (!rc && !(rc = hda_model_bare(cfg, &bare)))
         rc = hda_modes_solve(bare, 100.0, nmodes + 1, &bm);
     const double L = cfg->beam.length;
     double f_next = 0;

@@ -46,24 +46,6 @@ int cli_parse(hda_cli *cli, int argc, char **argv, const char *usage,
     return optind;
 }
 
-int cli_bare_model(const hda_config *cfg, hda_model **model)
-{
-    const hda_material *mat = cfg->beam.material;
-    hda_beam bm = {cfg->beam.length, cfg->beam.width, cfg->beam.thickness, mat->youngs_modulus,
-                   mat->density, mat->loss_factor, {cfg->beam.bc[0], cfg->beam.bc[1]}};
-    hda_model *m = NULL;
-    int rc = hda_model_new(&bm, cfg->analysis.temperature, &m);
-    if (!rc && !(rc = hda_model_mesh(m, cfg->mesh.elements)))
-        rc = hda_model_assemble(m);
-    if (rc) {
-        hda_model_free(m);
-        return rc;
-    }
-    m->cfg = cfg;
-    *model = m;
-    return HDA_OK;
-}
-
 int cli_load_model(hda_cli *cli, const char *file, hda_config **cfg, hda_model **model)
 {
     *cfg = NULL;

@@ -12,10 +12,14 @@ typedef struct command {
 } command;
 
 static const command commands[] = {
+    {"design", cmd_design, "propose and verify a layout (the main job)"},
+    {"recommend", cmd_recommend, "rules-only advice from the bare beam"},
+    {"verify", cmd_verify, "check a given layout against the rules and the model"},
     {"analyze", cmd_analyze, "modes, loss factors (MSE, complex, half-power), energies"},
     {"modes", cmd_modes, "eigenfrequencies, mode kinds, strain-energy lobes and peaks"},
     {"frf", cmd_frf, "frequency response (CSV or JSON), open and closed loop"},
     {"plugins", cmd_plugins, "loaded methods, their versions and ABI"},
+    {"rules", cmd_rules, "the rulebook: every rule, its source section, its parameters"},
     {NULL, NULL, NULL}};
 
 static void usage(FILE *out)

@@ -291,6 +291,15 @@ static int parse_patches(hda_config *cfg, hda_node root)
         if (!(pc->span[0] < pc->span[1]))
             return hda_node_error(span, "a span must run from start to end along the beam, "
                                   "got %g to %g (x/L)", pc->span[0], pc->span[1]);
+        /* The mode the patch damps, written by `hda design` so that `hda
+         * verify` checks each patch against its own target. */
+        long target = 0;
+        if ((rc = hda_cfg_int(p, "target", HDA_POSITIVE, &target)))
+            return rc;
+        if (target > HDA_MAX_TARGETS)
+            return hda_node_error(hda_node_get(p, "target"), "expected a mode from 1 to %d",
+                                  HDA_MAX_TARGETS);
+        pc->target = (int)target;
         pc->node = p;
         cfg->npatch = i + 1;
     }

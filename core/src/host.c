@@ -54,6 +54,13 @@ static const hda_host host = {
     .loss_complex = hda_loss_complex,
     .loss_half_power = hda_loss_half_power,
     .mode_at_own_frequency = hda_mode_at_own_frequency,
+    .errmsg = hda_errmsg,
+
+    .rule_number = hda_rule_number,
+    .rule_list_number = hda_rule_list_number,
+    .rule_list_len = hda_rule_list_len,
+    .rulebook_kind = hda_rulebook_kind,
+    .candidates_add = hda_candidates_add,
 };
 
 /* Returns the process-wide host table; owned by libhda, never freed. */

@@ -60,7 +60,7 @@ void hda_model_free(hda_model *m)
         return;
     for (int p = 0; p < m->npatch; p++) {
         hda_patch *pt = &m->patch[p];
-        if (pt->method && pt->method->patch_free && pt->state)
+        if (pt->method && pt->method->patch_free && pt->state && !pt->borrowed)
             pt->method->patch_free(pt->method_state, pt->state);
     }
     for (int t = 0; t < m->nterm; t++) {
@@ -566,13 +566,36 @@ void hda_model_point_output(const hda_model *m, double x, double *r)
 
 /* ---- From a config ------------------------------------------------------ */
 
+static hda_beam beam_of(const hda_config *cfg)
+{
+    const hda_material *mat = cfg->beam.material;
+    return (hda_beam){cfg->beam.length, cfg->beam.width, cfg->beam.thickness,
+                      mat->youngs_modulus, mat->density, mat->loss_factor,
+                      {cfg->beam.bc[0], cfg->beam.bc[1]}};
+}
+
+int hda_model_bare(const hda_config *cfg, hda_model **out)
+{
+    *out = NULL;
+    hda_beam bm = beam_of(cfg);
+    hda_model *m = NULL;
+    int rc = hda_model_new(&bm, cfg->analysis.temperature, &m);
+    if (!rc && !(rc = hda_model_mesh(m, cfg->mesh.elements)))
+        rc = hda_model_assemble(m);
+    if (rc) {
+        hda_model_free(m);
+        return rc;
+    }
+    m->cfg = cfg;
+    *out = m;
+    return HDA_OK;
+}
+
 int hda_model_from_config(const hda_config *cfg, const struct hda_plugins *plugins,
                           hda_model **out)
 {
     *out = NULL;
-    const hda_material *mat = cfg->beam.material;
-    hda_beam bm = {cfg->beam.length, cfg->beam.width, cfg->beam.thickness, mat->youngs_modulus,
-                   mat->density, mat->loss_factor, {cfg->beam.bc[0], cfg->beam.bc[1]}};
+    hda_beam bm = beam_of(cfg);
     hda_model *m;
     int rc = hda_model_new(&bm, cfg->analysis.temperature, &m);
     if (rc)
@@ -606,6 +629,7 @@ int hda_model_from_config(const hda_config *cfg, const struct hda_plugins *plugi
             hda_model_free(m);
             return rc;
         }
+        m->patch[m->npatch - 1].target = pc->target;
     }
     if ((rc = hda_model_mesh(m, cfg->mesh.elements)) || (rc = hda_model_assemble(m))) {
         hda_model_free(m);

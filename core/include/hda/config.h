@@ -179,6 +179,7 @@ typedef enum hda_peak_def {
 typedef struct hda_patch_cfg {
     const char *method; /* owned by the document */
     double span[2];     /* x/L */
+    int target;         /* `target:` the mode it damps, 0 when absent */
     hda_node node;      /* the whole patch mapping, for the plugin */
 } hda_patch_cfg;
 

@@ -89,6 +89,8 @@ typedef struct hda_patch {
     int e0, e1;         /* elements [e0, e1) after meshing */
     double mass;        /* kg, set at assembly */
     unsigned fields;    /* fields the patch's elements use */
+    int borrowed;       /* 1: state belongs to someone else; the model won't free it */
+    int target;         /* mode the patch damps (1-based), 0 when not said */
 } hda_patch;
 
 /* Beam data the model needs; filled from a config or by hand in tests. */
@@ -154,6 +156,9 @@ int hda_model_from_config(const hda_config *cfg, const struct hda_plugins *plugi
 /* Global DOF indices (-1 where fixed) of element e's local vector for a field
  * mask, in the ordering of hda_local_size(); returns the local size. */
 int hda_model_element_dofs(const hda_model *m, int e, unsigned fields, int *map);
+
+/* The config's beam without its patches, meshed and assembled. */
+int hda_model_bare(const hda_config *cfg, hda_model **out);
 
 /* Element of x (m), clamped to [0, ne-1], and the local coordinate in it. */
 int hda_model_element_at(const hda_model *m, double x, double *xi);

@@ -9,6 +9,7 @@
 #include "hda/config.h"
 #include "hda/model.h"
 #include "hda/analysis.h"
+#include "hda/design.h"
 
 #ifdef __cplusplus
 extern "C" {
@@ -91,6 +92,14 @@ typedef struct hda_host {
      * failure, so that a plugin can put a library's reason behind the
      * file:line:column of the node it concerns.  May be NULL. */
     const char *(*errmsg)(void);
+    /* rulebook parameters and candidates (design) */
+    double (*rule_number)(const hda_rule *r, const char *key, double dflt);
+    double (*rule_list_number)(const hda_rule *r, const char *key, int i, double dflt);
+    int (*rule_list_len)(const hda_rule *r, const char *key);
+    const hda_rule *(*rulebook_kind)(const hda_rulebook *rb, const char *kind);
+    int (*candidates_add)(hda_candidates *list, void *patch, const double span[2], double mass_kg,
+                          const char *summary, void (*free_patch)(void *state, void *patch),
+                          void *state);
 } hda_host;
 
 /* A damping method.  Every slot after `summary` may be NULL. */
@@ -120,7 +129,30 @@ typedef struct hda_method {
     /* Writes the patch's analysis results for `hda analyze`: a text block, or
      * with json set the members of a JSON object (no braces). */
     int (*patch_report)(void *state, hda_patch *patch, const hda_model *m, FILE *out, int json);
+
+    /* ---- Design (`hda design`, `verify`, `recommend`) ---------------------- */
+    unsigned flags; /* HDA_METHOD_ACTIVE for an active method (the ordering rule) */
+    /* Parses and validates design.methods.<name> (node absent: defaults). */
+    int (*design_parse)(void *state, const hda_config *cfg, hda_node node);
+    /* The mass `design.budget: transducer` stands for (kg), 0 if none. */
+    double (*budget_mass)(void *state, const hda_config *cfg);
+    /* Appends the rule-bounded candidate patches for one target. */
+    int (*propose)(void *state, const hda_rule_ctx *ctx, const hda_design_target *target,
+                   hda_candidates *out);
+    /* Rule kinds the method checks, terminated by an entry with a NULL name. */
+    const hda_rule_kind *rule_kinds;
+    /* Re-tunes an active patch's controller on the combined layout m. */
+    int (*patch_retune)(void *state, hda_patch *patch, const hda_model *m);
+    /* Thickness the patch adds on its thicker face (m), for the thin-layer rule. */
+    double (*patch_thickness)(void *state, void *patch);
+    /* One line naming layers or transducer and controller settings. */
+    int (*patch_describe)(void *state, void *patch, char *buf, size_t len);
+    /* Tip amplitude (m) at which an active patch saturates, 0 when passive;
+     * valid after patch_check. */
+    double (*patch_a_max)(void *state, void *patch);
 } hda_method;
+
+#define HDA_METHOD_ACTIVE 1u
 
 /* The one symbol a plugin exports. */
 typedef const hda_method *(*hda_plugin_entry_fn)(void);
@@ -154,6 +186,12 @@ const hda_method *hda_plugins_find(const hda_plugins *set, const char *name);
 /* Comma-separated method names, for messages; caller frees. */
 char *hda_plugins_names(const hda_plugins *set);
 void hda_plugins_unload(hda_plugins *set);
+
+/* A rule kind provided by the core or by a loaded plugin; *owner receives the
+ * providing method (NULL for the core) and *state its state.  NULL when
+ * nobody provides it. */
+const hda_rule_kind *hda_rule_kind_find(const hda_plugins *plugins, const char *kind,
+                                        const hda_method **owner, void **state);
 
 #ifdef __cplusplus
 }

@@ -1,0 +1,440 @@
+/* `hda design`, `hda verify`, `hda recommend` and `hda rules`: the rule
+ * engine's commands and their reports (text for people, JSON for scripts). */
+#include <getopt.h>
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+#include "cli.h"
+
+#define DESIGN_USAGE                                                                           \
+    "Usage: hda design [--json] [-o layout.yaml] beam.yaml\n"                                  \
+    "\nRuns the paper's flowchart (§5.1): for each of design.targets from the highest mode\n"  \
+    "down, each method's rule-bounded candidates are evaluated with the FE model and the\n"   \
+    "best half-power loss factor within the mass budget wins; once an active method wins,\n"  \
+    "lower targets take it.  The patches are then combined, overlaps resolved, controllers\n" \
+    "re-tuned from the highest target down and the whole layout verified against every\n"     \
+    "rule of design.rulebook.  Exit status 1 when a rule fails.\n"                            \
+    "\n  -o FILE    write the layout as a config (the input of hda verify)\n"                   \
+    "  --json     machine output\n"
+
+#define VERIFY_USAGE                                                                          \
+    "Usage: hda verify [--json] layout.yaml\n"                                                \
+    "\nChecks the patches of a layout (a config, as hda design -o writes) against every\n"   \
+    "rule of design.rulebook and the FE model: each target's half-power loss factor and\n"  \
+    "frequency on the combined layout.  Exit status 1 when a rule fails.\n"                  \
+    "\n  --json     machine output\n"
+
+#define RECOMMEND_USAGE                                                                       \
+    "Usage: hda recommend [--json] beam.yaml\n"                                               \
+    "\nRules-only advice from the bare beam, without optimisation: the targets from the\n"   \
+    "highest down, their strain-energy peaks, the mass budget, and the spans and layers\n"   \
+    "each method would try.\n\n  --json     machine output\n"
+
+#define RULES_USAGE                                                                           \
+    "Usage: hda rules [--json] [--rulebook NAME|FILE]\n"                                      \
+    "\nPrints the rulebook (default paper-2020): every rule's id, source section,\n"         \
+    "severity, kind and the method or core that checks it, its text and parameters.\n"      \
+    "\n  --rulebook R  a shipped rulebook name or a path to your own\n"                       \
+    "  --json        machine output\n"
+
+static double now(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return ts.tv_sec + 1e-9 * ts.tv_nsec;
+}
+
+/* Who checks a rule kind: "core", a method's name, or "nobody". */
+static const char *provider(const hda_plugins *plugins, const char *kind)
+{
+    const hda_method *owner;
+    void *state;
+    if (!hda_rule_kind_find(plugins, kind, &owner, &state))
+        return "nobody";
+    return owner ? owner->name : "core";
+}
+
+static void print_rules_json(FILE *out, const hda_design *d)
+{
+    fputs("\"rules\": [", out);
+    for (int i = 0; i < d->noutcome; i++) {
+        const hda_rule_outcome *o = &d->outcome[i];
+        fprintf(out, "%s\n  {\"id\": ", i ? "," : "");
+        cli_json_string(out, o->rule->id);
+        fputs(", \"section\": ", out);
+        cli_json_string(out, o->rule->section);
+        fprintf(out, ", \"status\": \"%s\"", hda_rule_status_name(o->status));
+        if (o->patch >= 0)
+            fprintf(out, ", \"patch\": %d", o->patch + 1);
+        fputs(", \"message\": ", out);
+        cli_json_string(out, o->message);
+        fputc('}', out);
+    }
+    fputs("]", out);
+}
+
+static void print_rules_text(FILE *out, const hda_design *d)
+{
+    fputs("\nrules:\n", out);
+    for (int i = 0; i < d->noutcome; i++) {
+        const hda_rule_outcome *o = &d->outcome[i];
+        char where[24] = "";
+        if (o->patch >= 0)
+            snprintf(where, sizeof where, "patch %d: ", o->patch + 1);
+        fprintf(out, "  %-9s %-19s §%-10s %s%s\n", hda_rule_status_name(o->status), o->rule->id,
+                o->rule->section, where, o->message);
+    }
+    int counts[5] = {0};
+    for (int i = 0; i < d->noutcome; i++)
+        counts[d->outcome[i].status]++;
+    fprintf(out, "  %d pass, %d warn, %d fail, %d n/a, %d unchecked\n", counts[HDA_RULE_PASS],
+            counts[HDA_RULE_WARN], counts[HDA_RULE_FAIL], counts[HDA_RULE_NA],
+            counts[HDA_RULE_NO_KIND]);
+}
+
+static void describe(const hda_patch *p, char *buf, size_t len)
+{
+    buf[0] = '\0';
+    if (p->method->patch_describe)
+        p->method->patch_describe(p->method_state, p->state, buf, len);
+}
+
+/* The report of design (with choices) or verify (without). */
+static void print_design_text(FILE *out, const hda_design *d, double seconds)
+{
+    const hda_config *cfg = d->cfg;
+    const double L = cfg->beam.length;
+    fprintf(out, "%s %s: %.1f x %.1f x %.2f mm %s, %s-%s; rulebook %s", d->kind ? "Verify" : "Design",
+            cfg->name, L * 1e3, cfg->beam.width * 1e3, cfg->beam.thickness * 1e3,
+            cfg->beam.material->name, hda_bc_name(cfg->beam.bc[0]), hda_bc_name(cfg->beam.bc[1]),
+            d->rules->name);
+    if (d->budget_kg > 0)
+        fprintf(out, "; budget %.2f g per patch", 1e3 * d->budget_kg);
+    fputs("\n\ntargets, highest first:\n", out);
+    for (int t = 0; t < d->ntarget; t++) {
+        const hda_design_target *tg = &d->target[t];
+        const hda_target_result *tr = &d->result[t];
+        fprintf(out, "mode %d (%.2f Hz", tg->mode, tg->f_hz);
+        if (tg->has_peak)
+            fprintf(out, ", peak %.3f-%.3f, max at %.3f", tg->lobe[0], tg->lobe[1], tg->peak_max);
+        else
+            fputs(", no strain-energy peak", out);
+        if (tg->amplitude > 0)
+            fprintf(out, ", amplitude %.3g mm", 1e3 * tg->amplitude);
+        fputs(")\n", out);
+        if (tr->patch < 0) {
+            fputs("  no patch", out);
+            for (int k = 0; k < tr->nmethod; k++)
+                fprintf(out, "; %s: %s", tr->best[k].method->name, tr->best[k].why);
+            fputc('\n', out);
+        } else {
+            const hda_patch *p = &d->layout->patch[tr->patch];
+            char desc[256];
+            describe(p, desc, sizeof desc);
+            fprintf(out, "  %s, x/L %.3f-%.3f (%.1f-%.1f mm), %.2f g%s%s\n", p->method->name,
+                    p->span[0], p->span[1], 1e3 * L * p->span[0], 1e3 * L * p->span[1],
+                    1e3 * p->mass, *desc ? ": " : "", desc);
+            fputs("  eta", out);
+            if (d->kind == 0)
+                fprintf(out, " alone %.4f,", tr->eta_alone);
+            if (tr->has_hybrid)
+                fprintf(out, " %s %.4f, f %.2f Hz (%+.2f Hz)", d->kind == 0 ? "in the hybrid" : "",
+                        tr->eta_hybrid, tr->f_hybrid, tr->f_hybrid - tr->f_bare);
+            else
+                fputs(" (no half-power peak found)", out);
+            if (tr->a_max > 0)
+                fprintf(out, ", a_max %.3g mm", 1e3 * tr->a_max);
+            fputc('\n', out);
+        }
+        for (int k = 0; d->kind == 0 && k < tr->nmethod; k++) {
+            const hda_method_best *b = &tr->best[k];
+            if (b->ok)
+                fprintf(out, "  %s %s: best eta %.4f of %d candidates (%s)\n",
+                        k == tr->chosen ? "*" : " ", b->method->name, b->eta, b->evaluated,
+                        b->summary);
+            else
+                fprintf(out, "    %s: %s\n", b->method->name, b->why);
+        }
+        if (d->kind == 0 && tr->forced_active)
+            fputs("    (active by the ordering rule: a higher target took AD)\n", out);
+    }
+    fprintf(out, "\nmass: beam %.2f g", 1e3 * d->layout->beam_mass);
+    for (int p = 0; p < d->layout->npatch; p++)
+        fprintf(out, ", patch %d %.2f g", p + 1, 1e3 * d->layout->patch[p].mass);
+    fputc('\n', out);
+    print_rules_text(out, d);
+    if (d->kind == 0)
+        fprintf(out, "\n%d candidate models evaluated in %.0f ms\n", d->evaluated, 1e3 * seconds);
+}
+
+static void print_design_json(FILE *out, const hda_design *d, double seconds)
+{
+    const double L = d->cfg->beam.length;
+    fputs("{\"modes\": [", out);
+    int first = 1;
+    for (int t = d->ntarget - 1; t >= 0; t--) {
+        const hda_target_result *tr = &d->result[t];
+        fprintf(out, "%s\n  {\"index\": %d, \"kind\": \"bending\", \"bare_frequency_hz\": %.9g",
+                first ? "" : ",", tr->mode, tr->f_bare);
+        if (tr->has_hybrid)
+            fprintf(out, ", \"frequency_hz\": %.9g, \"loss_factor\": {\"half_power\": %.6g}",
+                    tr->f_hybrid, tr->eta_hybrid);
+        fputc('}', out);
+        first = 0;
+    }
+    fprintf(out, "],\n \"mass\": {\"beam_kg\": %.6g, \"patches_kg\": [", d->layout->beam_mass);
+    for (int p = 0; p < d->layout->npatch; p++)
+        fprintf(out, "%s%.6g", p ? ", " : "", d->layout->patch[p].mass);
+    fputs("]},\n \"layout\": [", out);
+    first = 1;
+    for (int t = 0; t < d->ntarget; t++) {
+        const hda_target_result *tr = &d->result[t];
+        if (tr->patch < 0)
+            continue;
+        const hda_patch *p = &d->layout->patch[tr->patch];
+        char desc[256];
+        describe(p, desc, sizeof desc);
+        fprintf(out, "%s\n  {\"mode\": %d, \"method\": ", first ? "" : ",", tr->mode);
+        cli_json_string(out, p->method->name);
+        fprintf(out, ", \"span\": [%.6g, %.6g], \"span_mm\": [%.6g, %.6g], \"mass_kg\": %.6g",
+                p->span[0], p->span[1], 1e3 * L * p->span[0], 1e3 * L * p->span[1], p->mass);
+        if (d->kind == 0)
+            fprintf(out, ", \"eta_alone\": %.6g", tr->eta_alone);
+        if (tr->has_hybrid)
+            fprintf(out, ", \"eta_hybrid\": %.6g, \"delta_f_hz\": %.6g", tr->eta_hybrid,
+                    tr->f_hybrid - tr->f_bare);
+        if (tr->a_max > 0)
+            fprintf(out, ", \"a_max_m\": %.6g", tr->a_max);
+        fputs(", \"description\": ", out);
+        cli_json_string(out, desc);
+        if (d->kind == 0) {
+            fputs(", \"candidates\": [", out);
+            for (int k = 0; k < tr->nmethod; k++) {
+                const hda_method_best *b = &tr->best[k];
+                fprintf(out, "%s{\"method\": ", k ? ", " : "");
+                cli_json_string(out, b->method->name);
+                fprintf(out, ", \"evaluated\": %d", b->evaluated);
+                if (b->ok)
+                    fprintf(out, ", \"eta\": %.6g", b->eta);
+                else {
+                    fputs(", \"why\": ", out);
+                    cli_json_string(out, b->why);
+                }
+                fputc('}', out);
+            }
+            fputc(']', out);
+        }
+        fputc('}', out);
+        first = 0;
+    }
+    fputs("],\n ", out);
+    print_rules_json(out, d);
+    if (d->kind == 0)
+        fprintf(out, ",\n \"evaluated\": %d, \"seconds\": %.4f", d->evaluated, seconds);
+    fputs("}\n", out);
+}
+
+static int run_design(hda_cli *cli, int argc, char **argv, int kind)
+{
+    const char *usage = kind == 0 ? DESIGN_USAGE : kind == 1 ? VERIFY_USAGE : RECOMMEND_USAGE;
+    int first = cli_parse(cli, argc, argv, usage, NULL, "", NULL, NULL);
+    if (first < 0)
+        return first == -2 ? 0 : HDA_EINPUT;
+    if (argc - first != 1) {
+        fprintf(stderr, "hda %s: expected one config file\n%s", argv[0], usage);
+        return HDA_EINPUT;
+    }
+    /* For design, -o is the layout; the report goes to stdout. */
+    const char *layout_file = kind == 0 ? cli->output : NULL;
+    if (kind == 0)
+        cli->output = NULL;
+    hda_config *cfg;
+    int rc = hda_config_load(argv[first], cli->datadir, &cfg);
+    if (rc)
+        return cli_fail(rc);
+    hda_design *d = NULL;
+    const double t0 = now();
+    rc = kind == 0   ? hda_design_run(cfg, &cli->plugins, cli->datadir, &d)
+         : kind == 1 ? hda_verify_run(cfg, &cli->plugins, cli->datadir, &d)
+                     : hda_recommend_run(cfg, &cli->plugins, cli->datadir, &d);
+    const double seconds = now() - t0;
+    if (rc) {
+        rc = cli_fail(rc);
+        hda_config_free(cfg);
+        return rc;
+    }
+    FILE *out = cli_output(cli);
+    if (!out) {
+        rc = HDA_EINPUT;
+    } else if (kind == 2) {
+        const double L = cfg->beam.length;
+        if (cli->json) {
+            fputs("{\"targets\": [", out);
+            for (int t = 0; t < d->ntarget; t++) {
+                const hda_design_target *tg = &d->target[t];
+                fprintf(out, "%s\n  {\"mode\": %d, \"frequency_hz\": %.9g, \"has_peak\": %s, "
+                        "\"lobe\": [%.6g, %.6g], \"energy_span\": [%.6g, %.6g], \"peak_max\": "
+                        "%.6g, \"budget_kg\": %.6g, \"proposals\": [", t ? "," : "", tg->mode,
+                        tg->f_hz, tg->has_peak ? "true" : "false", tg->lobe[0], tg->lobe[1],
+                        tg->energy_span[0], tg->energy_span[1], tg->peak_max, tg->budget_kg);
+                int any = 0;
+                for (int k = 0; k < d->nmethods; k++)
+                    for (int i = 0; i < d->cand[t][k].n; i++) {
+                        const hda_candidate *c = &d->cand[t][k].c[i];
+                        fprintf(out, "%s{\"method\": ", any++ ? ", " : "");
+                        cli_json_string(out, d->cand_method[k]->name);
+                        fprintf(out, ", \"span\": [%.6g, %.6g], \"mass_kg\": %.6g, \"summary\": ",
+                                c->span[0], c->span[1], c->mass_kg);
+                        cli_json_string(out, c->summary);
+                        fputc('}', out);
+                    }
+                fputs("]}", out);
+            }
+            fputs("],\n ", out);
+            print_rules_json(out, d);
+            fputs("}\n", out);
+        } else {
+            fprintf(out, "Recommendations for %s (rulebook %s, no optimisation)\n", cfg->name,
+                    d->rules->name);
+            if (d->budget_kg > 0)
+                fprintf(out, "mass budget per patch: %.2f g (%s)\n", 1e3 * d->budget_kg,
+                        cfg->design.budget_transducer ? "the AD transducer's mass, §3.3" : "design.budget");
+            fputs("assign methods from the highest target down (§5.1); once AD wins, lower "
+                  "targets take AD\n", out);
+            for (int t = 0; t < d->ntarget; t++) {
+                const hda_design_target *tg = &d->target[t];
+                fprintf(out, "\nmode %d, %.2f Hz: ", tg->mode, tg->f_hz);
+                if (tg->has_peak)
+                    fprintf(out, "peak %.3f-%.3f (%.1f-%.1f mm), its 90 %% energy %.3f-%.3f, max "
+                            "at %.3f\n", tg->lobe[0], tg->lobe[1], 1e3 * L * tg->lobe[0],
+                            1e3 * L * tg->lobe[1], tg->energy_span[0], tg->energy_span[1],
+                            tg->peak_max);
+                else
+                    fputs("no strain-energy peak: cover 10-20 % of the beam from near the root "
+                          "(§3.1.2)\n", out);
+                for (int k = 0; k < d->nmethods; k++) {
+                    const hda_candidates *c = &d->cand[t][k];
+                    fprintf(out, "  %-9s %d candidate%s", d->cand_method[k]->name, c->n,
+                            c->n == 1 ? "" : "s");
+                    for (int i = 0; i < c->n && i < 3; i++)
+                        fprintf(out, "%s x/L %.3f-%.3f %.2f g %s", i ? ";" : ":", c->c[i].span[0],
+                                c->c[i].span[1], 1e3 * c->c[i].mass_kg, c->c[i].summary);
+                    fputs(c->n > 3 ? "; ...\n" : "\n", out);
+                }
+            }
+        }
+    } else if (cli->json) {
+        print_design_json(out, d, seconds);
+    } else {
+        print_design_text(out, d, seconds);
+    }
+    cli_close_output(out);
+    if (!rc && layout_file) {
+        FILE *lf = fopen(layout_file, "w");
+        if (!lf) {
+            fprintf(stderr, "hda design: cannot write %s\n", layout_file);
+            rc = HDA_EINPUT;
+        } else {
+            rc = hda_design_write_layout(d, lf);
+            if (fclose(lf) && !rc)
+                rc = hda_error(HDA_EINPUT, "could not write %s", layout_file);
+            if (rc)
+                rc = cli_fail(rc);
+        }
+    }
+    if (!rc && kind != 2 && hda_design_failures(d))
+        rc = HDA_ERULES;
+    hda_design_free(d);
+    hda_config_free(cfg);
+    return rc;
+}
+
+int cmd_design(hda_cli *cli, int argc, char **argv) { return run_design(cli, argc, argv, 0); }
+int cmd_verify(hda_cli *cli, int argc, char **argv) { return run_design(cli, argc, argv, 1); }
+int cmd_recommend(hda_cli *cli, int argc, char **argv) { return run_design(cli, argc, argv, 2); }
+
+static int rules_opt(hda_cli *cli, int opt, const char *arg, void *data)
+{
+    if (opt != 'r')
+        return -1;
+    *(const char **)data = arg;
+    return 0;
+}
+
+int cmd_rules(hda_cli *cli, int argc, char **argv)
+{
+    const char *book = "paper-2020";
+    static const struct option extra[] = {{"rulebook", required_argument, NULL, 'r'},
+                                          {NULL, 0, NULL, 0}};
+    int first = cli_parse(cli, argc, argv, RULES_USAGE, extra, "", rules_opt, &book);
+    if (first < 0)
+        return first == -2 ? 0 : HDA_EINPUT;
+    if (first != argc) {
+        fprintf(stderr, "hda rules: takes no file\n%s", RULES_USAGE);
+        return HDA_EINPUT;
+    }
+    hda_rulebook *rb;
+    int rc = hda_rulebook_load(book, cli->datadir, &rb);
+    if (rc)
+        return cli_fail(rc);
+    FILE *out = cli_output(cli);
+    if (!out) {
+        hda_rulebook_free(rb);
+        return HDA_EINPUT;
+    }
+    if (cli->json) {
+        fputs("{\"rulebook\": ", out);
+        cli_json_string(out, rb->name);
+        fputs(", \"rules\": [", out);
+    } else {
+        fprintf(out, "rulebook %s (%s)\n\n", rb->name, rb->file);
+    }
+    for (int i = 0; i < rb->n; i++) {
+        const hda_rule *r = &rb->rule[i];
+        const char *who = provider(&cli->plugins, r->kind);
+        if (cli->json) {
+            fprintf(out, "%s\n  {\"id\": ", i ? "," : "");
+            cli_json_string(out, r->id);
+            fputs(", \"section\": ", out);
+            cli_json_string(out, r->section);
+            fprintf(out, ", \"severity\": \"%s\", \"kind\": ", r->error ? "error" : "warning");
+            cli_json_string(out, r->kind);
+            fputs(", \"checked_by\": ", out);
+            cli_json_string(out, who);
+            if (*r->method) {
+                fputs(", \"method\": ", out);
+                cli_json_string(out, r->method);
+            }
+            fputs(", \"text\": ", out);
+            cli_json_string(out, r->text);
+            fputc('}', out);
+        } else {
+            fprintf(out, "%-19s §%-11s %-7s %-18s checked by %s%s%s\n    %s\n", r->id, r->section,
+                    r->error ? "error" : "warning", r->kind, who, *r->method ? ", for " : "",
+                    r->method, r->text);
+            if (hda_node_present(r->params)) {
+                fputs("    params:", out);
+                for (int k = 0; k < hda_node_len(r->params); k++) {
+                    hda_node v;
+                    const char *key = hda_node_key_at(r->params, k, &v);
+                    fprintf(out, " %s=", key);
+                    if (hda_node_kind_of(v) == HDA_NODE_SEQ) {
+                        fputc('[', out);
+                        for (int j = 0; j < hda_node_len(v); j++)
+                            fprintf(out, "%s%s", j ? "," : "", hda_node_scalar(hda_node_at(v, j)));
+                        fputc(']', out);
+                    } else {
+                        fputs(hda_node_scalar(v) ? hda_node_scalar(v) : "?", out);
+                    }
+                }
+                fputc('\n', out);
+            }
+        }
+    }
+    if (cli->json)
+        fputs("]}\n", out);
+    cli_close_output(out);
+    hda_rulebook_free(rb);
+    return 0;
+}

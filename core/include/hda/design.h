@@ -1,0 +1,209 @@
+/* The rule engine's data: rulebooks, rule kinds and their results, design
+ * targets and the candidate patches methods propose for them. */
+#ifndef HDA_DESIGN_H
+#define HDA_DESIGN_H
+
+#include "hda/config.h"
+#include "hda/model.h"
+#include <stdio.h>
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+typedef enum hda_rule_status {
+    HDA_RULE_PASS = 0,
+    HDA_RULE_WARN,
+    HDA_RULE_FAIL,
+    HDA_RULE_NA,        /* the rule's condition does not arise */
+    HDA_RULE_NO_KIND    /* nobody provides the rule's kind: reported, never skipped */
+} hda_rule_status;
+
+const char *hda_rule_status_name(hda_rule_status s);
+
+/* One rule of thumb as data. */
+typedef struct hda_rule {
+    char id[48];
+    char section[24];
+    char text[320];
+    char kind[48];
+    char method[32];    /* the method it constrains, "" for the whole layout */
+    int error;          /* severity: 1 error (a violation fails), 0 warning */
+    hda_node params;    /* the rule's `params:` mapping (may be absent) */
+} hda_rule;
+
+typedef struct hda_rulebook {
+    char name[64];
+    char file[1024];
+    hda_doc *doc;
+    int n;
+    hda_rule *rule;
+} hda_rulebook;
+
+/* Loads rulebook `name` (datadir/NAME.yaml) or a file path (containing '/'
+ * or ending in .yaml).  Free with hda_rulebook_free(). */
+int hda_rulebook_load(const char *name, const char *datadir, hda_rulebook **out);
+void hda_rulebook_free(hda_rulebook *rb);
+/* The first rule of a kind (NULL when none). */
+const hda_rule *hda_rulebook_kind(const hda_rulebook *rb, const char *kind);
+/* A number from a rule's params (plain, or SI when it carries a unit), or
+ * dflt when absent or malformed (the rulebook loader validated it). */
+double hda_rule_number(const hda_rule *r, const char *key, double dflt);
+/* The number params[key][i] of a list, or params[key] for i = 0 of a scalar;
+ * dflt when absent. */
+double hda_rule_list_number(const hda_rule *r, const char *key, int i, double dflt);
+int hda_rule_list_len(const hda_rule *r, const char *key);
+/* A string param ("lobe"), or dflt. */
+const char *hda_rule_string(const hda_rule *r, const char *key, const char *dflt);
+
+/* A target eigenfrequency as the methods see it. */
+typedef struct hda_design_target {
+    int mode;          /* 1-based bending mode */
+    double f_hz;       /* bare beam's frequency */
+    double band[2];    /* where its half-power peak is looked for, Hz */
+    int has_peak;      /* 0: no strain-energy peak (a cantilever's mode 1) */
+    double lobe[2];    /* the largest peak as its whole lobe, x/L */
+    double energy_span[2]; /* its central part holding the rulebook's energy fraction */
+    double peak_max;   /* x/L of its maximum */
+    double amplitude;  /* design.amplitude of this mode, m; 0 when not given */
+    double budget_kg;  /* mass budget of a patch; 0 = none */
+} hda_design_target;
+
+/* A rule's peak span for a target: params.peak "energy" gives the central
+ * energy part, anything else the whole lobe. */
+void hda_rule_peak(const hda_rule *r, const hda_design_target *t, double span[2]);
+
+/* What a rule check sees: the config, the rulebook, the bare beam and its
+ * targets, and the layout under test with the target each patch serves. */
+typedef struct hda_rule_ctx {
+    const hda_config *cfg;
+    const hda_rulebook *rules;
+    const hda_model *bare;
+    int ntarget;
+    const hda_design_target *target;
+    const hda_model *layout;  /* NULL for rules-only advice */
+    const int *patch_target;  /* per layout patch: index into target[], or -1 */
+    const void *engine;       /* the engine's run (an hda_design), for the core's kinds */
+} hda_rule_ctx;
+
+typedef struct hda_rule_result {
+    hda_rule_status status;
+    char message[400];
+} hda_rule_result;
+
+/* A kind of rule a method (or the core) knows how to check.  per_patch
+ * kinds are called once for each layout patch of their method (patch is its
+ * index in ctx->layout); the others once with patch = -1. */
+typedef struct hda_rule_kind {
+    const char *name;
+    int per_patch;
+    int (*check)(void *state, const hda_rule_ctx *ctx, const hda_rule *rule, int patch,
+                 hda_rule_result *out);
+} hda_rule_kind;
+
+/* One proposed patch: a plugin patch state (as patch_parse makes), its span
+ * and mass, and a one-line description. */
+typedef struct hda_candidate {
+    void *patch;
+    double span[2];
+    double mass_kg;
+    char summary[200];
+} hda_candidate;
+
+typedef struct hda_candidates {
+    int n, cap;
+    hda_candidate *c;
+} hda_candidates;
+
+/* Appends a candidate; the list owns patch from then on (also on failure,
+ * when it is freed with free_patch). */
+int hda_candidates_add(hda_candidates *list, void *patch, const double span[2], double mass_kg,
+                       const char *summary, void (*free_patch)(void *state, void *patch),
+                       void *state);
+
+/* ---- The engine: design, verify, recommend ------------------------------ */
+
+struct hda_plugins;
+struct hda_method;
+
+/* One rule's verdict on one patch (patch >= 0) or on the layout (-1). */
+typedef struct hda_rule_outcome {
+    const hda_rule *rule;
+    int patch;
+    hda_rule_status status;
+    char message[400];
+} hda_rule_outcome;
+
+/* The best candidate of one method for one target. */
+typedef struct hda_method_best {
+    const struct hda_method *method;
+    int ok;               /* a candidate was evaluated successfully */
+    int evaluated;        /* candidates evaluated */
+    double eta;           /* half-power loss factor of the patch alone */
+    double span[2];
+    double mass_kg;
+    double a_max;         /* m, active methods */
+    char summary[200];
+    char why[300];        /* why nothing was chosen, when !ok */
+    int candidate;        /* index into the method's candidate list */
+} hda_method_best;
+
+/* What happened to one target. */
+typedef struct hda_target_result {
+    int mode;
+    int forced_active;    /* given AD by the ordering rule */
+    int nmethod;
+    hda_method_best best[8];
+    int chosen;           /* index into best, -1 when no method could serve */
+    int patch;            /* index into the layout, -1 when none */
+    double f_bare, f_hybrid, eta_alone, eta_hybrid, a_max;
+    int has_hybrid;
+} hda_target_result;
+
+typedef struct hda_design {
+    const hda_config *cfg;
+    hda_rulebook *rules;
+    hda_model *bare;
+    hda_model *layout;         /* the combined layout, NULL for recommend */
+    int ntarget;
+    hda_design_target target[HDA_MAX_TARGETS]; /* highest mode first */
+    hda_target_result result[HDA_MAX_TARGETS];
+    int patch_target[64];      /* per layout patch: index into target[] or -1 */
+    int kind;                  /* 0 design, 1 verify, 2 recommend */
+    int retuned[HDA_MAX_TARGETS]; /* modes re-tuned, in order */
+    int nretuned;
+    char overlap_note[400];
+    int evaluated;             /* candidate models evaluated */
+    int noutcome;
+    hda_rule_outcome *outcome;
+    /* candidate lists, per target and method, owning their patch states */
+    hda_candidates cand[HDA_MAX_TARGETS][8];
+    const struct hda_method *cand_method[8];
+    void *cand_state[8];
+    int nmethods;
+    double budget_kg;
+} hda_design;
+
+/* Runs the §5.1 flowchart on a config's beam: targets from the highest down,
+ * each method's candidates evaluated on the model, the choice, combination,
+ * overlap and thin-layer checks, re-tuning high to low, final verification
+ * and every rule of the rulebook.  Free with hda_design_free(). */
+int hda_design_run(const hda_config *cfg, const struct hda_plugins *plugins, const char *datadir,
+                   hda_design **out);
+/* Checks the layout given in cfg's patches against the rules and the model. */
+int hda_verify_run(const hda_config *cfg, const struct hda_plugins *plugins, const char *datadir,
+                   hda_design **out);
+/* Rules-only advice from the bare beam: targets, peaks, budgets, order and
+ * each method's proposals, without evaluating any. */
+int hda_recommend_run(const hda_config *cfg, const struct hda_plugins *plugins,
+                      const char *datadir, hda_design **out);
+void hda_design_free(hda_design *d);
+/* Number of rule outcomes with status fail. */
+int hda_design_failures(const hda_design *d);
+/* Writes the layout as a config (the input's keys, with `patches:` filled). */
+int hda_design_write_layout(const hda_design *d, FILE *out);
+
+#ifdef __cplusplus
+}
+#endif
+#endif

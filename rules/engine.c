@@ -1,0 +1,332 @@
+/* The rule engine: the rule kinds the core provides (budget, ordering,
+ * thin layers, overlap, re-tuning, hardware limits, combined verification)
+ * and the pass that applies every rule of a rulebook to a layout, finding
+ * each kind in the core or in a plugin and reporting any kind nobody knows. */
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+#include "engine.h"
+
+/* The design run behind a rule context (the core's kinds read its log). */
+static const hda_design *design_of(const hda_rule_ctx *ctx) { return ctx->engine; }
+
+static int is_active(const hda_method *m) { return m && (m->flags & HDA_METHOD_ACTIVE); }
+
+static int say(hda_rule_result *out, hda_rule_status s, const char *fmt, ...)
+    __attribute__((format(printf, 3, 4)));
+static int say(hda_rule_result *out, hda_rule_status s, const char *fmt, ...)
+{
+    va_list ap;
+    va_start(ap, fmt);
+    vsnprintf(out->message, sizeof out->message, fmt, ap);
+    va_end(ap);
+    out->status = s;
+    return HDA_OK;
+}
+
+/* mass-budget: a passive patch weighs at most the budget; an active one's
+ * actuator defines it (its sensor is not counted, §3.3). */
+static int k_mass_budget(void *state, const hda_rule_ctx *ctx, const hda_rule *rule, int patch,
+                         hda_rule_result *out)
+{
+    const hda_patch *p = &ctx->layout->patch[patch];
+    const hda_design *d = design_of(ctx);
+    const double budget = d ? d->budget_kg : 0;
+    if (is_active(p->method))
+        return say(out, HDA_RULE_NA, "%s: the actuator's mass defines the budget (the sensor "
+                   "is not counted)", p->method->name);
+    if (!(budget > 0))
+        return say(out, HDA_RULE_NA, "no mass budget set (design.budget)");
+    const double tol = hda_rule_number(rule, "tolerance", 0.02);
+    if (p->mass <= budget * (1 + tol))
+        return say(out, HDA_RULE_PASS, "%s patch %.2f g within the budget %.2f g", p->method->name,
+                   1e3 * p->mass, 1e3 * budget);
+    return say(out, HDA_RULE_FAIL, "%s patch %.2f g exceeds the budget %.2f g", p->method->name,
+               1e3 * p->mass, 1e3 * budget);
+}
+
+/* method-order: with targets from the highest mode down, once an active
+ * method serves a target every lower target is active too (§5.1). */
+static int k_method_order(void *state, const hda_rule_ctx *ctx, const hda_rule *rule, int patch,
+                          hda_rule_result *out)
+{
+    const hda_design *d = design_of(ctx);
+    if (!d || !ctx->layout)
+        return say(out, HDA_RULE_NA, "no layout");
+    int active_from = 0; /* mode of the highest active target seen */
+    char order[256] = "";
+    for (int t = 0; t < ctx->ntarget; t++) {
+        const hda_target_result *tr = &d->result[t];
+        if (tr->patch < 0)
+            continue;
+        const hda_method *m = ctx->layout->patch[tr->patch].method;
+        size_t len = strlen(order);
+        snprintf(order + len, sizeof order - len, "%s%d:%s", len ? ", " : "", tr->mode, m->name);
+        if (is_active(m) && !active_from)
+            active_from = tr->mode;
+        else if (!is_active(m) && active_from)
+            return say(out, HDA_RULE_FAIL, "mode %d is passive (%s) below mode %d, which is "
+                       "active (%s)", tr->mode, m->name, active_from, order);
+    }
+    return say(out, HDA_RULE_PASS, "assigned from the highest target down (%s)",
+               *order ? order : "no patches");
+}
+
+/* thin-layers: what a patch adds on one face against the beam (§3.2.1). */
+static int k_thin_layers(void *state, const hda_rule_ctx *ctx, const hda_rule *rule, int patch,
+                         hda_rule_result *out)
+{
+    const hda_patch *p = &ctx->layout->patch[patch];
+    if (!p->method->patch_thickness)
+        return say(out, HDA_RULE_NA, "%s does not report its thickness", p->method->name);
+    const double h = p->method->patch_thickness(p->method_state, p->state);
+    const double hb = ctx->layout->beam.thickness, lim = hda_rule_number(rule, "max_ratio", 0.26);
+    const double r = h / hb;
+    return say(out, r <= lim * (1 + 1e-9) ? HDA_RULE_PASS : HDA_RULE_FAIL,
+               "%s adds %.3f mm on a %.3f mm beam: h/h_b = %.3f (limit %.2f)", p->method->name,
+               1e3 * h, 1e3 * hb, r, lim);
+}
+
+/* no-overlap: no two patches share a stretch of beam (§3.3, §5.1). */
+static int k_no_overlap(void *state, const hda_rule_ctx *ctx, const hda_rule *rule, int patch,
+                        hda_rule_result *out)
+{
+    const hda_model *m = ctx->layout;
+    const hda_design *d = design_of(ctx);
+    for (int i = 0; i < m->npatch; i++)
+        for (int j = i + 1; j < m->npatch; j++) {
+            const double *a = m->patch[i].span, *b = m->patch[j].span;
+            if (a[0] < b[1] - 1e-9 && b[0] < a[1] - 1e-9)
+                return say(out, HDA_RULE_FAIL, "patch %d (%s %.3f-%.3f) overlaps patch %d (%s "
+                           "%.3f-%.3f)%s%s", i + 1, m->patch[i].method->name, a[0], a[1], j + 1,
+                           m->patch[j].method->name, b[0], b[1],
+                           d && *d->overlap_note ? "; " : "", d ? d->overlap_note : "");
+        }
+    return say(out, HDA_RULE_PASS, "no two of the %d patches overlap%s%s", m->npatch,
+               d && *d->overlap_note ? "; " : "", d ? d->overlap_note : "");
+}
+
+/* retune-order: active patches re-tuned on the combined layout, from the
+ * highest target down (§3.3, App. G). */
+static int k_retune_order(void *state, const hda_rule_ctx *ctx, const hda_rule *rule, int patch,
+                          hda_rule_result *out)
+{
+    const hda_design *d = design_of(ctx);
+    int active = 0;
+    for (int i = 0; i < ctx->layout->npatch; i++)
+        active += is_active(ctx->layout->patch[i].method);
+    if (!active)
+        return say(out, HDA_RULE_NA, "no active patch to re-tune");
+    if (!d || d->kind != 0)
+        return say(out, HDA_RULE_NA, "verify checks the controllers as given");
+    char order[128] = "";
+    for (int k = 0; k < d->nretuned; k++) {
+        size_t len = strlen(order);
+        snprintf(order + len, sizeof order - len, "%s%d", k ? ", " : "", d->retuned[k]);
+        if (k && d->retuned[k] > d->retuned[k - 1])
+            return say(out, HDA_RULE_FAIL, "re-tuned out of order: modes %s", order);
+    }
+    if (d->nretuned < active)
+        return say(out, HDA_RULE_FAIL, "%d of %d active patches re-tuned", d->nretuned, active);
+    return say(out, HDA_RULE_PASS, "re-tuned on the combined layout for modes %s", order);
+}
+
+/* hardware-limits: for each target, whether saturation at the design
+ * amplitude or the amplifier made passive damping win (§3.3). */
+static int k_hardware(void *state, const hda_rule_ctx *ctx, const hda_rule *rule, int patch,
+                      hda_rule_result *out)
+{
+    const hda_design *d = design_of(ctx);
+    char msg[400] = "";
+    hda_rule_status st = HDA_RULE_PASS;
+    for (int t = 0; d && t < ctx->ntarget; t++) {
+        const hda_design_target *tg = &ctx->target[t];
+        const hda_target_result *tr = &d->result[t];
+        if (tr->patch < 0)
+            continue;
+        const hda_patch *p = &ctx->layout->patch[tr->patch];
+        size_t len = strlen(msg);
+        if (is_active(p->method)) {
+            const double a = p->method->patch_a_max ? p->method->patch_a_max(p->method_state, p->state) : 0;
+            if (tg->amplitude > 0 && a > 0 && a < tg->amplitude) {
+                snprintf(msg + len, sizeof msg - len, "%smode %d: AD saturates at %.3g mm < %.3g mm "
+                         "(gain reduced)", len ? "; " : "", tg->mode, 1e3 * a, 1e3 * tg->amplitude);
+                st = HDA_RULE_FAIL;
+            } else {
+                snprintf(msg + len, sizeof msg - len, "%smode %d: AD within its limits%s", len ? "; " : "",
+                         tg->mode, a > 0 ? "" : "");
+                if (a > 0) {
+                    len = strlen(msg);
+                    snprintf(msg + len, sizeof msg - len, " (a_max %.3g mm)", 1e3 * a);
+                }
+            }
+        } else {
+            /* Passive chosen: say what the active candidate achieved. */
+            const hda_method_best *ad = NULL;
+            for (int k = 0; k < tr->nmethod; k++)
+                if (is_active(tr->best[k].method))
+                    ad = &tr->best[k];
+            if (ad && ad->ok)
+                snprintf(msg + len, sizeof msg - len, "%smode %d: passive eta %.3g beats AD %.3g "
+                         "under saturation and bandwidth", len ? "; " : "", tg->mode, tr->eta_alone,
+                         ad->eta);
+            else if (ad)
+                snprintf(msg + len, sizeof msg - len, "%smode %d: AD not usable (%s)", len ? "; " : "",
+                         tg->mode, ad->why);
+            else
+                snprintf(msg + len, sizeof msg - len, "%smode %d: passive", len ? "; " : "", tg->mode);
+        }
+    }
+    if (!*msg)
+        return say(out, HDA_RULE_NA, "no patches");
+    return say(out, st, "%s", msg);
+}
+
+/* verify-combined: after combining, each target keeps most of its damping
+ * and its frequency moves within a bound (§3.2.2, §5.1). */
+static int k_verify(void *state, const hda_rule_ctx *ctx, const hda_rule *rule, int patch,
+                    hda_rule_result *out)
+{
+    const hda_design *d = design_of(ctx);
+    const double shift = hda_rule_number(rule, "max_frequency_shift", 0.25);
+    const double keep = hda_rule_number(rule, "min_retained", 0.5);
+    char msg[400] = "";
+    hda_rule_status st = HDA_RULE_PASS;
+    for (int t = 0; d && t < ctx->ntarget; t++) {
+        const hda_target_result *tr = &d->result[t];
+        size_t len = strlen(msg);
+        if (!tr->has_hybrid) {
+            snprintf(msg + len, sizeof msg - len, "%smode %d: no half-power peak", len ? "; " : "",
+                     tr->mode);
+            st = HDA_RULE_FAIL;
+            continue;
+        }
+        const double df = (tr->f_hybrid - tr->f_bare) / tr->f_bare;
+        int bad = fabs(df) > shift || (tr->eta_alone > 0 && tr->eta_hybrid < keep * tr->eta_alone);
+        if (bad)
+            st = HDA_RULE_FAIL;
+        snprintf(msg + len, sizeof msg - len, "%smode %d: eta %.3g", len ? "; " : "", tr->mode,
+                 tr->eta_hybrid);
+        len = strlen(msg);
+        if (tr->eta_alone > 0)
+            snprintf(msg + len, sizeof msg - len, " (alone %.3g)", tr->eta_alone);
+        len = strlen(msg);
+        snprintf(msg + len, sizeof msg - len, ", f %+.1f %%%s", 100 * df, bad ? " [out of bounds]" : "");
+    }
+    if (!*msg)
+        return say(out, HDA_RULE_NA, "no targets");
+    return say(out, st, "%s", msg);
+}
+
+static const hda_rule_kind core_kinds[] = {
+    {"mass-budget", 1, k_mass_budget},
+    {"method-order", 0, k_method_order},
+    {"thin-layers", 1, k_thin_layers},
+    {"no-overlap", 0, k_no_overlap},
+    {"retune-order", 0, k_retune_order},
+    {"hardware-limits", 0, k_hardware},
+    {"verify-combined", 0, k_verify},
+    {NULL, 0, NULL}};
+
+const hda_rule_kind *hda_core_rule_kinds(void) { return core_kinds; }
+
+/* Finds a rule kind in the core, then in each plugin; *owner receives the
+ * providing plugin's method (NULL for the core) and *state its state. */
+const hda_rule_kind *hda_rule_kind_find(const hda_plugins *plugins, const char *kind,
+                                        const hda_method **owner, void **state)
+{
+    *owner = NULL;
+    *state = NULL;
+    for (const hda_rule_kind *k = core_kinds; k->name; k++)
+        if (!strcmp(k->name, kind))
+            return k;
+    for (int i = 0; plugins && i < plugins->n; i++) {
+        const hda_method *m = plugins->plugin[i].method;
+        for (const hda_rule_kind *k = m->rule_kinds; k && k->name; k++)
+            if (!strcmp(k->name, kind)) {
+                *owner = m;
+                *state = plugins->plugin[i].state;
+                return k;
+            }
+    }
+    return NULL;
+}
+
+static int add_outcome(hda_design *d, const hda_rule *rule, int patch, const hda_rule_result *r)
+{
+    hda_rule_outcome *o = realloc(d->outcome, (size_t)(d->noutcome + 1) * sizeof *o);
+    if (!o)
+        return hda_error(HDA_ENOMEM, "out of memory for rule outcomes");
+    d->outcome = o;
+    hda_rule_outcome *x = &o[d->noutcome++];
+    x->rule = rule;
+    x->patch = patch;
+    x->status = r->status;
+    /* A violated warning-rule warns; a violated error-rule fails. */
+    if (r->status == HDA_RULE_FAIL && !rule->error)
+        x->status = HDA_RULE_WARN;
+    snprintf(x->message, sizeof x->message, "%s", r->message);
+    return HDA_OK;
+}
+
+int hda_rules_apply(hda_design *d, const hda_plugins *plugins, const hda_rule_ctx *ctx)
+{
+    for (int i = 0; i < d->rules->n; i++) {
+        const hda_rule *rule = &d->rules->rule[i];
+        const hda_method *owner;
+        void *state;
+        const hda_rule_kind *k = hda_rule_kind_find(plugins, rule->kind, &owner, &state);
+        hda_rule_result r = {HDA_RULE_NA, ""};
+        int rc;
+        if (!k) {
+            r.status = HDA_RULE_NO_KIND;
+            snprintf(r.message, sizeof r.message, "no loaded method provides rule kind '%s'%s%s",
+                     rule->kind, *rule->method ? " (rule for method " : "",
+                     *rule->method ? rule->method : "");
+            if (*rule->method)
+                strncat(r.message, ")", sizeof r.message - strlen(r.message) - 1);
+            if ((rc = add_outcome(d, rule, -1, &r)))
+                return rc;
+            continue;
+        }
+        if (!ctx->layout) {
+            snprintf(r.message, sizeof r.message, "checked on a layout (design or verify)");
+            if ((rc = add_outcome(d, rule, -1, &r)))
+                return rc;
+            continue;
+        }
+        if (!k->per_patch) {
+            if ((rc = k->check(state, ctx, rule, -1, &r)) || (rc = add_outcome(d, rule, -1, &r)))
+                return rc;
+            continue;
+        }
+        int any = 0;
+        for (int p = 0; p < ctx->layout->npatch; p++) {
+            const hda_method *pm = ctx->layout->patch[p].method;
+            if (*rule->method && strcmp(rule->method, pm->name))
+                continue;
+            if (owner && owner != pm)
+                continue;
+            any = 1;
+            hda_rule_result pr = {HDA_RULE_NA, ""};
+            if ((rc = k->check(owner ? state : NULL, ctx, rule, p, &pr)) ||
+                (rc = add_outcome(d, rule, p, &pr)))
+                return rc;
+        }
+        if (!any) {
+            snprintf(r.message, sizeof r.message, "no %s patch in the layout",
+                     *rule->method ? rule->method : (owner ? owner->name : "matching"));
+            if ((rc = add_outcome(d, rule, -1, &r)))
+                return rc;
+        }
+    }
+    return HDA_OK;
+}
+
+int hda_design_failures(const hda_design *d)
+{
+    int n = 0;
+    for (int i = 0; i < d->noutcome; i++)
+        n += d->outcome[i].status == HDA_RULE_FAIL;
+    return n;
+}
