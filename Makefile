@@ -14,6 +14,10 @@ CPPFLAGS += -Icore/include -DHDA_PREFIX='"$(PREFIX)"' -D_GNU_SOURCE
 ALLCFLAGS = -std=c11 -fPIC -fcx-limited-range $(WARN) $(CFLAGS) $(SANITIZE)
 LDLIBS_CORE = -lyaml -llapacke -llapack -lblas -larpack -ldl -lm
 LDFLAGS += $(SANITIZE)
+# cairo draws the plots of the hda command only; libhda does not link it.
+# fontconfig (a dependency of cairo's) is named so that the plots can free its caches.
+CAIRO_CFLAGS := $(shell pkg-config --cflags cairo fontconfig 2>/dev/null)
+CAIRO_LIBS   := $(shell pkg-config --libs cairo fontconfig 2>/dev/null || echo -lcairo -lfontconfig)
 
 CORE_SRC := $(wildcard core/src/*.c) $(wildcard rules/*.c)
 CLI_SRC  := $(wildcard core/cli/*.c)
@@ -52,7 +56,8 @@ $(LIBHDA): $(CORE_OBJ)
 
 $(HDA): $(CLI_OBJ) $(LIBHDA)
 	@mkdir -p $(dir $@)
-	$(CC) $(LDFLAGS) $(CLI_OBJ) -o $@ -L$(BUILD)/lib -lhda -Wl,-rpath,'$$ORIGIN/../lib' -lm
+	$(CC) $(LDFLAGS) $(CLI_OBJ) -o $@ -L$(BUILD)/lib -lhda -Wl,-rpath,'$$ORIGIN/../lib' $(CAIRO_LIBS) -lm
+$(BUILD)/obj/core/cli/plot.o: CPPFLAGS += $(CAIRO_CFLAGS)
 
 # Each plugin is every .c in its directory, linked as one shared object that
 # needs nothing from the host but the table it is handed.
