@@ -32,6 +32,14 @@ int cli_fail(int status);
  * *cfg and *model (hda_model_free, hda_config_free). */
 int cli_load_model(hda_cli *cli, const char *file, hda_config **cfg, hda_model **model);
 
+/* The config's beam with only the patches whose bit is set in keep_mask
+ * (bit p for cfg->patch[p]; patches from the 65th on are kept only when
+ * every bit is set), each parsed afresh by its plugin, then meshed,
+ * assembled and checked (patch_check) as cli_load_model() does.  Returns an
+ * hda status, not an exit status; on success the caller frees *model. */
+int cli_model_subset(const hda_config *cfg, const hda_plugins *plugins,
+                     unsigned long long keep_mask, hda_model **model);
+
 /* Opens -o FILE or returns stdout; NULL (after a message) when it cannot. */
 FILE *cli_output(const hda_cli *cli);
 void cli_close_output(FILE *out);
@@ -58,5 +66,11 @@ int cmd_rules(hda_cli *cli, int argc, char **argv);
 int cmd_modes(hda_cli *cli, int argc, char **argv);
 int cmd_frf(hda_cli *cli, int argc, char **argv);
 int cmd_plugins(hda_cli *cli, int argc, char **argv);
+int cmd_plot(hda_cli *cli, int argc, char **argv);
+
+/* Writes every plot of `hda plot` (SVG and PNG) for cfg into dir, for the
+ * --plot option of other commands.  Returns an exit status, after a message
+ * on failure. */
+int cli_plot_all(hda_cli *cli, const hda_config *cfg, const char *dir);
 
 #endif
