@@ -1,0 +1,707 @@
+/* `hda plot` and `--plot DIR`: the receptance of the bare beam, of each patch
+ * alone and of all patches together; per mode the strain energy per layer
+ * along the beam with the mode shape; the layout drawn to scale. */
+#include <errno.h>
+#include <getopt.h>
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+#include "cli.h"
+#include "plot.h"
+
+#define USAGE                                                                                 \
+    "Usage: hda plot [--dir DIR] [--format svg|png|both] [--only LIST] [--modes N]\n"         \
+    "                [--points N] [--size WxH] [--json] beam.yaml\n"                          \
+    "\nWrites into DIR (default: the current directory; created when missing):\n"             \
+    "  frf.EXT           receptance |w/F| (m/N, log-log) between analysis.force_at and\n"     \
+    "                    response_at: the bare beam, each patch alone, all patches (loops\n"  \
+    "                    closed)\n"                                                           \
+    "  energy-modeR.EXT  mode R: strain-energy density per layer along the beam, with the\n"  \
+    "                    mode shape (and the bare beam's) on the right-hand axis\n"           \
+    "  layout.EXT        the beam to scale with each patch on its face, labelled\n"           \
+    "and prints one line per file: its name, what it shows and the number of curves or\n"    \
+    "patches drawn.\n"                                                                        \
+    "\n  --dir DIR        output directory\n"                                                 \
+    "  --format F       svg (default), png or both\n"                                        \
+    "  --only LIST      comma-separated subset of frf,energy,layout\n"                       \
+    "  --modes N        modes of the energy plots (default analysis.modes)\n"                \
+    "  --points N       frequency points of the FRF grid (default 600), refined at each\n"   \
+    "                   resonance\n"                                                         \
+    "  --size WxH       pixels (points in SVG), default 960x600\n"                           \
+    "  --json           list the files as {\"plots\": [{\"file\", \"kind\", \"curves\" or\n"    \
+    "                   \"patches\"}]}\n"
+
+enum { WANT_FRF = 1, WANT_ENERGY = 2, WANT_LAYOUT = 4, WANT_ALL = 7 };
+
+typedef struct plot_job {
+    const char *dir;
+    int svg, png;
+    unsigned want;
+    int modes;     /* 0: analysis.modes */
+    long points;
+    int width, height;
+    FILE *list;    /* NULL: write silently */
+    int json;
+    int listed;    /* files listed so far (JSON commas) */
+} plot_job;
+
+/* ---- Option parsing ------------------------------------------------------ */
+
+static int plot_opt(hda_cli *cli, int opt, const char *arg, void *data)
+{
+    plot_job *j = data;
+    char *end;
+    switch (opt) {
+    case 'd':
+        j->dir = arg;
+        return 0;
+    case 'f':
+        if (!strcmp(arg, "svg"))
+            j->svg = 1, j->png = 0;
+        else if (!strcmp(arg, "png"))
+            j->svg = 0, j->png = 1;
+        else if (!strcmp(arg, "both"))
+            j->svg = j->png = 1;
+        else {
+            fprintf(stderr, "hda plot: --format expects svg, png or both, got '%s'\n", arg);
+            return -1;
+        }
+        return 0;
+    case 'O': {
+        j->want = 0;
+        const char *p = arg;
+        while (*p) {
+            size_t n = strcspn(p, ",");
+            if (n == 3 && !strncmp(p, "frf", 3))
+                j->want |= WANT_FRF;
+            else if (n == 6 && !strncmp(p, "energy", 6))
+                j->want |= WANT_ENERGY;
+            else if (n == 6 && !strncmp(p, "layout", 6))
+                j->want |= WANT_LAYOUT;
+            else {
+                fprintf(stderr, "hda plot: --only expects a comma-separated list of frf, "
+                        "energy and layout, got '%s'\n", arg);
+                return -1;
+            }
+            p += n + (p[n] == ',');
+        }
+        if (!j->want) {
+            fprintf(stderr, "hda plot: --only needs at least one of frf, energy, layout\n");
+            return -1;
+        }
+        return 0;
+    }
+    case 'n': {
+        long v = strtol(arg, &end, 10);
+        if (*end || v < 1 || v > 50) {
+            fprintf(stderr, "hda plot: --modes expects a whole number from 1 to 50, got '%s'\n",
+                    arg);
+            return -1;
+        }
+        j->modes = (int)v;
+        return 0;
+    }
+    case 'p':
+        j->points = strtol(arg, &end, 10);
+        if (*end || j->points < 10 || j->points > 100000) {
+            fprintf(stderr, "hda plot: --points expects a whole number from 10 to 100000, "
+                    "got '%s'\n", arg);
+            return -1;
+        }
+        return 0;
+    case 's': {
+        long w = strtol(arg, &end, 10), h = 0;
+        if (*end == 'x')
+            h = strtol(end + 1, &end, 10);
+        if (*end || w < 200 || h < 150 || w > 10000 || h > 10000) {
+            fprintf(stderr, "hda plot: --size expects WIDTHxHEIGHT from 200x150 to "
+                    "10000x10000, got '%s'\n", arg);
+            return -1;
+        }
+        j->width = (int)w;
+        j->height = (int)h;
+        return 0;
+    }
+    }
+    return -1;
+}
+
+/* ---- Files --------------------------------------------------------------- */
+
+/* Creates dir and its missing parents.  Returns HDA_OK or HDA_EINPUT. */
+static int make_dir(const char *dir)
+{
+    char path[1024];
+    if (snprintf(path, sizeof path, "%s", dir) >= (int)sizeof path)
+        return hda_error(HDA_EINPUT, "the plot directory's name is too long");
+    for (char *p = path + 1;; p++) {
+        if (*p != '/' && *p != '\0')
+            continue;
+        const char keep = *p;
+        *p = '\0';
+        struct stat st;
+        if (stat(path, &st) != 0) {
+            if (mkdir(path, 0777) != 0 && errno != EEXIST)
+                return hda_error(HDA_EINPUT, "cannot create the plot directory %s: %s", path,
+                                 strerror(errno));
+        } else if (!S_ISDIR(st.st_mode)) {
+            return hda_error(HDA_EINPUT, "cannot write plots into %s: it is not a directory",
+                             path);
+        }
+        *p = keep;
+        if (!keep)
+            return HDA_OK;
+    }
+}
+
+/* Lists one written file: a text line, or a member of the JSON array. */
+static void list_file(plot_job *j, const char *file, const char *kind, const char *noun,
+                      int n, const char *const *labels)
+{
+    if (!j->list)
+        return;
+    if (j->json) {
+        fputs(j->listed ? ",\n  " : "\n  ", j->list);
+        fputs("{\"file\": ", j->list);
+        cli_json_string(j->list, file);
+        fprintf(j->list, ", \"kind\": \"%s\", \"%s\": [", kind, noun);
+        for (int i = 0; i < n; i++) {
+            fputs(i ? ", " : "", j->list);
+            cli_json_string(j->list, labels[i]);
+        }
+        fputs("]}", j->list);
+    } else {
+        fprintf(j->list, "%s: %s, %d %s%s", file, kind, n,
+                n == 1 ? (strcmp(noun, "patches") ? "curve" : "patch") : noun, n ? ": " : "");
+        for (int i = 0; i < n; i++)
+            fprintf(j->list, "%s%s", i ? "; " : "", labels[i]);
+        fputc('\n', j->list);
+    }
+    j->listed++;
+}
+
+/* Writes a line plot in each chosen format as DIR/stem.EXT and lists it. */
+static int emit_line(plot_job *j, const char *stem, const char *kind, const plot_line *p)
+{
+    const char *labels[PLOT_MAX_CURVES];
+    for (int c = 0; c < p->ncurve; c++)
+        labels[c] = p->curve[c].label;
+    for (int f = 0; f < 2; f++) {
+        if (!(f == 0 ? j->svg : j->png))
+            continue;
+        char file[1200];
+        snprintf(file, sizeof file, "%s/%s.%s", j->dir, stem, f == 0 ? "svg" : "png");
+        int rc = plot_line_write(p, file, j->width, j->height);
+        if (rc)
+            return rc;
+        list_file(j, file, kind, "curves", p->ncurve, labels);
+    }
+    return HDA_OK;
+}
+
+/* ---- Models -------------------------------------------------------------- */
+
+/* A patch's description for legends: "patch 2 (cld, 109.0-183.6 mm)". */
+static void patch_name(const hda_config *cfg, int p, char *buf, size_t len)
+{
+    const hda_patch_cfg *pc = &cfg->patch[p];
+    const double L = 1e3 * cfg->beam.length;
+    snprintf(buf, len, "patch %d (%s, %.1f\u2013%.1f mm)", p + 1, pc->method, pc->span[0] * L,
+             pc->span[1] * L);
+}
+
+/* The bending modes of m up to the top of the band (at most 60), for the
+ * refinement at each resonance: starts from analysis.modes and doubles the
+ * count until the highest mode found lies above the band.  The caller frees
+ * *out. */
+static int modes_in_band(const hda_config *cfg, const hda_model *m, hda_modes **out)
+{
+    const double lo = cfg->analysis.band[0], hi = cfg->analysis.band[1];
+    for (int n = cfg->analysis.modes + 2;; n *= 2) {
+        if (n > 60)
+            n = 60;
+        int rc = hda_modes_solve(m, sqrt(lo * hi), n, out);
+        if (rc || n == 60 || (*out)->n == 0 || (*out)->freq_hz[(*out)->n - 1] > hi)
+            return rc;
+        hda_modes_free(*out);
+        *out = NULL;
+    }
+}
+
+static int cmp_double(const void *a, const void *b)
+{
+    double x = *(const double *)a, y = *(const double *)b;
+    return (x > y) - (x < y);
+}
+
+/* The receptance of model m over the band: a logarithmic grid of points
+ * frequencies plus a cluster at each resonance, so that a lightly damped
+ * peak is drawn at its height rather than wherever the grid happens to fall.
+ * On success *f and *mag (caller frees both) hold *n values. */
+static int frf_curve(const hda_config *cfg, const hda_model *m, long points, double **f,
+                     double **mag, int *n)
+{
+    static const double around[] = {0,     1e-4,  -1e-4, 3e-4,  -3e-4, 1e-3,  -1e-3,
+                                    3e-3,  -3e-3, 1e-2,  -1e-2, 3e-2,  -3e-2};
+    const int na = (int)(sizeof around / sizeof *around);
+    const double lo = cfg->analysis.band[0], hi = cfg->analysis.band[1];
+    *f = *mag = NULL;
+    hda_modes *md = NULL;
+    int rc = modes_in_band(cfg, m, &md);
+    if (rc)
+        return rc;
+    const int cap = (int)points + na * md->n;
+    double *fr = malloc((size_t)cap * sizeof *fr);
+    double complex *H = malloc((size_t)cap * sizeof *H);
+    double *out = malloc((size_t)cap * sizeof *out);
+    if (!fr || !H || !out) {
+        rc = hda_error(HDA_ENOMEM, "out of memory computing a receptance");
+        goto done;
+    }
+    int k = 0;
+    for (long i = 0; i < points; i++)
+        fr[k++] = lo * pow(hi / lo, (double)i / (double)(points - 1));
+    for (int r = 0; r < md->n; r++) {
+        if (md->kind[r] != HDA_MODE_BENDING)
+            continue;
+        for (int a = 0; a < na; a++) {
+            double v = md->freq_hz[r] * (1 + around[a]);
+            if (v > lo && v < hi)
+                fr[k++] = v;
+        }
+    }
+    qsort(fr, (size_t)k, sizeof *fr, cmp_double);
+    int u = 0;
+    for (int i = 0; i < k; i++)
+        if (u == 0 || fr[i] > fr[u - 1])
+            fr[u++] = fr[i];
+    const double L = cfg->beam.length;
+    if ((rc = hda_frf_point(m, 1, cfg->analysis.force_at * L, cfg->analysis.response_at * L, u,
+                            fr, H)))
+        goto done;
+    for (int i = 0; i < u; i++) {
+        out[i] = cabs(H[i]);
+        if (!isfinite(out[i])) {
+            rc = hda_error(HDA_ENUMERIC, "the receptance is not finite at %g Hz", fr[i]);
+            goto done;
+        }
+    }
+    *f = fr;
+    *mag = out;
+    *n = u;
+    fr = out = NULL;
+done:
+    free(fr);
+    free(H);
+    free(out);
+    hda_modes_free(md);
+    return rc;
+}
+
+/* frf.EXT: bare beam, each patch alone (when there are several), all
+ * patches with their loops closed. */
+static int plot_frf(hda_cli *cli, const hda_config *cfg, plot_job *j)
+{
+    const int np = cfg->npatch;
+    const int nvar = 1 + (np > 1 ? np : 0) + (np > 0);
+    if (nvar > PLOT_MAX_CURVES)
+        return hda_error(HDA_EINPUT, "an FRF plot shows at most %d patches one by one; this "
+                         "config has %d", PLOT_MAX_CURVES - 2, np);
+    plot_line *p = calloc(1, sizeof *p);
+    double *f[PLOT_MAX_CURVES] = {0}, *mag[PLOT_MAX_CURVES] = {0};
+    if (!p)
+        return hda_error(HDA_ENOMEM, "out of memory plotting");
+    int rc = HDA_OK, any_loop = 0;
+    for (int v = 0; v < nvar && !rc; v++) {
+        /* Variant 0 is the bare beam, the last one every patch, the ones
+         * between a single patch each. */
+        unsigned long long keep = v == 0 ? 0 : v == nvar - 1 ? ~0ull : 1ull << (v - 1);
+        hda_model *m = NULL;
+        int n = 0;
+        if ((rc = cli_model_subset(cfg, &cli->plugins, keep, &m)) ||
+            (rc = frf_curve(cfg, m, j->points, &f[v], &mag[v], &n))) {
+            hda_model_free(m);
+            break;
+        }
+        plot_curve *c = &p->curve[v];
+        c->x = f[v];
+        c->y = mag[v];
+        c->n = n;
+        if (v == 0) {
+            snprintf(c->label, sizeof c->label, "bare beam");
+            c->color = PLOT_GREY;
+            c->dashed = 1;
+        } else if (v == nvar - 1) {
+            if (np == 1)
+                patch_name(cfg, 0, c->label, sizeof c->label);
+            else
+                snprintf(c->label, sizeof c->label, "all patches");
+            if (m->nloop)
+                strncat(c->label, np == 1 ? ", loop closed" : ", loops closed",
+                        sizeof c->label - strlen(c->label) - 1);
+            c->color = np > 1 ? PLOT_BLACK : PLOT_BLUE;
+            any_loop |= m->nloop > 0;
+        } else {
+            char name[96];
+            patch_name(cfg, v - 1, name, sizeof name);
+            snprintf(c->label, sizeof c->label, "%.80s alone", name);
+            c->color = (v - 1) % PLOT_NCOLOR_CYCLE;
+        }
+        hda_model_free(m);
+    }
+    if (!rc) {
+        p->ncurve = nvar;
+        const double L = cfg->beam.length;
+        snprintf(p->title, sizeof p->title, "Receptance w(%.1f mm) / F(%.1f mm)%s",
+                 1e3 * cfg->analysis.response_at * L, 1e3 * cfg->analysis.force_at * L,
+                 any_loop ? ", loops closed" : "");
+        snprintf(p->x.label, sizeof p->x.label, "frequency [Hz]");
+        p->x.log = 1;
+        p->x.lo = cfg->analysis.band[0];
+        p->x.hi = cfg->analysis.band[1];
+        snprintf(p->y.label, sizeof p->y.label, "receptance |w/F| [m/N]");
+        p->y.log = 1;
+        rc = emit_line(j, "frf", "frf", p);
+    }
+    for (int v = 0; v < nvar; v++) {
+        free(f[v]);
+        free(mag[v]);
+    }
+    free(p);
+    return rc;
+}
+
+/* Samples w(x) of vector u at n points spread over the beam into w, with x
+ * in mm into xs (either may be shared between calls on equal beams). */
+static int sample_shape(const hda_model *m, const double *u, int n, double *xs, double *w)
+{
+    double *r = malloc((size_t)m->ndof * sizeof *r);
+    if (!r)
+        return hda_error(HDA_ENOMEM, "out of memory sampling a mode shape");
+    for (int i = 0; i < n; i++) {
+        const double x = m->beam.length * i / (n - 1);
+        hda_model_point_output(m, x, r);
+        double s = 0;
+        for (int k = 0; k < m->ndof; k++)
+            s += r[k] * u[k];
+        xs[i] = 1e3 * x;
+        w[i] = s;
+    }
+    free(r);
+    return HDA_OK;
+}
+
+/* Scales w to a largest magnitude of one, with the sign that makes its dot
+ * product with ref positive (ref NULL: the largest value positive). */
+static void normalise_shape(double *w, int n, const double *ref)
+{
+    double big = 0, dot = 0;
+    int at = 0;
+    for (int i = 0; i < n; i++) {
+        if (fabs(w[i]) > big) {
+            big = fabs(w[i]);
+            at = i;
+        }
+        if (ref)
+            dot += w[i] * ref[i];
+    }
+    if (!(big > 0))
+        return;
+    double s = (ref ? dot < 0 : w[at] < 0) ? -1 / big : 1 / big;
+    for (int i = 0; i < n; i++)
+        w[i] *= s;
+}
+
+/* Whether layer l has an element matrix on element e. */
+static int layer_on(const hda_model *m, int l, int e)
+{
+    for (int t = 0; t < m->nterm; t++) {
+        if (m->term[t].layer != l)
+            continue;
+        for (int k = 0; k < m->term[t].nrec; k++)
+            if (m->term[t].rec[k].element == e)
+                return 1;
+    }
+    return 0;
+}
+
+#define SHAPE_POINTS 401
+
+/* energy-modeR.EXT for r = 1..modes: per distinct layer name the strain-
+ * energy density as a staircase over the elements (absent where the layer
+ * is), the mode shape of the patched beam and that of the bare beam. */
+static int plot_energy(hda_cli *cli, const hda_config *cfg, plot_job *j)
+{
+    const int nmodes = j->modes ? j->modes : cfg->analysis.modes;
+    hda_model *m = NULL, *bare = NULL;
+    hda_modes *bm = NULL;
+    int rc;
+    if ((rc = cli_model_subset(cfg, &cli->plugins, ~0ull, &m)) ||
+        (rc = cli_model_subset(cfg, &cli->plugins, 0, &bare)) ||
+        (rc = hda_modes_solve(bare, 100.0, nmodes, &bm))) {
+        hda_model_free(m);
+        hda_model_free(bare);
+        return rc;
+    }
+    const int ne = m->ne, nl = m->nlayer;
+    plot_line *p = calloc(1, sizeof *p);
+    double *phi = malloc((size_t)m->ndof * sizeof *phi);
+    double *U = malloc((size_t)ne * nl * sizeof *U);
+    double *sx = malloc(2 * (size_t)ne * sizeof *sx);
+    double *sy = malloc(2 * (size_t)ne * nl * sizeof *sy);
+    double *xs = malloc(SHAPE_POINTS * sizeof *xs), *w = malloc(SHAPE_POINTS * sizeof *w);
+    double *wb = malloc(SHAPE_POINTS * sizeof *wb);
+    const char **names = malloc((size_t)nl * sizeof *names);
+    int *name_of = malloc((size_t)nl * sizeof *name_of);
+    if (!p || !phi || !U || !sx || !sy || !xs || !w || !wb || !names || !name_of)
+        rc = hda_error(HDA_ENOMEM, "out of memory plotting energies");
+    int nn = 0;
+    for (int l = 0; !rc && l < nl; l++) {
+        int k = 0;
+        while (k < nn && strcmp(names[k], m->layer[l].name))
+            k++;
+        if (k == nn)
+            names[nn++] = m->layer[l].name;
+        name_of[l] = k;
+    }
+    if (!rc && nn + 2 > PLOT_MAX_CURVES)
+        rc = hda_error(HDA_EINPUT, "an energy plot shows at most %d layers; this model has %d",
+                       PLOT_MAX_CURVES - 2, nn);
+    for (int e = 0; !rc && e < ne; e++) {
+        sx[2 * e] = 1e3 * m->x[e];
+        sx[2 * e + 1] = 1e3 * m->x[e + 1];
+    }
+    for (int r = 1; !rc && r <= nmodes; r++) {
+        const int ib = hda_modes_bending(bm, r);
+        if (ib < 0) {
+            rc = hda_error(HDA_ENUMERIC, "the bare beam has no bending mode %d", r);
+            break;
+        }
+        double f;
+        if ((rc = hda_mode_at_own_frequency(m, r, bm->freq_hz[ib], &f, phi)) ||
+            (rc = hda_energy_elements(m, f, phi, U)))
+            break;
+        double total = 0;
+        for (int i = 0; i < ne * nl; i++)
+            total += U[i];
+        if (!(total > 0)) {
+            rc = hda_error(HDA_ENUMERIC, "mode %d has no strain energy", r);
+            break;
+        }
+        /* Density in % of the mode's strain energy per mm, per layer name. */
+        for (int i = 0; i < 2 * ne * nn; i++)
+            sy[i] = NAN;
+        for (int e = 0; e < ne; e++) {
+            const double le = 1e3 * (m->x[e + 1] - m->x[e]);
+            for (int l = 0; l < nl; l++) {
+                if (!layer_on(m, l, e))
+                    continue;
+                double *y = &sy[(size_t)name_of[l] * 2 * ne + 2 * e];
+                const double d = 100 * U[e * nl + l] / total / le;
+                y[0] = y[1] = (isnan(y[0]) ? 0 : y[0]) + d;
+            }
+        }
+        if ((rc = sample_shape(bare, bm->phi + (size_t)ib * bm->ndof, SHAPE_POINTS, xs, wb)) ||
+            (rc = sample_shape(m, phi, SHAPE_POINTS, xs, w)))
+            break;
+        normalise_shape(wb, SHAPE_POINTS, NULL);
+        normalise_shape(w, SHAPE_POINTS, wb);
+
+        memset(p, 0, sizeof *p);
+        for (int k = 0; k < nn; k++) {
+            plot_curve *c = &p->curve[p->ncurve++];
+            c->x = sx;
+            c->y = &sy[(size_t)k * 2 * ne];
+            c->n = 2 * ne;
+            snprintf(c->label, sizeof c->label, "energy: %s", names[k]);
+            c->color = k % PLOT_NCOLOR_CYCLE;
+        }
+        plot_curve *c = &p->curve[p->ncurve++];
+        *c = (plot_curve){.x = xs, .y = w, .n = SHAPE_POINTS, .color = PLOT_BLACK, .right = 1};
+        snprintf(c->label, sizeof c->label, "mode shape%s (right axis)",
+                 cfg->npatch ? ", with patches" : "");
+        if (cfg->npatch) {
+            c = &p->curve[p->ncurve++];
+            *c = (plot_curve){.x = xs, .y = wb, .n = SHAPE_POINTS, .color = PLOT_GREY,
+                              .dashed = 1, .right = 1};
+            snprintf(c->label, sizeof c->label, "mode shape, bare beam (right axis)");
+        }
+        for (int q = 0; q < m->npatch && p->nband < PLOT_MAX_BANDS; q++)
+            p->band[p->nband++] = (plot_band){1e3 * m->x[m->patch[q].e0],
+                                              1e3 * m->x[m->patch[q].e1]};
+        snprintf(p->title, sizeof p->title, "Mode %d at %.2f Hz: strain energy per layer%s", r,
+                 f, cfg->npatch ? " (patches shaded)" : "");
+        snprintf(p->x.label, sizeof p->x.label, "position along the beam x [mm]");
+        p->x.lo = 0;
+        p->x.hi = 1e3 * m->beam.length;
+        snprintf(p->y.label, sizeof p->y.label, "strain-energy density [%% of the mode per mm]");
+        snprintf(p->y2.label, sizeof p->y2.label, "mode shape w / max|w| [\u2013]");
+        p->y2.lo = -1.1;
+        p->y2.hi = 1.1;
+        /* The density axis starts at zero: it is a share, never negative. */
+        double ymax = 0;
+        for (int i = 0; i < 2 * ne * nn; i++)
+            if (isfinite(sy[i]))
+                ymax = fmax(ymax, sy[i]);
+        p->y.lo = 0;
+        p->y.hi = ymax > 0 ? 1.08 * ymax : 1;
+        char stem[32];
+        snprintf(stem, sizeof stem, "energy-mode%d", r);
+        rc = emit_line(j, stem, "energy", p);
+    }
+    free(p);
+    free(phi);
+    free(U);
+    free(sx);
+    free(sy);
+    free(xs);
+    free(w);
+    free(wb);
+    free(names);
+    free(name_of);
+    hda_modes_free(bm);
+    hda_model_free(m);
+    hda_model_free(bare);
+    return rc;
+}
+
+/* The faces a patch covers, read from its config node: the core does not
+ * know a plugin's geometry, but the shipped methods name their faces with
+ * `face:` (cld) or `actuator:`/`sensor:` (piezo-ad); anything else is drawn
+ * on the top face, the default of both. */
+static void patch_faces(hda_node node, int *top, int *bottom)
+{
+    *top = *bottom = 0;
+    static const char *const keys[] = {"face", "actuator", "sensor"};
+    for (int k = 0; k < 3; k++) {
+        const char *s = hda_node_scalar(hda_node_get(node, keys[k]));
+        if (s && !strcmp(s, "bottom"))
+            *bottom = 1;
+        else if (s && !strcmp(s, "top"))
+            *top = 1;
+    }
+    if (!*bottom)
+        *top = 1;
+}
+
+/* layout.EXT: the beam to scale, each patch on its face(s). */
+static int plot_layout_file(const hda_config *cfg, plot_job *j)
+{
+    const int np = cfg->npatch;
+    plot_patch *pt = calloc((size_t)np + 1, sizeof *pt);
+    const char **labels = calloc((size_t)np + 1, sizeof *labels);
+    char (*text)[128] = calloc((size_t)np + 1, sizeof *text);
+    if (!pt || !labels || !text) {
+        free(pt);
+        free(labels);
+        free(text);
+        return hda_error(HDA_ENOMEM, "out of memory drawing the layout");
+    }
+    const double L = cfg->beam.length;
+    for (int p = 0; p < np; p++) {
+        const hda_patch_cfg *pc = &cfg->patch[p];
+        pt[p].x0 = pc->span[0] * L;
+        pt[p].x1 = pc->span[1] * L;
+        patch_faces(pc->node, &pt[p].top, &pt[p].bottom);
+        snprintf(pt[p].method, sizeof pt[p].method, "%s", pc->method);
+        /* The target mode, where the layout says it: a design's `target:`
+         * or an active patch's controller. */
+        long mode = pc->target;
+        const char *s = hda_node_scalar(hda_node_get(hda_node_get(pc->node, "controller"), "mode"));
+        if (mode <= 0 && s)
+            mode = strtol(s, NULL, 10);
+        if (mode > 0)
+            snprintf(pt[p].note, sizeof pt[p].note, "mode %ld", mode);
+        snprintf(text[p], sizeof text[p], "%s%s%s %.1f\u2013%.1f mm %s%s", pc->method,
+                 mode > 0 ? " " : "", pt[p].note, 1e3 * pt[p].x0, 1e3 * pt[p].x1,
+                 pt[p].top && pt[p].bottom ? "both faces" : pt[p].top ? "top" : "bottom",
+                 pt[p].top && pt[p].bottom ? "" : " face");
+        labels[p] = text[p];
+    }
+    plot_layout lay = {.length = L, .bc = {cfg->beam.bc[0], cfg->beam.bc[1]}, .npatch = np,
+                       .patch = pt};
+    snprintf(lay.title, sizeof lay.title, "%.120s: layout", cfg->name);
+    int rc = HDA_OK;
+    for (int f = 0; f < 2 && !rc; f++) {
+        if (!(f == 0 ? j->svg : j->png))
+            continue;
+        char file[1200];
+        snprintf(file, sizeof file, "%s/layout.%s", j->dir, f == 0 ? "svg" : "png");
+        if (!(rc = plot_layout_write(&lay, file, j->width, j->height)))
+            list_file(j, file, "layout", "patches", np, labels);
+    }
+    free(pt);
+    free(labels);
+    free(text);
+    return rc;
+}
+
+/* Every plot the job asks for; returns an hda status. */
+static int plot_config(hda_cli *cli, const hda_config *cfg, plot_job *j)
+{
+    int rc = make_dir(j->dir);
+    if (!rc && (j->want & WANT_FRF))
+        rc = plot_frf(cli, cfg, j);
+    if (!rc && (j->want & WANT_ENERGY))
+        rc = plot_energy(cli, cfg, j);
+    if (!rc && (j->want & WANT_LAYOUT))
+        rc = plot_layout_file(cfg, j);
+    plot_cleanup();
+    return rc;
+}
+
+int cli_plot_all(hda_cli *cli, const hda_config *cfg, const char *dir)
+{
+    plot_job j = {.dir = dir, .svg = 1, .png = 1, .want = WANT_ALL, .points = 600,
+                  .width = 960, .height = 600};
+    int rc = plot_config(cli, cfg, &j);
+    return rc ? cli_fail(rc) : 0;
+}
+
+int cmd_plot(hda_cli *cli, int argc, char **argv)
+{
+    plot_job j = {.dir = ".", .svg = 1, .want = WANT_ALL, .points = 600, .width = 960,
+                  .height = 600};
+    static const struct option extra[] = {{"dir", required_argument, NULL, 'd'},
+                                          {"format", required_argument, NULL, 'f'},
+                                          {"only", required_argument, NULL, 'O'},
+                                          {"modes", required_argument, NULL, 'n'},
+                                          {"points", required_argument, NULL, 'p'},
+                                          {"size", required_argument, NULL, 's'},
+                                          {NULL, 0, NULL, 0}};
+    int first = cli_parse(cli, argc, argv, USAGE, extra, "", plot_opt, &j);
+    if (first < 0)
+        return first == -2 ? 0 : HDA_EINPUT;
+    if (argc - first != 1) {
+        fprintf(stderr, "hda plot: expected one config file\n%s", USAGE);
+        return HDA_EINPUT;
+    }
+    if (cli->csv) {
+        fprintf(stderr, "hda plot: --csv does not apply; the plots are files\n%s", USAGE);
+        return HDA_EINPUT;
+    }
+    /* Loading the whole model first reports config and plugin errors exactly
+     * as the other commands do, before any file is written. */
+    hda_config *cfg;
+    hda_model *m;
+    int rc = cli_load_model(cli, argv[first], &cfg, &m);
+    if (rc)
+        return rc;
+    hda_model_free(m);
+    FILE *out = cli_output(cli);
+    if (!out) {
+        hda_config_free(cfg);
+        return HDA_EINPUT;
+    }
+    j.list = out;
+    j.json = cli->json;
+    if (j.json)
+        fputs("{\"plots\": [", out);
+    rc = plot_config(cli, cfg, &j);
+    if (j.json)
+        fputs("]}\n", out);
+    cli_close_output(out);
+    hda_config_free(cfg);
+    return rc ? cli_fail(rc) : 0;
+}

@@ -1,0 +1,104 @@
+/* A small plotting module of the hda command: line plots with axes, ticks,
+ * log scales and legends, and a to-scale drawing of a beam's layout, written
+ * through cairo as SVG or PNG according to the file's extension. */
+#ifndef HDA_CLI_PLOT_H
+#define HDA_CLI_PLOT_H
+
+#include "hda/config.h"
+#include "hda/error.h"
+
+#define PLOT_MAX_CURVES 16
+#define PLOT_MAX_BANDS 32
+
+/* Every data curve, and nothing else, is stroked at this width; the SVG
+ * cairo writes has no ids, so tests count curves by it. */
+#define PLOT_CURVE_WIDTH 1.75
+/* Every patch rectangle of a layout drawing, and nothing else, is outlined
+ * at this width, for the same reason. */
+#define PLOT_PATCH_WIDTH 1.25
+
+/* Colours of the plots' palette (colour-blind safe, Okabe-Ito order), for
+ * plot_curve.color; PLOT_GREY and PLOT_BLACK for reference curves. */
+enum {
+    PLOT_BLUE = 0,
+    PLOT_VERMILLION,
+    PLOT_GREEN,
+    PLOT_PURPLE,
+    PLOT_ORANGE,
+    PLOT_SKY,
+    PLOT_YELLOW,
+    PLOT_NCOLOR_CYCLE,
+    PLOT_GREY = PLOT_NCOLOR_CYCLE,
+    PLOT_BLACK,
+    PLOT_NCOLOR
+};
+
+typedef struct plot_axis {
+    char label[96];   /* the quantity and its unit, e.g. "frequency [Hz]" */
+    int log;          /* logarithmic scale (positive data only) */
+    double lo, hi;    /* range; lo >= hi means "from the data, rounded to ticks" */
+} plot_axis;
+
+typedef struct plot_curve {
+    const double *x, *y; /* n points, borrowed; a non-finite y (or y <= 0 on a
+                            log axis) breaks the line there */
+    int n;
+    char label[96];      /* legend text */
+    int color;           /* PLOT_BLUE ... PLOT_BLACK */
+    int dashed;
+    int right;           /* drawn against the right-hand axis y2 */
+} plot_curve;
+
+/* A shaded span of the abscissa behind the curves (patches on the beam). */
+typedef struct plot_band {
+    double x0, x1;
+} plot_band;
+
+typedef struct plot_line {
+    char title[160];
+    plot_axis x, y, y2;  /* y2 is drawn only when a curve uses it */
+    int ncurve;
+    plot_curve curve[PLOT_MAX_CURVES];
+    int nband;
+    plot_band band[PLOT_MAX_BANDS];
+} plot_line;
+
+/* Writes the line plot p to file (.svg or .png), width x height pixels
+ * (points for SVG).  The legend goes into the corner of the plot area that
+ * no curve crosses, or below the plot when every corner is crossed.
+ * Returns HDA_OK, HDA_EINPUT for an unknown extension or a file that cannot
+ * be written, HDA_ENUMERIC when an axis has no finite data. */
+int plot_line_write(const plot_line *p, const char *file, int width, int height);
+
+/* One patch of a layout drawing. */
+typedef struct plot_patch {
+    double x0, x1;       /* m from the left end */
+    int top, bottom;     /* faces it covers (an active pair covers both) */
+    char method[32];     /* colour key and first label line */
+    char note[64];       /* optional, appended to the first line ("mode 2") */
+} plot_patch;
+
+typedef struct plot_layout {
+    char title[160];
+    double length;       /* m */
+    hda_bc bc[2];
+    int npatch;
+    const plot_patch *patch;
+} plot_layout;
+
+/* Writes the beam of l drawn to scale along its length (thickness
+ * exaggerated, said in the caption), each patch a rectangle on its face in
+ * its method's colour, labelled with method and span in mm, to file (.svg
+ * or .png).  Returns as plot_line_write(). */
+int plot_layout_write(const plot_layout *l, const char *file, int width, int height);
+
+/* Releases the caches cairo and fontconfig keep between plots, so that
+ * leak checkers see a clean exit; call once no more plots will be drawn
+ * (a later plot starts them afresh). */
+void plot_cleanup(void);
+
+/* The palette colour of a method name: fixed for the shipped methods, a
+ * stable hash into the palette for others. */
+int plot_method_color(const char *method);
+
+#endif
