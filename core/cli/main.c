@@ -19,6 +19,7 @@ static const command commands[] = {
     {"modes", cmd_modes, "eigenfrequencies, mode kinds, strain-energy lobes and peaks"},
     {"frf", cmd_frf, "frequency response (CSV or JSON), open and closed loop"},
     {"plugins", cmd_plugins, "loaded methods, their versions and ABI"},
+    {"plot", cmd_plot, "FRF, strain energy per layer and layout as SVG or PNG"},
     {"rules", cmd_rules, "the rulebook: every rule, its source section, its parameters"},
     {NULL, NULL, NULL}};
 
