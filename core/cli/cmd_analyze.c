@@ -8,7 +8,7 @@
 #include "cli.h"
 
 #define USAGE                                                                                 \
-    "Usage: hda analyze [--json] [--modes N] [-o FILE] beam.yaml\n"                            \
+    "Usage: hda analyze [--json] [--modes N] [--plot DIR] [-o FILE] beam.yaml\n"               \
     "\nFor each bending mode: the bare beam's frequency, the patched beam's, their\n"         \
     "difference, the loss factor three ways (MSE: modal strain energy; complex: complex\n"    \
     "eigenvalue, iterated until the frequency used for frequency-dependent moduli\n"          \
@@ -16,6 +16,7 @@
     "loops closed, the only one that holds for active damping) and the strain energy\n"       \
     "per layer.  Then the mass of the beam and of each patch, and each patch's report.\n"     \
     "\n  --modes N   bending modes (default analysis.modes)\n  --json      machine output\n"  \
+    "  --plot DIR  also write the plots of `hda plot` (SVG and PNG) into DIR\n"              \
     "  -o FILE     write to FILE\n"
 
 typedef struct mode_result {
@@ -28,9 +29,18 @@ typedef struct mode_result {
     double *energy; /* by layer name index */
 } mode_result;
 
+typedef struct analyze_opts {
+    int modes;
+    const char *plot_dir; /* --plot DIR */
+} analyze_opts;
+
 static int analyze_opt(hda_cli *cli, int opt, const char *arg, void *data)
 {
-    int *modes = data;
+    analyze_opts *o = data;
+    if (opt == 'p') {
+        o->plot_dir = arg;
+        return 0;
+    }
     char *end;
     long v = strtol(arg, &end, 10);
     if (opt != 'n' || *end || v < 1 || v > 50) {
@@ -38,7 +48,7 @@ static int analyze_opt(hda_cli *cli, int opt, const char *arg, void *data)
                 arg);
         return -1;
     }
-    *modes = (int)v;
+    o->modes = (int)v;
     return 0;
 }
 
@@ -59,10 +69,12 @@ static int layer_names(const hda_model *m, const char **names, int *of_layer)
 
 int cmd_analyze(hda_cli *cli, int argc, char **argv)
 {
-    int nmodes = 0;
+    analyze_opts opts = {0, NULL};
     static const struct option extra[] = {{"modes", required_argument, NULL, 'n'},
+                                          {"plot", required_argument, NULL, 'p'},
                                           {NULL, 0, NULL, 0}};
-    int first = cli_parse(cli, argc, argv, USAGE, extra, "", analyze_opt, &nmodes);
+    int first = cli_parse(cli, argc, argv, USAGE, extra, "", analyze_opt, &opts);
+    int nmodes = opts.modes;
     if (first < 0)
         return first == -2 ? 0 : HDA_EINPUT;
     if (argc - first != 1) {
@@ -222,6 +234,8 @@ int cmd_analyze(hda_cli *cli, int argc, char **argv)
     if (rc && out)
         rc = cli_fail(rc);
     cli_close_output(out);
+    if (!rc && opts.plot_dir)
+        rc = cli_plot_all(cli, cfg, opts.plot_dir);
     free(res);
     free(phi);
     free(frac);
