@@ -1,0 +1,735 @@
+/* What patch_check does for the piezo-ad patches of an assembled model:
+ * polarity from the target mode, controller tuning (App. L) from the highest
+ * target to the lowest, gain reduction for saturation (§3.3), the static and
+ * dynamic stability of the closed loop, and the figures the report prints. */
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+#include "piezo.h"
+
+/* ---- Context: the patches, the reduced model, the modal loop data ------- */
+
+void pz_ctx_free(pz_ctx *c)
+{
+    if (!c)
+        return;
+    pz_rom_free(c->rom);
+    free(c->p);
+    free(c->F);
+    free(c->w);
+    free(c->ctrl);
+    free(c->loop_of);
+    free(c);
+}
+
+/* Modal frequencies and damping, the inputs and outputs of this plugin's
+ * loops, and their static residual, for the state-space model. */
+static int modal_data(pz_ctx *c)
+{
+    const pz_rom *rom = c->rom;
+    const hda_model *m = c->m;
+    const int n = rom->n, nl = c->nl;
+    c->w = malloc(((size_t)2 * n + 2 * (size_t)n * nl + (size_t)nl * nl + 1) * sizeof *c->w);
+    if (!c->w)
+        return pz_host->error(HDA_ENOMEM, "out of memory for the modal loop data");
+    c->zeta = c->w + n;
+    c->b = c->zeta + n;
+    c->c = c->b + (size_t)n * nl;
+    c->D = c->c + (size_t)n * nl;
+    for (int k = 0; k < n; k++) {
+        const double w2 = rom->w2[k];
+        c->w[k] = w2 > 0 ? sqrt(w2) : 0;
+        /* The modal loss factor at the mode's own frequency, as an
+         * equivalent viscous damping ratio eta / 2. */
+        double complex lam = 0;
+        const double f = c->w[k] / (2 * M_PI);
+        for (int t = 0; t < m->nterm; t++) {
+            double complex mod;
+            int rc = m->term[t].modulus(m->term[t].data, f > 0 ? f : rom->f_ref, m->temperature,
+                                        &mod);
+            if (rc)
+                return rc;
+            lam += mod * rom->kt[k + (size_t)t * n];
+        }
+        c->zeta[k] = creal(lam) > 0 ? 0.5 * cimag(lam) / creal(lam) : 0;
+    }
+    for (int j = 0; j < nl; j++) {
+        const int lj = c->loop_of[j];
+        for (int k = 0; k < n; k++) {
+            c->b[k + (size_t)j * n] = rom->pB[k + (size_t)lj * n];
+            c->c[j + (size_t)k * nl] = rom->pC[k + (size_t)lj * n];
+        }
+        for (int i = 0; i < nl; i++)
+            c->D[i + (size_t)j * nl] = rom->RCB[c->loop_of[i] + (size_t)lj * rom->nl];
+    }
+    c->modal = (pz_modal){n, nl, c->w, c->zeta, c->b, c->c, c->D, c->ctrl};
+    return HDA_OK;
+}
+
+/* Frequency (Hz) of bending mode r of the reduced model, 0 if absent. */
+static double bending_hz(const pz_rom *rom, int r)
+{
+    if (r < 1 || r > rom->nbend)
+        return 0;
+    const double w2 = rom->w2[rom->bend[r]];
+    return w2 > 0 ? sqrt(w2) / (2 * M_PI) : 0;
+}
+
+int pz_ctx_new(const hda_model *m, const hda_method *self, pz_ctx **out)
+{
+    *out = NULL;
+    pz_ctx *c = calloc(1, sizeof *c);
+    if (!c)
+        return pz_host->error(HDA_ENOMEM, "out of memory checking piezo-ad patches");
+    c->m = m;
+    c->self = self;
+    const hda_config *cfg = m->cfg;
+    c->x_in = (cfg ? cfg->analysis.force_at : 0.02) * m->beam.length;
+    c->x_out = (cfg ? cfg->analysis.response_at : 1.0) * m->beam.length;
+    c->band[0] = cfg ? cfg->analysis.band[0] : 1.0;
+    c->band[1] = cfg ? cfg->analysis.band[1] : 1000.0;
+    if (!(c->band[0] > 0 && c->band[1] > c->band[0])) {
+        c->band[0] = 1.0;
+        c->band[1] = 1000.0;
+    }
+    c->p = calloc((size_t)m->npatch + 1, sizeof *c->p);
+    c->F = malloc(2 * (size_t)m->ndof * sizeof *c->F);
+    c->ctrl = calloc((size_t)m->nloop + 1, sizeof *c->ctrl);
+    c->loop_of = calloc((size_t)m->nloop + 1, sizeof *c->loop_of);
+    if (!c->p || !c->F || !c->ctrl || !c->loop_of) {
+        pz_ctx_free(c);
+        return pz_host->error(HDA_ENOMEM, "out of memory checking piezo-ad patches");
+    }
+    c->r = c->F + m->ndof;
+    int maxmode = cfg ? cfg->analysis.modes : 4;
+    for (int q = 0; q < m->npatch; q++) {
+        if (m->patch[q].method != self)
+            continue;
+        pz_patch *p = m->patch[q].state;
+        if (p->loop < 0 || p->loop >= m->nloop)
+            continue;
+        p->index = q;
+        c->p[c->np++] = p;
+        c->ctrl[c->nl] = &p->ctrl;
+        c->loop_of[c->nl++] = p->loop;
+        if (p->ctrl.mode > maxmode)
+            maxmode = p->ctrl.mode;
+    }
+    pz_host->point_force(m, c->x_in, c->F);
+    pz_host->point_force(m, c->x_out, c->r);
+    /* Modes beyond the targets and the band keep the reduced response close
+     * to the full one; the static correction covers the rest. */
+    const double f_ref = sqrt(c->band[0] * c->band[1]);
+    int rc = pz_rom_new(m, f_ref, maxmode + 6, c->F, c->r, &c->rom);
+    if (!rc)
+        rc = modal_data(c);
+    if (rc) {
+        pz_ctx_free(c);
+        return rc;
+    }
+    for (int k = 1; k <= c->rom->nbend; k++) {
+        const double f = bending_hz(c->rom, k);
+        if (f >= c->band[0] && f <= c->band[1])
+            c->nband++;
+    }
+    *out = c;
+    return HDA_OK;
+}
+
+/* Neighbourhood of bending mode r: between the geometric means with its
+ * neighbours (a ratio of the spacing beyond the first and last mode). */
+static void neighbourhood(const pz_ctx *c, int r, double *lo, double *hi)
+{
+    const double f = bending_hz(c->rom, r);
+    const double fp = bending_hz(c->rom, r - 1), fn = bending_hz(c->rom, r + 1);
+    *hi = fn > f ? sqrt(f * fn) : 1.5 * f;
+    *lo = fp > 0 ? sqrt(f * fp) : f * f / *hi;
+}
+
+/* ---- Static stability and gain limits ---------------------------------- */
+
+/* Determinant of the nl x nl matrix a (column-major, destroyed). */
+static double det(int n, double *a)
+{
+    double d = 1;
+    for (int k = 0; k < n; k++) {
+        int p = k;
+        for (int i = k + 1; i < n; i++)
+            if (fabs(a[i + k * n]) > fabs(a[p + k * n]))
+                p = i;
+        if (a[p + k * n] == 0)
+            return 0;
+        if (p != k) {
+            d = -d;
+            for (int j = 0; j < n; j++) {
+                double t = a[k + j * n];
+                a[k + j * n] = a[p + j * n];
+                a[p + j * n] = t;
+            }
+        }
+        d *= a[k + k * n];
+        for (int i = k + 1; i < n; i++) {
+            double f = a[i + k * n] / a[k + k * n];
+            for (int j = k + 1; j < n; j++)
+                a[i + j * n] -= f * a[k + j * n];
+        }
+    }
+    return d;
+}
+
+/* det(I - G P0) with P0 = C K^-1 B the static loop matrix and
+ * G = diag(s_j G_a,j g_j), controller i's gain replaced by gi.  The static
+ * closed-loop stiffness K - sum_j s_j g_j G_a,j B_j C_j^T stays nonsingular
+ * along the way up from zero gain exactly while this is positive. */
+static double static_det(const pz_ctx *c, int i, double gi)
+{
+    const int nl = c->nl, n = c->modal.n;
+    double a[64 * 64];
+    if (nl > 64)
+        return NAN;
+    for (int q = 0; q < nl; q++)
+        for (int j = 0; j < nl; j++) {
+            double p0 = c->D[q + (size_t)j * nl];
+            for (int k = 0; k < n; k++)
+                if (c->w[k] > 0)
+                    p0 += c->c[q + (size_t)k * nl] * c->b[k + (size_t)j * n] / (c->w[k] * c->w[k]);
+            const pz_ctrl *cq = c->ctrl[q];
+            const double g = (q == i ? gi : cq->g) * cq->amp.gain * cq->polarity;
+            a[q + j * nl] = (q == j) - g * p0;
+        }
+    return det(nl, a);
+}
+
+/* The gain of controller i at which the static condition fails with the
+ * others as set: the determinant is affine in one controller's gain. */
+static double static_limit(const pz_ctx *c, int i)
+{
+    const double d0 = static_det(c, i, 0), d1 = static_det(c, i, 1);
+    const double slope = d1 - d0;
+    if (!(d0 > 0))
+        return 0;
+    return slope < 0 ? -d0 / slope : INFINITY;
+}
+
+/* 1 stable, 0 unstable, negative -status on failure. */
+static int dyn_stable(const pz_ctx *c)
+{
+    return pz_ss_stable(&c->modal, NULL);
+}
+
+/* First gain of controller i at which the closed loop is unstable, static
+ * or dynamic (amplifier lag and delay can make it flutter first), with the
+ * other loops as set.  *g_max is 0 when the loop is unstable even with this
+ * controller off (another loop's doing), INFINITY when no limit exists. */
+static int gain_limit(pz_ctx *c, int i, double *g_static, double *g_max)
+{
+    pz_ctrl *ct = (pz_ctrl *)c->ctrl[i];
+    const double g0 = ct->g;
+    const double gs = *g_static = static_limit(c, i);
+    int rc = HDA_OK, s;
+    ct->g = 0;
+    s = gs > 0 ? dyn_stable(c) : 0;
+    if (s <= 0) {
+        *g_max = 0;
+        goto done;
+    }
+    double lo = 0, hi = isfinite(gs) ? gs : fmax(1e4 * g0, 1e4);
+    /* Just below the static limit: stable there means the static limit is
+     * the limit. */
+    ct->g = isfinite(gs) ? hi * (1 - 1e-9) : hi;
+    if ((s = dyn_stable(c)) != 0) {
+        *g_max = isfinite(gs) ? gs : INFINITY;
+        goto done;
+    }
+    if (g0 > 0 && g0 < hi) {
+        ct->g = g0;
+        if ((s = dyn_stable(c)) < 0)
+            goto done;
+        if (s)
+            lo = g0;
+        else
+            hi = g0;
+    }
+    for (int it = 0; it < 60 && hi - lo > 1e-7 * hi; it++) {
+        ct->g = 0.5 * (lo + hi);
+        if ((s = dyn_stable(c)) < 0)
+            goto done;
+        if (s)
+            lo = ct->g;
+        else
+            hi = ct->g;
+    }
+    *g_max = 0.5 * (lo + hi);
+done:
+    if (s < 0)
+        rc = -s;
+    ct->g = g0;
+    return rc;
+}
+
+/* Closed-loop poles of the current settings: *stable (1/0), and up to two
+ * poles (upper half plane) nearest the open-loop target frequency f_open,
+ * the structural mode and the PPF filter it couples with. */
+static int poles_near(pz_ctx *c, double f_open, int *stable, pz_pole *pole, int *npole)
+{
+    const int N = pz_ss_size(&c->modal);
+    double complex *lam = malloc((size_t)N * sizeof *lam);
+    if (!lam)
+        return pz_host->error(HDA_ENOMEM, "out of memory for the closed-loop poles");
+    int rc = pz_ss_poles(&c->modal, lam);
+    *stable = 0;
+    if (!rc)
+        *stable = pz_ss_worst(&c->modal, lam, N) <= PZ_STABLE_TOL;
+    *npole = 0;
+    const double wr = 2 * M_PI * f_open;
+    for (int pass = 0; pass < 2 && !rc; pass++) {
+        int best = -1;
+        double bd = INFINITY;
+        for (int k = 0; k < N; k++) {
+            if (!(cimag(lam[k]) > 0))
+                continue;
+            const double d = fabs(log(cabs(lam[k]) / wr));
+            if (d < bd) {
+                bd = d;
+                best = k;
+            }
+        }
+        if (best < 0)
+            break;
+        const double a = cabs(lam[best]);
+        pole[(*npole)++] = (pz_pole){a / (2 * M_PI), -creal(lam[best]) / a};
+        lam[best] = 0;
+    }
+    free(lam);
+    return rc;
+}
+
+/* ---- Tuning (App. L) ---------------------------------------------------- */
+
+typedef struct tune_eval {
+    int ok;
+    double eta, f_peak, shift;
+} tune_eval;
+
+/* Reduced-model loss factor of patch p's target with the settings in
+ * place, and whether the controller stays out of the way: stable, one peak
+ * at the target, no new peak in the band, shift within the bound. */
+static int evaluate(pz_ctx *c, const pz_patch *p, int i, tune_eval *ev)
+{
+    memset(ev, 0, sizeof *ev);
+    const int r = p->ctrl.mode;
+    const double f0 = p->res.f_open;
+    int stable, npole;
+    pz_pole pole[2];
+    int rc = poles_near(c, f0, &stable, pole, &npole);
+    if (rc || !stable)
+        return rc;
+    /* A candidate must keep a gain margin: stable at PZ_TUNE_MARGIN times
+     * its gain, so that the tuned point is not the edge of instability. */
+    pz_ctrl *ct = (pz_ctrl *)c->ctrl[i];
+    const double g = ct->g;
+    if (!(PZ_TUNE_MARGIN * g < static_limit(c, i)))
+        return HDA_OK;
+    ct->g = PZ_TUNE_MARGIN * g;
+    stable = dyn_stable(c);
+    ct->g = g;
+    if (stable <= 0)
+        return stable < 0 ? -stable : HDA_OK;
+    double lo, hi;
+    neighbourhood(c, r, &lo, &hi);
+    pz_hp hp;
+    if (pz_rom_half_power(c->rom, 1, lo, hi, &hp))
+        return HDA_OK; /* no clear peak: not a candidate */
+    int np = pz_rom_count_peaks(c->rom, lo, hi, 200);
+    if (np < 0)
+        return -np;
+    int nb = pz_rom_count_peaks(c->rom, c->band[0], c->band[1], 240);
+    if (nb < 0)
+        return -nb;
+    ev->eta = hp.eta;
+    ev->f_peak = hp.f_peak;
+    /* The shift of the response peak and of the coupled pole pair: once
+     * the PPF filter pulls its pole and the mode's apart, the controller
+     * dominates the local dynamics (App. L, Fig. 27). */
+    ev->shift = fabs(hp.f_peak - f0) / f0;
+    for (int k = 0; k < npole; k++)
+        ev->shift = fmax(ev->shift, fabs(pole[k].f_hz - f0) / f0);
+    ev->ok = np == 1 && nb <= c->nband && ev->shift <= p->shift_bound;
+    return HDA_OK;
+}
+
+/* One trial of tune_one: sets *x = value, evaluates, keeps the best
+ * admissible point in best / *bx; *f is the objective (-1 if inadmissible). */
+static int trial(pz_ctx *c, pz_patch *p, int i, double *x, double value, double *f,
+                 tune_eval *best, double *bx)
+{
+    tune_eval ev;
+    *x = value;
+    int rc = evaluate(c, p, i, &ev);
+    if (rc)
+        return rc;
+    *f = ev.ok ? ev.eta : -1;
+    if (ev.ok && (!best->ok || ev.eta > best->eta)) {
+        *best = ev;
+        *bx = value;
+    }
+    return HDA_OK;
+}
+
+/* Maximises the loss factor over one setting *x in [lo, hi]: a log grid,
+ * then golden section around the best admissible grid point.  *x keeps its
+ * value when no admissible point exists. */
+static int tune_one(pz_ctx *c, pz_patch *p, int i, double *x, double lo, double hi,
+                    tune_eval *best)
+{
+    enum { NG = 13 };
+    const double x0 = *x;
+    double grid[NG], bx = x0, f;
+    memset(best, 0, sizeof *best);
+    int rc = trial(c, p, i, x, x0, &f, best, &bx);
+    int ib = -1;
+    for (int k = 0; k < NG && !rc; k++) {
+        grid[k] = lo * pow(hi / lo, (double)k / (NG - 1));
+        const double before = best->ok ? best->eta : -2;
+        rc = trial(c, p, i, x, grid[k], &f, best, &bx);
+        if (!rc && best->ok && best->eta > before)
+            ib = k;
+    }
+    if (!rc && ib >= 0) {
+        /* Golden section in log x on the grid cell pair around the best. */
+        const double gr = 0.5 * (sqrt(5.0) - 1);
+        double a = log(grid[ib > 0 ? ib - 1 : 0]), b = log(grid[ib < NG - 1 ? ib + 1 : NG - 1]);
+        double u = b - gr * (b - a), v = a + gr * (b - a), fu = -1, fv = -1;
+        rc = trial(c, p, i, x, exp(u), &fu, best, &bx);
+        if (!rc)
+            rc = trial(c, p, i, x, exp(v), &fv, best, &bx);
+        for (int it = 0; it < 14 && !rc; it++) {
+            if (fu > fv) {
+                b = v;
+                v = u;
+                fv = fu;
+                u = b - gr * (b - a);
+                rc = trial(c, p, i, x, exp(u), &fu, best, &bx);
+            } else {
+                a = u;
+                u = v;
+                fu = fv;
+                v = a + gr * (b - a);
+                rc = trial(c, p, i, x, exp(v), &fv, best, &bx);
+            }
+        }
+    }
+    *x = best->ok ? bx : x0;
+    return rc;
+}
+
+static int ctx_index(const pz_ctx *c, const pz_patch *p)
+{
+    for (int i = 0; i < c->nl; i++)
+        if (c->ctrl[i] == &p->ctrl)
+            return i;
+    return -1;
+}
+
+int pz_tune(pz_ctx *c, pz_patch *p)
+{
+    const int i = ctx_index(c, p);
+    if (i < 0)
+        return pz_host->error(HDA_EINPUT, "the patch to tune has no loop in the model");
+    pz_ctrl *ct = &p->ctrl;
+    const double wr = 2 * M_PI * p->res.f_open;
+    /* Start values where none are given: the cut-off just above the mode
+     * (the filter's pole must stay within the shift bound), the paper's
+     * damping factor, and a gain well inside both stability limits. */
+    if (!p->has_cutoff)
+        ct->wc = (1 + 0.5 * p->shift_bound) * wr;
+    if (!p->has_damping)
+        ct->zeta = 0.3;
+    const double gs = static_limit(c, i);
+    if (!p->has_gain) {
+        double g_static, g_max;
+        ct->g = isfinite(gs) && gs > 0 ? 1e-3 * gs : 1e-3;
+        int rc = gain_limit(c, i, &g_static, &g_max);
+        if (rc)
+            return rc;
+        ct->g = fmin(isfinite(gs) ? 0.1 * gs : 1.0, isfinite(g_max) ? 0.25 * g_max : INFINITY);
+    }
+    const double gtop = isfinite(gs) ? 0.95 * gs : 100 * ct->g;
+    tune_eval ev;
+    int rc;
+    if ((rc = tune_one(c, p, i, &ct->wc, 0.9 * wr, 1.4 * wr, &ev)) ||
+        (rc = tune_one(c, p, i, &ct->g, 0.01 * gtop, gtop, &ev)) ||
+        (rc = tune_one(c, p, i, &ct->zeta, 0.05, 1.5, &ev)))
+        return rc;
+    p->res.tuned = 1;
+    p->res.tune_ok = ev.ok;
+    p->res.tune_bound = p->shift_bound;
+    p->res.tune_shift = ev.shift;
+    p->res.tune_eta = ev.eta;
+    return HDA_OK;
+}
+
+static int by_target_desc(const void *a, const void *b)
+{
+    const pz_patch *x = *(pz_patch *const *)a, *y = *(pz_patch *const *)b;
+    return (x->res.f_open < y->res.f_open) - (x->res.f_open > y->res.f_open);
+}
+
+int pz_retune(pz_ctx *c)
+{
+    pz_patch **order = malloc((size_t)(c->np + 1) * sizeof *order);
+    if (!order)
+        return pz_host->error(HDA_ENOMEM, "out of memory ordering controllers");
+    int n = 0;
+    for (int k = 0; k < c->np; k++)
+        if (c->p[k]->tune)
+            order[n++] = c->p[k];
+    /* A PPF filter softens everything below its cut-off, so a lower
+     * controller tuned first would be detuned by the higher ones (§3.3,
+     * App. G): highest target first. */
+    qsort(order, (size_t)n, sizeof *order, by_target_desc);
+    int rc = HDA_OK;
+    for (int k = 0; k < n && !rc; k++)
+        rc = pz_tune(c, order[k]);
+    free(order);
+    return rc;
+}
+
+/* ---- Polarity, saturation, results -------------------------------------- */
+
+/* Sets each loop's polarity so that s b_r c_r > 0 for its target mode. */
+static int set_polarity(pz_ctx *c)
+{
+    const pz_rom *rom = c->rom;
+    for (int k = 0; k < c->np; k++) {
+        pz_patch *p = c->p[k];
+        const int r = p->ctrl.mode;
+        if (r > rom->nbend)
+            return pz_host->node_error(p->node, "controller mode %d: the model has only %d "
+                                       "bending modes", r, rom->nbend);
+        const int q = rom->bend[r];
+        p->res.f_open = bending_hz(rom, r);
+        p->res.b_r = rom->pB[q + (size_t)p->loop * rom->n];
+        p->res.c_r = rom->pC[q + (size_t)p->loop * rom->n];
+        /* Against the largest modal product over the modes kept, so that a
+         * patch sitting on a curvature zero of its target is caught. */
+        double big = 0;
+        for (int j = 0; j < rom->n; j++)
+            big = fmax(big, fabs(rom->pB[j + (size_t)p->loop * rom->n] *
+                                 rom->pC[j + (size_t)p->loop * rom->n]));
+        const double bc = p->res.b_r * p->res.c_r;
+        if (!(fabs(bc) > 1e-6 * big))
+            return pz_host->node_error(p->node, "the patch can neither drive nor sense mode %d "
+                                       "(it sits where the mode does not bend): PPF on it "
+                                       "cannot damp it", r);
+        p->ctrl.polarity = bc > 0 ? 1 : -1;
+        p->res.polarity = p->ctrl.polarity;
+    }
+    return HDA_OK;
+}
+
+/* Tip amplitude at which controller i's actuator reaches v_max at the
+ * closed-loop peak of its target, from the reduced model. */
+static int a_max_rom(pz_ctx *c, const pz_patch *p, int i, double *a)
+{
+    double lo, hi;
+    neighbourhood(c, p->ctrl.mode, &lo, &hi);
+    pz_hp hp;
+    int rc = pz_rom_half_power(c->rom, 1, lo, hi, &hp);
+    if (rc)
+        return rc;
+    double complex w, v[64];
+    if (c->rom->nl > 64)
+        return pz_host->error(HDA_EINPUT, "more than 64 loops");
+    if ((rc = pz_rom_eval(c->rom, hp.f_peak, 1, &w, NULL, v)))
+        return rc;
+    const double vv = cabs(v[c->loop_of[i]]);
+    *a = vv > 0 ? p->ctrl.amp.v_max * cabs(w) / vv : INFINITY;
+    return HDA_OK;
+}
+
+/* Lowers the gain until a_max reaches the design amplitude of the target. */
+static int saturate(pz_ctx *c, pz_patch *p)
+{
+    const hda_config *cfg = c->m->cfg;
+    const int r = p->ctrl.mode, i = ctx_index(c, p);
+    const double A = cfg && r <= HDA_MAX_TARGETS ? cfg->design.amplitude[r] : 0;
+    p->res.amplitude = A;
+    if (!(A > 0) || i < 0)
+        return HDA_OK;
+    double a;
+    int rc = a_max_rom(c, p, i, &a);
+    if (rc || a >= A)
+        return rc;
+    const double g0 = p->ctrl.g;
+    double lo = log(1e-4 * g0), hi = log(g0);
+    for (int it = 0; it < 40; it++) {
+        p->ctrl.g = exp(0.5 * (lo + hi));
+        if ((rc = a_max_rom(c, p, i, &a))) {
+            p->ctrl.g = g0;
+            return rc;
+        }
+        if (a >= A)
+            lo = log(p->ctrl.g);
+        else
+            hi = log(p->ctrl.g);
+    }
+    p->ctrl.g = exp(lo);
+    p->res.saturated = 1;
+    p->res.g_unsaturated = g0;
+    return HDA_OK;
+}
+
+/* errmsg is a later host slot: read it only if the host's table has it. */
+static const char *host_errmsg(void)
+{
+    const hda_host *h = pz_host;
+    if (h->size >= offsetof(hda_host, errmsg) + sizeof h->errmsg && h->errmsg)
+        return h->errmsg();
+    return "";
+}
+
+/* Loss factor, a_max and voltages per mm from the full model. */
+static int full_figures(pz_ctx *c, pz_patch *p, hda_frf_ws *ws, double complex *u)
+{
+    const hda_model *m = c->m;
+    pz_result *res = &p->res;
+    double lo, hi;
+    neighbourhood(c, p->ctrl.mode, &lo, &hi);
+    hda_half_power hp;
+    res->has_eta = 0;
+    if (pz_host->loss_half_power(m, 1, c->x_in, c->x_out, lo, hi, &hp)) {
+        snprintf(res->eta_note, sizeof res->eta_note, "%s", host_errmsg());
+    } else {
+        res->has_eta = 1;
+        res->eta = hp.eta;
+        res->f_peak = hp.f_peak;
+    }
+    hda_half_power ho;
+    res->has_eta_open = !pz_host->loss_half_power(m, 0, c->x_in, c->x_out, lo, hi, &ho);
+    res->eta_open = res->has_eta_open ? ho.eta : 0;
+    /* Voltages per mm of tip amplitude in the open-loop target mode
+     * (Table 10), from the mode shape. */
+    const pz_rom *rom = c->rom;
+    const int q = rom->bend[p->ctrl.mode];
+    const double tip = fabs(rom->pr[q]);
+    const hda_modes *md = rom->modes;
+    double ca = 0;
+    for (int k = 0; k < m->ndof; k++)
+        ca += p->C_act[k] * md->phi[(size_t)q * m->ndof + k];
+    res->v_sensor_mm = tip > 0 ? 1e-3 * fabs(res->c_r) / tip : 0;
+    res->v_actuator_mm = tip > 0 ? 1e-3 * fabs(ca) / tip : 0;
+    res->a_max = INFINITY;
+    res->v_drive_mm = 0;
+    if (!res->has_eta)
+        return HDA_OK;
+    /* Drive voltage at the closed-loop peak, full solve. */
+    for (int k = 0; k < m->ndof; k++)
+        u[k] = c->F[k];
+    int rc = pz_host->frf_solve(ws, res->f_peak, 1, u, u);
+    if (rc)
+        return rc;
+    double complex w = 0, y = 0, g;
+    for (int k = 0; k < m->ndof; k++) {
+        w += c->r[k] * u[k];
+        y += m->loop[p->loop].C[k] * u[k];
+    }
+    pz_gain_fn(&p->ctrl, 2 * M_PI * res->f_peak, &g);
+    const double V = cabs(g * y);
+    res->v_drive_mm = cabs(w) > 0 ? 1e-3 * V / cabs(w) : 0;
+    res->a_max = V > 0 ? p->ctrl.amp.v_max * cabs(w) / V : INFINITY;
+    return HDA_OK;
+}
+
+int pz_prepare(const hda_model *m, const hda_method *self)
+{
+    pz_ctx *c;
+    int rc = pz_ctx_new(m, self, &c);
+    if (rc)
+        return rc;
+    for (int k = 0; k < c->np; k++) {
+        memset(&c->p[k]->res, 0, sizeof c->p[k]->res);
+        c->p[k]->ctrl = c->p[k]->given;
+        c->p[k]->prepared = m;
+        c->p[k]->status = HDA_OK;
+    }
+    if ((rc = set_polarity(c))) {
+        pz_ctx_free(c);
+        return rc;
+    }
+    /* A controller still to be tuned is off (g = 0) while those above it
+     * are tuned; its filter sits at the mode so that nothing divides by 0. */
+    for (int k = 0; k < c->np; k++) {
+        pz_ctrl *ct = &c->p[k]->ctrl;
+        if (!c->p[k]->tune)
+            continue;
+        if (!c->p[k]->has_cutoff)
+            ct->wc = 2 * M_PI * c->p[k]->res.f_open;
+        if (!c->p[k]->has_damping)
+            ct->zeta = 0.3;
+        if (!c->p[k]->has_gain)
+            ct->g = 0;
+    }
+    if ((rc = pz_retune(c))) {
+        pz_ctx_free(c);
+        return rc;
+    }
+    for (int k = 0; k < c->np && !rc; k++)
+        rc = saturate(c, c->p[k]);
+    hda_frf_ws *ws = NULL;
+    double complex *u = malloc((size_t)m->ndof * sizeof *u);
+    if (!rc && !u)
+        rc = pz_host->error(HDA_ENOMEM, "out of memory for the closed-loop figures");
+    if (!rc)
+        rc = pz_host->frf_ws_new(m, &ws);
+    /* Unsaturated loss factor first, for the report, then the figures with
+     * the gains in use. */
+    for (int k = 0; k < c->np && !rc; k++) {
+        pz_patch *p = c->p[k];
+        if (!p->res.saturated)
+            continue;
+        const double g = p->ctrl.g;
+        p->ctrl.g = p->res.g_unsaturated;
+        double lo, hi;
+        neighbourhood(c, p->ctrl.mode, &lo, &hi);
+        hda_half_power hp;
+        p->res.eta_unsaturated =
+            pz_host->loss_half_power(m, 1, c->x_in, c->x_out, lo, hi, &hp) ? NAN : hp.eta;
+        p->ctrl.g = g;
+    }
+    for (int k = 0; k < c->np && !rc; k++) {
+        pz_patch *p = c->p[k];
+        const int i = ctx_index(c, p);
+        int stable;
+        if ((rc = gain_limit(c, i, &p->res.gain_static_max, &p->res.gain_max)) ||
+            (rc = poles_near(c, p->res.f_open, &stable, p->res.pole, &p->res.npole)))
+            break;
+        p->res.margin = p->res.gain_max / p->ctrl.g;
+        if (p->res.gain_max == 0) {
+            /* Unstable with this controller off: another loop's doing. */
+            p->res.others_unstable = 1;
+            p->res.margin = NAN;
+            continue;
+        }
+        if (!(p->res.margin > 1)) {
+            p->status = HDA_ENUMERIC;
+            continue;
+        }
+        rc = full_figures(c, p, ws, u);
+        p->res.valid = !rc;
+    }
+    /* The loop as a whole must be stable; should no single controller be to
+     * blame (each stable with the others off), the first one carries it. */
+    int blamed = 0, s = rc ? 1 : dyn_stable(c);
+    for (int k = 0; k < c->np; k++)
+        blamed |= c->p[k]->status != HDA_OK;
+    if (s < 0)
+        rc = -s;
+    else if (!s && !blamed && c->np)
+        c->p[0]->status = HDA_ENUMERIC;
+    if (ws)
+        pz_host->frf_ws_free(ws);
+    free(u);
+    pz_ctx_free(c);
+    return rc;
+}

@@ -1,0 +1,200 @@
+/* The piezo-ad method table: a collocated pair of piezo patches (actuator on
+ * one face, sensor on the other) closed by a PPF controller through an
+ * amplifier, as one loop of the core's Woodbury frequency response. */
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+#include "piezo.h"
+
+const hda_host *pz_host;
+
+static int pz_init(const hda_host *host, void **state)
+{
+    /* The slots used here all exist in ABI 1; errmsg, added later, is read
+     * only after a size check. */
+    if (!host || host->abi != HDA_ABI_VERSION ||
+        host->size < offsetof(hda_host, mode_at_own_frequency) + sizeof host->mode_at_own_frequency)
+        return HDA_EPLUGIN;
+    pz_host = host;
+    *state = NULL;
+    return HDA_OK;
+}
+
+static void pz_fini(void *state) { (void)state; }
+
+static int pz_parse(void *state, const hda_config *cfg, hda_node node, void **patch)
+{
+    pz_patch *p;
+    int rc = pz_patch_parse(cfg, node, &p);
+    *patch = rc ? NULL : p;
+    return rc;
+}
+
+static void pz_free(void *state, void *patch) { pz_patch_free(patch); }
+
+/* u_p = u_b - z_p w' needs no field of its own. */
+static unsigned pz_fields(void *state, void *patch) { return 0; }
+
+/* Moduli do not depend on frequency: the ceramic's 1/s11 and the cover's,
+ * each with its loss factor. */
+static int modulus_const(void *data, double f_hz, double temp_k, double complex *out)
+{
+    *out = *(const double complex *)data;
+    return HDA_OK;
+}
+
+/* Adds one face's layers over the patch's elements: unit-modulus stiffness
+ * into the ceramic's or the cover's term, mass with density.  Returns the
+ * layer mass per metre through *kg_per_m. */
+static int add_stack(hda_build *b, const hda_patch *pt, const pz_stack *s, int t_ceramic,
+                     int t_cover, double *kg_per_m)
+{
+    const hda_model *m = pz_host->build_model(b);
+    const unsigned fields = HDA_FIELD_BIT(HDA_F_W) | HDA_FIELD_BIT(HDA_F_UB);
+    double K[36], M[36];
+    *kg_per_m = 0;
+    for (int k = 0; k < s->n; k++) {
+        const pz_layer *ly = &s->layer[k];
+        const int term = k == s->ceramic ? t_ceramic : t_cover;
+        *kg_per_m += ly->rho * ly->b * ly->t;
+        for (int e = pt->e0; e < pt->e1; e++) {
+            pz_layer_matrices(ly, m->x[e + 1] - m->x[e], K, M);
+            int rc = pz_host->build_add(b, term, e, fields, K);
+            if (!rc)
+                rc = pz_host->build_add(b, -1, e, fields, M);
+            if (rc)
+                return rc;
+        }
+    }
+    return HDA_OK;
+}
+
+static int pz_assemble(void *state, hda_patch *pt, hda_build *b)
+{
+    pz_patch *p = pt->state;
+    const hda_model *m = pz_host->build_model(b);
+    const double hb = m->beam.thickness;
+    pz_stack_build(&p->tr, p->act_face, hb, p->glue, &p->act);
+    pz_stack_build(&p->tr, p->sen_face, hb, p->glue, &p->sen);
+    p->E_ceramic = (1.0 + I * p->tr.loss_factor) / p->tr.s11;
+    p->E_cover = p->tr.cover_modulus * (1.0 + I * p->tr.cover_loss);
+    int la = pz_host->build_layer(b, "piezo-actuator", 0);
+    int ls = pz_host->build_layer(b, "piezo-sensor", 0);
+    int lc = p->tr.cover_thickness > 0 ? pz_host->build_layer(b, "cover", 0) : 0;
+    if (la < 0 || ls < 0 || lc < 0)
+        return -(la < 0 ? la : ls < 0 ? ls : lc);
+    int ta = pz_host->build_term(b, la, modulus_const, &p->E_ceramic);
+    int ts = pz_host->build_term(b, ls, modulus_const, &p->E_ceramic);
+    int tc = p->tr.cover_thickness > 0 ? pz_host->build_term(b, lc, modulus_const, &p->E_cover)
+                                       : 0;
+    if (ta < 0 || ts < 0 || tc < 0)
+        return -(ta < 0 ? ta : ts < 0 ? ts : tc);
+    double ma, ms;
+    int rc = add_stack(b, pt, &p->act, ta, tc, &ma);
+    if (!rc)
+        rc = add_stack(b, pt, &p->sen, ts, tc, &ms);
+    if (rc)
+        return rc;
+    const double len = m->x[pt->e1] - m->x[pt->e0];
+    pz_host->build_mass(b, (ma + ms) * len);
+    /* Actuator: f = B V with B = E_p d31 b_p [N_p(x2) - N_p(x1)]^T; sensor:
+     * V_s = C u with C = E_p d31 b_p / C_p [N_p(x2) - N_p(x1)] (THEORY §5). */
+    const double Ebd = p->tr.d31 * p->tr.c_width / p->tr.s11;
+    p->act_force = Ebd;
+    p->sen_volts = Ebd / p->tr.capacitance;
+    const int n = m->ndof;
+    double *B = calloc((size_t)n, sizeof *B), *C = calloc((size_t)n, sizeof *C);
+    free(p->C_act);
+    p->C_act = calloc((size_t)n, sizeof *p->C_act);
+    if (!B || !C || !p->C_act) {
+        free(B);
+        free(C);
+        return pz_host->error(HDA_ENOMEM, "out of memory for the piezo loop vectors");
+    }
+    const double za = p->act.layer[p->act.ceramic].z, zs = p->sen.layer[p->sen.ceramic].z;
+    pz_stretch_vector(m, pt->e0, pt->e1, za, p->act_force, B);
+    pz_stretch_vector(m, pt->e0, pt->e1, zs, p->sen_volts, C);
+    pz_stretch_vector(m, pt->e0, pt->e1, za, p->sen_volts, p->C_act);
+    /* Until patch_check reads the target mode: a bending mode strains
+     * opposite faces oppositely, so b_r c_r < 0 and the wiring inverts. */
+    p->ctrl.polarity = p->act_face == p->sen_face ? 1 : -1;
+    rc = pz_host->build_loop(b, B, C, pz_gain_fn, &p->ctrl);
+    free(B);
+    free(C);
+    if (rc)
+        return rc;
+    p->loop = m->nloop - 1;
+    p->prepared = NULL;
+    return HDA_OK;
+}
+
+static int pz_write(void *state, void *patch, FILE *out, int indent)
+{
+    const pz_patch *p = patch;
+    const pz_ctrl *c = &p->ctrl;
+    const int w = indent;
+    fprintf(out, "%*stransducer: %s\n", w, "", p->tr.name);
+    fprintf(out, "%*sactuator: %s\n", w, "", p->act_face > 0 ? "top" : "bottom");
+    fprintf(out, "%*ssensor: %s\n", w, "", p->sen_face > 0 ? "top" : "bottom");
+    if (p->glue != p->tr.glue)
+        fprintf(out, "%*sglue: %.9g mm\n", w, "", 1e3 * p->glue);
+    /* The settings in use: tuned and saturation-limited values once
+     * patch_check ran, so that a layout reproduces the design. */
+    fprintf(out, "%*scontroller: {law: ppf, mode: %d, cutoff: %.9g Hz, gain: %.9g, damping: %.9g",
+            w, "", c->mode, c->wc / (2 * M_PI), c->g, c->zeta);
+    if (p->shift_bound != PZ_SHIFT_BOUND)
+        fprintf(out, ", max_shift: %.9g", p->shift_bound);
+    fputs("}\n", out);
+    fprintf(out, "%*samplifier: {gain: %.9g", w, "", c->amp.gain);
+    if (c->amp.bandwidth > 0)
+        fprintf(out, ", bandwidth: %.9g Hz, order: %d", c->amp.bandwidth, c->amp.order);
+    fprintf(out, ", v_max: %.9g V, delay: %.9g s}\n", c->amp.v_max, c->amp.delay);
+    return ferror(out) ? pz_host->error(HDA_EINPUT, "cannot write the piezo-ad layout") : HDA_OK;
+}
+
+static int pz_check(void *state, hda_patch *pt, const hda_model *m)
+{
+    pz_patch *p = pt->state;
+    int rc = HDA_OK;
+    if (p->prepared != m && (rc = pz_prepare(m, pt->method)))
+        return rc;
+    if (p->status) {
+        const pz_result *r = &p->res;
+        return pz_host->error(HDA_ENUMERIC, "patch %d (piezo-ad, x/L %.3f-%.3f): the PPF loop on "
+                              "mode %d is unstable at gain %.4g: it is stable only below g = "
+                              "%.4g (gain margin %.3g)",
+                              p->index + 1, pt->span[0], pt->span[1], p->ctrl.mode, p->ctrl.g,
+                              r->gain_max, r->margin);
+    }
+    return HDA_OK;
+}
+
+static int pz_report_slot(void *state, hda_patch *pt, const hda_model *m, FILE *out, int json)
+{
+    pz_patch *p = pt->state;
+    int rc = HDA_OK;
+    if (p->prepared != m && (rc = pz_prepare(m, pt->method)))
+        return rc;
+    return pz_report(p, m, out, json);
+}
+
+static const hda_method method = {
+    .abi = HDA_ABI_VERSION,
+    .size = sizeof(hda_method),
+    .name = "piezo-ad",
+    .version = "0.1.0",
+    .summary = "active damping: collocated piezo patch pair with PPF control, amplifier limits, "
+               "tuning and saturation",
+    .init = pz_init,
+    .fini = pz_fini,
+    .patch_parse = pz_parse,
+    .patch_free = pz_free,
+    .patch_fields = pz_fields,
+    .patch_assemble = pz_assemble,
+    .patch_write = pz_write,
+    .patch_check = pz_check,
+    .patch_report = pz_report_slot,
+};
+
+__attribute__((visibility("default"))) const hda_method *hda_plugin_entry(void);
+const hda_method *hda_plugin_entry(void) { return &method; }

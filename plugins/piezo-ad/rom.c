@@ -1,0 +1,376 @@
+/* A reduced closed-loop frequency response: the model's real modes with
+ * their modal stiffness re-evaluated at each frequency, plus the static
+ * flexibility of the modes left out, and the loops closed on the small
+ * loop-by-loop system.  Tuning and saturation call it thousands of times,
+ * which the banded solve of the full model could not afford. */
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+#include "piezo.h"
+
+/* y = A x for a symmetric band matrix in the core's 'U' layout. */
+static void band_symv(const hda_band *A, const double *x, double *y)
+{
+    const int n = A->n, kd = A->kd, ld = kd + 1;
+    memset(y, 0, (size_t)n * sizeof *y);
+    for (int j = 0; j < n; j++) {
+        const double *col = &A->ab[(size_t)j * ld + kd - j];
+        const int i0 = j - kd > 0 ? j - kd : 0;
+        double s = 0;
+        for (int i = i0; i < j; i++) {
+            s += col[i] * x[i];
+            y[i] += col[i] * x[j];
+        }
+        y[j] += s + col[j] * x[j];
+    }
+}
+
+static double dot(int n, const double *a, const double *b)
+{
+    double s = 0;
+    for (int i = 0; i < n; i++)
+        s += a[i] * b[i];
+    return s;
+}
+
+void pz_rom_free(pz_rom *rom)
+{
+    if (!rom)
+        return;
+    if (rom->modes)
+        pz_host->modes_free(rom->modes);
+    free(rom->bend);
+    free(rom->w2);
+    free(rom->kt);
+    free(rom->lam);
+    free(rom->pF);
+    free(rom->pr);
+    free(rom->pB);
+    free(rom->pC);
+    free(rom->RrB);
+    free(rom->RCF);
+    free(rom->RCB);
+    free(rom->work);
+    free(rom);
+}
+
+/* Static residuals x^T K^-1 y - sum_k x_k y_k / omega_k^2 of the vectors
+ * F, r, B_j, C_j, from one real band factorisation of K(f_ref).  Leaves
+ * has_static 0 when K is singular (a free structure). */
+static int static_residuals(pz_rom *rom, const double *F, const double *r)
+{
+    const hda_model *m = rom->m;
+    const int N = m->ndof, kd = m->kd, nl = rom->nl, n = rom->n;
+    const size_t len = (size_t)(kd + 1) * N;
+    double *ab = calloc(len, sizeof *ab);
+    double *X = malloc((size_t)N * (nl + 1) * sizeof *X);
+    if (!ab || !X) {
+        free(ab);
+        free(X);
+        return pz_host->error(HDA_ENOMEM, "out of memory for the static correction");
+    }
+    int rc = HDA_OK;
+    for (int t = 0; t < m->nterm && !rc; t++) {
+        double complex mod;
+        rc = m->term[t].modulus(m->term[t].data, rom->f_ref, m->temperature, &mod);
+        for (size_t k = 0; k < len && !rc; k++)
+            ab[k] += creal(mod) * m->term[t].S.ab[k];
+    }
+    if (rc || pz_band_ldlt(N, kd, ab)) {
+        free(ab);
+        free(X);
+        return rc;
+    }
+    memcpy(X, F, (size_t)N * sizeof *X);
+    for (int j = 0; j < nl; j++)
+        memcpy(X + (size_t)(j + 1) * N, m->loop[j].B, (size_t)N * sizeof *X);
+    for (int j = 0; j <= nl; j++)
+        pz_band_solve(N, kd, ab, X + (size_t)j * N);
+    /* Modal parts to subtract: the static response of the kept modes. */
+    double sF = 0;
+    for (int k = 0; k < n; k++)
+        if (rom->w2[k] > 0)
+            sF += rom->pr[k] * rom->pF[k] / rom->w2[k];
+    rom->RrF = dot(N, r, X) - sF;
+    for (int j = 0; j < nl; j++) {
+        const double *KB = X + (size_t)(j + 1) * N;
+        double s1 = 0, s2 = 0;
+        for (int k = 0; k < n; k++)
+            if (rom->w2[k] > 0) {
+                s1 += rom->pr[k] * rom->pB[k + (size_t)j * n] / rom->w2[k];
+                s2 += rom->pC[k + (size_t)j * n] * rom->pF[k] / rom->w2[k];
+            }
+        rom->RrB[j] = dot(N, r, KB) - s1;
+        rom->RCF[j] = dot(N, m->loop[j].C, X) - s2;
+        for (int i = 0; i < nl; i++) {
+            double s = 0;
+            for (int k = 0; k < n; k++)
+                if (rom->w2[k] > 0)
+                    s += rom->pC[k + (size_t)i * n] * rom->pB[k + (size_t)j * n] / rom->w2[k];
+            rom->RCB[i + (size_t)j * nl] = dot(N, m->loop[i].C, KB) - s;
+        }
+    }
+    rom->has_static = 1;
+    free(ab);
+    free(X);
+    return HDA_OK;
+}
+
+int pz_rom_new(const hda_model *m, double f_ref, int nb, const double *F, const double *r,
+               pz_rom **out)
+{
+    *out = NULL;
+    pz_rom *rom = calloc(1, sizeof *rom);
+    if (!rom)
+        return pz_host->error(HDA_ENOMEM, "out of memory for the reduced model");
+    rom->m = m;
+    rom->f_ref = f_ref;
+    rom->nl = m->nloop;
+    rom->nterm = m->nterm;
+    rom->lam_f = -1;
+    int rc = pz_host->modes_solve(m, f_ref, nb, &rom->modes);
+    if (rc) {
+        pz_rom_free(rom);
+        return rc;
+    }
+    const hda_modes *md = rom->modes;
+    const int n = md->n, nl = rom->nl, N = m->ndof, nt = rom->nterm;
+    rom->n = n;
+    rom->bend = calloc((size_t)n + 1, sizeof *rom->bend);
+    rom->w2 = malloc((size_t)n * sizeof *rom->w2);
+    rom->kt = malloc((size_t)n * nt * sizeof *rom->kt);
+    rom->lam = malloc((size_t)n * sizeof *rom->lam);
+    rom->pF = malloc((size_t)n * sizeof *rom->pF);
+    rom->pr = malloc((size_t)n * sizeof *rom->pr);
+    rom->pB = malloc((size_t)n * (nl + 1) * sizeof *rom->pB);
+    rom->pC = malloc((size_t)n * (nl + 1) * sizeof *rom->pC);
+    rom->RrB = calloc((size_t)nl + 1, sizeof *rom->RrB);
+    rom->RCF = calloc((size_t)nl + 1, sizeof *rom->RCF);
+    rom->RCB = calloc((size_t)nl * nl + 1, sizeof *rom->RCB);
+    rom->work = malloc(((size_t)nl * nl + 3 * (size_t)nl + 1) * sizeof *rom->work);
+    double *tmp = malloc((size_t)N * sizeof *tmp);
+    if (!rom->bend || !rom->w2 || !rom->kt || !rom->lam || !rom->pF || !rom->pr || !rom->pB ||
+        !rom->pC || !rom->RrB || !rom->RCF || !rom->RCB || !rom->work || !tmp) {
+        free(tmp);
+        pz_rom_free(rom);
+        return pz_host->error(HDA_ENOMEM, "out of memory for the reduced model");
+    }
+    for (int k = 0; k < n; k++) {
+        const double *phi = md->phi + (size_t)k * N;
+        rom->w2[k] = md->lambda[k];
+        if (md->kind[k] == HDA_MODE_BENDING)
+            rom->bend[++rom->nbend] = k;
+        for (int t = 0; t < nt; t++) {
+            band_symv(&m->term[t].S, phi, tmp);
+            rom->kt[k + (size_t)t * n] = dot(N, phi, tmp);
+        }
+        rom->pF[k] = dot(N, phi, F);
+        rom->pr[k] = dot(N, phi, r);
+        for (int j = 0; j < nl; j++) {
+            rom->pB[k + (size_t)j * n] = dot(N, phi, m->loop[j].B);
+            rom->pC[k + (size_t)j * n] = dot(N, phi, m->loop[j].C);
+        }
+    }
+    free(tmp);
+    if ((rc = static_residuals(rom, F, r))) {
+        pz_rom_free(rom);
+        return rc;
+    }
+    *out = rom;
+    return HDA_OK;
+}
+
+/* Modal stiffness phi_k^T K(f) phi_k with every term's modulus at f. */
+static int modal_stiffness(pz_rom *rom, double f_hz)
+{
+    if (rom->lam_f == f_hz)
+        return HDA_OK;
+    const hda_model *m = rom->m;
+    const int n = rom->n;
+    for (int k = 0; k < n; k++)
+        rom->lam[k] = 0;
+    for (int t = 0; t < rom->nterm; t++) {
+        double complex mod;
+        int rc = m->term[t].modulus(m->term[t].data, f_hz, m->temperature, &mod);
+        if (rc)
+            return rc;
+        for (int k = 0; k < n; k++)
+            rom->lam[k] += mod * rom->kt[k + (size_t)t * n];
+    }
+    rom->lam_f = f_hz;
+    return HDA_OK;
+}
+
+int pz_rom_eval(pz_rom *rom, double f_hz, int closed, double complex *w, double complex *y,
+                double complex *v)
+{
+    const int n = rom->n, nl = rom->nl;
+    const double om = 2 * M_PI * f_hz, om2 = om * om;
+    int rc = modal_stiffness(rom, f_hz);
+    if (rc)
+        return rc;
+    double complex *S = rom->work, *HCF = S + (size_t)nl * nl, *HrB = HCF + nl, *g = HrB + nl;
+    double complex HrF = rom->RrF;
+    for (int j = 0; j < nl; j++) {
+        HCF[j] = rom->RCF[j];
+        HrB[j] = rom->RrB[j];
+        for (int i = 0; i < nl; i++)
+            S[i + (size_t)j * nl] = rom->RCB[i + (size_t)j * nl];
+    }
+    for (int k = 0; k < n; k++) {
+        const double complex d = 1.0 / (rom->lam[k] - om2);
+        HrF += rom->pr[k] * rom->pF[k] * d;
+        for (int j = 0; j < nl; j++) {
+            const double complex dB = rom->pB[k + (size_t)j * n] * d;
+            HCF[j] += rom->pC[k + (size_t)j * n] * rom->pF[k] * d;
+            HrB[j] += rom->pr[k] * dB;
+            for (int i = 0; i < nl; i++)
+                S[i + (size_t)j * nl] += rom->pC[k + (size_t)i * n] * dB;
+        }
+    }
+    if (!closed || nl == 0) {
+        *w = HrF;
+        for (int j = 0; j < nl; j++) {
+            if (y)
+                y[j] = HCF[j];
+            if (v) {
+                if ((rc = rom->m->loop[j].gain(rom->m->loop[j].data, om, &g[j])))
+                    return rc;
+                v[j] = g[j] * HCF[j];
+            }
+        }
+        return HDA_OK;
+    }
+    /* y = H_CF + H_CB G y  =>  (I - H_CB G) y = H_CF. */
+    for (int j = 0; j < nl; j++)
+        if ((rc = rom->m->loop[j].gain(rom->m->loop[j].data, om, &g[j])))
+            return rc;
+    for (int j = 0; j < nl; j++)
+        for (int i = 0; i < nl; i++)
+            S[i + (size_t)j * nl] = (i == j) - S[i + (size_t)j * nl] * g[j];
+    if (pz_zsolve(nl, S, HCF))
+        return pz_host->error(HDA_ENUMERIC, "the closed loop is singular at %.6g Hz", f_hz);
+    double complex wt = HrF;
+    for (int j = 0; j < nl; j++) {
+        wt += HrB[j] * g[j] * HCF[j];
+        if (y)
+            y[j] = HCF[j];
+        if (v)
+            v[j] = g[j] * HCF[j];
+    }
+    *w = wt;
+    return HDA_OK;
+}
+
+static int mag(pz_rom *rom, int closed, double f, double *out)
+{
+    double complex w;
+    int rc = pz_rom_eval(rom, f, closed, &w, NULL, NULL);
+    *out = rc ? 0 : cabs(w);
+    return rc;
+}
+
+/* Bisection for |w(f)| = level between a (below level) and b (above). */
+static int crossing(pz_rom *rom, int closed, double a, double b, double level, double *f)
+{
+    for (int it = 0; it < 60 && fabs(b - a) > 1e-12 * b; it++) {
+        double c = 0.5 * (a + b), h;
+        int rc = mag(rom, closed, c, &h);
+        if (rc)
+            return rc;
+        if (h < level)
+            a = c;
+        else
+            b = c;
+    }
+    *f = 0.5 * (a + b);
+    return HDA_OK;
+}
+
+int pz_rom_half_power(pz_rom *rom, int closed, double f_lo, double f_hi, pz_hp *out)
+{
+    enum { NG = 64 };
+    double f[NG], h[NG];
+    int imax = 0, rc;
+    for (int i = 0; i < NG; i++) {
+        f[i] = f_lo * pow(f_hi / f_lo, (double)i / (NG - 1));
+        if ((rc = mag(rom, closed, f[i], &h[i])))
+            return rc;
+        if (h[i] > h[imax])
+            imax = i;
+    }
+    if (imax == 0 || imax == NG - 1)
+        return pz_host->error(HDA_ENUMERIC, "no resonance peak inside %.4g-%.4g Hz", f_lo, f_hi);
+    /* Golden section on the bracket around the largest grid value. */
+    const double gr = 0.5 * (sqrt(5.0) - 1);
+    double a = f[imax - 1], b = f[imax + 1];
+    double c = b - gr * (b - a), d = a + gr * (b - a), hc, hd;
+    if ((rc = mag(rom, closed, c, &hc)) || (rc = mag(rom, closed, d, &hd)))
+        return rc;
+    while (b - a > 1e-11 * b) {
+        if (hc > hd) {
+            b = d;
+            d = c;
+            hd = hc;
+            c = b - gr * (b - a);
+            if ((rc = mag(rom, closed, c, &hc)))
+                return rc;
+        } else {
+            a = c;
+            c = d;
+            hc = hd;
+            d = a + gr * (b - a);
+            if ((rc = mag(rom, closed, d, &hd)))
+                return rc;
+        }
+    }
+    out->f_peak = 0.5 * (a + b);
+    if ((rc = mag(rom, closed, out->f_peak, &out->peak)))
+        return rc;
+    const double level = out->peak / sqrt(2.0);
+    int il = imax - 1, ir = imax + 1;
+    while (il >= 0 && h[il] >= level)
+        il--;
+    while (ir < NG && h[ir] >= level)
+        ir++;
+    if (il < 0 || ir >= NG)
+        return pz_host->error(HDA_ENUMERIC, "a half-power point of the %.4g Hz peak lies "
+                              "outside %.4g-%.4g Hz", out->f_peak, f_lo, f_hi);
+    double fl = f[il + 1] < out->f_peak ? f[il + 1] : out->f_peak;
+    double fr = f[ir - 1] > out->f_peak ? f[ir - 1] : out->f_peak;
+    if ((rc = crossing(rom, closed, f[il], fl, level, &out->f1)) ||
+        (rc = crossing(rom, closed, f[ir], fr, level, &out->f2)))
+        return rc;
+    out->eta = (out->f2 - out->f1) / out->f_peak;
+    return HDA_OK;
+}
+
+int pz_rom_count_peaks(pz_rom *rom, double f_lo, double f_hi, int npts)
+{
+    double *h = malloc((size_t)npts * sizeof *h);
+    if (!h)
+        return -pz_host->error(HDA_ENOMEM, "out of memory counting peaks");
+    for (int i = 0; i < npts; i++) {
+        int rc = mag(rom, 1, f_lo * pow(f_hi / f_lo, (double)i / (npts - 1)), &h[i]);
+        if (rc) {
+            free(h);
+            return -rc;
+        }
+    }
+    int count = 0;
+    for (int i = 1; i + 1 < npts; i++) {
+        if (!(h[i] > h[i - 1] && h[i] >= h[i + 1]))
+            continue;
+        /* The lowest point on each side before the curve climbs above this
+         * peak: a ripple on a flank is not a peak. */
+        double lmin = h[i], rmin = h[i];
+        for (int j = i - 1; j >= 0 && h[j] <= h[i]; j--)
+            lmin = fmin(lmin, h[j]);
+        for (int j = i + 1; j < npts && h[j] <= h[i]; j++)
+            rmin = fmin(rmin, h[j]);
+        if (h[i] >= 1.001 * fmax(lmin, rmin))
+            count++;
+    }
+    free(h);
+    return count;
+}
