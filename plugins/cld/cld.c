@@ -23,6 +23,9 @@ typedef struct cld_state {
 #define HOST_HAS(h, slot)                                                               \
     ((h)->size >= offsetof(hda_host, slot) + sizeof((h)->slot) && (h)->slot != NULL)
 
+/* Checks that the host's table has every service this plugin calls and
+ * keeps it in a new state (*state, freed by cld_fini).  Returns HDA_OK,
+ * HDA_EPLUGIN for a host that is too old, or HDA_ENOMEM. */
 static int cld_init(const hda_host *host, void **state)
 {
     *state = NULL;
@@ -203,6 +206,10 @@ static double band_centre(const hda_config *cfg)
     return a > 0 && b > 0 ? sqrt(a * b) : 100.0;
 }
 
+/* Parses and validates a `method: cld` patch mapping (the core has read its
+ * method and span) into a new cld_patch *out, which the model frees through
+ * cld_patch_free.  Returns HDA_OK, HDA_EINPUT with file:line:column and key
+ * path, or HDA_ENOMEM; *out is NULL on failure. */
 static int cld_patch_parse(void *state, const hda_config *cfg, hda_node node, void **out)
 {
     static const char *const keys[] = {"method", "span", "core", "constraining", "face",
@@ -272,6 +279,7 @@ fail:
 
 static void cld_patch_free(void *state, void *patch) { free(patch); }
 
+/* The one node field the patch adds: its constraining layer's u_c. */
 static unsigned cld_patch_fields(void *state, void *patch)
 {
     const cld_patch *p = patch;
@@ -288,6 +296,10 @@ static cld_section section_of(const cld_patch *p, const hda_model *m)
     return s;
 }
 
+/* Adds the patch's two layers ("viscoelastic", counted as damping, and
+ * "constraining"), one stiffness term each with its modulus, every covered
+ * element's matrices and the patch's mass.  Returns HDA_OK or the status of
+ * the failing host call. */
 static int cld_patch_assemble(void *state, hda_patch *patch, hda_build *b)
 {
     const hda_host *h = ((cld_state *)state)->host;
@@ -326,8 +338,10 @@ static int cld_patch_assemble(void *state, hda_patch *patch, hda_build *b)
 
 /* Warns when the mesh cannot resolve the shear lag: near a patch end the
  * core's shear decays over l_s = 1/sqrt(g), g = (G' b_c/h_v)(1/E_bA_b +
- * 1/E_cA_c) (THEORY §10's g* per unit width), and the linear axial fields
- * need several elements over that length for the loss factor to converge. */
+ * 1/E_cA_c) (THEORY §10's g*), and the linear axial fields need several
+ * elements over that length: four keep the loss factor within 0.5 % of the
+ * converged one for a C-1002-01 patch on the paper's beam, one and a half
+ * leave it 3 % off.  Returns HDA_OK, or the moduli's error. */
 static int cld_patch_check(void *state, hda_patch *patch, const hda_model *m)
 {
     const hda_host *h = ((cld_state *)state)->host;
@@ -412,6 +426,8 @@ static void put_material(FILE *out, const hda_material *mt, int ind)
     fprintf(out, "%*sdensity: %.15g kg/m^3\n", i, "", mt->density);
 }
 
+/* Writes a layer block: flow style {material, thickness} for a library
+ * material, block style with the material written out for an inline one. */
 static void put_layer(FILE *out, const char *key, const cld_layer_spec *l, int ind)
 {
     if (!l->inline_material) {
@@ -448,6 +464,7 @@ static int cld_patch_write(void *state, void *patch, FILE *out, int indent)
 
 /* ---- Report --------------------------------------------------------------- */
 
+/* Writes s as a JSON string literal. */
 static void json_string(FILE *out, const char *s)
 {
     fputc('"', out);
@@ -463,6 +480,7 @@ static void json_string(FILE *out, const char *s)
     fputc('"', out);
 }
 
+/* The name of a material model for reports; a static string. */
 static const char *model_name(hda_ve_model m)
 {
     switch (m) {
