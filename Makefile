@@ -80,7 +80,8 @@ $(BUILD)/tests/plugins/not-elf.so:
 	@mkdir -p $(dir $@)
 	echo "this is a text file, not a shared object" > $@
 
-$(BUILD)/tests/%: tests/unit/%.c tests/unit/unit.h $(LIBHDA)
+# Suites may compile a plugin's pure functions in, so they depend on its sources.
+$(BUILD)/tests/%: tests/unit/%.c tests/unit/unit.h $(LIBHDA) $(wildcard plugins/*/*.c plugins/*/*.h)
 	@mkdir -p $(dir $@)
 	$(CC) $(CPPFLAGS) $(ALLCFLAGS) $< -o $@ -L$(BUILD)/lib -lhda -Wl,-rpath,'$$ORIGIN/../lib' -lcunit -llapacke -lm
 
