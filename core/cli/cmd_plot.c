@@ -345,7 +345,8 @@ static int plot_frf(hda_cli *cli, const hda_config *cfg, plot_job *j)
         } else {
             char name[96];
             patch_name(cfg, v - 1, name, sizeof name);
-            snprintf(c->label, sizeof c->label, "%.80s alone", name);
+            snprintf(c->label, sizeof c->label, "%.70s alone%s", name,
+                     m->nloop ? ", loop closed" : "");
             c->color = (v - 1) % PLOT_NCOLOR_CYCLE;
         }
         hda_model_free(m);
@@ -424,6 +425,23 @@ static int layer_on(const hda_model *m, int l, int e)
                 return 1;
     }
     return 0;
+}
+
+/* The first of the staircases 0..k-1 (each n values of ys) that lies within
+ * tol of staircase k wherever either is drawn, or -1. */
+static int same_as_earlier(const double *ys, int n, int k, double tol)
+{
+    const double *b = ys + (size_t)k * n;
+    for (int j = 0; j < k; j++) {
+        const double *a = ys + (size_t)j * n;
+        int equal = 1;
+        for (int i = 0; i < n && equal; i++)
+            if (isnan(a[i]) != isnan(b[i]) || (!isnan(a[i]) && fabs(a[i] - b[i]) > tol))
+                equal = 0;
+        if (equal)
+            return j;
+    }
+    return -1;
 }
 
 #define SHAPE_POINTS 401
@@ -508,6 +526,11 @@ static int plot_energy(hda_cli *cli, const hda_config *cfg, plot_job *j)
         normalise_shape(wb, SHAPE_POINTS, NULL);
         normalise_shape(w, SHAPE_POINTS, wb);
 
+        /* The density axis starts at zero: it is a share, never negative. */
+        double ymax = 0;
+        for (int i = 0; i < 2 * ne * nn; i++)
+            if (isfinite(sy[i]))
+                ymax = fmax(ymax, sy[i]);
         memset(p, 0, sizeof *p);
         for (int k = 0; k < nn; k++) {
             plot_curve *c = &p->curve[p->ncurve++];
@@ -516,6 +539,15 @@ static int plot_energy(hda_cli *cli, const hda_config *cfg, plot_job *j)
             c->n = 2 * ne;
             snprintf(c->label, sizeof c->label, "energy: %s", names[k]);
             c->color = k % PLOT_NCOLOR_CYCLE;
+            /* Layers with nearly equal energies (a collocated actuator and
+             * sensor) would hide one another: closer than about a pixel,
+             * the later one is dashed and says so. */
+            const int same = same_as_earlier(sy, 2 * ne, k, 3e-3 * ymax);
+            if (same >= 0) {
+                c->dashed = 1;
+                snprintf(c->label, sizeof c->label, "energy: %.40s (\u2248 %.40s)", names[k],
+                         names[same]);
+            }
         }
         plot_curve *c = &p->curve[p->ncurve++];
         *c = (plot_curve){.x = xs, .y = w, .n = SHAPE_POINTS, .color = PLOT_BLACK, .right = 1};
@@ -539,11 +571,6 @@ static int plot_energy(hda_cli *cli, const hda_config *cfg, plot_job *j)
         snprintf(p->y2.label, sizeof p->y2.label, "mode shape w / max|w| [\u2013]");
         p->y2.lo = -1.1;
         p->y2.hi = 1.1;
-        /* The density axis starts at zero: it is a share, never negative. */
-        double ymax = 0;
-        for (int i = 0; i < 2 * ne * nn; i++)
-            if (isfinite(sy[i]))
-                ymax = fmax(ymax, sy[i]);
         p->y.lo = 0;
         p->y.hi = ymax > 0 ? 1.08 * ymax : 1;
         char stem[32];
@@ -613,8 +640,8 @@ static int plot_layout_file(const hda_config *cfg, plot_job *j)
             mode = strtol(s, NULL, 10);
         if (mode > 0)
             snprintf(pt[p].note, sizeof pt[p].note, "mode %ld", mode);
-        snprintf(text[p], sizeof text[p], "%s%s%s %.1f\u2013%.1f mm %s%s", pc->method,
-                 mode > 0 ? " " : "", pt[p].note, 1e3 * pt[p].x0, 1e3 * pt[p].x1,
+        snprintf(text[p], sizeof text[p], "%s%s%s, %.1f\u2013%.1f mm, %s%s", pc->method,
+                 mode > 0 ? ", " : "", pt[p].note, 1e3 * pt[p].x0, 1e3 * pt[p].x1,
                  pt[p].top && pt[p].bottom ? "both faces" : pt[p].top ? "top" : "bottom",
                  pt[p].top && pt[p].bottom ? "" : " face");
         labels[p] = text[p];

@@ -803,10 +803,13 @@ int plot_layout_write(const plot_layout *l, const char *file, int width, int hei
     font(cr, FS_TITLE, 1);
     const double title_h = l->title[0] ? text_height(cr) + 2 * PAD : PAD;
     const double rowh = 2 * line + 10;
-    const double hb = 20, hp = 14; /* drawn thicknesses of beam and patch */
+    /* Drawn thicknesses of beam and patch: thicker when there is room. */
+    const double fixed = 30 + rt * rowh + rb * rowh + 30 + 40;
+    const double grow = fmin(1.8, fmax(1, (height - title_h - fixed) / 200));
+    const double hb = 20 * grow, hp = 14 * grow;
     /* The block from the x/L ruler to the caption, centred in what the
      * title leaves, with part of the spare room between rulers and beam. */
-    const double block = 30 + rt * rowh + 2 * hp + hb + rb * rowh + 30 + 40;
+    const double block = fixed + 2 * hp + hb;
     const double spare = fmax(0, height - title_h - block);
     const double gap = fmin(60, 0.25 * spare);
     const double y_ruler_top = title_h + 0.5 * (spare - 2 * gap) + 24;
