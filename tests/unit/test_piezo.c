@@ -1,0 +1,965 @@
+/* The piezo-ad plugin against exact solutions and its own contracts: the
+ * one-mode PPF system of THEORY §10, the dense eigen solver, the layer
+ * element, the sensor under a uniform curvature, polarity, the Woodbury
+ * closed loop against a dense solve, the reduced model, the paper
+ * cantilever's loss factor and saturation amplitude, tuning, saturation,
+ * instability and bad input. */
+#include <complex.h>
+#include <stdlib.h>
+#include <string.h>
+#include "hda/hda.h"
+#include "unit.h"
+
+/* The plugin's math is plain C: compile it in to test it alone, and to read
+ * the results the loaded plugin stores in its patches. */
+#include "../../plugins/piezo-ad/check.c"
+#include "../../plugins/piezo-ad/control.c"
+#include "../../plugins/piezo-ad/dense.c"
+#include "../../plugins/piezo-ad/element.c"
+#include "../../plugins/piezo-ad/parse.c"
+#include "../../plugins/piezo-ad/report.c"
+#include "../../plugins/piezo-ad/rom.c"
+#include "../../plugins/piezo-ad/statespace.c"
+
+const hda_host *pz_host;
+static hda_plugins plugins;
+static const hda_method *piezo;
+
+/* ---- Helpers ---------------------------------------------------------- */
+
+/* The paper's cantilever (THEORY §8) followed by the given patches block. */
+static char *paper_yaml(const char *extra)
+{
+    static const char head[] = "hda: 1\n"
+                               "name: paper cantilever\n"
+                               "beam:\n"
+                               "  length: 286.8 mm\n"
+                               "  width: 40 mm\n"
+                               "  thickness: 2 mm\n"
+                               "  material: Al-6082\n"
+                               "  boundary: clamped-free\n"
+                               "mesh:\n"
+                               "  elements: 120\n"
+                               "analysis:\n"
+                               "  modes: 4\n"
+                               "  temperature: 20 degC\n"
+                               "  force_at: 0.02\n"
+                               "  response_at: 1.0\n"
+                               "  band: [1 Hz, 1000 Hz]\n";
+    size_t n = sizeof head + strlen(extra) + 1;
+    char *s = malloc(n);
+    snprintf(s, n, "%s%s", head, extra);
+    return s;
+}
+
+/* One AD patch on mode 1 at the paper's Table 9 span with the given
+ * controller and amplifier flow mappings. */
+static char *ad_yaml(const char *controller, const char *amplifier, const char *more)
+{
+    char buf[4096];
+    snprintf(buf, sizeof buf,
+             "%spatches:\n"
+             "  - method: piezo-ad\n"
+             "    span: [0.06, 0.26]\n"
+             "    transducer: P-876.A12\n"
+             "    actuator: top\n"
+             "    sensor: bottom\n"
+             "    controller: %s\n"
+             "    amplifier: %s\n",
+             more ? more : "", controller, amplifier);
+    return paper_yaml(buf);
+}
+
+static const char *table8_mode1 = "{law: ppf, mode: 1, cutoff: 23.8 Hz, gain: 4, damping: 0.3}";
+static const char *amp_2k = "{gain: 1, bandwidth: 2 kHz, order: 1, v_max: 100 V, delay: 0 s}";
+
+/* Config and model of yaml; rc receives the first failure (model NULL). */
+static hda_model *model_of(const char *yaml, hda_config **cfg, int *rc)
+{
+    *cfg = NULL;
+    hda_model *m = NULL;
+    *rc = hda_config_load_string(yaml, "x.yaml", unit_datadir(), cfg);
+    if (!*rc)
+        *rc = hda_model_from_config(*cfg, &plugins, &m);
+    return m;
+}
+
+/* Model of yaml that must build and pass patch_check. */
+static hda_model *checked(const char *yaml, hda_config **cfg)
+{
+    int rc;
+    hda_model *m = model_of(yaml, cfg, &rc);
+    if (rc)
+        fprintf(stderr, "  unexpected failure: %s\n", hda_errmsg());
+    CU_ASSERT_EQUAL_FATAL(rc, HDA_OK);
+    for (int p = 0; p < m->npatch && !rc; p++)
+        rc = m->patch[p].method->patch_check(m->patch[p].method_state, &m->patch[p], m);
+    if (rc)
+        fprintf(stderr, "  unexpected failure: %s\n", hda_errmsg());
+    CU_ASSERT_EQUAL_FATAL(rc, HDA_OK);
+    return m;
+}
+
+static void done(hda_model *m, hda_config *cfg)
+{
+    hda_model_free(m);
+    hda_config_free(cfg);
+}
+
+/* Tip receptance of m at f, open or closed loop, by the core's full solve. */
+static double complex tip(const hda_model *m, int closed, double f)
+{
+    double complex H;
+    const double L = m->beam.length;
+    CU_ASSERT_EQUAL(hda_frf_point(m, closed, 0.02 * L, L, 1, &f, &H), HDA_OK);
+    return H;
+}
+
+/* Status and message of a config that must fail. */
+static int fails(const char *yaml, const char *want, const char *where)
+{
+    hda_config *cfg;
+    int rc;
+    hda_model *m = model_of(yaml, &cfg, &rc);
+    if (!rc)
+        for (int p = 0; p < m->npatch && !rc; p++)
+            rc = m->patch[p].method->patch_check(m->patch[p].method_state, &m->patch[p], m);
+    const char *msg = hda_errmsg();
+    int ok = rc != HDA_OK && strstr(msg, want) && (!where || strstr(msg, where));
+    if (!ok)
+        fprintf(stderr, "  status %d, message '%s', wanted '%s' at '%s'\n", rc, msg, want,
+                where ? where : "");
+    CU_ASSERT(ok);
+    done(m, cfg);
+    return rc;
+}
+
+/* ---- THEORY §10: PPF on one mode --------------------------------------- */
+
+/* xi'' + 2 zeta w xi' + w^2 xi = g w^2 eta, eta'' + 2 zeta_f w_f eta' +
+ * w_f^2 eta = w_f^2 xi: one mode with b = w^2, c = 1 and an ideal
+ * amplifier. */
+static int one_mode(double g, double complex lam[4])
+{
+    static const double w = 1, zeta = 0.01, b = 1, c = 1;
+    pz_ctrl ctrl = {1, 1.0, g, 0.3, 1, {1, 0, 1, 100, 0}};
+    const pz_ctrl *cp = &ctrl;
+    pz_modal s = {1, 1, &w, &zeta, &b, &c, NULL, &cp};
+    CU_ASSERT_EQUAL(pz_ss_size(&s), 4);
+    CU_ASSERT_EQUAL(pz_ss_poles(&s, lam), HDA_OK);
+    return pz_ss_stable(&s, NULL);
+}
+
+static void test_ppf_one_mode(void)
+{
+    double complex lam[4];
+    CU_ASSERT_EQUAL(one_mode(0.5, lam), 1);
+    /* Two pole pairs: 0.558 rad/s (zeta 0.296) and 1.267 rad/s (zeta 0.114). */
+    const double want_w[2] = {0.558, 1.267}, want_z[2] = {0.296, 0.114};
+    for (int q = 0; q < 2; q++) {
+        int found = 0;
+        for (int k = 0; k < 4; k++) {
+            const double a = cabs(lam[k]), z = -creal(lam[k]) / a;
+            if (cimag(lam[k]) > 0 && fabs(a - want_w[q]) < 1e-3) {
+                found = 1;
+                CU_ASSERT(fabs(z - want_z[q]) < 1e-3);
+            }
+        }
+        CU_ASSERT(found);
+    }
+    const double stable[] = {0.1, 0.5, 0.9, 0.999}, unstable[] = {1.001, 1.1, 2, 10};
+    for (int k = 0; k < 4; k++) {
+        CU_ASSERT_EQUAL(one_mode(stable[k], lam), 1);
+        CU_ASSERT_EQUAL(one_mode(unstable[k], lam), 0);
+    }
+}
+
+/* The amplifier's low-pass stages and the delay's Pade approximant in the
+ * state space: every pole of one mode under PPF through them is a root of
+ * s^2 + 2 zeta w s + w^2 - b c s_p A(s) H(s), evaluated here directly. */
+static void test_ppf_amplifier_delay(void)
+{
+    static const double w = 1, zeta = 0.01, b = 1, c = 1;
+    const pz_ctrl ctrl = {1, 1.3, 0.4, 0.25, 1, {1.7, 3.0 / (2 * M_PI), 2, 100, 0.2}};
+    const pz_ctrl *cp = &ctrl;
+    pz_modal s = {1, 1, &w, &zeta, &b, &c, NULL, &cp};
+    const int N = pz_ss_size(&s);
+    CU_ASSERT_EQUAL_FATAL(N, 2 + 2 + 2 + 2);
+    double complex lam[8];
+    CU_ASSERT_EQUAL_FATAL(pz_ss_poles(&s, lam), HDA_OK);
+    for (int k = 0; k < N; k++) {
+        const double complex z = lam[k], wc = ctrl.wc, wa = 3.0, tau = 0.2;
+        const double complex H = ctrl.g * wc * wc / (z * z + 2 * ctrl.zeta * wc * z + wc * wc);
+        const double complex pade = (1 - z * tau / 2 + z * z * tau * tau / 12) /
+                                    (1 + z * tau / 2 + z * z * tau * tau / 12);
+        const double complex A = 1.7 / ((1 + z / wa) * (1 + z / wa)) * pade;
+        /* Multiply out the denominators so that the residual is a
+         * polynomial, of the size of its largest term. */
+        const double complex den = (z * z + 2 * ctrl.zeta * wc * z + wc * wc) * (1 + z / wa) *
+                                   (1 + z / wa) * (1 + z * tau / 2 + z * z * tau * tau / 12);
+        const double complex res = (z * z + 2 * zeta * w * z + w * w) * den - b * c * A * H * den;
+        const double scale = pow(fmax(cabs(z), 1.0), 8);
+        CU_ASSERT(cabs(res) < 1e-9 * scale);
+    }
+    /* The frequency response of the same chain: H and A at s = i w. */
+    const double om = 0.77;
+    const double complex si = I * om, wc = ctrl.wc;
+    const double complex H = ctrl.g * wc * wc / (si * si + 2 * ctrl.zeta * wc * si + wc * wc);
+    const double complex A = 1.7 / ((1 + si / 3.0) * (1 + si / 3.0)) * cexp(-si * 0.2);
+    CU_ASSERT(cabs(pz_ctrl_gain(&ctrl, om) - A * H) < 1e-13 * cabs(A * H));
+}
+
+/* ---- Dense eigenvalues -------------------------------------------------- */
+
+static void test_eig(void)
+{
+    /* Known eigenvalues a_k +- i b_k in 2 x 2 blocks, hidden by a
+     * similarity with a dense unit lower-triangular T. */
+    enum { N = 30 };
+    double A[N * N] = {0}, T[N * N] = {0}, TA[N * N], S[N * N];
+    double complex want[N], got[N];
+    unsigned seed = 12345;
+    for (int k = 0; k < N / 2; k++) {
+        const double a = -0.1 * k + 0.05, b = 1 + 0.37 * k;
+        A[2 * k + 2 * k * N] = A[2 * k + 1 + (2 * k + 1) * N] = a;
+        A[2 * k + (2 * k + 1) * N] = b;
+        A[2 * k + 1 + 2 * k * N] = -b;
+        want[2 * k] = a + I * b;
+        want[2 * k + 1] = a - I * b;
+    }
+    for (int i = 0; i < N; i++) {
+        T[i + i * N] = 1;
+        for (int j = 0; j < i; j++) {
+            seed = seed * 1103515245u + 12345u;
+            T[i + j * N] = ((seed >> 16) % 2000) / 1000.0 - 1;
+        }
+    }
+    for (int i = 0; i < N; i++)
+        for (int j = 0; j < N; j++) {
+            double s = 0;
+            for (int k = 0; k < N; k++)
+                s += T[i + k * N] * A[k + j * N];
+            TA[i + j * N] = s;
+        }
+    /* S = TA T^-1 by back substitution on the unit lower triangle. */
+    for (int i = 0; i < N; i++)
+        for (int j = N - 1; j >= 0; j--) {
+            double s = TA[i + j * N];
+            for (int k = j + 1; k < N; k++)
+                s -= S[i + k * N] * T[k + j * N];
+            S[i + j * N] = s;
+        }
+    CU_ASSERT_EQUAL_FATAL(pz_eig(N, S, got), HDA_OK);
+    double worst = 0;
+    for (int k = 0; k < N; k++) {
+        double best = INFINITY;
+        for (int q = 0; q < N; q++)
+            best = fmin(best, cabs(got[k] - want[q]));
+        worst = fmax(worst, best);
+    }
+    CU_ASSERT(worst < 1e-9);
+    /* A companion matrix of (x - 1)(x - 2)(x - 3)(x + 0.5) = x^4 - 5.5 x^3 + 8 x^2
+     * - 0.5 x - 3: badly scaled, real roots. */
+    double Cm[16] = {0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 3, 0.5, -8, 5.5};
+    double complex r[4];
+    CU_ASSERT_EQUAL_FATAL(pz_eig(4, Cm, r), HDA_OK);
+    const double roots[4] = {1, 2, 3, -0.5};
+    for (int q = 0; q < 4; q++) {
+        double best = INFINITY;
+        for (int k = 0; k < 4; k++)
+            best = fmin(best, cabs(r[k] - roots[q]));
+        CU_ASSERT(best < 1e-10);
+    }
+}
+
+/* ---- The layer element -------------------------------------------------- */
+
+static void test_layer_element(void)
+{
+    const pz_layer ly = {1.25e-3, 0.2e-3, 0.03, 1.0, 7800};
+    const double l = 0.0123;
+    double K[36], M[36];
+    pz_layer_matrices(&ly, l, K, M);
+    double kmax = 0, mmax = 0;
+    for (int i = 0; i < 36; i++) {
+        kmax = fmax(kmax, fabs(K[i]));
+        mmax = fmax(mmax, fabs(M[i]));
+    }
+    for (int i = 0; i < 6; i++)
+        for (int j = 0; j < 6; j++) {
+            CU_ASSERT(fabs(K[i * 6 + j] - K[j * 6 + i]) <= 1e-14 * kmax);
+            CU_ASSERT(fabs(M[i * 6 + j] - M[j * 6 + i]) <= 1e-14 * mmax);
+        }
+    /* Rigid motions strain nothing: translation, rotation (the layer moves
+     * by -z theta), axial slide. */
+    const double rigid[3][6] = {{1, 0, 1, 0, 0, 0}, {0, 1, l, 1, 0, 0}, {0, 0, 0, 0, 1, 1}};
+    for (int r = 0; r < 3; r++)
+        for (int i = 0; i < 6; i++) {
+            double s = 0, scale = 0;
+            for (int j = 0; j < 6; j++) {
+                s += K[i * 6 + j] * rigid[r][j];
+                scale += fabs(K[i * 6 + j]);
+            }
+            CU_ASSERT(fabs(s) <= 1e-12 * scale);
+        }
+    /* Closed forms: the bending block is (I0 + A z^2) times the Hermite
+     * stiffness, the axial block A / l, the coupling -z A (N_b'^T N_w'')
+     * with the integral of N_w'' = (0, -1, 0, 1). */
+    const double A = ly.b * ly.t, I0 = ly.b * ly.t * ly.t * ly.t / 12, z = ly.z;
+    const double EI = I0 + A * z * z;
+    UNIT_REL(K[0 * 6 + 0], 12 * EI / (l * l * l), 1e-12);
+    UNIT_REL(K[1 * 6 + 1], 4 * EI / l, 1e-12);
+    UNIT_REL(K[1 * 6 + 3], 2 * EI / l, 1e-12);
+    UNIT_REL(K[4 * 6 + 4], A / l, 1e-12);
+    UNIT_REL(K[1 * 6 + 4], -z * A / l, 1e-12);
+    UNIT_REL(K[3 * 6 + 4], z * A / l, 1e-12);
+    UNIT_REL(K[3 * 6 + 5], -z * A / l, 1e-12);
+    CU_ASSERT(fabs(K[0 * 6 + 4]) < 1e-12 * kmax);
+    /* Mass: a unit translation carries rho A l, in w and in u. */
+    double mw = 0, mu = 0;
+    for (int i = 0; i < 6; i++)
+        for (int j = 0; j < 6; j++) {
+            mw += rigid[0][i] * M[i * 6 + j] * rigid[0][j];
+            mu += rigid[2][i] * M[i * 6 + j] * rigid[2][j];
+        }
+    UNIT_REL(mw, ly.rho * A * l, 1e-12);
+    UNIT_REL(mu, ly.rho * A * l, 1e-12);
+}
+
+static void test_stack(void)
+{
+    pz_transducer tr = {0};
+    tr.width = 0.035;
+    tr.c_width = 0.030;
+    tr.c_thickness = 0.2e-3;
+    tr.s11 = 16.1e-12;
+    tr.density = 7800;
+    tr.cover_thickness = 0.15e-3;
+    tr.cover_modulus = 2.5e9;
+    tr.cover_density = 1420;
+    pz_stack top, bot;
+    pz_stack_build(&tr, 1, 2e-3, 0.05e-3, &top);
+    pz_stack_build(&tr, -1, 2e-3, 0.05e-3, &bot);
+    CU_ASSERT_EQUAL(top.n, 3);
+    CU_ASSERT_EQUAL(top.ceramic, 1);
+    /* z_p = h_b/2 + h_g + h_cover + h_p/2 (THEORY §4, with the cover). */
+    UNIT_REL(top.layer[1].z, 1e-3 + 0.05e-3 + 0.15e-3 + 0.1e-3, 1e-14);
+    UNIT_REL(top.layer[0].z, 1e-3 + 0.05e-3 + 0.075e-3, 1e-14);
+    UNIT_REL(top.layer[2].z, 1e-3 + 0.05e-3 + 0.35e-3 + 0.075e-3, 1e-14);
+    for (int k = 0; k < 3; k++)
+        UNIT_REL(bot.layer[k].z, -top.layer[k].z, 1e-14);
+    UNIT_REL(top.layer[1].E, 1 / 16.1e-12, 1e-14);
+    tr.cover_thickness = 0;
+    pz_stack_build(&tr, 1, 2e-3, 0, &top);
+    CU_ASSERT_EQUAL(top.n, 1);
+    UNIT_REL(top.layer[0].z, 1e-3 + 0.1e-3, 1e-14);
+}
+
+/* ---- Sensor and actuator vectors ---------------------------------------- */
+
+static void test_sensor_uniform_curvature(void)
+{
+    hda_config *cfg;
+    char *y = ad_yaml(table8_mode1, amp_2k, NULL);
+    int rc;
+    hda_model *m = model_of(y, &cfg, &rc);
+    CU_ASSERT_EQUAL_FATAL(rc, HDA_OK);
+    /* w = k x^2 / 2, theta = k x, u_b = 0: a uniform curvature k. */
+    const double k = 0.1;
+    double *u = calloc((size_t)m->ndof, sizeof *u);
+    for (int i = 0; i <= m->ne; i++) {
+        const int dw = m->dof[i * HDA_NSLOT + HDA_SLOT_W], dt = m->dof[i * HDA_NSLOT + HDA_SLOT_THETA];
+        if (dw >= 0)
+            u[dw] = 0.5 * k * m->x[i] * m->x[i];
+        if (dt >= 0)
+            u[dt] = k * m->x[i];
+    }
+    const pz_patch *p = m->patch[0].state;
+    double vs = 0, va = 0;
+    for (int i = 0; i < m->ndof; i++) {
+        vs += m->loop[0].C[i] * u[i];
+        va += p->C_act[i] * u[i];
+    }
+    /* By hand: the bottom ceramic's mid-plane is z = -(1 + 0.15 + 0.1) mm and
+     * stretches by -z k l; V = (d31 / s11) (b_p / C_p) (-z k l)
+     * = (-180/16.1) (0.03 / 90e-9) (1.25e-3 * 0.1 * 0.05736) = -26.72 V. */
+    const double l = 0.2 * 0.2868;
+    const double want = (-180e-12 / 16.1e-12) * (0.030 / 90e-9) * (1.25e-3 * k * l);
+    UNIT_REL(vs, want, 1e-9);
+    UNIT_REL(vs, -26.72, 1e-3);
+    /* The actuator face stretches the other way. */
+    UNIT_REL(va, -want, 1e-9);
+    /* And a voltage on the actuator loads the patch ends with the moment
+     * E_p d31 b_p z_a V and no net axial force. */
+    double mom = 0, ax = 0;
+    const double *B = m->loop[0].B;
+    for (int i = 0; i <= m->ne; i++) {
+        const int dt = m->dof[i * HDA_NSLOT + HDA_SLOT_THETA];
+        const int du = m->dof[i * HDA_NSLOT + HDA_SLOT(HDA_F_UB)];
+        if (dt >= 0)
+            mom += fabs(B[dt]);
+        if (du >= 0)
+            ax += B[du];
+    }
+    UNIT_REL(0.5 * mom, (180e-12 / 16.1e-12) * 0.030 * 1.25e-3, 1e-9);
+    CU_ASSERT(fabs(ax) < 1e-12);
+    free(u);
+    free(y);
+    done(m, cfg);
+}
+
+/* ---- Polarity ----------------------------------------------------------- */
+
+static void test_polarity(void)
+{
+    hda_config *c1, *c2;
+    char *y1 = ad_yaml(table8_mode1, amp_2k, NULL);
+    char *y2 = paper_yaml("patches:\n"
+                          "  - method: piezo-ad\n"
+                          "    span: [0.06, 0.26]\n"
+                          "    transducer: P-876.A12\n"
+                          "    actuator: bottom\n"
+                          "    sensor: top\n"
+                          "    controller: {law: ppf, mode: 1, cutoff: 23.8 Hz, gain: 4, damping: 0.3}\n"
+                          "    amplifier: {gain: 1, bandwidth: 2 kHz, order: 1, v_max: 100 V}\n");
+    hda_model *m1 = checked(y1, &c1), *m2 = checked(y2, &c2);
+    const pz_patch *p1 = m1->patch[0].state, *p2 = m2->patch[0].state;
+    /* Opposite faces: b_r c_r < 0 for bending, so the wiring inverts. */
+    CU_ASSERT_EQUAL(p1->ctrl.polarity, -1);
+    CU_ASSERT_EQUAL(p2->ctrl.polarity, -1);
+    CU_ASSERT(p1->res.b_r * p1->res.c_r < 0);
+    /* The mirrored pair is the same closed loop. */
+    const double f[] = {5, 18, 21.5, 22.2, 23, 60, 125, 340};
+    for (int k = 0; k < 8; k++) {
+        double complex a = tip(m1, 1, f[k]), b = tip(m2, 1, f[k]);
+        CU_ASSERT(cabs(a - b) <= 1e-9 * cabs(a));
+    }
+    /* Reversing the sensor's wiring (C -> -C) flips the chosen polarity and
+     * leaves the closed loop as it was. */
+    double complex before[8];
+    for (int k = 0; k < 8; k++)
+        before[k] = tip(m1, 1, f[k]);
+    for (int i = 0; i < m1->ndof; i++)
+        m1->loop[0].C[i] = -m1->loop[0].C[i];
+    ((pz_patch *)m1->patch[0].state)->prepared = NULL;
+    CU_ASSERT_EQUAL(piezo->patch_check(m1->patch[0].method_state, &m1->patch[0], m1), HDA_OK);
+    CU_ASSERT_EQUAL(p1->ctrl.polarity, 1);
+    for (int k = 0; k < 8; k++)
+        CU_ASSERT(cabs(tip(m1, 1, f[k]) - before[k]) <= 1e-9 * cabs(before[k]));
+    /* With the wrong polarity the filter's phase lag turns into negative
+     * damping: the loop is unstable. */
+    pz_ctx *c;
+    CU_ASSERT_EQUAL_FATAL(pz_ctx_new(m1, piezo, &c), HDA_OK);
+    CU_ASSERT_EQUAL(pz_ss_stable(&c->modal, NULL), 1);
+    ((pz_patch *)m1->patch[0].state)->ctrl.polarity = -1;
+    CU_ASSERT_EQUAL(pz_ss_stable(&c->modal, NULL), 0);
+    pz_ctx_free(c);
+    free(y1);
+    free(y2);
+    done(m1, c1);
+    done(m2, c2);
+}
+
+/* ---- Woodbury against a dense solve ------------------------------------- */
+
+static void test_woodbury_dense(void)
+{
+    hda_config *cfg;
+    /* Two loops (one with a delay) on an 8-element beam, small enough for a
+     * dense solve. */
+    char *y = paper_yaml("patches:\n"
+                   "  - method: piezo-ad\n"
+                   "    span: [0.125, 0.375]\n"
+                   "    transducer: P-876.A12\n"
+                   "    controller: {law: ppf, mode: 1, cutoff: 23.8 Hz, gain: 4, damping: 0.3}\n"
+                   "    amplifier: {bandwidth: 2 kHz, delay: 50 us}\n"
+                   "  - method: piezo-ad\n"
+                   "    span: [0.5, 0.75]\n"
+                   "    transducer: PIC255-plate\n"
+                   "    actuator: bottom\n"
+                   "    controller: {law: ppf, mode: 2, cutoff: 133.1 Hz, gain: 2, damping: 0.25}\n");
+    memcpy(strstr(y, "elements: 120"), "elements:   8", 13);
+    memcpy(strstr(y, "modes: 4"), "modes: 2", 8);
+    hda_model *m = checked(y, &cfg);
+    CU_ASSERT_EQUAL(m->ne, 8);
+    CU_ASSERT_EQUAL(m->nloop, 2);
+    const int n = m->ndof, kd = m->kd;
+    double *F = calloc((size_t)n, sizeof *F), *r = calloc((size_t)n, sizeof *r);
+    hda_model_point_force(m, 0.3 * m->beam.length, F);
+    hda_model_point_output(m, m->beam.length, r);
+    double complex *Z = malloc((size_t)(kd + 1) * n * sizeof *Z);
+    double complex *D = malloc((size_t)n * n * sizeof *D), *x = malloc((size_t)n * sizeof *x);
+    double complex *u = malloc((size_t)n * sizeof *u);
+    hda_frf_ws *ws;
+    CU_ASSERT_EQUAL_FATAL(hda_frf_ws_new(m, &ws), HDA_OK);
+    const double freqs[] = {3.3, 21.7, 24.1, 118.4, 133.3, 512.0};
+    double worst = 0;
+    for (int q = 0; q < 6; q++) {
+        const double f = freqs[q], w = 2 * M_PI * f;
+        /* Dense (K* - w^2 M - sum g_i B_i C_i^T) from the band and loops. */
+        CU_ASSERT_EQUAL(hda_model_stiffness_complex(m, f, Z), HDA_OK);
+        memset(D, 0, (size_t)n * n * sizeof *D);
+        for (int j = 0; j < n; j++)
+            for (int i = j - kd > 0 ? j - kd : 0; i <= j; i++) {
+                const size_t at = (size_t)kd + i - j + (size_t)j * (kd + 1);
+                const double complex a = Z[at] - w * w * m->M.ab[at];
+                D[i + (size_t)j * n] = a;
+                D[j + (size_t)i * n] = a;
+            }
+        for (int l = 0; l < m->nloop; l++) {
+            double complex g;
+            CU_ASSERT_EQUAL(m->loop[l].gain(m->loop[l].data, w, &g), HDA_OK);
+            for (int j = 0; j < n; j++)
+                for (int i = 0; i < n; i++)
+                    D[i + (size_t)j * n] -= g * m->loop[l].B[i] * m->loop[l].C[j];
+        }
+        for (int i = 0; i < n; i++)
+            x[i] = F[i];
+        CU_ASSERT_EQUAL_FATAL(pz_zsolve(n, D, x), 0);
+        for (int i = 0; i < n; i++)
+            u[i] = F[i];
+        CU_ASSERT_EQUAL(hda_frf_solve(ws, f, 1, u, u), HDA_OK);
+        double num = 0, den = 0;
+        for (int i = 0; i < n; i++) {
+            num = fmax(num, cabs(u[i] - x[i]));
+            den = fmax(den, cabs(x[i]));
+        }
+        worst = fmax(worst, num / den);
+    }
+    if (!(worst <= 1e-10) || getenv("PZ_VERBOSE"))
+        fprintf(stderr, "  Woodbury against dense: %.3g\n", worst);
+    CU_ASSERT(worst <= 1e-10);
+    hda_frf_ws_free(ws);
+    free(F);
+    free(r);
+    free(Z);
+    free(D);
+    free(x);
+    free(u);
+    free(y);
+    done(m, cfg);
+}
+
+/* ---- The paper cantilever ------------------------------------------------ */
+
+static void test_paper_cantilever(void)
+{
+    hda_config *cfg;
+    char *y = ad_yaml(table8_mode1, amp_2k, NULL);
+    hda_model *m = checked(y, &cfg);
+    const pz_patch *p = m->patch[0].state;
+    const pz_result *r = &p->res;
+    CU_ASSERT(r->valid);
+    CU_ASSERT(r->has_eta);
+    /* Table 4's 0.12 for the paper's settings; the issue's range. */
+    CU_ASSERT(r->eta > 0.05 && r->eta < 0.2);
+    /* Table 6: a = 1.7 mm at +-100 V, within a factor of two. */
+    CU_ASSERT(r->a_max > 1.7e-3 / 2 && r->a_max < 1.7e-3 * 2);
+    /* The paper's g = 4 is stable with a margin: the static limit is
+     * 1 / (s C K^-1 B), computed here from a separate static solve. */
+    CU_ASSERT(r->margin > 2);
+    const int n = m->ndof, kd = m->kd;
+    double *ab = calloc((size_t)(kd + 1) * n, sizeof *ab), *x = malloc((size_t)n * sizeof *x);
+    hda_band K = {n, kd, ab};
+    CU_ASSERT_EQUAL(hda_model_stiffness_real(m, 20.0, &K), HDA_OK);
+    CU_ASSERT_EQUAL(pz_band_ldlt(n, kd, ab), 0);
+    memcpy(x, m->loop[0].B, (size_t)n * sizeof *x);
+    pz_band_solve(n, kd, ab, x);
+    double P0 = 0;
+    for (int i = 0; i < n; i++)
+        P0 += m->loop[0].C[i] * x[i];
+    UNIT_REL(r->gain_static_max, 1.0 / (p->ctrl.polarity * P0), 1e-6);
+    /* Voltages per mm of tip amplitude (Table 10's model: 9.2 V). */
+    CU_ASSERT(r->v_sensor_mm > 9.2 / 2 && r->v_sensor_mm < 9.2 * 2);
+    UNIT_REL(r->v_actuator_mm, r->v_sensor_mm, 1e-3);
+    /* The closed loop damps: the peak drops by more than 100 times. */
+    CU_ASSERT(cabs(tip(m, 1, r->f_peak)) < 1e-2 * cabs(tip(m, 0, r->f_open)));
+    free(ab);
+    free(x);
+    free(y);
+    done(m, cfg);
+}
+
+/* The reduced model the tuning uses against the full solve. */
+static void test_reduced_model(void)
+{
+    hda_config *cfg;
+    char *y = ad_yaml(table8_mode1, amp_2k, NULL);
+    hda_model *m = checked(y, &cfg);
+    pz_ctx *c;
+    CU_ASSERT_EQUAL_FATAL(pz_ctx_new(m, piezo, &c), HDA_OK);
+    enum { NF = 200 };
+    double f[NF];
+    double complex H[NF];
+    for (int k = 0; k < NF; k++)
+        f[k] = pow(1000.0, (double)k / (NF - 1));
+    CU_ASSERT_EQUAL(hda_frf_point(m, 1, c->x_in, c->x_out, NF, f, H), HDA_OK);
+    double worst = 0, hmax = 0;
+    for (int k = 0; k < NF; k++) {
+        double complex w;
+        CU_ASSERT_EQUAL(pz_rom_eval(c->rom, f[k], 1, &w, NULL, NULL), HDA_OK);
+        worst = fmax(worst, cabs(w - H[k]) / cabs(H[k]));
+        hmax = fmax(hmax, cabs(H[k]));
+    }
+    if (!(worst < 2e-3) || getenv("PZ_VERBOSE"))
+        fprintf(stderr, "  reduced model against full: %.3g\n", worst);
+    CU_ASSERT(worst < 2e-3);
+    /* Its half-power loss factor is the full model's. */
+    pz_hp hp;
+    double lo, hi;
+    neighbourhood(c, 1, &lo, &hi);
+    CU_ASSERT_EQUAL(pz_rom_half_power(c->rom, 1, lo, hi, &hp), HDA_OK);
+    UNIT_REL(hp.eta, ((const pz_patch *)m->patch[0].state)->res.eta, 1e-3);
+    pz_ctx_free(c);
+    free(y);
+    done(m, cfg);
+}
+
+/* ---- Tuning, saturation, instability ------------------------------------- */
+
+static void test_tuning(void)
+{
+    hda_config *c0, *c1;
+    char *y0 = ad_yaml(table8_mode1, amp_2k, NULL);
+    char *y1 = ad_yaml("{law: ppf, mode: 1, tune: true}", amp_2k, NULL);
+    hda_model *m0 = checked(y0, &c0), *m1 = checked(y1, &c1);
+    const pz_patch *p0 = m0->patch[0].state, *p1 = m1->patch[0].state;
+    const pz_result *r = &p1->res;
+    CU_ASSERT(r->tuned && r->tune_ok);
+    /* Within its bound, stable with the margin tuning keeps, and at least as
+     * good as the paper's hand-tuned settings. */
+    CU_ASSERT(r->tune_shift <= PZ_SHIFT_BOUND * (1 + 1e-9));
+    CU_ASSERT(r->margin >= PZ_TUNE_MARGIN);
+    CU_ASSERT(r->eta >= p0->res.eta);
+    /* The cut-off near the mode, the damping factor in PPF's usual range. */
+    CU_ASSERT(p1->ctrl.wc / (2 * M_PI) > 0.9 * r->f_open && p1->ctrl.wc / (2 * M_PI) < 1.4 * r->f_open);
+    CU_ASSERT(p1->ctrl.zeta > 0.05 && p1->ctrl.zeta < 1.5);
+    /* The full model agrees with the reduced one the tuning used. */
+    UNIT_REL(r->eta, r->tune_eta, 5e-3);
+    /* A tighter bound gives less damping. */
+    hda_config *c2;
+    char *y2 = ad_yaml("{law: ppf, mode: 1, tune: true, max_shift: 0.005}", amp_2k, NULL);
+    hda_model *m2 = checked(y2, &c2);
+    const pz_result *r2 = &((const pz_patch *)m2->patch[0].state)->res;
+    CU_ASSERT(r2->tune_shift <= 0.005 * (1 + 1e-9));
+    CU_ASSERT(r2->eta < r->eta);
+    free(y0);
+    free(y1);
+    free(y2);
+    done(m0, c0);
+    done(m1, c1);
+    done(m2, c2);
+}
+
+/* Two controllers tuned from the highest target down, on a transducer with
+ * the ceramic's mechanical loss (PIC255 Q_m 80) so that both loops can work
+ * with a 2 kHz amplifier. */
+static void test_retune_two(void)
+{
+    hda_config *cfg;
+    char *y = paper_yaml(
+        "transducers:\n"
+        "  lossy:\n"
+        "    source: P-876.A12 with the ceramic's 1/Q_m = 0.0125 and a polymer loss of 0.02\n"
+        "    length: 61 mm\n"
+        "    width: 35 mm\n"
+        "    thickness: 0.5 mm\n"
+        "    ceramic: {length: 50 mm, width: 30 mm, thickness: 0.2 mm, d31: -180 pC/N,\n"
+        "              s11: 16.1e-12 m^2/N, density: 7800 kg/m^3, loss_factor: 0.0125}\n"
+        "    cover: {thickness: 0.15 mm, youngs_modulus: 2.5 GPa, density: 1420 kg/m^3,\n"
+        "            loss_factor: 0.02}\n"
+        "    capacitance: 90 nF\n"
+        "    v_max: 100 V\n"
+        "patches:\n"
+        "  - method: piezo-ad\n"
+        "    span: [0.06, 0.26]\n"
+        "    transducer: lossy\n"
+        "    controller: {law: ppf, mode: 1, tune: true}\n"
+        "    amplifier: {bandwidth: 2 kHz}\n"
+        "  - method: piezo-ad\n"
+        "    span: [0.38, 0.58]\n"
+        "    transducer: lossy\n"
+        "    controller: {law: ppf, mode: 2, tune: true}\n"
+        "    amplifier: {bandwidth: 2 kHz}\n");
+    hda_model *m = checked(y, &cfg);
+    for (int k = 0; k < 2; k++) {
+        const pz_result *r = &((const pz_patch *)m->patch[k].state)->res;
+        CU_ASSERT(r->tuned && r->tune_ok);
+        CU_ASSERT(r->has_eta && r->eta > 0.05);
+        CU_ASSERT(!r->others_unstable && r->margin > 1);
+    }
+    /* Table 6's second mode: 0.28 mm at +-100 V, within a factor of two. */
+    const pz_result *r2 = &((const pz_patch *)m->patch[1].state)->res;
+    CU_ASSERT(r2->a_max > 0.28e-3 / 2 && r2->a_max < 0.28e-3 * 2);
+    free(y);
+    done(m, cfg);
+}
+
+static void test_saturation(void)
+{
+    hda_config *c0, *c1;
+    char *y0 = ad_yaml(table8_mode1, amp_2k, NULL);
+    char *y1 = ad_yaml(table8_mode1, amp_2k,
+                       "design:\n  targets: [1]\n  amplitude: {1: 5 mm}\n");
+    hda_model *m0 = checked(y0, &c0), *m1 = checked(y1, &c1);
+    const pz_patch *p0 = m0->patch[0].state, *p1 = m1->patch[0].state;
+    CU_ASSERT(p0->res.a_max < 5e-3);
+    CU_ASSERT(p1->res.saturated);
+    CU_ASSERT(p1->ctrl.g < p0->ctrl.g);
+    UNIT_REL(p1->res.g_unsaturated, p0->ctrl.g, 1e-12);
+    /* The lowered gain reaches the design amplitude (reduced model) and
+     * damps less. */
+    UNIT_REL(p1->res.a_max, 5e-3, 2e-2);
+    CU_ASSERT(p1->res.eta < p0->res.eta);
+    UNIT_REL(p1->res.eta_unsaturated, p0->res.eta, 1e-6);
+    /* Below a_max nothing changes. */
+    hda_config *c2;
+    char *y2 = ad_yaml(table8_mode1, amp_2k, "design:\n  targets: [1]\n  amplitude: {1: 1 mm}\n");
+    hda_model *m2 = checked(y2, &c2);
+    const pz_patch *p2 = m2->patch[0].state;
+    CU_ASSERT(!p2->res.saturated);
+    CU_ASSERT_EQUAL(p2->ctrl.g, p0->ctrl.g);
+    free(y0);
+    free(y1);
+    free(y2);
+    done(m0, c0);
+    done(m1, c1);
+    done(m2, c2);
+}
+
+static void test_unstable(void)
+{
+    char *y = ad_yaml("{law: ppf, mode: 1, cutoff: 23.8 Hz, gain: 60, damping: 0.3}", amp_2k,
+                      NULL);
+    int rc = fails(y, "unstable", "gain margin");
+    CU_ASSERT_EQUAL(rc, HDA_ENUMERIC);
+    CU_ASSERT_EQUAL(hda_exit_status(rc), 3);
+    free(y);
+    /* Just below the static limit it is stable, just above it is not. */
+    hda_config *cfg;
+    y = ad_yaml(table8_mode1, amp_2k, NULL);
+    hda_model *m = checked(y, &cfg);
+    const double gs = ((const pz_patch *)m->patch[0].state)->res.gain_static_max;
+    free(y);
+    done(m, cfg);
+    char ctrl[160];
+    snprintf(ctrl, sizeof ctrl, "{law: ppf, mode: 1, cutoff: 23.8 Hz, gain: %.9g, damping: 0.3}",
+             gs * 0.999);
+    y = ad_yaml(ctrl, "{}", NULL);
+    m = checked(y, &cfg);
+    free(y);
+    done(m, cfg);
+    snprintf(ctrl, sizeof ctrl, "{law: ppf, mode: 1, cutoff: 23.8 Hz, gain: %.9g, damping: 0.3}",
+             gs * 1.001);
+    y = ad_yaml(ctrl, "{}", NULL);
+    CU_ASSERT_EQUAL(fails(y, "unstable", NULL), HDA_ENUMERIC);
+    free(y);
+}
+
+/* ---- Bad input ------------------------------------------------------------ */
+
+static void bad(const char *controller, const char *amplifier, const char *more, const char *want,
+                const char *where)
+{
+    char *y = ad_yaml(controller, amplifier, more);
+    CU_ASSERT_EQUAL(fails(y, want, where), HDA_EINPUT);
+    free(y);
+}
+
+static void test_bad_blocks(void)
+{
+    /* The controller line is line 23 of ad_yaml's text, amplifier 24. */
+    bad("{law: lqr, mode: 1, cutoff: 23.8 Hz, gain: 4, damping: 0.3}", amp_2k, NULL,
+        "unknown control law 'lqr'", "x.yaml:23:");
+    bad("{law: ppf, cutoff: 23.8 Hz, gain: 4, damping: 0.3}", amp_2k, NULL, "mode", "x.yaml:23:");
+    bad("{law: ppf, mode: 1, gain: 4, damping: 0.3}", amp_2k, NULL, "cutoff", "x.yaml:23:");
+    bad("{law: ppf, mode: 1, cutoff: 23.8 Hz, gain: -4, damping: 0.3}", amp_2k, NULL, "gain",
+        "x.yaml:23:");
+    bad("{law: ppf, mode: 1, cutoff: 23.8 mm, gain: 4, damping: 0.3}", amp_2k, NULL, "cutoff",
+        "x.yaml:23:");
+    bad("{law: ppf, mode: 1, cutoff: 23.8 Hz, gain: 4, damping: 0.3, ki: 2}", amp_2k, NULL, "ki",
+        "x.yaml:23:");
+    bad("{law: ppf, mode: 1, tune: maybe}", amp_2k, NULL, "true or false", "x.yaml:23:");
+    bad("{law: ppf, mode: 1, tune: true, max_shift: 2}", amp_2k, NULL, "max_shift", "x.yaml:23:");
+    bad(table8_mode1, "{gain: 1, bandwidth: 2 kHz, order: 0}", NULL, "order", "x.yaml:24:");
+    bad(table8_mode1, "{v_max: 100 Hz}", NULL, "v_max", "x.yaml:24:");
+    bad(table8_mode1, "{gain: 1, slew: 3}", NULL, "slew", "x.yaml:24:");
+    /* A mode the model does not have. */
+    bad("{law: ppf, mode: 40, cutoff: 23.8 Hz, gain: 4, damping: 0.3}", amp_2k, NULL,
+        "beyond the 32 modes", "x.yaml:23:");
+    /* Patch-level keys. */
+    char *y = paper_yaml("patches:\n"
+                         "  - method: piezo-ad\n"
+                         "    span: [0.06, 0.26]\n"
+                         "    transducer: P-999\n"
+                         "    controller: {law: ppf, mode: 1, tune: true}\n");
+    CU_ASSERT_EQUAL(fails(y, "unknown transducer 'P-999'", "x.yaml:20:"), HDA_EINPUT);
+    free(y);
+    y = paper_yaml("patches:\n"
+                   "  - method: piezo-ad\n"
+                   "    span: [0.06, 0.26]\n"
+                   "    transducer: P-876.A12\n"
+                   "    actuator: top\n"
+                   "    sensor: top\n"
+                   "    controller: {law: ppf, mode: 1, tune: true}\n");
+    CU_ASSERT_EQUAL(fails(y, "opposite", "x.yaml:22:"), HDA_EINPUT);
+    free(y);
+    y = paper_yaml("patches:\n"
+                   "  - method: piezo-ad\n"
+                   "    span: [0.06, 0.26]\n"
+                   "    transducer: P-876.A12\n"
+                   "    actuator: left\n"
+                   "    controller: {law: ppf, mode: 1, tune: true}\n");
+    CU_ASSERT_EQUAL(fails(y, "'top' or 'bottom'", "x.yaml:21:"), HDA_EINPUT);
+    free(y);
+    y = paper_yaml("patches:\n"
+                   "  - method: piezo-ad\n"
+                   "    span: [0.06, 0.26]\n"
+                   "    transducer: P-876.A12\n");
+    CU_ASSERT_EQUAL(fails(y, "needs a 'controller'", "x.yaml:18:"), HDA_EINPUT);
+    free(y);
+    y = paper_yaml("patches:\n"
+                   "  - method: piezo-ad\n"
+                   "    span: [0.06, 0.26]\n"
+                   "    transducer: P-876.A12\n"
+                   "    glue: -0.05 mm\n"
+                   "    controller: {law: ppf, mode: 1, tune: true}\n");
+    CU_ASSERT_EQUAL(fails(y, "glue", "x.yaml:21:"), HDA_EINPUT);
+    free(y);
+    /* Transducer entries: a missing d31, an unknown key, a stack that does
+     * not add up, a zero capacitance. */
+    static const char *const entries[][3] = {
+        {"    ceramic: {length: 50 mm, width: 30 mm, thickness: 0.2 mm, s11: 16.1e-12 m^2/N, "
+         "density: 7800 kg/m^3}\n    capacitance: 90 nF\n",
+         "d31", "x.yaml:6:"},
+        {"    ceramic: {length: 50 mm, width: 30 mm, thickness: 0.2 mm, d31: -180 pC/N, "
+         "s11: 16.1e-12 m^2/N, density: 7800 kg/m^3, d33: 400 pC/N}\n    capacitance: 90 nF\n",
+         "d33", "x.yaml:6:"},
+        {"    ceramic: {length: 50 mm, width: 30 mm, thickness: 0.3 mm, d31: -180 pC/N, "
+         "s11: 16.1e-12 m^2/N, density: 7800 kg/m^3}\n    capacitance: 90 nF\n",
+         "does not match", "x.yaml:9:"},
+        {"    ceramic: {length: 50 mm, width: 30 mm, thickness: 0.2 mm, d31: -180 pC/N, "
+         "s11: 16.1e-12 m^2/N, density: 7800 kg/m^3}\n    capacitance: 0 nF\n",
+         "capacitance", "x.yaml:7:"},
+        {"    ceramic: {length: 50 mm, width: 30 mm, thickness: 0.2 mm, d31: -180 pC/m, "
+         "s11: 16.1e-12 m^2/N, density: 7800 kg/m^3}\n    capacitance: 90 nF\n",
+         "d31", "x.yaml:6:"},
+    };
+    for (size_t k = 0; k < sizeof entries / sizeof *entries; k++) {
+        char buf[2048];
+        snprintf(buf, sizeof buf,
+                 "hda: 1\n"
+                 "transducers:\n"
+                 "  bad:\n"
+                 "    source: a test entry\n"
+                 "    length: 50 mm\n"
+                 "%s"
+                 "    width: 30 mm\n"
+                 "    thickness: 0.2 mm\n"
+                 "    v_max: 100 V\n"
+                 "beam: {length: 286.8 mm, width: 40 mm, thickness: 2 mm, material: Al-6082,\n"
+                 "       boundary: clamped-free}\n"
+                 "mesh: {elements: 60}\n"
+                 "patches:\n"
+                 "  - method: piezo-ad\n"
+                 "    span: [0.06, 0.26]\n"
+                 "    transducer: bad\n"
+                 "    controller: {law: ppf, mode: 1, tune: true}\n",
+                 entries[k][0]);
+        CU_ASSERT_EQUAL(fails(buf, entries[k][1], entries[k][2]), HDA_EINPUT);
+    }
+}
+
+/* ---- Report and layout ---------------------------------------------------- */
+
+static void test_report(void)
+{
+    hda_config *cfg;
+    char *y = ad_yaml("{law: ppf, mode: 1, tune: true}", amp_2k,
+                      "design:\n  targets: [1]\n  amplitude: {1: 3 mm}\n");
+    hda_model *m = checked(y, &cfg);
+    hda_patch *pt = &m->patch[0];
+    for (int json = 0; json < 2; json++) {
+        char *buf = NULL;
+        size_t len = 0;
+        FILE *f = open_memstream(&buf, &len);
+        CU_ASSERT_EQUAL(piezo->patch_report(pt->method_state, pt, m, f, json), HDA_OK);
+        fclose(f);
+        CU_ASSERT(!strstr(buf, "nan") && !strstr(buf, "inf"));
+        if (json) {
+            CU_ASSERT(strstr(buf, "\"gain_margin\": ") != NULL);
+            CU_ASSERT(strstr(buf, "\"loss_factor_half_power\": ") != NULL);
+            CU_ASSERT(strstr(buf, "\"a_max_m\": ") != NULL);
+            CU_ASSERT(strstr(buf, "\"sensor_v_per_mm\": ") != NULL);
+            CU_ASSERT(strstr(buf, "\"saturated\": true") != NULL);
+            CU_ASSERT(buf[0] == '"' && buf[len - 1] != '}');
+        } else {
+            CU_ASSERT(strstr(buf, "gain margin") != NULL);
+            CU_ASSERT(strstr(buf, "by half-power") != NULL);
+            CU_ASSERT(strstr(buf, "a_max") != NULL);
+            CU_ASSERT(strstr(buf, "(tuned)") != NULL);
+            CU_ASSERT(strstr(buf, "gain lowered") != NULL);
+        }
+        free(buf);
+    }
+    /* The layout a design writes reproduces the settings in use. */
+    char *buf = NULL;
+    size_t len = 0;
+    FILE *f = open_memstream(&buf, &len);
+    CU_ASSERT_EQUAL(piezo->patch_write(pt->method_state, pt->state, f, 4), HDA_OK);
+    fclose(f);
+    char *y2 = paper_yaml("patches:\n"
+                          "  - method: piezo-ad\n"
+                          "    span: [0.06, 0.26]\n");
+    size_t n2 = strlen(y2) + len + 1;
+    y2 = realloc(y2, n2);
+    strcat(y2, buf);
+    hda_config *cfg2;
+    hda_model *m2 = checked(y2, &cfg2);
+    const pz_patch *a = pt->state, *b = m2->patch[0].state;
+    UNIT_REL(b->ctrl.wc, a->ctrl.wc, 1e-8);
+    UNIT_REL(b->ctrl.g, a->ctrl.g, 1e-8);
+    UNIT_REL(b->ctrl.zeta, a->ctrl.zeta, 1e-8);
+    UNIT_REL(b->res.eta, a->res.eta, 1e-6);
+    free(buf);
+    free(y2);
+    free(y);
+    done(m2, cfg2);
+    done(m, cfg);
+}
+
+static const unit_test tests[] = {
+    {"PPF on one mode: poles and stability (THEORY 10)", test_ppf_one_mode},
+    {"amplifier lag and delay lower the limit", test_ppf_amplifier_delay},
+    {"dense eigenvalues against known ones", test_eig},
+    {"layer element: symmetry, rigid modes, closed form", test_layer_element},
+    {"layer stack offsets", test_stack},
+    {"sensor voltage under a uniform curvature", test_sensor_uniform_curvature},
+    {"polarity: mirrored pair and reversed sensor", test_polarity},
+    {"Woodbury closed loop against a dense solve", test_woodbury_dense},
+    {"paper cantilever, Table 8 settings", test_paper_cantilever},
+    {"reduced model against the full solve", test_reduced_model},
+    {"PPF tuning", test_tuning},
+    {"two controllers re-tuned high to low", test_retune_two},
+    {"saturation lowers the gain", test_saturation},
+    {"an unstable gain is reported", test_unstable},
+    {"bad controller, amplifier and transducer blocks", test_bad_blocks},
+    {"report and layout", test_report},
+    {NULL, NULL}};
+
+int main(void)
+{
+    const char *build = getenv("HDA_BUILD") ? getenv("HDA_BUILD") : "build";
+    char file[512];
+    snprintf(file, sizeof file, "%s/lib/hda/plugins/piezo-ad.so", build);
+    if (hda_plugins_load_file(&plugins, file) != HDA_OK) {
+        fprintf(stderr, "test_piezo: %s\n", hda_errmsg());
+        return 1;
+    }
+    piezo = hda_plugins_find(&plugins, "piezo-ad");
+    pz_host = hda_host_services();
+    hda_set_verbosity(-1);
+    int rc = unit_run("piezo", tests);
+    hda_plugins_unload(&plugins);
+    return rc;
+}
