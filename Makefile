@@ -105,5 +105,32 @@ $(BUILD)/bench/bench: $(BENCH_SRC) bench/bench.h $(LIBHDA) $(PLUGIN_SO)
 bench: all $(BUILD)/bench/bench
 	$(BUILD)/bench/bench
 
+# ---- install: the build tree's layout under $(DESTDIR)$(PREFIX) ----------------
+# hda finds lib/ (rpath $ORIGIN/../lib), its plugins and share/hda relative to its
+# own executable, so the installed tree needs no environment variables.
+HDA_VERSION := $(shell sed -n 's/^\#define HDA_VERSION "\(.*\)"/\1/p' core/include/hda/hda.h)
+INSTALL ?= install
+INST = $(DESTDIR)$(PREFIX)
+
+.PHONY: uninstall
+install: all
+	$(INSTALL) -d $(INST)/bin $(INST)/lib/pkgconfig $(INST)/lib/hda/plugins $(INST)/include/hda \
+	  $(INST)/share/hda $(INST)/share/man/man1
+	$(INSTALL) -m 755 $(HDA) $(INST)/bin/hda
+	$(INSTALL) -m 755 $(LIBHDA) $(INST)/lib/libhda.so
+	$(INSTALL) -m 644 $(HEADERS) $(INST)/include/hda/
+	$(INSTALL) -m 755 $(PLUGIN_SO) $(INST)/lib/hda/plugins/
+	$(INSTALL) -m 644 $(DATA_OUT) $(INST)/share/hda/
+	$(INSTALL) -m 644 docs/hda.1 $(INST)/share/man/man1/hda.1
+	sed -e 's|@PREFIX@|$(PREFIX)|g' -e 's|@VERSION@|$(HDA_VERSION)|g' core/hda.pc.in \
+	  > $(INST)/lib/pkgconfig/hda.pc
+
+uninstall:
+	rm -f $(INST)/bin/hda $(INST)/lib/libhda.so $(INST)/lib/pkgconfig/hda.pc \
+	  $(INST)/share/man/man1/hda.1 $(addprefix $(INST)/include/hda/,$(notdir $(HEADERS))) \
+	  $(addprefix $(INST)/lib/hda/plugins/,$(notdir $(PLUGIN_SO))) \
+	  $(addprefix $(INST)/share/hda/,$(notdir $(DATA_OUT)))
+	rmdir $(INST)/include/hda $(INST)/lib/hda/plugins $(INST)/lib/hda $(INST)/share/hda 2>/dev/null || true
+
 clean:
 	rm -rf build build-asan
