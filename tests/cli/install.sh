@@ -1,0 +1,108 @@
+#!/bin/sh
+# Install test: `make install` into a temporary prefix, the plugin guide's
+# example plugin (docs/examples/fld) built out of tree through pkg-config
+# alone, and the installed hda loading it and analysing a config that uses
+# it, without any environment variable.  Everything lives under $T_TMP.
+. "$(dirname "$0")/lib.sh"
+
+PREFIX_DIR=$T_TMP/prefix
+# A make started from inside `make -j check` must not try the parent's
+# jobserver, whose descriptors it does not inherit.
+MK="env -u MAKEFLAGS -u MFLAGS -u MAKELEVEL make --no-print-directory"
+# The installed hda must find its data and plugins by itself.
+IHDA="env -u HDA_DATADIR -u HDA_PLUGIN_PATH $HDA_RUN $PREFIX_DIR/bin/hda"
+
+# ---- make install ------------------------------------------------------------
+expect_status 0 $MK install BUILD="$BUILD" PREFIX="$PREFIX_DIR"
+for f in bin/hda lib/libhda.so lib/pkgconfig/hda.pc lib/hda/plugins/cld.so \
+    share/hda/materials.yaml share/hda/transducers.yaml share/man/man1/hda.1; do
+    check "installed $f" test -s "$PREFIX_DIR/$f"
+done
+for h in core/include/hda/*.h; do
+    check "installed include/hda/$(basename "$h")" cmp -s "$h" "$PREFIX_DIR/include/hda/$(basename "$h")"
+done
+for r in rules/*.yaml; do
+    [ -f "$r" ] && check "installed share/hda/$(basename "$r")" test -s "$PREFIX_DIR/share/hda/$(basename "$r")"
+done
+check "installed hda is executable" test -x "$PREFIX_DIR/bin/hda"
+
+# ---- pkg-config ----------------------------------------------------------------
+PC="env PKG_CONFIG_PATH=$PREFIX_DIR/lib/pkgconfig pkg-config"
+expect_status 0 $PC --cflags hda
+expect_stdout "^-I$PREFIX_DIR/include *\$"
+expect_status 0 $PC --libs hda
+expect_stdout "^-L$PREFIX_DIR/lib -lhda *\$"
+expect_status 0 $PC --variable=plugindir hda
+expect_stdout "^$PREFIX_DIR/lib/hda/plugins\$"
+expect_status 0 $PC --modversion hda
+expect_stdout '^[0-9]+\.[0-9]+\.[0-9]+$'
+
+# ---- the example plugin, built outside the source tree -------------------------
+cp -R docs/examples/fld "$T_TMP/fld"
+expect_status 0 env PKG_CONFIG_PATH="$PREFIX_DIR/lib/pkgconfig" $MK -C "$T_TMP/fld" \
+    CFLAGS="-O2 -Wall -Wextra -Wno-unused-parameter -Werror"
+check "fld.so built" test -s "$T_TMP/fld/fld.so"
+# Without the prefix on pkg-config's path the example says why it cannot build.
+expect_status 2 env -u MAKEFLAGS -u MFLAGS -u MAKELEVEL PKG_CONFIG_PATH="$T_TMP/none" \
+    PKG_CONFIG_LIBDIR="$T_TMP/none" make --no-print-directory -C "$T_TMP/fld" fld.so
+expect_stderr 'pkg-config finds no hda'
+
+# Loaded by --plugin-dir first, then from the prefix's plugin directory.
+expect_status 0 $IHDA --plugin-dir "$T_TMP/fld" plugins
+expect_stdout "^fld +1\.0\.0 +1 +$T_TMP/fld/fld\.so\$"
+expect_status 0 env PKG_CONFIG_PATH="$PREFIX_DIR/lib/pkgconfig" $MK -C "$T_TMP/fld" install
+expect_status 0 $IHDA plugins
+expect_stdout "^cld +[0-9.]+ +1 +$PREFIX_DIR/lib/hda/plugins/cld\.so\$"
+expect_stdout "^fld +1\.0\.0 +1 +$PREFIX_DIR/lib/hda/plugins/fld\.so\$"
+expect_stderr_empty
+
+# ---- a config using method: fld analyzes, with more damping than the bare beam ----
+expect_status 0 $IHDA analyze docs/examples/fld/beam.yaml
+expect_stdout 'free-layer'
+expect_stdout '^  free layer 1 mm on the top face'
+expect_no_stdout 'nan|inf'
+expect_status 0 $IHDA analyze --json docs/examples/fld/beam.yaml
+check "fld raises every mode's loss factor far above the bare beam's 1e-4" python3 -c '
+import json, sys
+d = json.load(open(sys.argv[1]))
+assert len(d["modes"]) == 3
+for m in d["modes"]:
+    lf = m["loss_factor"]
+    assert lf["mse"] > 0.01 and lf["half_power"] > 0.01, lf
+    assert m["energy"]["free-layer"] > 0.02, m["energy"]
+assert d["patches"][0]["method"] == "fld" and d["mass"]["patches_kg"][0] > 0
+' "$OUT"
+
+# Full coverage against Oberst's closed form for a free layer in bending:
+# eta/eta_f = e h (3 + 6h + 4h^2 + 2eh^3 + e^2h^4) /
+#             ((1 + eh)(1 + 4eh + 6eh^2 + 4eh^3 + e^2h^4)),  e = E_f/E_b, h = h_f/h_b.
+sed 's/span: \[0\.0, 0\.5\]/span: [0.0, 1.0]/' docs/examples/fld/beam.yaml >"$T_TMP/full.yaml"
+expect_status 0 $IHDA analyze --json "$T_TMP/full.yaml"
+check "fully covered: MSE loss factor within 0.5 % of Oberst's for modes 1-3" python3 -c '
+import json, sys
+e, h, eta_f, eta_b = 2.0 / 70.0, 0.5, 0.5, 1e-4
+r = e*h*(3 + 6*h + 4*h*h + 2*e*h**3 + e*e*h**4) / ((1 + e*h)*(1 + 4*e*h + 6*e*h*h + 4*e*h**3 + e*e*h**4))
+want = r*eta_f + (1 - r)*eta_b
+for m in json.load(open(sys.argv[1]))["modes"]:
+    got = m["loss_factor"]["mse"]
+    assert abs(got - want) < 5e-3 * want, (m["index"], got, want)
+' "$OUT"
+
+# Bad fld blocks are located input errors, exit 2.
+sed 's/thickness: 1 mm/thickness: -1 mm/' docs/examples/fld/beam.yaml >"$T_TMP/bad.yaml"
+expect_status 2 $IHDA analyze "$T_TMP/bad.yaml"
+expect_stderr "$T_TMP/bad.yaml:[0-9]+:[0-9]+: patches\[0\]\.thickness"
+sed 's/face: top/face: side/' docs/examples/fld/beam.yaml >"$T_TMP/bad.yaml"
+expect_status 2 $IHDA analyze "$T_TMP/bad.yaml"
+expect_stderr "expected top or bottom, got 'side'"
+
+# ---- DESTDIR stages under another root; uninstall removes what install put ------
+expect_status 0 $MK install BUILD="$BUILD" DESTDIR="$T_TMP/stage" PREFIX=/opt/hda
+check "DESTDIR: bin/hda under the staging root" test -x "$T_TMP/stage/opt/hda/bin/hda"
+check "DESTDIR: hda.pc names the final prefix" grep -qx 'prefix=/opt/hda' \
+    "$T_TMP/stage/opt/hda/lib/pkgconfig/hda.pc"
+expect_status 0 $MK uninstall BUILD="$BUILD" DESTDIR="$T_TMP/stage" PREFIX=/opt/hda
+check "uninstall: bin/hda removed" test ! -e "$T_TMP/stage/opt/hda/bin/hda"
+check "uninstall: plugins removed" test ! -e "$T_TMP/stage/opt/hda/lib/hda/plugins/cld.so"
+
+done_testing
