@@ -1,7 +1,8 @@
 # The shipped material library of hda.  Every entry names its source; a config
 # adds or replaces entries under its own `materials:` key (same format, source
 # optional).  Elastic entries: youngs_modulus, density, loss_factor, poisson.
-# Viscoelastic (shear) entries: model constant | master-curve | fractional-zener.
+# Viscoelastic (shear) entries: model constant | master-curve | fractional-zener,
+# and optionally thickness: the layer thicknesses the product comes in (design).
 hda: 1
 materials:
 
@@ -89,6 +90,7 @@ materials:
 
   ISD113:
     model: constant
+    thickness: [0.508 mm]
     shear_modulus: 0.8 MPa
     loss_factor: 1.1
     density: 1000 kg/m^3
@@ -100,6 +102,7 @@ materials:
 
   ISD112:
     model: constant
+    thickness: [0.254 mm]
     shear_modulus: 3 MPa
     loss_factor: 0.98
     density: 1000 kg/m^3
@@ -111,6 +114,7 @@ materials:
 
   C-1002-01:
     model: constant
+    thickness: [0.381 mm]
     shear_modulus: 20 MPa
     loss_factor: 1.9
     density: 1000 kg/m^3
@@ -122,6 +126,7 @@ materials:
 
   C-1002-03:
     model: constant
+    thickness: [0.762 mm]
     shear_modulus: 20 MPa
     loss_factor: 1.9
     density: 1000 kg/m^3

@@ -235,13 +235,13 @@ static int material_parse(hda_node e, const char *name, int need_source, hda_mat
                                                "poisson", "source", NULL};
     static const char *const constant_keys[] = {"model", "density", "source",
                                                 "youngs_modulus", "shear_modulus",
-                                                "loss_factor", NULL};
+                                                "loss_factor", "thickness", NULL};
     static const char *const master_keys[] = {"model", "density", "source",
                                               "youngs_modulus", "frequency",
                                               "storage_modulus", "loss_modulus", "shift",
-                                              "wlf", NULL};
+                                              "wlf", "thickness", NULL};
     static const char *const zener_keys[] = {"model", "density", "source", "youngs_modulus",
-                                             "g0", "g_inf", "alpha", "tau", NULL};
+                                             "g0", "g_inf", "alpha", "tau", "thickness", NULL};
     int rc;
     if ((rc = hda_node_expect_map(e, "a material entry (a mapping)")))
         return rc;
@@ -344,6 +344,11 @@ static int material_parse(hda_node e, const char *name, int need_source, hda_mat
             else
                 m->youngs_modulus = 3 * exp(m->log_g1[m->nf / 2]);
         }
+        /* The layer thicknesses a core comes in (optional). */
+        if ((rc = hda_cfg_numbers(e, "thickness", HDA_DIM_LENGTH, HDA_POSITIVE, m->thickness,
+                                  (int)(sizeof m->thickness / sizeof *m->thickness),
+                                  &m->nthickness)))
+            goto fail;
     }
 
     if ((rc = hda_cfg_number(e, "density", HDA_DIM_DENSITY, HDA_REQUIRED | HDA_POSITIVE,

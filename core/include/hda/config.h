@@ -142,6 +142,10 @@ typedef struct hda_material {
     double wlf_c1, wlf_c2, wlf_tref;
     /* HDA_VE_ZENER */
     double g0, ginf, alpha, tau;
+    /* `thickness:` of a viscoelastic entry: the layer thicknesses (m) the
+     * product comes in, for design proposals; nthickness 0 when not given. */
+    int nthickness;
+    double thickness[8];
 } hda_material;
 
 /* Complex Young's modulus E(1 + i eta) of an elastic material, or complex
