@@ -61,6 +61,7 @@ static const hda_host host = {
     .rule_list_len = hda_rule_list_len,
     .rulebook_kind = hda_rulebook_kind,
     .candidates_add = hda_candidates_add,
+    .library_material = hda_library_material,
 };
 
 /* Returns the process-wide host table; owned by libhda, never freed. */

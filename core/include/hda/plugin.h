@@ -100,6 +100,10 @@ typedef struct hda_host {
     int (*candidates_add)(hda_candidates *list, void *patch, const double span[2], double mass_kg,
                           const char *summary, void (*free_patch)(void *state, void *patch),
                           void *state);
+    /* Added for design proposals (ABI 1, appended): the library's material
+     * called name (a method's default choices have no config node to
+     * resolve), NULL when absent; no error is recorded. */
+    const hda_material *(*library_material)(const hda_library *lib, const char *name);
 } hda_host;
 
 /* A damping method.  Every slot after `summary` may be NULL. */
