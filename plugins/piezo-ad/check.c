@@ -608,17 +608,29 @@ static int full_figures(pz_ctx *c, pz_patch *p, hda_frf_ws *ws, double complex *
     hda_half_power ho;
     res->has_eta_open = !pz_host->loss_half_power(m, 0, c->x_in, c->x_out, lo, hi, &ho);
     res->eta_open = res->has_eta_open ? ho.eta : 0;
-    /* Voltages per mm of tip amplitude in the open-loop target mode
-     * (Table 10), from the mode shape. */
+    /* Open-circuit voltages per mm of tip amplitude in each open-loop mode
+     * (Table 10), from the mode shapes: the sensor, and the actuator patch
+     * read as a sensor. */
     const pz_rom *rom = c->rom;
-    const int q = rom->bend[p->ctrl.mode];
-    const double tip = fabs(rom->pr[q]);
     const hda_modes *md = rom->modes;
-    double ca = 0;
-    for (int k = 0; k < m->ndof; k++)
-        ca += p->C_act[k] * md->phi[(size_t)q * m->ndof + k];
-    res->v_sensor_mm = tip > 0 ? 1e-3 * fabs(res->c_r) / tip : 0;
-    res->v_actuator_mm = tip > 0 ? 1e-3 * fabs(ca) / tip : 0;
+    const int nmodes = m->cfg ? m->cfg->analysis.modes : 4;
+    res->nv = 0;
+    for (int r = 1; r <= rom->nbend && r <= nmodes && r <= PZ_NV; r++) {
+        const int q = rom->bend[r];
+        const double tip = fabs(rom->pr[q]);
+        const double *phi = md->phi + (size_t)q * m->ndof;
+        double cs = 0, ca = 0;
+        for (int k = 0; k < m->ndof; k++) {
+            cs += m->loop[p->loop].C[k] * phi[k];
+            ca += p->C_act[k] * phi[k];
+        }
+        res->v_sen_mode[r - 1] = tip > 0 ? 1e-3 * fabs(cs) / tip : 0;
+        res->v_act_mode[r - 1] = tip > 0 ? 1e-3 * fabs(ca) / tip : 0;
+        res->nv = r;
+    }
+    const int r = p->ctrl.mode;
+    res->v_sensor_mm = r <= res->nv ? res->v_sen_mode[r - 1] : 0;
+    res->v_actuator_mm = r <= res->nv ? res->v_act_mode[r - 1] : 0;
     res->a_max = INFINITY;
     res->v_drive_mm = 0;
     if (!res->has_eta)

@@ -75,6 +75,9 @@ typedef struct pz_pole {
     double f_hz, zeta;
 } pz_pole;
 
+/* Modes whose voltages per mm the report lists. */
+#define PZ_NV 8
+
 typedef struct pz_result {
     int valid;
     double f_open;           /* open-loop frequency of the target mode, Hz */
@@ -93,6 +96,8 @@ typedef struct pz_result {
     double eta_open;
     double a_max;            /* m, tip amplitude where |V_act| = v_max */
     double v_sensor_mm, v_actuator_mm, v_drive_mm; /* V per mm of tip amplitude */
+    int nv;                  /* modes 1..nv in the per-mode voltages */
+    double v_sen_mode[PZ_NV], v_act_mode[PZ_NV];
     /* tuning */
     int tuned, tune_ok;      /* tuned; an admissible setting was found */
     double tune_bound;       /* allowed relative frequency shift */

@@ -58,6 +58,13 @@ static void report_json(const pz_patch *p, FILE *out)
         fprintf(out, ", \"a_max_m\": %.6g", r->a_max);
     fprintf(out, ", \"sensor_v_per_mm\": %.6g, \"actuator_v_per_mm\": %.6g", r->v_sensor_mm,
             r->v_actuator_mm);
+    fputs(", \"sensor_v_per_mm_by_mode\": [", out);
+    for (int k = 0; k < r->nv; k++)
+        fprintf(out, "%s%.6g", k ? ", " : "", r->v_sen_mode[k]);
+    fputs("], \"actuator_v_per_mm_by_mode\": [", out);
+    for (int k = 0; k < r->nv; k++)
+        fprintf(out, "%s%.6g", k ? ", " : "", r->v_act_mode[k]);
+    fputs("]", out);
     if (r->v_drive_mm > 0)
         fprintf(out, ", \"drive_v_per_mm\": %.6g", r->v_drive_mm);
     if (r->amplitude > 0) {
@@ -141,12 +148,15 @@ static void report_text(const pz_patch *p, FILE *out)
                     1e3 * r->amplitude);
         }
     }
-    fprintf(out, "  voltages     per mm of tip amplitude in mode %d: sensor %.3g V, actuator "
-                 "(read as a sensor) %.3g V",
-            c->mode, r->v_sensor_mm, r->v_actuator_mm);
-    if (r->v_drive_mm > 0)
-        fprintf(out, ", actuator drive %.3g V (closed loop)", r->v_drive_mm);
+    fputs("  voltages     open circuit, per mm of tip amplitude (sensor / actuator):", out);
+    for (int k = 0; k < r->nv; k++)
+        fprintf(out, "%s mode %d %.3g / %.3g V", k ? "," : "", k + 1, r->v_sen_mode[k],
+                r->v_act_mode[k]);
     fputc('\n', out);
+    if (r->v_drive_mm > 0)
+        fprintf(out, "               actuator drive %.3g V per mm at the closed-loop peak of mode "
+                     "%d\n",
+                r->v_drive_mm, c->mode);
 }
 
 int pz_report(const pz_patch *p, const hda_model *m, FILE *out, int json)
