@@ -59,17 +59,17 @@ expect_stderr_empty
 # ---- a config using method: fld analyzes, with more damping than the bare beam ----
 expect_status 0 $IHDA analyze docs/examples/fld/beam.yaml
 expect_stdout 'free-layer'
-expect_stdout '^  free layer 1 mm on the top face'
+expect_stdout '^  free layer 0.5 mm on the top face'
 expect_no_stdout 'nan|inf'
 expect_status 0 $IHDA analyze --json docs/examples/fld/beam.yaml
-check "fld raises every mode's loss factor far above the bare beam's 1e-4" python3 -c '
+check "fld raises every mode's loss factor over 50 times the bare beam's 1e-4" python3 -c '
 import json, sys
 d = json.load(open(sys.argv[1]))
 assert len(d["modes"]) == 3
 for m in d["modes"]:
     lf = m["loss_factor"]
-    assert lf["mse"] > 0.01 and lf["half_power"] > 0.01, lf
-    assert m["energy"]["free-layer"] > 0.02, m["energy"]
+    assert lf["mse"] > 0.005 and lf["half_power"] > 0.005, lf
+    assert m["energy"]["free-layer"] > 0.01, m["energy"]
 assert d["patches"][0]["method"] == "fld" and d["mass"]["patches_kg"][0] > 0
 ' "$OUT"
 
@@ -80,7 +80,7 @@ sed 's/span: \[0\.0, 0\.5\]/span: [0.0, 1.0]/' docs/examples/fld/beam.yaml >"$T_
 expect_status 0 $IHDA analyze --json "$T_TMP/full.yaml"
 check "fully covered: MSE loss factor within 0.5 % of Oberst's for modes 1-3" python3 -c '
 import json, sys
-e, h, eta_f, eta_b = 2.0 / 70.0, 0.5, 0.5, 1e-4
+e, h, eta_f, eta_b = 2.0 / 70.0, 0.25, 0.5, 1e-4
 r = e*h*(3 + 6*h + 4*h*h + 2*e*h**3 + e*e*h**4) / ((1 + e*h)*(1 + 4*e*h + 6*e*h*h + 4*e*h**3 + e*e*h**4))
 want = r*eta_f + (1 - r)*eta_b
 for m in json.load(open(sys.argv[1]))["modes"]:
@@ -89,7 +89,7 @@ for m in json.load(open(sys.argv[1]))["modes"]:
 ' "$OUT"
 
 # Bad fld blocks are located input errors, exit 2.
-sed 's/thickness: 1 mm/thickness: -1 mm/' docs/examples/fld/beam.yaml >"$T_TMP/bad.yaml"
+sed 's/thickness: 0.5 mm/thickness: -0.5 mm/' docs/examples/fld/beam.yaml >"$T_TMP/bad.yaml"
 expect_status 2 $IHDA analyze "$T_TMP/bad.yaml"
 expect_stderr "$T_TMP/bad.yaml:[0-9]+:[0-9]+: patches\[0\]\.thickness"
 sed 's/face: top/face: side/' docs/examples/fld/beam.yaml >"$T_TMP/bad.yaml"

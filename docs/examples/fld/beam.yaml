@@ -25,5 +25,5 @@ patches:
   - method: fld
     span: [0.0, 0.5]
     material: damping-polymer
-    thickness: 1 mm
+    thickness: 0.5 mm
     face: top

@@ -80,7 +80,9 @@ static void fld_fini(void *state) { free(state); }
  * key and becomes exit status 2. */
 static int fld_patch_parse(void *state, const hda_config *cfg, hda_node node, void **out)
 {
-    static const char *const keys[] = {"method", "span", "material", "thickness", "face", NULL};
+    /* method, span and target are the core's; the plugin must still allow them. */
+    static const char *const keys[] = {"method", "span", "target", "material", "thickness",
+                                       "face", NULL};
     const hda_host *h = ((fld_state *)state)->host;
     *out = NULL;
     int rc = h->node_check_keys(node, keys);
@@ -238,6 +240,21 @@ static int fld_patch_report(void *state, hda_patch *patch, const hda_model *m, F
     return HDA_OK;
 }
 
+/* The thickness the layer adds to its face (m), for the thin-layer rule. */
+static double fld_patch_thickness(void *state, void *patch)
+{
+    return ((const fld_patch *)patch)->thickness;
+}
+
+/* One line for design and verify reports. */
+static int fld_patch_describe(void *state, void *patch, char *buf, size_t len)
+{
+    const fld_patch *p = patch;
+    snprintf(buf, len, "free layer %.4g mm %s, %s face", p->thickness * 1e3, p->mat->name,
+             p->face > 0 ? "top" : "bottom");
+    return HDA_OK;
+}
+
 /* ---- The table the host loads ------------------------------------------ */
 
 static const hda_method fld_method = {
@@ -254,6 +271,8 @@ static const hda_method fld_method = {
     .patch_assemble = fld_patch_assemble,
     .patch_write = fld_patch_write,
     .patch_report = fld_patch_report,
+    .patch_thickness = fld_patch_thickness,
+    .patch_describe = fld_patch_describe,
 };
 
 /* The one exported symbol (plugin.h declares it). */
