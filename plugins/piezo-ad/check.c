@@ -219,36 +219,41 @@ static int dyn_stable(const pz_ctx *c)
 
 /* First gain of controller i at which the closed loop is unstable, static
  * or dynamic (amplifier lag and delay can make it flutter first), with the
- * other loops as set.  *g_max is 0 when the loop is unstable even with this
+ * other loops as set, searched upwards from its gain when that is stable,
+ * from zero when not.  *g_max is 0 when the loop is unstable even with this
  * controller off (another loop's doing), INFINITY when no limit exists. */
 static int gain_limit(pz_ctx *c, int i, double *g_static, double *g_max)
 {
     pz_ctrl *ct = (pz_ctrl *)c->ctrl[i];
     const double g0 = ct->g;
     const double gs = *g_static = static_limit(c, i);
-    int rc = HDA_OK, s;
-    ct->g = 0;
-    s = gs > 0 ? dyn_stable(c) : 0;
-    if (s <= 0) {
-        *g_max = 0;
+    int s = g0 < gs ? dyn_stable(c) : 0;
+    double lo, hi;
+    if (s < 0)
         goto done;
+    if (s) {
+        lo = g0;
+    } else {
+        ct->g = 0;
+        s = gs > 0 ? dyn_stable(c) : 0;
+        if (s <= 0) {
+            *g_max = 0;
+            goto done;
+        }
+        lo = 0;
     }
-    double lo = 0, hi = isfinite(gs) ? gs : fmax(1e4 * g0, 1e4);
-    /* Just below the static limit: stable there means the static limit is
-     * the limit. */
-    ct->g = isfinite(gs) ? hi * (1 - 1e-9) : hi;
-    if ((s = dyn_stable(c)) != 0) {
-        *g_max = isfinite(gs) ? gs : INFINITY;
-        goto done;
-    }
-    if (g0 > 0 && g0 < hi) {
-        ct->g = g0;
+    hi = isfinite(gs) ? gs : fmax(1e4 * g0, 1e4);
+    if (s && lo == g0) {
+        /* Stable just below the static limit: that is the limit. */
+        ct->g = isfinite(gs) ? hi * (1 - 1e-9) : hi;
         if ((s = dyn_stable(c)) < 0)
             goto done;
-        if (s)
-            lo = g0;
-        else
-            hi = g0;
+        if (s) {
+            *g_max = isfinite(gs) ? gs : INFINITY;
+            goto done;
+        }
+    } else {
+        hi = g0;
     }
     for (int it = 0; it < 60 && hi - lo > 1e-7 * hi; it++) {
         ct->g = 0.5 * (lo + hi);
@@ -261,10 +266,8 @@ static int gain_limit(pz_ctx *c, int i, double *g_static, double *g_max)
     }
     *g_max = 0.5 * (lo + hi);
 done:
-    if (s < 0)
-        rc = -s;
     ct->g = g0;
-    return rc;
+    return s < 0 ? -s : HDA_OK;
 }
 
 /* Closed-loop poles of the current settings: *stable (1/0), and up to two
@@ -561,6 +564,7 @@ static int saturate(pz_ctx *c, pz_patch *p)
     int rc = a_max_rom(c, p, i, &a);
     if (rc || a >= A)
         return rc;
+    p->res.a_max_unsaturated = a;
     const double g0 = p->ctrl.g;
     double lo = log(1e-4 * g0), hi = log(g0);
     for (int it = 0; it < 40; it++) {

@@ -196,8 +196,9 @@ static int parse_amplifier(hda_node node, pz_patch *p)
 
 int pz_patch_parse(const hda_config *cfg, hda_node node, pz_patch **out)
 {
-    static const char *const keys[] = {"method", "span", "transducer", "actuator", "sensor",
-                                       "glue", "controller", "amplifier", NULL};
+    /* method, span and target belong to the core. */
+    static const char *const keys[] = {"method", "span", "target", "transducer", "actuator",
+                                       "sensor", "glue", "controller", "amplifier", NULL};
     const hda_host *h = pz_host;
     *out = NULL;
     pz_patch *p = calloc(1, sizeof *p);

@@ -107,6 +107,7 @@ typedef struct pz_result {
     int saturated;
     double amplitude;        /* design amplitude of the target, m */
     double g_unsaturated, eta_unsaturated;
+    double a_max_unsaturated; /* a_max at the gain before it was lowered */
 } pz_result;
 
 /* Default bound on the relative shift of the target's closed-loop poles and
@@ -287,5 +288,38 @@ PZ_API int pz_tune(pz_ctx *c, pz_patch *p);
 PZ_API int pz_retune(pz_ctx *c);
 /* Writes the report block (text, or JSON members without braces). */
 PZ_API int pz_report(const pz_patch *p, const hda_model *m, FILE *out, int json);
+
+/* ---- Design (`hda design`) ------------------------------------------------ */
+
+#define PZ_MAX_TRANSDUCERS 8
+
+/* The plugin's state: what design.methods.piezo-ad said. */
+typedef struct pz_state {
+    int parsed;
+    hda_node node;                       /* the design block, for messages */
+    int ntr;
+    char tr[PZ_MAX_TRANSDUCERS][64];     /* transducers to propose */
+    pz_amp amp;                          /* v_max 0: the transducer's */
+    double shift_bound;
+    double budget_kg;                    /* mass of the first transducer */
+} pz_state;
+
+PZ_API int pz_state_new(pz_state **out);
+PZ_API void pz_state_free(pz_state *s);
+/* Parses design.methods.piezo-ad (an absent node gives the defaults:
+ * P-876.A12 through an ideal amplifier at its own v_max). */
+PZ_API int pz_design_parse(pz_state *s, const hda_config *cfg, hda_node node);
+/* Mass of one transducer of the design (§3.3: the sensor is not counted). */
+PZ_API double pz_budget_mass(pz_state *s, const hda_config *cfg);
+/* Appends candidate patches for target t within the ad-peak-coverage rule. */
+PZ_API int pz_propose(pz_state *s, const hda_rule_ctx *ctx, const hda_design_target *t,
+                      hda_candidates *out);
+extern PZ_API const hda_rule_kind pz_rule_kinds[];
+/* Re-tunes the patch's controller on the combined layout m. */
+PZ_API int pz_patch_retune(hda_patch *pt, const hda_model *m);
+PZ_API double pz_patch_thickness(const pz_patch *p);
+PZ_API int pz_patch_describe(const pz_patch *p, char *buf, size_t len);
+/* Tip amplitude at which the patch saturates (m), 0 when it never does. */
+PZ_API double pz_patch_a_max(const pz_patch *p);
 
 #endif

@@ -16,11 +16,13 @@ static int pz_init(const hda_host *host, void **state)
         host->size < offsetof(hda_host, mode_at_own_frequency) + sizeof host->mode_at_own_frequency)
         return HDA_EPLUGIN;
     pz_host = host;
-    *state = NULL;
-    return HDA_OK;
+    pz_state *s;
+    int rc = pz_state_new(&s);
+    *state = rc ? NULL : s;
+    return rc;
 }
 
-static void pz_fini(void *state) { (void)state; }
+static void pz_fini(void *state) { pz_state_free(state); }
 
 static int pz_parse(void *state, const hda_config *cfg, hda_node node, void **patch)
 {
@@ -178,6 +180,38 @@ static int pz_report_slot(void *state, hda_patch *pt, const hda_model *m, FILE *
     return pz_report(p, m, out, json);
 }
 
+/* ---- Design slots (design.c) -------------------------------------------- */
+
+static int pz_design_parse_slot(void *state, const hda_config *cfg, hda_node node)
+{
+    return pz_design_parse(state, cfg, node);
+}
+
+static double pz_budget_slot(void *state, const hda_config *cfg)
+{
+    return pz_budget_mass(state, cfg);
+}
+
+static int pz_propose_slot(void *state, const hda_rule_ctx *ctx, const hda_design_target *t,
+                           hda_candidates *out)
+{
+    return pz_propose(state, ctx, t, out);
+}
+
+static int pz_retune_slot(void *state, hda_patch *pt, const hda_model *m)
+{
+    return pz_patch_retune(pt, m);
+}
+
+static double pz_thickness_slot(void *state, void *patch) { return pz_patch_thickness(patch); }
+
+static int pz_describe_slot(void *state, void *patch, char *buf, size_t len)
+{
+    return pz_patch_describe(patch, buf, len);
+}
+
+static double pz_a_max_slot(void *state, void *patch) { return pz_patch_a_max(patch); }
+
 static const hda_method method = {
     .abi = HDA_ABI_VERSION,
     .size = sizeof(hda_method),
@@ -194,6 +228,15 @@ static const hda_method method = {
     .patch_write = pz_write,
     .patch_check = pz_check,
     .patch_report = pz_report_slot,
+    .flags = HDA_METHOD_ACTIVE,
+    .design_parse = pz_design_parse_slot,
+    .budget_mass = pz_budget_slot,
+    .propose = pz_propose_slot,
+    .rule_kinds = pz_rule_kinds,
+    .patch_retune = pz_retune_slot,
+    .patch_thickness = pz_thickness_slot,
+    .patch_describe = pz_describe_slot,
+    .patch_a_max = pz_a_max_slot,
 };
 
 __attribute__((visibility("default"))) const hda_method *hda_plugin_entry(void);

@@ -106,17 +106,19 @@ static void report_text(const pz_patch *p, FILE *out)
         fprintf(out, ", delay %.3g ms", 1e3 * c->amp.delay);
     fprintf(out, ", v_max %.4g V\n", c->amp.v_max);
     fprintf(out, "  stability    %s", p->status ? "UNSTABLE" : r->others_unstable ? "unstable "
-            "through another patch's loop" : "stable");
-    if (r->others_unstable)
-        fputs(" (stable with that loop off)", out);
-    else if (isfinite(r->gain_max))
-        fprintf(out, ", gain margin %.3g (unstable from g = %.4g", r->margin, r->gain_max);
-    else
-        fputs(", no gain limit found", out);
-    if (isfinite(r->gain_static_max))
-        fprintf(out, "%sstatic limit g = %.4g", isfinite(r->gain_max) ? "; " : " (",
-                r->gain_static_max);
-    fputs(isfinite(r->gain_max) || isfinite(r->gain_static_max) ? ")\n" : "\n", out);
+            "through another patch's loop (stable with that loop off)" : "stable");
+    if (!r->others_unstable) {
+        if (isfinite(r->gain_max))
+            fprintf(out, ", gain margin %.3g (unstable from g = %.4g", r->margin, r->gain_max);
+        else
+            fputs(", no gain limit found", out);
+        if (isfinite(r->gain_static_max))
+            fprintf(out, "%sstatic limit g = %.4g", isfinite(r->gain_max) ? "; " : " (",
+                    r->gain_static_max);
+        if (isfinite(r->gain_max) || isfinite(r->gain_static_max))
+            fputc(')', out);
+    }
+    fputc('\n', out);
     if (r->npole) {
         fputs("  poles        closed loop", out);
         for (int k = 0; k < r->npole; k++)

@@ -15,6 +15,7 @@
 #include "../../plugins/piezo-ad/check.c"
 #include "../../plugins/piezo-ad/control.c"
 #include "../../plugins/piezo-ad/dense.c"
+#include "../../plugins/piezo-ad/design.c"
 #include "../../plugins/piezo-ad/element.c"
 #include "../../plugins/piezo-ad/parse.c"
 #include "../../plugins/piezo-ad/report.c"
@@ -928,6 +929,104 @@ static void test_report(void)
     done(m, cfg);
 }
 
+/* ---- Design slots -------------------------------------------------------- */
+
+static void test_design(void)
+{
+    hda_config *cfg;
+    char *y = ad_yaml(table8_mode1, amp_2k, NULL);
+    hda_model *m = checked(y, &cfg);
+    pz_state st;
+    const hda_node none = {NULL, 0, ""};
+    CU_ASSERT_EQUAL_FATAL(pz_design_parse(&st, cfg, none), HDA_OK);
+    CU_ASSERT_EQUAL(st.ntr, 1);
+    CU_ASSERT_STRING_EQUAL(st.tr[0], "P-876.A12");
+    /* One transducer: the 50 x 30 x 0.2 mm ceramic and two 61 x 35 x 0.15 mm
+     * covers, 2.340 g + 0.909 g. */
+    UNIT_REL(pz_budget_mass(&st, cfg), 7800 * 0.05 * 0.03 * 0.2e-3 + 2 * 1420 * 0.061 * 0.035 * 0.15e-3,
+             1e-12);
+    /* Mode 1 of a cantilever has no peak: 10-20 % of the beam from within
+     * the first 10 %. */
+    hda_design_target t1 = {0}, t2 = {0};
+    t1.mode = 1;
+    t1.f_hz = 20;
+    t2.mode = 2;
+    t2.f_hz = 125;
+    t2.has_peak = 1;
+    t2.lobe[0] = 0.217;
+    t2.lobe[1] = 1.0;
+    t2.peak_max = 0.533;
+    hda_rule_ctx ctx = {0};
+    ctx.cfg = cfg;
+    hda_candidates list = {0};
+    CU_ASSERT_EQUAL_FATAL(pz_propose(&st, &ctx, &t1, &list), HDA_OK);
+    CU_ASSERT_EQUAL(list.n, 3);
+    for (int k = 0; k < list.n; k++) {
+        const double *sp = list.c[k].span;
+        UNIT_REL(sp[1] - sp[0], 0.2, 1e-12);
+        CU_ASSERT(sp[0] >= 0 && sp[0] <= 0.1 + 1e-12);
+        const pz_patch *p = list.c[k].patch;
+        CU_ASSERT(p->tune && p->ctrl.mode == 1);
+        pz_patch_free(list.c[k].patch);
+    }
+    list.n = 0;
+    /* Mode 2's lobe 0.217-1: the 61 mm transducer covers 27 % of it, inside
+     * 20-40 %, centred on the maximum and shifted by +-15 % of its length. */
+    CU_ASSERT_EQUAL_FATAL(pz_propose(&st, &ctx, &t2, &list), HDA_OK);
+    CU_ASSERT_EQUAL(list.n, 3);
+    const double len = 0.061 / 0.2868;
+    for (int k = 0; k < list.n; k++) {
+        const double *sp = list.c[k].span;
+        UNIT_REL(sp[1] - sp[0], len, 1e-9);
+        const double c = 0.5 * (sp[0] + sp[1]);
+        CU_ASSERT(fabs(c - 0.533) < 0.15 * len + 1e-9);
+        pz_patch_free(list.c[k].patch);
+    }
+    free(list.c);
+    /* The coverage rule on the checked model: 0.06-0.26 for mode 1 passes,
+     * and fails once the patch starts beyond 10 % of the beam. */
+    int target = 0;
+    ctx.layout = m;
+    ctx.ntarget = 1;
+    ctx.target = &t1;
+    ctx.patch_target = &target;
+    hda_rule_result res;
+    CU_ASSERT_EQUAL(pz_rule_kinds[0].check(&st, &ctx, NULL, 0, &res), HDA_OK);
+    CU_ASSERT_EQUAL(res.status, HDA_RULE_PASS);
+    m->patch[0].span[0] += 0.1;
+    m->patch[0].span[1] += 0.1;
+    CU_ASSERT_EQUAL(pz_rule_kinds[0].check(&st, &ctx, NULL, 0, &res), HDA_OK);
+    CU_ASSERT_EQUAL(res.status, HDA_RULE_FAIL);
+    m->patch[0].span[0] -= 0.1;
+    m->patch[0].span[1] -= 0.1;
+    /* Thickness, description, saturation amplitude. */
+    pz_patch *p = m->patch[0].state;
+    UNIT_REL(piezo->patch_thickness(m->patch[0].method_state, p), 0.5e-3, 1e-12);
+    char buf[200];
+    CU_ASSERT_EQUAL(piezo->patch_describe(m->patch[0].method_state, p, buf, sizeof buf), HDA_OK);
+    CU_ASSERT(strstr(buf, "P-876.A12") && strstr(buf, "mode 1"));
+    UNIT_REL(piezo->patch_a_max(m->patch[0].method_state, p), p->res.a_max, 1e-12);
+    CU_ASSERT(piezo->flags & HDA_METHOD_ACTIVE);
+    /* Re-tuning a hand-set controller on the layout tunes it from there. */
+    CU_ASSERT(!p->res.tuned);
+    CU_ASSERT_EQUAL(piezo->patch_retune(m->patch[0].method_state, &m->patch[0], m), HDA_OK);
+    CU_ASSERT(p->res.tuned && p->res.tune_ok);
+    CU_ASSERT(p->res.eta > 0.1);
+    /* A bad design block. */
+    char *bad = ad_yaml(table8_mode1, amp_2k,
+                        "design:\n  methods:\n    piezo-ad: {transducers: [P-000], amplifier: {}}\n");
+    hda_config *c2;
+    CU_ASSERT_EQUAL_FATAL(hda_config_load_string(bad, "x.yaml", unit_datadir(), &c2), HDA_OK);
+    CU_ASSERT_EQUAL(pz_design_parse(&st, c2, hda_node_get(c2->design.methods, "piezo-ad")),
+                    HDA_EINPUT);
+    CU_ASSERT(strstr(hda_errmsg(), "unknown transducer 'P-000'") != NULL);
+    CU_ASSERT(strstr(hda_errmsg(), "x.yaml:19:") != NULL);
+    hda_config_free(c2);
+    free(bad);
+    free(y);
+    done(m, cfg);
+}
+
 static const unit_test tests[] = {
     {"PPF on one mode: poles and stability (THEORY 10)", test_ppf_one_mode},
     {"amplifier lag and delay lower the limit", test_ppf_amplifier_delay},
@@ -945,6 +1044,7 @@ static const unit_test tests[] = {
     {"an unstable gain is reported", test_unstable},
     {"bad controller, amplifier and transducer blocks", test_bad_blocks},
     {"report and layout", test_report},
+    {"design: budget, proposals, coverage rule, re-tuning", test_design},
     {NULL, NULL}};
 
 int main(void)

@@ -1,0 +1,303 @@
+/* What `hda design` asks of the piezo-ad method: its design block, the mass
+ * budget a transducer stands for (§3.3), rule-bounded candidate patches for a
+ * target (§3.1.2: 20-40 % of the strain-energy peak, or 10-20 % of the beam
+ * from near the root), the AD coverage rule, re-tuning on the combined
+ * layout, and the patch's thickness, description and saturation amplitude. */
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+#include "piezo.h"
+
+void pz_state_free(pz_state *s) { free(s); }
+
+int pz_state_new(pz_state **out)
+{
+    *out = calloc(1, sizeof **out);
+    return *out ? HDA_OK : pz_host->error(HDA_ENOMEM, "out of memory for the piezo-ad state");
+}
+
+/* Mass of one transducer as built: the ceramic and its two covers at their
+ * own sizes (the sensor is not counted, §3.3). */
+static double transducer_mass(const pz_transducer *tr)
+{
+    return tr->density * tr->c_length * tr->c_width * tr->c_thickness +
+           2 * tr->cover_density * tr->length * tr->width * tr->cover_thickness;
+}
+
+/* Reads library transducer name into tr; node locates messages. */
+static int transducer_by_name(const hda_config *cfg, hda_node at, const char *name,
+                              pz_transducer *tr)
+{
+    hda_node e = pz_host->library_transducer(cfg ? cfg->lib : NULL, name);
+    if (pz_host->node_kind(e) == HDA_NODE_NONE)
+        return pz_host->node_error(at, "unknown transducer '%s'; known: %s", name,
+                                   pz_host->library_transducer_names(cfg ? cfg->lib : NULL));
+    return pz_transducer_read(e, name, tr);
+}
+
+int pz_design_parse(pz_state *s, const hda_config *cfg, hda_node node)
+{
+    static const char *const keys[] = {"transducers", "amplifier", "max_shift", NULL};
+    static const char *const akeys[] = {"gain", "bandwidth", "order", "v_max", "delay", NULL};
+    const hda_host *h = pz_host;
+    memset(s, 0, sizeof *s);
+    s->node = node;
+    s->amp = (pz_amp){1, 0, 1, 0, 0};
+    s->shift_bound = PZ_SHIFT_BOUND;
+    int rc;
+    if (h->node_kind(node) == HDA_NODE_NONE) {
+        snprintf(s->tr[0], sizeof s->tr[0], "P-876.A12");
+        s->ntr = 1;
+    } else {
+        if ((rc = h->node_check_keys(node, keys)) ||
+            (rc = h->cfg_number(node, "max_shift", HDA_DIM_NONE, HDA_POSITIVE, &s->shift_bound)))
+            return rc;
+        if (s->shift_bound >= 1)
+            return h->node_error(h->node_get(node, "max_shift"), "max_shift is a fraction of the "
+                                                                 "target frequency, below 1");
+        hda_node t = h->node_get(node, "transducers");
+        const int n = h->node_kind(t) == HDA_NODE_SEQ ? h->node_len(t) : 0;
+        if (h->node_kind(t) == HDA_NODE_SCALAR) {
+            snprintf(s->tr[0], sizeof s->tr[0], "%s", h->node_scalar(t));
+            s->ntr = 1;
+        } else if (h->node_kind(t) == HDA_NODE_NONE) {
+            snprintf(s->tr[0], sizeof s->tr[0], "P-876.A12");
+            s->ntr = 1;
+        } else if (n < 1 || n > PZ_MAX_TRANSDUCERS) {
+            return h->node_error(t, "expected 1 to %d transducer names", PZ_MAX_TRANSDUCERS);
+        }
+        for (int k = 0; k < n; k++) {
+            const char *name = h->node_scalar(h->node_at(t, k));
+            if (!name)
+                return h->node_error(h->node_at(t, k), "expected a transducer name");
+            snprintf(s->tr[k], sizeof s->tr[k], "%s", name);
+            s->ntr = k + 1;
+        }
+        hda_node a = h->node_get(node, "amplifier");
+        long order = 1;
+        if (h->node_kind(a) != HDA_NODE_NONE &&
+            ((rc = h->node_check_keys(a, akeys)) ||
+             (rc = h->cfg_number(a, "gain", HDA_DIM_NONE, HDA_POSITIVE, &s->amp.gain)) ||
+             (rc = h->cfg_number(a, "bandwidth", HDA_DIM_FREQUENCY, HDA_POSITIVE,
+                                 &s->amp.bandwidth)) ||
+             (rc = h->cfg_int(a, "order", HDA_POSITIVE, &order)) ||
+             (rc = h->cfg_number(a, "v_max", HDA_DIM_VOLTAGE, HDA_POSITIVE, &s->amp.v_max)) ||
+             (rc = h->cfg_number(a, "delay", HDA_DIM_TIME, HDA_NONNEG, &s->amp.delay))))
+            return rc;
+        if (order > 8)
+            return h->node_error(h->node_get(a, "order"), "a low-pass order of %ld is not an "
+                                                          "amplifier model (expected 1 to 8)", order);
+        s->amp.order = (int)order;
+    }
+    /* Every named transducer must read, now rather than per candidate. */
+    for (int k = 0; k < s->ntr; k++) {
+        pz_transducer tr;
+        hda_node at = h->node_kind(node) == HDA_NODE_NONE ? node : h->node_get(node, "transducers");
+        if ((rc = transducer_by_name(cfg, at, s->tr[k], &tr)))
+            return rc;
+        if (k == 0)
+            s->budget_kg = transducer_mass(&tr);
+    }
+    s->parsed = 1;
+    return HDA_OK;
+}
+
+double pz_budget_mass(pz_state *s, const hda_config *cfg)
+{
+    if (!s->parsed && pz_design_parse(s, cfg, (hda_node){NULL, 0, ""}))
+        return 0;
+    return s->budget_kg;
+}
+
+/* A candidate patch for target mode r on transducer tr: tuned PPF through
+ * the design block's amplifier, actuator on top, sensor below. */
+static pz_patch *candidate(const pz_state *s, const pz_transducer *tr, int r)
+{
+    pz_patch *p = calloc(1, sizeof *p);
+    if (!p)
+        return NULL;
+    p->node = s->node;
+    p->tr = *tr;
+    p->act_face = 1;
+    p->sen_face = -1;
+    p->glue = tr->glue;
+    p->loop = -1;
+    p->tune = 1;
+    p->shift_bound = s->shift_bound;
+    p->ctrl.mode = r;
+    p->ctrl.polarity = -1;
+    p->ctrl.amp = s->amp;
+    if (!(p->ctrl.amp.v_max > 0))
+        p->ctrl.amp.v_max = tr->v_max;
+    p->given = p->ctrl;
+    return p;
+}
+
+static void free_candidate(void *state, void *patch) { pz_patch_free(patch); }
+
+/* A number of the rule's params, or dflt. */
+static double param(const hda_rule *r, const char *key, double dflt)
+{
+    return r ? pz_host->rule_number(r, key, dflt) : dflt;
+}
+
+/* The target's peak as the rule reads it: the whole lobe, or its central
+ * energy part when params.peak is "energy". */
+static void rule_peak(const hda_rule *r, const hda_design_target *t, double span[2])
+{
+    const char *def = r ? pz_host->node_scalar(pz_host->node_get(r->params, "peak")) : NULL;
+    const int energy = def && !strcmp(def, "energy");
+    span[0] = energy ? t->energy_span[0] : t->lobe[0];
+    span[1] = energy ? t->energy_span[1] : t->lobe[1];
+}
+
+int pz_propose(pz_state *s, const hda_rule_ctx *ctx, const hda_design_target *t,
+               hda_candidates *out)
+{
+    const hda_config *cfg = ctx->cfg;
+    int rc;
+    if (!s->parsed && (rc = pz_design_parse(s, cfg, (hda_node){NULL, 0, ""})))
+        return rc;
+    const hda_rule *rule = ctx->rules ? pz_host->rulebook_kind(ctx->rules, "ad-peak-coverage") : NULL;
+    const double L = cfg->beam.length;
+    double shifts[8] = {0, -0.15, 0.15};
+    int nshift = 3;
+    if (rule && pz_host->rule_list_len(rule, "shifts") > 0) {
+        nshift = pz_host->rule_list_len(rule, "shifts");
+        nshift = nshift > 8 ? 8 : nshift;
+        for (int k = 0; k < nshift; k++)
+            shifts[k] = pz_host->rule_list_number(rule, "shifts", k, 0);
+    }
+    for (int k = 0; k < s->ntr; k++) {
+        pz_transducer tr;
+        if ((rc = transducer_by_name(cfg, s->node, s->tr[k], &tr)))
+            return rc;
+        /* A transducer's patch is as long as the transducer; the rule's
+         * coverage bounds it where the two disagree. */
+        double len = tr.length / L, peak[2] = {0, 0};
+        if (t->has_peak) {
+            rule_peak(rule, t, peak);
+            const double lp = peak[1] - peak[0];
+            len = fmin(fmax(len, param(rule, "peak_min", 0.2) * lp), param(rule, "peak_max", 0.4) * lp);
+        } else {
+            len = fmin(fmax(len, param(rule, "beam_min", 0.1)), param(rule, "beam_max", 0.2));
+        }
+        len = fmin(len, 1.0);
+        const double kg = 2 * L * len *
+                          (tr.density * tr.c_width * tr.c_thickness +
+                           2 * tr.cover_density * tr.width * tr.cover_thickness);
+        for (int q = 0; q < nshift; q++) {
+            double span[2];
+            if (t->has_peak) {
+                /* Centred on the peak's maximum, shifted by a fraction of
+                 * the patch length. */
+                const double c = t->peak_max + shifts[q] * len;
+                span[0] = c - 0.5 * len;
+                span[1] = c + 0.5 * len;
+            } else {
+                /* From near the root: starts spread over [0, root_max]. */
+                const double root = param(rule, "root_max", 0.1);
+                const double start = root * fmin(fmax(0.6 + 2.7 * shifts[q], 0.0), 1.0);
+                span[0] = start;
+                span[1] = start + len;
+            }
+            if (span[0] < 0) {
+                span[1] -= span[0];
+                span[0] = 0;
+            }
+            if (span[1] > 1) {
+                span[0] -= span[1] - 1;
+                span[1] = 1;
+            }
+            span[0] = fmax(span[0], 0);
+            int dup = 0;
+            for (int i = 0; i < out->n; i++)
+                dup |= fabs(out->c[i].span[0] - span[0]) < 1e-6 &&
+                       fabs(out->c[i].span[1] - span[1]) < 1e-6;
+            if (dup)
+                continue;
+            pz_patch *p = candidate(s, &tr, t->mode);
+            if (!p)
+                return pz_host->error(HDA_ENOMEM, "out of memory proposing piezo-ad patches");
+            char sum[200];
+            snprintf(sum, sizeof sum, "%s at x/L %.3f-%.3f, PPF on mode %d (tuned)", tr.name,
+                     span[0], span[1], t->mode);
+            if ((rc = pz_host->candidates_add(out, p, span, kg, sum, free_candidate, s)))
+                return rc;
+        }
+    }
+    return HDA_OK;
+}
+
+/* ad-peak-coverage (§3.1.2): the patch covers 20-40 % of its target's peak,
+ * or, for a mode without a peak, 10-20 % of the beam starting near the root. */
+static int k_coverage(void *state, const hda_rule_ctx *ctx, const hda_rule *rule, int patch,
+                      hda_rule_result *out)
+{
+    const hda_patch *pt = &ctx->layout->patch[patch];
+    const int t = ctx->patch_target ? ctx->patch_target[patch] : -1;
+    const double *sp = pt->span, len = sp[1] - sp[0];
+    if (t < 0 || t >= ctx->ntarget) {
+        out->status = HDA_RULE_NA;
+        snprintf(out->message, sizeof out->message, "patch %d serves no design target",
+                 patch + 1);
+        return HDA_OK;
+    }
+    const hda_design_target *tg = &ctx->target[t];
+    if (tg->has_peak) {
+        double peak[2];
+        rule_peak(rule, tg, peak);
+        const double lp = peak[1] - peak[0];
+        const double cover = lp > 0 ? fmax(0, fmin(sp[1], peak[1]) - fmax(sp[0], peak[0])) / lp : 0;
+        const double lo = param(rule, "peak_min", 0.2), hi = param(rule, "peak_max", 0.4);
+        const int ok = cover >= lo * (1 - 1e-9) && cover <= hi * (1 + 1e-9);
+        out->status = ok ? HDA_RULE_PASS : HDA_RULE_FAIL;
+        snprintf(out->message, sizeof out->message,
+                 "mode %d: x/L %.3f-%.3f covers %.0f %% of its peak %.3f-%.3f (want %.0f-%.0f %%)",
+                 tg->mode, sp[0], sp[1], 100 * cover, peak[0], peak[1], 100 * lo, 100 * hi);
+    } else {
+        const double lo = param(rule, "beam_min", 0.1), hi = param(rule, "beam_max", 0.2);
+        const double root = param(rule, "root_max", 0.1);
+        const int ok = len >= lo * (1 - 1e-9) && len <= hi * (1 + 1e-9) && sp[0] <= root + 1e-9;
+        out->status = ok ? HDA_RULE_PASS : HDA_RULE_FAIL;
+        snprintf(out->message, sizeof out->message,
+                 "mode %d has no strain-energy peak: x/L %.3f-%.3f covers %.0f %% of the beam "
+                 "from %.3f (want %.0f-%.0f %% from at most %.2f)",
+                 tg->mode, sp[0], sp[1], 100 * len, sp[0], 100 * lo, 100 * hi, root);
+    }
+    return HDA_OK;
+}
+
+const hda_rule_kind pz_rule_kinds[] = {{"ad-peak-coverage", 1, k_coverage}, {NULL, 0, NULL}};
+
+int pz_patch_retune(hda_patch *pt, const hda_model *m)
+{
+    pz_patch *p = pt->state;
+    /* Checking a model tunes every tuned controller on it, highest target
+     * first; a controller given by hand is tuned from its own settings. */
+    if (p->prepared == m && p->tune)
+        return p->status;
+    p->tune = 1;
+    int rc = pz_prepare(m, pt->method);
+    return rc ? rc : p->status;
+}
+
+double pz_patch_thickness(const pz_patch *p) { return p->glue + p->tr.thickness; }
+
+int pz_patch_describe(const pz_patch *p, char *buf, size_t len)
+{
+    const pz_ctrl *c = &p->ctrl;
+    snprintf(buf, len, "%s (actuator %s, sensor %s), PPF on mode %d: cut-off %.4g Hz, gain %.3g, "
+                       "damping %.2f%s",
+             p->tr.name, p->act_face > 0 ? "top" : "bottom", p->sen_face > 0 ? "top" : "bottom",
+             c->mode, c->wc / (2 * M_PI), c->g, c->zeta, p->res.saturated ? " (saturation)" : "");
+    return HDA_OK;
+}
+
+double pz_patch_a_max(const pz_patch *p)
+{
+    /* Where the gain was lowered, the amplitude at which the tuned gain
+     * saturates: that is what made it drop. */
+    const double a = p->res.saturated ? p->res.a_max_unsaturated : p->res.a_max;
+    return isfinite(a) && a > 0 ? a : 0;
+}
