@@ -609,8 +609,10 @@ static int full_figures(pz_ctx *c, pz_patch *p, hda_frf_ws *ws, double complex *
         res->eta = hp.eta;
         res->f_peak = hp.f_peak;
     }
-    hda_half_power ho;
-    res->has_eta_open = !pz_host->loss_half_power(m, 0, c->x_in, c->x_out, lo, hi, &ho);
+    /* The open-loop figure is for comparison only: the reduced model's is
+     * as good for an isolated peak and costs no banded solves. */
+    pz_hp ho;
+    res->has_eta_open = !pz_rom_half_power(c->rom, 0, lo, hi, &ho);
     res->eta_open = res->has_eta_open ? ho.eta : 0;
     /* Open-circuit voltages per mm of tip amplitude in each open-loop mode
      * (Table 10), from the mode shapes: the sensor, and the actuator patch

@@ -328,18 +328,27 @@ int pz_rom_half_power(pz_rom *rom, int closed, double f_lo, double f_hi, pz_hp *
     if ((rc = mag(rom, closed, out->f_peak, &out->peak)))
         return rc;
     const double level = out->peak / sqrt(2.0);
-    int il = imax - 1, ir = imax + 1;
-    while (il >= 0 && h[il] >= level)
+    /* The grid points beside the peak, then outwards to the first one below
+     * the half-power level; a sharp peak may leave even the grid's largest
+     * value below it, so the inner end of each bracket is the peak itself
+     * unless a grid point between qualifies. */
+    int il = imax, ir = imax;
+    while (il >= 0 && f[il] >= out->f_peak)
         il--;
-    while (ir < NG && h[ir] >= level)
+    while (ir < NG && f[ir] <= out->f_peak)
         ir++;
-    if (il < 0 || ir >= NG)
+    int jl = il, jr = ir;
+    while (jl >= 0 && h[jl] >= level)
+        jl--;
+    while (jr < NG && h[jr] >= level)
+        jr++;
+    if (jl < 0 || jr >= NG)
         return pz_host->error(HDA_ENUMERIC, "a half-power point of the %.4g Hz peak lies "
                               "outside %.4g-%.4g Hz", out->f_peak, f_lo, f_hi);
-    double fl = f[il + 1] < out->f_peak ? f[il + 1] : out->f_peak;
-    double fr = f[ir - 1] > out->f_peak ? f[ir - 1] : out->f_peak;
-    if ((rc = crossing(rom, closed, f[il], fl, level, &out->f1)) ||
-        (rc = crossing(rom, closed, f[ir], fr, level, &out->f2)))
+    const double fl = jl < il ? f[jl + 1] : out->f_peak;
+    const double fr = jr > ir ? f[jr - 1] : out->f_peak;
+    if ((rc = crossing(rom, closed, f[jl], fl, level, &out->f1)) ||
+        (rc = crossing(rom, closed, f[jr], fr, level, &out->f2)))
         return rc;
     out->eta = (out->f2 - out->f1) / out->f_peak;
     return HDA_OK;

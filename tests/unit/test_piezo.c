@@ -611,6 +611,14 @@ static void test_reduced_model(void)
     neighbourhood(c, 1, &lo, &hi);
     CU_ASSERT_EQUAL(pz_rom_half_power(c->rom, 1, lo, hi, &hp), HDA_OK);
     UNIT_REL(hp.eta, ((const pz_patch *)m->patch[0].state)->res.eta, 1e-3);
+    /* Also for the sharp open-loop peak (structural damping only), where the
+     * largest grid value lies below the half-power level. */
+    hda_half_power full;
+    CU_ASSERT_EQUAL(hda_loss_half_power(m, 0, c->x_in, c->x_out, lo, hi, &full), HDA_OK);
+    CU_ASSERT_EQUAL(pz_rom_half_power(c->rom, 0, lo, hi, &hp), HDA_OK);
+    CU_ASSERT(full.eta < 1e-3);
+    UNIT_REL(hp.eta, full.eta, 1e-3);
+    UNIT_REL(hp.f_peak, full.f_peak, 1e-6);
     pz_ctx_free(c);
     free(y);
     done(m, cfg);
