@@ -280,12 +280,21 @@ static int frf_curve(const hda_config *cfg, const hda_model *m, long points, dou
     if ((rc = hda_frf_point(m, 1, cfg->analysis.force_at * L, cfg->analysis.response_at * L, u,
                             fr, H)))
         goto done;
+    double peak = 0;
     for (int i = 0; i < u; i++) {
         out[i] = cabs(H[i]);
         if (!isfinite(out[i])) {
             rc = hda_error(HDA_ENUMERIC, "the receptance is not finite at %g Hz", fr[i]);
             goto done;
         }
+        peak = fmax(peak, out[i]);
+    }
+    /* A log axis cannot show a receptance that is zero throughout. */
+    if (!(peak > 0)) {
+        rc = hda_error(HDA_EINPUT, "the receptance from x/L %g to x/L %g is zero at every "
+                       "frequency (a point held by a support?); move analysis.force_at or "
+                       "analysis.response_at", cfg->analysis.force_at, cfg->analysis.response_at);
+        goto done;
     }
     *f = fr;
     *mag = out;

@@ -555,6 +555,7 @@ int plot_line_write(const plot_line *p, const char *file, int width, int height)
     if (f.x1 - f.x0 < 60 || f.y1 - f.y0 < 60) {
         cairo_destroy(cr);
         cairo_surface_destroy(cv.surface);
+        remove(file); /* an SVG surface has already created it */
         free(sc);
         return hda_error(HDA_EINPUT, "%d x %d pixels leave no room for the plot of %s", width,
                          height, file);
@@ -850,37 +851,41 @@ int plot_layout_write(const plot_layout *l, const char *file, int width, int hei
         }
     }
 
-    /* Labels with leaders to their patches. */
-    for (int face = 0; face < 2; face++) {
-        const label_box *b = face == 0 ? top : bot;
-        const int nb = face == 0 ? ntop : nbot;
-        for (int i = 0; i < nb; i++) {
-            const plot_patch *pt = &l->patch[b[i].patch];
-            snprintf(l1, sizeof l1, "%s%s%s", pt->method, pt->note[0] ? ", " : "", pt->note);
-            snprintf(l2, sizeof l2, "%.1f\u2013%.1f mm", 1e3 * pt->x0, 1e3 * pt->x1);
-            const double edge = face == 0 ? y_beam - 0.5 * hb - hp : y_beam + 0.5 * hb + hp;
-            /* Label block: rows stack away from the beam. */
-            const double y_near = face == 0 ? edge - 6 - b[i].row * rowh : edge + 6 + b[i].row * rowh;
-            const double y_text = face == 0 ? y_near - 2 * line : y_near + 2;
-            double cx = fmin(fmax(b[i].cx, 0.5 * b[i].w + 4), width - 0.5 * b[i].w - 4);
-            cairo_set_source_rgb(cr, 0.45, 0.45, 0.45);
-            cairo_set_line_width(cr, 0.8);
-            cairo_move_to(cr, b[i].cx, edge);
-            cairo_line_to(cr, b[i].cx, face == 0 ? y_near : y_near);
-            cairo_stroke(cr);
-            font(cr, FS_LEGEND, 1);
-            set_color(cr, plot_method_color(pt->method), 1);
-            /* A white halo keeps a leader from running through the text. */
-            cairo_rectangle(cr, cx - 0.5 * b[i].w - 2, y_text - 1, b[i].w + 4, 2 * line);
-            cairo_set_source_rgb(cr, 1, 1, 1);
-            cairo_fill(cr);
-            set_color(cr, plot_method_color(pt->method), 1);
-            text_at(cr, cx, y_text, 0.5, 0, l1);
-            font(cr, FS_LEGEND, 0);
-            cairo_set_source_rgb(cr, 0.15, 0.15, 0.15);
-            text_at(cr, cx, y_text + line, 0.5, 0, l2);
+    /* Labels with leaders to their patches: every leader first, so that the
+     * white ground under each label interrupts any leader running behind it. */
+    for (int pass = 0; pass < 2; pass++)
+        for (int face = 0; face < 2; face++) {
+            const label_box *b = face == 0 ? top : bot;
+            const int nb = face == 0 ? ntop : nbot;
+            for (int i = 0; i < nb; i++) {
+                const plot_patch *pt = &l->patch[b[i].patch];
+                const double edge = face == 0 ? y_beam - 0.5 * hb - hp : y_beam + 0.5 * hb + hp;
+                /* Rows stack away from the beam. */
+                const double y_near = face == 0 ? edge - 6 - b[i].row * rowh
+                                                : edge + 6 + b[i].row * rowh;
+                const double y_text = face == 0 ? y_near - 2 * line : y_near + 2;
+                const double cx = fmin(fmax(b[i].cx, 0.5 * b[i].w + 4), width - 0.5 * b[i].w - 4);
+                if (pass == 0) {
+                    cairo_set_source_rgb(cr, 0.45, 0.45, 0.45);
+                    cairo_set_line_width(cr, 0.8);
+                    cairo_move_to(cr, b[i].cx, edge);
+                    cairo_line_to(cr, b[i].cx, y_near);
+                    cairo_stroke(cr);
+                    continue;
+                }
+                snprintf(l1, sizeof l1, "%s%s%s", pt->method, pt->note[0] ? ", " : "", pt->note);
+                snprintf(l2, sizeof l2, "%.1f\u2013%.1f mm", 1e3 * pt->x0, 1e3 * pt->x1);
+                cairo_rectangle(cr, cx - 0.5 * b[i].w - 2, y_text - 1, b[i].w + 4, 2 * line);
+                cairo_set_source_rgb(cr, 1, 1, 1);
+                cairo_fill(cr);
+                font(cr, FS_LEGEND, 1);
+                set_color(cr, plot_method_color(pt->method), 1);
+                text_at(cr, cx, y_text, 0.5, 0, l1);
+                font(cr, FS_LEGEND, 0);
+                cairo_set_source_rgb(cr, 0.15, 0.15, 0.15);
+                text_at(cr, cx, y_text + line, 0.5, 0, l2);
+            }
         }
-    }
 
     char cap[64];
     snprintf(cap, sizeof cap, "x [mm]");
