@@ -560,7 +560,7 @@ static int saturate(pz_ctx *c, pz_patch *p)
     p->res.amplitude = A;
     if (!(A > 0) || i < 0)
         return HDA_OK;
-    double a;
+    double a = INFINITY;
     int rc = a_max_rom(c, p, i, &a);
     if (rc || a >= A)
         return rc;
@@ -661,10 +661,10 @@ static int full_figures(pz_ctx *c, pz_patch *p, hda_frf_ws *ws, double complex *
 
 int pz_prepare(const hda_model *m, const hda_method *self)
 {
-    pz_ctx *c;
+    pz_ctx *c = NULL;
     int rc = pz_ctx_new(m, self, &c);
-    if (rc)
-        return rc;
+    if (rc || !c)
+        return rc ? rc : HDA_ENOMEM;
     for (int k = 0; k < c->np; k++) {
         memset(&c->p[k]->res, 0, sizeof c->p[k]->res);
         c->p[k]->ctrl = c->p[k]->given;

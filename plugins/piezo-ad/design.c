@@ -91,7 +91,7 @@ int pz_design_parse(pz_state *s, const hda_config *cfg, hda_node node)
     }
     /* Every named transducer must read, now rather than per candidate. */
     for (int k = 0; k < s->ntr; k++) {
-        pz_transducer tr;
+        pz_transducer tr = {0};
         hda_node at = h->node_kind(node) == HDA_NODE_NONE ? node : h->node_get(node, "transducers");
         if ((rc = transducer_by_name(cfg, at, s->tr[k], &tr)))
             return rc;
@@ -169,7 +169,7 @@ int pz_propose(pz_state *s, const hda_rule_ctx *ctx, const hda_design_target *t,
             shifts[k] = pz_host->rule_list_number(rule, "shifts", k, 0);
     }
     for (int k = 0; k < s->ntr; k++) {
-        pz_transducer tr;
+        pz_transducer tr = {0};
         if ((rc = transducer_by_name(cfg, s->node, s->tr[k], &tr)))
             return rc;
         /* A transducer's patch is as long as the transducer; the rule's
@@ -183,6 +183,8 @@ int pz_propose(pz_state *s, const hda_rule_ctx *ctx, const hda_design_target *t,
             len = fmin(fmax(len, param(rule, "beam_min", 0.1)), param(rule, "beam_max", 0.2));
         }
         len = fmin(len, 1.0);
+        if (!(len > 0))
+            continue;
         const double kg = 2 * L * len *
                           (tr.density * tr.c_width * tr.c_thickness +
                            2 * tr.cover_density * tr.width * tr.cover_thickness);

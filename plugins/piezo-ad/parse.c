@@ -131,7 +131,7 @@ static int parse_controller(hda_node node, pz_patch *p)
     const char *law = "ppf";
     if ((rc = h->cfg_string(c, "law", 0, &law)))
         return rc;
-    if (strcmp(law, "ppf"))
+    if (strcmp(law, "ppf") != 0)
         return h->node_error(h->node_get(c, "law"), "unknown control law '%s'; piezo-ad "
                                                     "knows: ppf", law);
     long mode = 0;
@@ -244,7 +244,7 @@ int pz_patch_parse(const hda_config *cfg, hda_node node, pz_patch **out)
         goto fail;
     }
     const double *span = patch_span(cfg, node);
-    if (span) {
+    if (span && cfg) {
         const double len = (span[1] - span[0]) * cfg->beam.length;
         const double d = (len - p->tr.length) / p->tr.length;
         if (fabs(d) > 0.1)
