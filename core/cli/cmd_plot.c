@@ -202,13 +202,17 @@ static int emit_line(plot_job *j, const char *stem, const char *kind, const plot
 
 /* ---- Models -------------------------------------------------------------- */
 
-/* A patch's description for legends: "patch 2 (cld, 109.0-183.6 mm)". */
+/* A patch's description for legends: "patch 2 (cld, mode 2, 109.0-183.6 mm)",
+ * the mode where the layout names the patch's target. */
 static void patch_name(const hda_config *cfg, int p, char *buf, size_t len)
 {
     const hda_patch_cfg *pc = &cfg->patch[p];
     const double L = 1e3 * cfg->beam.length;
-    snprintf(buf, len, "patch %d (%s, %.1f\u2013%.1f mm)", p + 1, pc->method, pc->span[0] * L,
-             pc->span[1] * L);
+    char target[24] = "";
+    if (pc->target > 0)
+        snprintf(target, sizeof target, "mode %d, ", pc->target);
+    snprintf(buf, len, "patch %d (%s, %s%.1f\u2013%.1f mm)", p + 1, pc->method, target,
+             pc->span[0] * L, pc->span[1] * L);
 }
 
 /* The bending modes of m up to the top of the band (at most 60), for the
