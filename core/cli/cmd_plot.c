@@ -202,6 +202,17 @@ static int emit_line(plot_job *j, const char *stem, const char *kind, const plot
 
 /* ---- Models -------------------------------------------------------------- */
 
+/* The mode a patch damps, where the layout says it: its `target:`, else an
+ * active patch's `controller.mode`; 0 when neither is given. */
+static int patch_target(const hda_patch_cfg *pc)
+{
+    if (pc->target > 0)
+        return pc->target;
+    const char *s = hda_node_scalar(hda_node_get(hda_node_get(pc->node, "controller"), "mode"));
+    long mode = s ? strtol(s, NULL, 10) : 0;
+    return mode > 0 && mode < 1000 ? (int)mode : 0;
+}
+
 /* A patch's description for legends: "patch 2 (cld, mode 2, 109.0-183.6 mm)",
  * the mode where the layout names the patch's target. */
 static void patch_name(const hda_config *cfg, int p, char *buf, size_t len)
@@ -209,8 +220,9 @@ static void patch_name(const hda_config *cfg, int p, char *buf, size_t len)
     const hda_patch_cfg *pc = &cfg->patch[p];
     const double L = 1e3 * cfg->beam.length;
     char target[24] = "";
-    if (pc->target > 0)
-        snprintf(target, sizeof target, "mode %d, ", pc->target);
+    const int mode = patch_target(pc);
+    if (mode > 0)
+        snprintf(target, sizeof target, "mode %d, ", mode);
     snprintf(buf, len, "patch %d (%s, %s%.1f\u2013%.1f mm)", p + 1, pc->method, target,
              pc->span[0] * L, pc->span[1] * L);
 }
@@ -645,14 +657,9 @@ static int plot_layout_file(const hda_config *cfg, plot_job *j)
         pt[p].x1 = pc->span[1] * L;
         patch_faces(pc->node, &pt[p].top, &pt[p].bottom);
         snprintf(pt[p].method, sizeof pt[p].method, "%s", pc->method);
-        /* The target mode, where the layout says it: a design's `target:`
-         * or an active patch's controller. */
-        long mode = pc->target;
-        const char *s = hda_node_scalar(hda_node_get(hda_node_get(pc->node, "controller"), "mode"));
-        if (mode <= 0 && s)
-            mode = strtol(s, NULL, 10);
+        const int mode = patch_target(pc);
         if (mode > 0)
-            snprintf(pt[p].note, sizeof pt[p].note, "mode %ld", mode);
+            snprintf(pt[p].note, sizeof pt[p].note, "mode %d", mode);
         snprintf(text[p], sizeof text[p], "%s%s%s, %.1f\u2013%.1f mm, %s%s", pc->method,
                  mode > 0 ? ", " : "", pt[p].note, 1e3 * pt[p].x0, 1e3 * pt[p].x1,
                  pt[p].top && pt[p].bottom ? "both faces" : pt[p].top ? "top" : "bottom",

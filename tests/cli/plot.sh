@@ -87,15 +87,13 @@ if svg_ok "$P/bare/layout.svg" 0 2 800 500 2>/dev/null; then
     not_ok "svg_ok tells no patch from two"
 else ok "svg_ok tells no patch from two"; fi
 
-# ---- a hybrid layout, once the piezo plugin is built ---------------------------
-if [ -f "$BUILD/lib/hda/plugins/piezo-ad.so" ]; then
-    expect_status 0 hda plot --dir "$P/hyb" --only frf,layout --points 150 $C/plot-hybrid.yaml
-    expect_stdout_text "frf, 4 curves: bare beam; patch 1 (cld, 109.0–183.6 mm) alone; patch 2 (piezo-ad, 17.2–74.6 mm) alone, loop closed; all patches, loops closed"
-    expect_stdout_text "layout, 2 patches: cld, 109.0–183.6 mm, top face; piezo-ad, mode 1, 17.2–74.6 mm, both faces"
-    check_svg "$P/hyb/frf.svg" 4 0 960 600
-    # The active pair covers both faces: three rectangles for two patches.
-    check_svg "$P/hyb/layout.svg" 0 3 960 600
-fi
+# ---- a hybrid layout: targets named, a loop closed, an active pair on both faces ----
+expect_status 0 hda plot --dir "$P/hyb" --only frf,layout --points 150 $C/plot-hybrid.yaml
+expect_stdout_text "frf, 4 curves: bare beam; patch 1 (cld, mode 2, 109.0–183.6 mm) alone; patch 2 (piezo-ad, mode 1, 17.2–74.6 mm) alone, loop closed; all patches, loops closed"
+expect_stdout_text "layout, 2 patches: cld, mode 2, 109.0–183.6 mm, top face; piezo-ad, mode 1, 17.2–74.6 mm, both faces"
+check_svg "$P/hyb/frf.svg" 4 0 960 600
+# The active pair covers both faces: three rectangles for two patches.
+check_svg "$P/hyb/layout.svg" 0 3 960 600
 
 # ---- options -------------------------------------------------------------------
 expect_status 0 hda plot --dir "$P/only" --only layout --format png --size 640x300 $C/plot-cld.yaml

@@ -17,6 +17,7 @@ analysis:
   band: [5 Hz, 400 Hz]
 patches:
   - method: cld
+    target: 2
     span: [0.38, 0.64]
     core: {material: ISD112, thickness: 0.254 mm}
     constraining: {material: Al-6082, thickness: 0.5 mm}
