@@ -14,15 +14,6 @@
  * break points that close. */
 #define CLD_TOUCH 1e-9
 
-typedef struct cld_state {
-    const hda_host *host;
-} cld_state;
-
-/* Whether the host table is long enough to hold slot and the slot is set (a
- * host built before the slot was appended lacks it). */
-#define HOST_HAS(h, slot)                                                               \
-    ((h)->size >= offsetof(hda_host, slot) + sizeof((h)->slot) && (h)->slot != NULL)
-
 /* Checks that the host's table has every service this plugin calls and
  * keeps it in a new state (*state, freed by cld_fini).  Returns HDA_OK,
  * HDA_EPLUGIN for a host that is too old, or HDA_ENOMEM. */
@@ -43,12 +34,18 @@ static int cld_init(const hda_host *host, void **state)
     return HDA_OK;
 }
 
-static void cld_fini(void *state) { free(state); }
+/* Frees the state and the design options it holds. */
+static void cld_fini(void *state)
+{
+    if (state)
+        cld_design_clear(&((cld_state *)state)->design);
+    free(state);
+}
 
 /* Why material mt could not be evaluated at temperature T: the library's
  * own sentence when the host passes it on, else what the material's data
  * show. */
-static void reason(const hda_host *h, const hda_material *mt, double T, char *why, size_t len)
+void cld_reason(const hda_host *h, const hda_material *mt, double T, char *why, size_t len)
 {
     if (HOST_HAS(h, errmsg)) {
         snprintf(why, len, "%s", h->errmsg());
@@ -74,7 +71,7 @@ static void reason(const hda_host *h, const hda_material *mt, double T, char *wh
  * layer: both come from the material library at the frequency where they act.
  * A point outside a material's data is an input error located at the
  * material's key. */
-static int cld_modulus_fn(void *data, double f_hz, double temp_k, double complex *out)
+int cld_modulus_fn(void *data, double f_hz, double temp_k, double complex *out)
 {
     const cld_modulus *md = data;
     const hda_host *h = md->host;
@@ -84,7 +81,7 @@ static int cld_modulus_fn(void *data, double f_hz, double temp_k, double complex
     if (rc != HDA_EINPUT)
         return rc;
     char why[512];
-    reason(h, md->mat, temp_k, why, sizeof why);
+    cld_reason(h, md->mat, temp_k, why, sizeof why);
     /* An inline material's name is its key path, which the message leads with. */
     if (h->node_kind(md->node) == HDA_NODE_MAP)
         return h->node_error(md->node, "cannot be evaluated at %.4g Hz and %.4g \u00B0C: %s",
@@ -200,7 +197,7 @@ static int choose_field(const hda_host *h, const hda_config *cfg, hda_node node,
 }
 
 /* A representative frequency of the analysis: the geometric mean of its band. */
-static double band_centre(const hda_config *cfg)
+double cld_band_centre(const hda_config *cfg)
 {
     double a = cfg->analysis.band[0], b = cfg->analysis.band[1];
     return a > 0 && b > 0 ? sqrt(a * b) : 100.0;
@@ -212,8 +209,9 @@ static double band_centre(const hda_config *cfg)
  * path, or HDA_ENOMEM; *out is NULL on failure. */
 static int cld_patch_parse(void *state, const hda_config *cfg, hda_node node, void **out)
 {
-    static const char *const keys[] = {"method", "span", "core", "constraining", "face",
-                                       "width", NULL};
+    /* `target:` is the core's (the mode the patch damps, as hda design writes). */
+    static const char *const keys[] = {"method", "span", "target", "core", "constraining",
+                                       "face", "width", NULL};
     const hda_host *h = ((cld_state *)state)->host;
     *out = NULL;
     int rc = h->node_check_keys(node, keys);
@@ -253,10 +251,10 @@ static int cld_patch_parse(void *state, const hda_config *cfg, hda_node node, vo
     /* The core must have data at the analysis temperature; finding out here
      * puts the message on the material rather than deep inside a solve. */
     double complex g;
-    const double f = band_centre(cfg), T = cfg->analysis.temperature;
+    const double f = cld_band_centre(cfg), T = cfg->analysis.temperature;
     if (h->material_modulus(p->core.mat, f, T, &g) != HDA_OK) {
         char why[512];
-        reason(h, p->core.mat, T, why, sizeof why);
+        cld_reason(h, p->core.mat, T, why, sizeof why);
         rc = h->node_error(p->core_mod.node, "cannot be evaluated at the analysis temperature "
                            "(analysis.temperature, %.4g \u00B0C) and %.4g Hz: %s",
                            T - 273.15, f, why);
@@ -277,7 +275,7 @@ fail:
     return rc;
 }
 
-static void cld_patch_free(void *state, void *patch) { free(patch); }
+void cld_patch_free(void *state, void *patch) { free(patch); }
 
 /* The one node field the patch adds: its constraining layer's u_c. */
 static unsigned cld_patch_fields(void *state, void *patch)
@@ -346,7 +344,7 @@ static int cld_patch_check(void *state, hda_patch *patch, const hda_model *m)
 {
     const hda_host *h = ((cld_state *)state)->host;
     const cld_patch *p = patch->state;
-    double f = m->cfg ? band_centre(m->cfg) : 100.0;
+    double f = m->cfg ? cld_band_centre(m->cfg) : 100.0;
     double complex G, Ec;
     int rc;
     if ((rc = cld_modulus_fn((void *)&p->core_mod, f, m->temperature, &G)) ||
@@ -544,6 +542,15 @@ static const hda_method cld_method = {
     .patch_write = cld_patch_write,
     .patch_check = cld_patch_check,
     .patch_report = cld_patch_report,
+    .flags = 0,
+    .design_parse = cld_design_parse,
+    .budget_mass = NULL,
+    .propose = cld_design_propose,
+    .rule_kinds = cld_rule_kinds,
+    .patch_retune = NULL,
+    .patch_thickness = cld_patch_thickness,
+    .patch_describe = cld_patch_describe,
+    .patch_a_max = NULL,
 };
 
 /* The plugin's one exported symbol; the table is static and never freed. */

@@ -76,4 +76,55 @@ typedef struct cld_patch {
     int layer_v, layer_c;     /* model layers, set at assembly (-1 before) */
 } cld_patch;
 
+/* Whether the host table is long enough to hold slot and the slot is set (a
+ * host built before the slot was appended lacks it). */
+#define HOST_HAS(h, slot)                                                               \
+    ((h)->size >= offsetof(hda_host, slot) + sizeof((h)->slot) && (h)->slot != NULL)
+
+/* Most thicknesses one layer option lists (hda_material.thickness). */
+#define CLD_MAX_THICKNESS 8
+
+/* One material `hda design` may use for a layer, with its thicknesses. */
+typedef struct cld_choice {
+    const hda_material *mat; /* owned by the config's library */
+    hda_node node;           /* the entry that named it; absent for a default */
+    int inline_material;
+    int nthickness;
+    double thickness[CLD_MAX_THICKNESS]; /* m */
+} cld_choice;
+
+/* design.methods.cld as parsed (defaults when absent). */
+typedef struct cld_design_opts {
+    const hda_config *cfg;   /* the config it was parsed from; NULL before */
+    hda_node node;           /* design.methods.cld (may be absent) */
+    int ncore, ncons;
+    cld_choice *core, *cons; /* malloc'ed, freed by cld_design_clear */
+    int face;                /* +1 top, -1 bottom */
+    double width;            /* m */
+    int width_given;
+} cld_design_opts;
+
+/* The plugin's state: the host and the design options. */
+typedef struct cld_state {
+    const hda_host *host;
+    cld_design_opts design;
+} cld_state;
+
+/* From cld.c: the modulus callback of a layer's stiffness term, the patch
+ * destructor, and the frequency patch parsing checks a core at. */
+CLD_INTERNAL int cld_modulus_fn(void *data, double f_hz, double temp_k, double complex *out);
+CLD_INTERNAL void cld_patch_free(void *state, void *patch);
+CLD_INTERNAL double cld_band_centre(const hda_config *cfg);
+CLD_INTERNAL void cld_reason(const hda_host *h, const hda_material *mt, double T, char *why,
+                             size_t len);
+
+/* From cld_design.c: the design slots of the method table. */
+CLD_INTERNAL int cld_design_parse(void *state, const hda_config *cfg, hda_node node);
+CLD_INTERNAL void cld_design_clear(cld_design_opts *o);
+CLD_INTERNAL int cld_design_propose(void *state, const hda_rule_ctx *ctx,
+                                    const hda_design_target *target, hda_candidates *out);
+CLD_INTERNAL extern const hda_rule_kind cld_rule_kinds[];
+CLD_INTERNAL double cld_patch_thickness(void *state, void *patch);
+CLD_INTERNAL int cld_patch_describe(void *state, void *patch, char *buf, size_t len);
+
 #endif

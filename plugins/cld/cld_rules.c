@@ -36,12 +36,15 @@ cld_rule_status cld_rule_peak_coverage(const double span[2], const double peak[2
     const double lo = fmax(span[0], peak[0]), hi = fmin(span[1], peak[1]);
     const double cov = hi > lo ? (hi - lo) / lp : 0.0;
     const double off = fabs(0.5 * (span[0] + span[1]) - centre) / lp;
-    if (off > rule->centre_tolerance)
+    /* Fractions of x/L carry rounding: a bound met exactly (0.75 against 0.6
+     * +- 0.15) must not fail in the last bit. */
+    const double slack = 1e-9;
+    if (off > rule->centre_tolerance + slack)
         return finish(out, CLD_RULE_FAIL, cov, rule->target,
                       "the patch's middle lies %.0f %% of the peak's length from its centre "
                       "(x/L %.3g); at most %.0f %% allowed", 100 * off, centre,
                       100 * rule->centre_tolerance);
-    if (fabs(cov - rule->target) > rule->tolerance)
+    if (fabs(cov - rule->target) > rule->tolerance + slack)
         return finish(out, CLD_RULE_FAIL, cov, rule->target,
                       "the patch covers %.0f %% of the strain-energy peak (x/L %.3g to %.3g); "
                       "the rule asks %.0f %% +- %.0f %%", 100 * cov, peak[0], peak[1],
