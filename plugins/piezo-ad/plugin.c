@@ -127,6 +127,9 @@ static int pz_assemble(void *state, hda_patch *pt, hda_build *b)
         return rc;
     p->loop = m->nloop - 1;
     p->prepared = NULL;
+    /* The mode the patch damps is its controller's, unless the layout says. */
+    if (pt->target == 0)
+        pt->target = p->ctrl.mode;
     return HDA_OK;
 }
 
