@@ -120,7 +120,10 @@ int pz_ctx_new(const hda_model *m, const hda_method *self, pz_ctx **out)
     /* Modes beyond the targets and the band keep the reduced response close
      * to the full one; the static correction covers the rest. */
     const double f_ref = sqrt(c->band[0] * c->band[1]);
-    int rc = pz_rom_new(m, f_ref, maxmode + 6, c->F, c->r, &c->rom);
+    int nb = maxmode + 6;
+    if (nb > m->ndof / 3 && m->ndof / 3 >= maxmode)
+        nb = m->ndof / 3; /* a coarse mesh has only so many bending modes */
+    int rc = pz_rom_new(m, f_ref, nb, c->F, c->r, &c->rom);
     if (!rc)
         rc = modal_data(c);
     if (rc) {

@@ -142,10 +142,12 @@ typedef struct pz_patch {
     pz_result res;
 } pz_patch;
 
-/* Parses and validates a patch mapping; *out is freed with pz_patch_free(). */
+/* Parses and validates a patch mapping; HDA_EINPUT with file:line:column on
+ * bad input.  The caller frees *out with pz_patch_free(). */
 PZ_API int pz_patch_parse(const hda_config *cfg, hda_node node, pz_patch **out);
 PZ_API void pz_patch_free(pz_patch *p);
-/* Reads a transducer entry (node) called name into tr. */
+/* Reads and validates a transducer entry (node) called name into tr;
+ * HDA_OK or HDA_EINPUT. */
 PZ_API int pz_transducer_read(hda_node node, const char *name, pz_transducer *tr);
 
 /* ---- Element (THEORY §4) and loop vectors (§5) -------------------------- */
@@ -193,7 +195,8 @@ typedef struct pz_modal {
 
 /* Number of states of the closed loop of s. */
 PZ_API int pz_ss_size(const pz_modal *s);
-/* Closed-loop poles of s into lambda (pz_ss_size entries). */
+/* Closed-loop poles of s into lambda (pz_ss_size entries, caller's);
+ * HDA_OK, HDA_ENOMEM or HDA_ENUMERIC. */
 PZ_API int pz_ss_poles(const pz_modal *s, double complex *lambda);
 /* Largest Re lambda / |lambda| over the N poles lam of s (|lambda| floored
  * at 1e-6 of the highest modal frequency, for rigid modes). */
@@ -220,8 +223,7 @@ typedef struct pz_rom {
     double *w2;             /* n: omega_k^2 at f_ref */
     double *kt;             /* n x nterm: phi_k^T S_t phi_k */
     double complex *lam;    /* n: modal stiffness at the frequency last set */
-    double lam_f;
-    int constant;           /* moduli do not depend on frequency */
+    double lam_f;           /* the frequency lam was last set at, Hz */
     double *pF, *pr;        /* n: phi^T F, r^T phi */
     double *pB, *pC;        /* n x nl: phi^T B_j, C_j phi (column j) */
     double RrF, *RrB, *RCF, *RCB; /* static residuals: nl, nl, nl x nl */
@@ -241,13 +243,15 @@ PZ_API int pz_rom_eval(pz_rom *rom, double f_hz, int closed, double complex *w,
                        double complex *y, double complex *v);
 
 /* Half-power loss factor of |w(f)| of the reduced model in [f_lo, f_hi]:
- * bracket on a grid, golden section for the peak, bisection for the points. */
+ * bracket on a grid, golden section for the peak, bisection for the points.
+ * Returns HDA_OK, or HDA_ENUMERIC when the band holds no peak or a
+ * half-power point lies outside it. */
 typedef struct pz_hp {
     double f_peak, f1, f2, eta, peak;
 } pz_hp;
 PZ_API int pz_rom_half_power(pz_rom *rom, int closed, double f_lo, double f_hi, pz_hp *out);
 /* Number of peaks of the closed-loop |w| in [f_lo, f_hi] on an npts log grid
- * (a peak must rise 0.1 % above the valleys beside it). */
+ * (a peak must rise 0.1 % above the valleys beside it), or -status. */
 PZ_API int pz_rom_count_peaks(pz_rom *rom, double f_lo, double f_hi, int npts);
 
 /* ---- Checks, tuning, saturation, report --------------------------------- */
