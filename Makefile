@@ -60,11 +60,13 @@ $(HDA): $(CLI_OBJ) $(LIBHDA)
 $(BUILD)/obj/core/cli/plot.o: CPPFLAGS += $(CAIRO_CFLAGS)
 
 # Each plugin is every .c in its directory, linked as one shared object that
-# needs nothing from the host but the table it is handed.
+# needs nothing from the host but the table it is handed (LAPACKE is there for
+# the plugins' own small dense problems).
+PLUGIN_LIBS = -llapacke -llapack -lblas -lm
 .SECONDEXPANSION:
 $(BUILD)/lib/hda/plugins/%.so: $$(wildcard plugins/%/*.c) $(HEADERS)
 	@mkdir -p $(dir $@)
-	$(CC) $(CPPFLAGS) $(ALLCFLAGS) -shared $(LDFLAGS) $(filter %.c,$^) -o $@ -lm
+	$(CC) $(CPPFLAGS) $(ALLCFLAGS) -shared $(LDFLAGS) $(filter %.c,$^) -o $@ $(PLUGIN_LIBS)
 
 $(BUILD)/share/hda/%.yaml: configs/%.yaml
 	@mkdir -p $(dir $@)
@@ -100,7 +102,7 @@ check-valgrind: all $(UNIT_BIN) $(TPLUG_SO)
 BENCH_SRC := $(wildcard bench/*.c)
 $(BUILD)/bench/bench: $(BENCH_SRC) bench/bench.h $(LIBHDA) $(PLUGIN_SO)
 	@mkdir -p $(dir $@)
-	$(CC) $(CPPFLAGS) $(ALLCFLAGS) $(BENCH_SRC) -o $@ -L$(BUILD)/lib -lhda -Wl,-rpath,'$$ORIGIN/../lib' -lm
+	$(CC) $(CPPFLAGS) $(ALLCFLAGS) $(BENCH_SRC) -o $@ -L$(BUILD)/lib -lhda -Wl,-rpath,'$$ORIGIN/../lib' $(PLUGIN_LIBS)
 
 bench: all $(BUILD)/bench/bench
 	$(BUILD)/bench/bench

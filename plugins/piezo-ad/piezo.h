@@ -168,15 +168,15 @@ PZ_API void pz_stretch_vector(const hda_model *m, int e0, int e1, double z, doub
 
 /* ---- Dense linear algebra ----------------------------------------------- */
 
-/* Eigenvalues of a real n x n matrix A (column-major, destroyed) by balancing,
- * Householder reduction to Hessenberg form and complex shifted QR.  Returns
- * HDA_OK, or HDA_ENUMERIC when QR does not converge. */
+/* Eigenvalues of a real n x n matrix A (column-major, destroyed), LAPACK's
+ * dgeev.  Returns HDA_OK, or HDA_ENUMERIC when QR does not converge. */
 PZ_API int pz_eig(int n, double *A, double complex *lambda);
 /* Solves the complex n x n system A x = b in place (A column-major,
- * destroyed) by Gaussian elimination with partial pivoting; -1 if singular. */
+ * destroyed), LAPACK's zgesv; -1 if singular. */
 PZ_API int pz_zsolve(int n, double complex *A, double complex *b);
-/* Real symmetric band LDL^T in the core's 'U' layout, in place; returns 0,
- * or the 1-based index of the first pivot that is not positive. */
+/* Banded Cholesky (dpbtrf) in the core's 'U' layout, in place; returns 0,
+ * or the 1-based index of the first pivot that is not positive.
+ * pz_band_solve solves with that factor (dpbtrs). */
 PZ_API int pz_band_ldlt(int n, int kd, double *ab);
 PZ_API void pz_band_solve(int n, int kd, const double *ab, double *x);
 
