@@ -160,8 +160,13 @@ int cld_design_parse(void *state, const hda_config *cfg, hda_node node)
     o->node = node;
     o->face = 1;
     o->width = cfg->beam.width;
-    const int present = h->node_kind(node) != HDA_NODE_NONE;
+    /* `cld:` with no value (or ~) asks for the defaults, as an absent block. */
+    const char *text = h->node_kind(node) == HDA_NODE_SCALAR ? h->node_scalar(node) : NULL;
+    const int null = text && (!*text || !strcmp(text, "~") || !strcmp(text, "null"));
+    const int present = h->node_kind(node) != HDA_NODE_NONE && !null;
     int rc = present ? h->node_check_keys(node, keys) : HDA_OK;
+    hda_node none = node; /* an absent node at the block's path */
+    none.id = 0;
 
     double hv[CLD_MAX_THICKNESS];
     int nhv = 0;
@@ -169,7 +174,7 @@ int cld_design_parse(void *state, const hda_config *cfg, hda_node node)
         rc = h->cfg_numbers(node, "core_thickness", HDA_DIM_LENGTH, HDA_POSITIVE, hv,
                             CLD_MAX_THICKNESS, &nhv);
 
-    hda_node cores = present ? h->node_get(node, "cores") : node;
+    hda_node cores = present ? h->node_get(node, "cores") : none;
     if (!rc && h->node_kind(cores) == HDA_NODE_NONE) {
         for (size_t i = 0; !rc && i < sizeof default_cores / sizeof *default_cores; i++)
             rc = add_core(h, cfg, o, cores, default_cores[i], hv, nhv);
@@ -182,7 +187,7 @@ int cld_design_parse(void *state, const hda_config *cfg, hda_node node)
         rc = add_core(h, cfg, o, cores, NULL, hv, nhv); /* one name or mapping */
     }
 
-    hda_node cons = present ? h->node_get(node, "constraining") : node;
+    hda_node cons = present ? h->node_get(node, "constraining") : none;
     if (!rc && h->node_kind(cons) == HDA_NODE_SEQ) {
         if (h->node_len(cons) == 0)
             rc = h->node_error(cons, "needs at least one {material: ..., thickness: [...]}");
@@ -192,7 +197,7 @@ int cld_design_parse(void *state, const hda_config *cfg, hda_node node)
         rc = add_constraining(h, cfg, o, cons);
     }
 
-    hda_node fn = present ? h->node_get(node, "face") : node;
+    hda_node fn = present ? h->node_get(node, "face") : none;
     if (!rc && h->node_kind(fn) != HDA_NODE_NONE) {
         const char *s = h->node_scalar(fn);
         o->face = s && !strcmp(s, "top") ? 1 : s && !strcmp(s, "bottom") ? -1 : 0;
@@ -200,7 +205,7 @@ int cld_design_parse(void *state, const hda_config *cfg, hda_node node)
             rc = s ? h->node_error(fn, "expected top or bottom, got '%s'", s)
                    : h->node_error(fn, "expected top or bottom");
     }
-    hda_node wn = present ? h->node_get(node, "width") : node;
+    hda_node wn = present ? h->node_get(node, "width") : none;
     if (!rc && h->node_kind(wn) != HDA_NODE_NONE) {
         rc = h->cfg_number(node, "width", HDA_DIM_LENGTH, HDA_POSITIVE, &o->width);
         if (!rc && o->width > cfg->beam.width * (1 + 1e-12))

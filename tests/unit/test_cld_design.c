@@ -238,6 +238,12 @@ static void test_propose_budget(void)
     check_candidates(d, cld_index(d));
     hda_design_free(d);
     hda_config_free(cfg);
+    /* `cld:` with no value: the same defaults */
+    cfg = load(beam("design:\n  targets: [2]\n  budget: 1 kg\n  methods:\n    cld:\n", NULL));
+    CU_ASSERT_FATAL(hda_recommend_run(cfg, &plugins, unit_datadir(), &d) == HDA_OK);
+    CU_ASSERT_EQUAL(d->cand[0][cld_index(d)].n, 12);
+    hda_design_free(d);
+    hda_config_free(cfg);
 }
 
 /* design.methods.cld options: core_thickness, an inline core, face, width,
