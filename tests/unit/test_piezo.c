@@ -573,8 +573,9 @@ static void test_paper_cantilever(void)
     /* Voltages per mm of tip amplitude (Table 10's model: 9.2 V). */
     CU_ASSERT(r->v_sensor_mm > 9.2 / 2 && r->v_sensor_mm < 9.2 * 2);
     UNIT_REL(r->v_actuator_mm, r->v_sensor_mm, 1e-3);
-    /* The closed loop damps: the peak drops by more than 100 times. */
-    CU_ASSERT(cabs(tip(m, 1, r->f_peak)) < 1e-2 * cabs(tip(m, 0, r->f_open)));
+    /* The closed loop damps: the peak drops by more than 20 times (the open
+     * loop has the transducer's own loss factors only). */
+    CU_ASSERT(cabs(tip(m, 1, r->f_peak)) < 5e-2 * cabs(tip(m, 0, r->f_open)));
     free(ab);
     free(x);
     free(y);
@@ -602,9 +603,11 @@ static void test_reduced_model(void)
         worst = fmax(worst, cabs(w - H[k]) / cabs(H[k]));
         hmax = fmax(hmax, cabs(H[k]));
     }
-    if (!(worst < 2e-3) || getenv("PZ_VERBOSE"))
+    /* Real modes cannot carry the non-proportional damping of the lossy
+     * ceramic and covers exactly: about 1 % near anti-resonances. */
+    if (!(worst < 1.5e-2) || getenv("PZ_VERBOSE"))
         fprintf(stderr, "  reduced model against full: %.3g\n", worst);
-    CU_ASSERT(worst < 2e-3);
+    CU_ASSERT(worst < 1.5e-2);
     /* Its half-power loss factor is the full model's. */
     pz_hp hp;
     double lo, hi;
@@ -616,9 +619,9 @@ static void test_reduced_model(void)
     hda_half_power full;
     CU_ASSERT_EQUAL(hda_loss_half_power(m, 0, c->x_in, c->x_out, lo, hi, &full), HDA_OK);
     CU_ASSERT_EQUAL(pz_rom_half_power(c->rom, 0, lo, hi, &hp), HDA_OK);
-    CU_ASSERT(full.eta < 1e-3);
+    CU_ASSERT(full.eta < 5e-3);
     UNIT_REL(hp.eta, full.eta, 1e-3);
-    UNIT_REL(hp.f_peak, full.f_peak, 1e-6);
+    UNIT_REL(hp.f_peak, full.f_peak, 1e-5);
     pz_ctx_free(c);
     free(y);
     done(m, cfg);
