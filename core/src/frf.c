@@ -10,6 +10,9 @@
 struct hda_frf_ws {
     const hda_model *m;
     int n, kd;
+    double complex *K0;  /* sum of the frequency-independent terms, 'U' band */
+    int *vary;           /* indices of the terms that depend on frequency */
+    int nvary;
     double complex *Z;   /* (kd + 1) x n, 'U' band */
     double complex *G;   /* (3 kd + 1) x n for the LU fallback */
     int *ipiv;
@@ -34,11 +37,53 @@ int hda_frf_ws_new(const hda_model *m, hda_frf_ws **out)
     ws->S = malloc((size_t)(nl * nl + 1) * sizeof *ws->S);
     ws->c = malloc((size_t)(nl + 1) * sizeof *ws->c);
     ws->spiv = malloc((size_t)(nl + 1) * sizeof *ws->spiv);
-    if (!ws->Z || !ws->Y || !ws->S || !ws->c || !ws->spiv) {
+    const size_t len = (size_t)(kd + 1) * n;
+    ws->K0 = calloc(len, sizeof *ws->K0);
+    ws->vary = malloc((size_t)(m->nterm + 1) * sizeof *ws->vary);
+    if (!ws->Z || !ws->Y || !ws->S || !ws->c || !ws->spiv || !ws->K0 || !ws->vary) {
         hda_frf_ws_free(ws);
         return hda_error(HDA_ENOMEM, "out of memory for the FRF workspace");
     }
+    /* Terms whose modulus is the same at three frequencies decades apart are
+     * constant (elastic layers, constant cores): summed once here, so a
+     * frequency step re-weights only the frequency-dependent ones. */
+    for (int t = 0; t < m->nterm; t++) {
+        double complex a, b, c;
+        const hda_term *tm = &m->term[t];
+        int rc = tm->modulus(tm->data, 1.0, m->temperature, &a);
+        if (!rc)
+            rc = tm->modulus(tm->data, 137.0, m->temperature, &b);
+        if (!rc)
+            rc = tm->modulus(tm->data, 1.0e4, m->temperature, &c);
+        if (rc || a != b || a != c) {
+            hda_error_clear(); /* evaluated per frequency, where a failure is reported */
+            ws->vary[ws->nvary++] = t;
+            continue;
+        }
+        for (size_t k = 0; k < len; k++)
+            ws->K0[k] += a * tm->S.ab[k];
+    }
     *out = ws;
+    return HDA_OK;
+}
+
+/* Z = K(f) - omega^2 M from the constant sum and the varying terms. */
+static int dynamic_stiffness(hda_frf_ws *ws, double f_hz)
+{
+    const hda_model *m = ws->m;
+    const size_t len = (size_t)(ws->kd + 1) * ws->n;
+    const double w2 = 4 * M_PI * M_PI * f_hz * f_hz;
+    for (size_t k = 0; k < len; k++)
+        ws->Z[k] = ws->K0[k] - w2 * m->M.ab[k];
+    for (int v = 0; v < ws->nvary; v++) {
+        const hda_term *tm = &m->term[ws->vary[v]];
+        double complex mod;
+        int rc = tm->modulus(tm->data, f_hz, m->temperature, &mod);
+        if (rc)
+            return rc;
+        for (size_t k = 0; k < len; k++)
+            ws->Z[k] += mod * tm->S.ab[k];
+    }
     return HDA_OK;
 }
 
@@ -47,6 +92,8 @@ void hda_frf_ws_free(hda_frf_ws *ws)
     if (!ws)
         return;
     free(ws->Z);
+    free(ws->K0);
+    free(ws->vary);
     free(ws->G);
     free(ws->ipiv);
     free(ws->Y);
@@ -86,12 +133,9 @@ int hda_frf_solve(hda_frf_ws *ws, double f_hz, int closed_loop, const double com
     const hda_model *m = ws->m;
     const int n = ws->n, kd = ws->kd;
     const double w = 2 * M_PI * f_hz;
-    int rc = hda_model_stiffness_complex(m, f_hz, ws->Z);
+    int rc = dynamic_stiffness(ws, f_hz);
     if (rc)
         return rc;
-    const size_t len = (size_t)(kd + 1) * n;
-    for (size_t k = 0; k < len; k++)
-        ws->Z[k] -= w * w * m->M.ab[k];
     const int nl = closed_loop ? m->nloop : 0;
     /* Right-hand sides: F, then each loop's B. */
     if (u != F)
@@ -104,12 +148,7 @@ int hda_frf_solve(hda_frf_ws *ws, double f_hz, int closed_loop, const double com
     if (rc) {
         /* The LDL^T overwrote Z; rebuild it and factor with pivoting. */
         hda_error_clear();
-        rc = hda_model_stiffness_complex(m, f_hz, ws->Z);
-        if (rc)
-            return rc;
-        for (size_t k = 0; k < len; k++)
-            ws->Z[k] -= w * w * m->M.ab[k];
-        if ((rc = lu_factor(ws)))
+        if ((rc = dynamic_stiffness(ws, f_hz)) || (rc = lu_factor(ws)))
             return rc;
         use_lu = 1;
     }
