@@ -1,0 +1,44 @@
+/* The design benchmark: hda_design_run on the paper cantilever with the
+ * shipped plugins, as `hda design configs/examples/paper-cantilever.yaml`
+ * does it, median wall time and the candidates the model evaluated. */
+#include <stdio.h>
+#include "hda/hda.h"
+#include "bench.h"
+
+void bench_design(void)
+{
+    const char *file = "configs/examples/paper-cantilever.yaml";
+    const char *build = getenv("HDA_BUILD") ? getenv("HDA_BUILD") : "build";
+    char dir[1024], data[1024];
+    snprintf(dir, sizeof dir, "%s/lib/hda/plugins", build);
+    snprintf(data, sizeof data, "%s/share/hda", build);
+    hda_plugins plugins = {0, NULL};
+    hda_config *cfg;
+    if (hda_plugins_load_dirs(&plugins, dir) || hda_config_load(file, data, &cfg)) {
+        fprintf(stderr, "bench: %s\n", hda_errmsg());
+        hda_plugins_unload(&plugins);
+        return;
+    }
+    enum { REPS = 7 };
+    double t[REPS];
+    int evaluated = 0, ad = 0;
+    for (int r = 0; r < REPS; r++) {
+        hda_design *d;
+        double t0 = bench_now();
+        if (hda_design_run(cfg, &plugins, data, &d)) {
+            fprintf(stderr, "bench: %s\n", hda_errmsg());
+            break;
+        }
+        t[r] = bench_now() - t0;
+        evaluated = d->evaluated;
+        ad = 0;
+        for (int p = 0; p < d->layout->npatch; p++)
+            ad += (d->layout->patch[p].method->flags & HDA_METHOD_ACTIVE) != 0;
+        hda_design_free(d);
+    }
+    printf("\nhda design %s (load excluded):\n  median %.0f ms over %d runs, %d candidate models "
+           "evaluated, %d of %d targets active (target <= 1000 ms)\n", file,
+           1e3 * bench_median(t, REPS), REPS, evaluated, ad, cfg->design.ntarget);
+    hda_config_free(cfg);
+    hda_plugins_unload(&plugins);
+}
