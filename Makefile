@@ -44,7 +44,7 @@ deps:
 
 run: deps
 	@$(MAKE) --no-print-directory all
-	$(HDA) modes configs/examples/paper-cantilever.yaml
+	$(HDA) design configs/examples/paper-cantilever.yaml
 
 $(BUILD)/obj/%.o: %.c $(HEADERS) $(wildcard core/src/*.h) $(wildcard rules/*.h)
 	@mkdir -p $(dir $@)
