@@ -8,7 +8,7 @@
 #include "cli.h"
 
 #define DESIGN_USAGE                                                                           \
-    "Usage: hda design [--json] [-o layout.yaml] beam.yaml\n"                                  \
+    "Usage: hda design [--json] [-o layout.yaml] [--plot DIR] beam.yaml\n"                                  \
     "\nRuns the paper's flowchart (§5.1): for each of design.targets from the highest mode\n"  \
     "down, each method's rule-bounded candidates are evaluated with the FE model and the\n"   \
     "best half-power loss factor within the mass budget wins; once an active method wins,\n"  \
@@ -16,6 +16,7 @@
     "re-tuned from the highest target down and the whole layout verified against every\n"     \
     "rule of design.rulebook.  Exit status 1 when a rule fails.\n"                            \
     "\n  -o FILE    write the layout as a config (the input of hda verify)\n"                   \
+    "  --plot DIR also write the plots of `hda plot` for the layout (SVG and PNG) into DIR\n" \
     "  --json     machine output\n"
 
 #define VERIFY_USAGE                                                                          \
@@ -235,10 +236,44 @@ static void print_design_json(FILE *out, const hda_design *d, double seconds)
     fputs("}\n", out);
 }
 
+static int plot_opt(hda_cli *cli, int opt, const char *arg, void *data)
+{
+    if (opt != 'p')
+        return -1;
+    *(const char **)data = arg;
+    return 0;
+}
+
+/* Plots the designed layout: written as a config in memory, loaded back and
+ * handed to the plot module like any config with patches. */
+static int plot_layout(hda_cli *cli, const hda_design *d, const char *dir)
+{
+    char *text = NULL;
+    size_t len = 0;
+    FILE *mem = open_memstream(&text, &len);
+    if (!mem)
+        return cli_fail(hda_error(HDA_ENOMEM, "out of memory for the layout"));
+    int rc = hda_design_write_layout(d, mem);
+    fclose(mem);
+    hda_config *lay = NULL;
+    if (!rc)
+        rc = hda_config_load_string(text, hda_doc_file(d->cfg->doc), cli->datadir, &lay);
+    free(text);
+    if (rc)
+        return cli_fail(rc);
+    rc = cli_plot_all(cli, lay, dir);
+    hda_config_free(lay);
+    return rc;
+}
+
 static int run_design(hda_cli *cli, int argc, char **argv, int kind)
 {
     const char *usage = kind == 0 ? DESIGN_USAGE : kind == 1 ? VERIFY_USAGE : RECOMMEND_USAGE;
-    int first = cli_parse(cli, argc, argv, usage, NULL, "", NULL, NULL);
+    const char *plot_dir = NULL;
+    static const struct option extra[] = {{"plot", required_argument, NULL, 'p'},
+                                          {NULL, 0, NULL, 0}};
+    int first = cli_parse(cli, argc, argv, usage, kind == 0 ? extra : NULL, "",
+                          kind == 0 ? plot_opt : NULL, &plot_dir);
     if (first < 0)
         return first == -2 ? 0 : HDA_EINPUT;
     if (argc - first != 1) {
@@ -343,6 +378,8 @@ static int run_design(hda_cli *cli, int argc, char **argv, int kind)
                 rc = cli_fail(rc);
         }
     }
+    if (!rc && plot_dir)
+        rc = plot_layout(cli, d, plot_dir);
     if (!rc && kind != 2 && hda_design_failures(d))
         rc = HDA_ERULES;
     hda_design_free(d);
