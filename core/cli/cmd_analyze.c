@@ -52,6 +52,13 @@ static int analyze_opt(hda_cli *cli, int opt, const char *arg, void *data)
     return 0;
 }
 
+/* Width of a layer's energy column: its name, at least 8. */
+static int energy_width(const char *name)
+{
+    int n = (int)strlen(name);
+    return n < 8 ? 8 : n;
+}
+
 /* Distinct layer names in order of appearance; returns their count. */
 static int layer_names(const hda_model *m, const char **names, int *of_layer)
 {
@@ -195,7 +202,7 @@ int cmd_analyze(hda_cli *cli, int argc, char **argv)
         fprintf(out, "%4s %11s %11s %9s %9s %9s %10s", "mode", "bare [Hz]", "f [Hz]", "df [Hz]",
                 "eta MSE", "eta cplx", "eta 1/2-pw");
         for (int k = 0; k < nnames; k++)
-            fprintf(out, " %12.12s", names[k]);
+            fprintf(out, " %*s", energy_width(names[k]), names[k]);
         fputc('\n', out);
         for (int r = 1; r <= nmodes; r++) {
             const mode_result *mr = &res[r - 1];
@@ -210,7 +217,7 @@ int cmd_analyze(hda_cli *cli, int argc, char **argv)
             else
                 fprintf(out, "%10s", "-");
             for (int k = 0; k < nnames; k++)
-                fprintf(out, " %11.2f%%", 100 * mr->energy[k]);
+                fprintf(out, " %*.2f%%", energy_width(names[k]) - 1, 100 * mr->energy[k]);
             fputc('\n', out);
         }
         fputs("(energy: share of the mode's strain energy per layer; '-': see notes)\n", out);
