@@ -46,6 +46,7 @@ design:
   methods:
     cld:
       cores: [3M-2552-core]
+      core_thickness: [0.127 mm]
       constraining: {material: 3M-2552-foil, thickness: [0.254 mm]}
     piezo-ad:
       transducers: [P-876.A12]
