@@ -365,6 +365,24 @@ static int verify_targets(hda_design *d)
     return rc;
 }
 
+/* Common end of design and verify: each target's damping on the layout, then
+ * every rule; hands d to *out, or frees it when anything failed (rc). */
+static int design_finish(hda_design *d, const hda_plugins *plugins, int rc, hda_design **out)
+{
+    if (!rc)
+        rc = verify_targets(d);
+    if (!rc) {
+        hda_rule_ctx ctx = ctx_of(d);
+        rc = hda_rules_apply(d, plugins, &ctx);
+    }
+    if (rc) {
+        hda_design_free(d);
+        return rc;
+    }
+    *out = d;
+    return HDA_OK;
+}
+
 int hda_design_run(const hda_config *cfg, const hda_plugins *plugins, const char *datadir,
                    hda_design **out)
 {
@@ -440,18 +458,7 @@ int hda_design_run(const hda_config *cfg, const hda_plugins *plugins, const char
         rc = pt->method->patch_retune(pt->method_state, pt, d->layout);
         d->retuned[d->nretuned++] = target[i];
     }
-    if (!rc)
-        rc = verify_targets(d);
-    if (!rc) {
-        hda_rule_ctx ctx = ctx_of(d);
-        rc = hda_rules_apply(d, plugins, &ctx);
-    }
-    if (rc) {
-        hda_design_free(d);
-        return rc;
-    }
-    *out = d;
-    return HDA_OK;
+    return design_finish(d, plugins, rc, out);
 }
 
 int hda_verify_run(const hda_config *cfg, const hda_plugins *plugins, const char *datadir,
@@ -496,18 +503,7 @@ int hda_verify_run(const hda_config *cfg, const hda_plugins *plugins, const char
             d->result[best].chosen = -1;
         }
     }
-    if (!rc)
-        rc = verify_targets(d);
-    if (!rc) {
-        hda_rule_ctx ctx = ctx_of(d);
-        rc = hda_rules_apply(d, plugins, &ctx);
-    }
-    if (rc) {
-        hda_design_free(d);
-        return rc;
-    }
-    *out = d;
-    return HDA_OK;
+    return design_finish(d, plugins, rc, out);
 }
 
 int hda_recommend_run(const hda_config *cfg, const hda_plugins *plugins, const char *datadir,
