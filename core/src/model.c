@@ -184,7 +184,8 @@ int hda_model_mesh(hda_model *m, int min_elements)
             bp[nu++] = bp[i];
     bp[nu - 1] = 1.0;
     int nseg = nu - 1;
-    int *count = malloc((size_t)nseg * sizeof *count);
+    /* nseg >= 1: 0 and 1 are always break points */
+    int *count = malloc((size_t)(nseg > 0 ? nseg : 1) * sizeof *count);
     if (!count) {
         free(bp);
         return hda_error(HDA_ENOMEM, "out of memory meshing");
