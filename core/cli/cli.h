@@ -67,10 +67,14 @@ int cmd_modes(hda_cli *cli, int argc, char **argv);
 int cmd_frf(hda_cli *cli, int argc, char **argv);
 int cmd_plugins(hda_cli *cli, int argc, char **argv);
 int cmd_plot(hda_cli *cli, int argc, char **argv);
+int cmd_sweep(hda_cli *cli, int argc, char **argv);
 
 /* Writes every plot of `hda plot` (SVG and PNG) for cfg into dir, for the
  * --plot option of other commands.  Returns an exit status, after a message
  * on failure. */
 int cli_plot_all(hda_cli *cli, const hda_config *cfg, const char *dir);
+/* Creates directory dir and its missing parents, for plot files.  Returns
+ * HDA_OK, or HDA_EINPUT with a message (a file in the way, no permission). */
+int cli_make_dir(const char *dir);
 
 #endif

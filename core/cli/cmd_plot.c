@@ -155,6 +155,11 @@ static int make_dir(const char *dir)
     }
 }
 
+int cli_make_dir(const char *dir)
+{
+    return make_dir(dir);
+}
+
 /* Lists one written file: a text line, or a member of the JSON array. */
 static void list_file(plot_job *j, const char *file, const char *kind, const char *noun,
                       int n, const char *const *labels)

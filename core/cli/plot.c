@@ -267,6 +267,18 @@ typedef struct scale {
  * HDA_ENUMERIC when there is no usable data. */
 static int scale_make(const plot_axis *a, double dmin, double dmax, int target, scale *s)
 {
+    if (a->ncat > 0) {
+        /* Categories sit at 1..ncat, each labelled with its name. */
+        s->log = 0;
+        s->lo = 0.5;
+        s->hi = a->ncat + 0.5;
+        s->nt = a->ncat < MAX_TICKS ? a->ncat : MAX_TICKS;
+        for (int i = 0; i < s->nt; i++) {
+            s->t[i] = (tick){.v = i + 1, .major = 1};
+            snprintf(s->t[i].text, sizeof s->t[i].text, "%s", a->cat && a->cat[i] ? a->cat[i] : "");
+        }
+        return HDA_OK;
+    }
     s->log = a->log;
     if (a->lo < a->hi) {
         s->lo = a->lo;
@@ -433,6 +445,22 @@ static void draw_curve_path(cairo_t *cr, const plot_curve *cv, const frame *f, c
     }
 }
 
+/* A filled dot at each drawable point of cv: sparse samples (a sweep's
+ * points) show where they were computed, and a point between two missing
+ * ones still shows.  Filled only, so no dot counts as a curve. */
+static void draw_markers(cairo_t *cr, const plot_curve *cv, const frame *f, const scale *sx,
+                         const scale *sy)
+{
+    for (int i = 0; i < cv->n; i++) {
+        if (!usable(sx, sy, cv->x[i], cv->y[i]))
+            continue;
+        cairo_new_sub_path(cr);
+        cairo_arc(cr, clampd(px_of(f, sx, cv->x[i])), clampd(py_of(f, sy, cv->y[i])), 3.2, 0,
+                  2 * M_PI);
+    }
+    cairo_fill(cr);
+}
+
 static void set_dash(cairo_t *cr, int dashed)
 {
     static const double dash[2] = {7, 4};
@@ -462,6 +490,10 @@ static void draw_legend(cairo_t *cr, const plot_line *p, const legend *lg)
         cairo_line_to(cr, x + SWATCH - 6, y);
         cairo_stroke(cr);
         set_dash(cr, 0);
+        if (p->curve[c].markers) {
+            cairo_arc(cr, x + 0.5 * (SWATCH - 6), y, 3.2, 0, 2 * M_PI);
+            cairo_fill(cr);
+        }
         cairo_set_source_rgb(cr, 0.1, 0.1, 0.1);
         text_at(cr, x + SWATCH, y, 0, 0.5, p->curve[c].label);
     }
@@ -595,6 +627,8 @@ int plot_line_write(const plot_line *p, const char *file, int width, int height)
         set_dash(cr, k->dashed);
         draw_curve_path(cr, k, &f, sx, k->right ? sy2 : sy);
         cairo_stroke(cr);
+        if (k->markers)
+            draw_markers(cr, k, &f, sx, k->right ? sy2 : sy);
     }
     set_dash(cr, 0);
     cairo_restore(cr);

@@ -37,6 +37,8 @@ typedef struct plot_axis {
     char label[96];   /* the quantity and its unit, e.g. "frequency [Hz]" */
     int log;          /* logarithmic scale (positive data only) */
     double lo, hi;    /* range; lo >= hi means "from the data, rounded to ticks" */
+    int ncat;         /* > 0: a categorical axis, x = 1..ncat labelled cat[0..ncat-1] */
+    const char *const *cat;
 } plot_axis;
 
 typedef struct plot_curve {
@@ -47,6 +49,7 @@ typedef struct plot_curve {
     int color;           /* PLOT_BLUE ... PLOT_BLACK */
     int dashed;
     int right;           /* drawn against the right-hand axis y2 */
+    int markers;         /* a dot at each point as well (filled, never stroked) */
 } plot_curve;
 
 /* A shaded span of the abscissa behind the curves (patches on the beam). */

@@ -15,6 +15,9 @@
 struct hda_doc {
     yaml_document_t doc;
     char *file; /* name used in messages */
+    char *text; /* the source as loaded, NUL-terminated, for hda_doc_source() */
+    size_t len;
+    int utf8;   /* the source is UTF-8, so marks map onto its bytes */
 };
 
 /* Deeper nesting than this is refused, so walks cannot exhaust the stack. */
@@ -215,6 +218,7 @@ static int load_text(const char *text, size_t len, const char *name, hda_doc **o
         free(doc);
         return rc;
     }
+    doc->utf8 = parser.encoding == YAML_UTF8_ENCODING;
 
     /* A second document in the stream would be silently ignored: refuse it. */
     int rc = HDA_OK;
@@ -233,6 +237,16 @@ static int load_text(const char *text, size_t len, const char *name, hda_doc **o
     }
     yaml_parser_delete(&parser);
 
+    /* A copy of the source, for commands that rewrite part of it. */
+    if (rc == HDA_OK) {
+        if ((doc->text = malloc(len + 1))) {
+            memcpy(doc->text, text, len);
+            doc->text[len] = '\0';
+            doc->len = len;
+        } else {
+            rc = hda_error(HDA_ENOMEM, "%s: out of memory", name);
+        }
+    }
     if (rc == HDA_OK) {
         size_t nnodes = (size_t)(doc->doc.nodes.top - doc->doc.nodes.start);
         unsigned char *seen = calloc(nnodes + 1, 1);
@@ -301,6 +315,7 @@ void hda_doc_free(hda_doc *doc)
         return;
     yaml_document_delete(&doc->doc);
     free(doc->file);
+    free(doc->text);
     free(doc);
 }
 
@@ -308,6 +323,72 @@ void hda_doc_free(hda_doc *doc)
 const char *hda_doc_file(const hda_doc *doc)
 {
     return doc ? doc->file : "";
+}
+
+/* The source text doc was loaded from (NUL-terminated, owned by doc) and
+ * its length in bytes into *len when len is not NULL; "" for NULL. */
+const char *hda_doc_source(const hda_doc *doc, size_t *len)
+{
+    if (len)
+        *len = doc && doc->text ? doc->len : 0;
+    return doc && doc->text ? doc->text : "";
+}
+
+/* The byte offset in doc's source of libyaml's mark index, which counts
+ * characters (a CR LF pair as two) from after any byte-order mark. */
+static size_t mark_offset(const hda_doc *doc, size_t index)
+{
+    const unsigned char *t = (const unsigned char *)doc->text;
+    size_t off = doc->len >= 3 && t[0] == 0xEF && t[1] == 0xBB && t[2] == 0xBF ? 3 : 0;
+    for (size_t k = 0; k < index && off < doc->len; k++) {
+        off++;
+        while (off < doc->len && (t[off] & 0xC0) == 0x80)
+            off++; /* continuation bytes of a multi-byte character */
+    }
+    return off;
+}
+
+/* The mark index just after y's last character: a block collection's own
+ * end mark lies at the next token, past blank lines and comments, so its
+ * end is that of its last item instead. */
+static size_t node_end_index(const hda_doc *doc, const yaml_node_t *y, int depth)
+{
+    const yaml_node_t *last = NULL;
+    if (depth < MAX_DEPTH && y->type == YAML_SEQUENCE_NODE &&
+        y->data.sequence.style == YAML_BLOCK_SEQUENCE_STYLE &&
+        y->data.sequence.items.top > y->data.sequence.items.start)
+        last = ynode((hda_node){doc, y->data.sequence.items.top[-1], ""});
+    else if (depth < MAX_DEPTH && y->type == YAML_MAPPING_NODE &&
+             y->data.mapping.style == YAML_BLOCK_MAPPING_STYLE &&
+             y->data.mapping.pairs.top > y->data.mapping.pairs.start)
+        last = ynode((hda_node){doc, y->data.mapping.pairs.top[-1].value, ""});
+    if (!last)
+        return y->end_mark.index;
+    size_t end = node_end_index(doc, last, depth + 1);
+    /* The value of "key:" with nothing after it is empty where the key ends. */
+    return end > y->start_mark.index ? end : y->end_mark.index;
+}
+
+/* Byte range [*start, *end) of n's text in hda_doc_source(): a scalar
+ * with its quotes, a flow collection with its brackets, a block collection
+ * from its first item to the end of its last (no trailing blank lines or
+ * comments).  Returns HDA_OK, or HDA_EINPUT when n is absent or the source
+ * is not UTF-8. */
+int hda_node_source_range(hda_node n, size_t *start, size_t *end)
+{
+    const yaml_node_t *y = ynode(n);
+    if (!y)
+        return hda_node_error(n, "not in the config, so it has no text to replace");
+    if (!n.doc->text || !n.doc->utf8)
+        return hda_error(HDA_EINPUT, "%s: the source is not UTF-8, so it cannot be rewritten",
+                         hda_doc_file(n.doc));
+    size_t a = mark_offset(n.doc, y->start_mark.index);
+    size_t b = mark_offset(n.doc, node_end_index(n.doc, y, 0));
+    if (b < a)
+        b = a;
+    *start = a;
+    *end = b;
+    return HDA_OK;
 }
 
 /* ---- Navigation ------------------------------------------------------- */

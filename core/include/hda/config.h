@@ -70,12 +70,21 @@ int hda_doc_load(const char *file, hda_doc **out);
 int hda_doc_load_string(const char *text, const char *name, hda_doc **out);
 void hda_doc_free(hda_doc *doc);
 const char *hda_doc_file(const hda_doc *doc);
+/* The text doc was loaded from, NUL-terminated and owned by doc; its length
+ * in bytes into *len (len may be NULL).  "" for a NULL doc. */
+const char *hda_doc_source(const hda_doc *doc, size_t *len);
 
 hda_node hda_doc_root(const hda_doc *doc);
 hda_node_kind hda_node_kind_of(hda_node n);
 int hda_node_present(hda_node n);
 int hda_node_line(hda_node n);   /* 1-based */
 int hda_node_column(hda_node n); /* 1-based */
+/* Byte range [*start, *end) of n's text in hda_doc_source(n.doc): a scalar
+ * with any quotes, a flow collection with its brackets, a block collection
+ * from its first item to the end of its last.  Replacing that range with
+ * other YAML text of the same kind and reloading rewrites n alone.  Returns
+ * HDA_OK, or HDA_EINPUT when n is absent or the source is not UTF-8. */
+int hda_node_source_range(hda_node n, size_t *start, size_t *end);
 
 /* The value of key in a mapping (absent node if missing or n is no map). */
 hda_node hda_node_get(hda_node map, const char *key);
