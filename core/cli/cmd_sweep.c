@@ -544,7 +544,7 @@ static int edit_insert(sweep *s, hda_node map, const char *rest, const char *pat
     if (hda_node_source_range(map, &a, &b))
         return cli_fail(HDA_EINPUT);
     const char *src = hda_doc_source(map.doc, &len);
-    char head[256] = "", tail[64] = "";
+    char head[240] = "", tail[64] = "";
     /* rest "a.b.c" -> "a: {b: {c: " ... "}}" */
     const char *p = rest;
     int depth = 0;
@@ -1025,7 +1025,7 @@ static int write_plot(const sweep *s, const hda_config *cfg, const char *dir)
         snprintf(p->x.label, sizeof p->x.label, "core material");
         break;
     default:
-        snprintf(p->x.label, sizeof p->x.label, "%.70s%s%s%s", s->key, s->unit[0] ? " [" : "",
+        snprintf(p->x.label, sizeof p->x.label, "%.60s%s%.20s%s", s->key, s->unit[0] ? " [" : "",
                  s->unit, s->unit[0] ? "]" : "");
     }
     if (categorical) {
