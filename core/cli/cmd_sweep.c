@@ -14,42 +14,60 @@
 
 #define USAGE                                                                                 \
     "Usage: hda sweep --param length|position|thickness|core|set [--patch N]\n"               \
-    "                 [--values LIST | --from A --to B [--points N]] [--modes LIST]\n"         \
-    "                 [--layer core|constraining] [--anchor centre|start|end] [--key PATH]\n"   \
-    "                 [--csv|--json] [--plot DIR] [-o FILE] beam.yaml\n"                       \
-    "\nThe loss factor of each mode against one parameter of one patch: for every value\n"    \
-    "the config is rewritten at that one key, loaded, meshed and analysed afresh (tuned\n"    \
-    "controllers are re-tuned).  Per point and mode: the half-power loss factor of the\n"     \
-    "receptance force_at -> response_at with every loop closed, in the band between the\n"    \
-    "neighbouring modes (as `hda analyze`), and the modal strain energy (MSE) loss factor\n"   \
-    "where the layout has no active loop; then the patch's mass.  A value a method cannot\n"  \
-    "evaluate (unstable loop, no half-power peak) leaves its cell empty, with a note.\n"     \
-    "\nParameters (--param):\n"                                                               \
-    "  length     the patch's span length: x/L, or a length ('40 mm'); the span keeps its\n"  \
-    "             centre (--anchor start or end: that end), shifted to stay on the beam\n"    \
-    "  position   the span's centre: x/L or a length from x = 0; the length is kept\n"       \
-    "  thickness  a layer thickness ('0.5 mm'; a plain number is in m) of a cld patch:\n"      \
-    "             --layer core (default) or constraining\n"                                  \
-    "  core       the core material of a cld patch: library names, e.g. ISD112,C-1002-01\n"    \
-    "  set        the value at --key PATH (e.g. patches[0].controller.gain), each value\n"    \
-    "             written into the config as YAML text; a missing key is added\n"            \
-    "\nOptions:\n"                                                                            \
-    "  --patch N        the patch to vary, 1-based as `hda analyze` numbers them (default 1)\n" \
-    "  --values LIST    comma-separated values (';'-separated when a value holds a comma)\n"   \
-    "  --from A --to B  evenly spaced values from A to B (units allowed) ...\n"               \
-    "  --points N       ... N of them, at least 2 (default 11)\n"                            \
-    "  --modes LIST     bending modes, e.g. 1,3 or 1-3 (default 1 to analysis.modes)\n"      \
-    "  --csv            CSV: the value (length_xL, position_xL, thickness_m, core, or the\n"   \
-    "                   key), eta_hp_modeR and eta_mse_modeR per mode, mass_kg; an empty\n"   \
-    "                   cell where a value could not be computed\n"                          \
-    "  --json           {\"sweep\": {\"param\", \"unit\", \"patch\", \"points\": [{\"value\", \"span\",\n" \
-    "                   \"modes\": [{\"index\", \"frequency_hz\", \"half_power\", \"mse\"}], \"mass_kg\"}]}};\n" \
-    "                   a value not computed is absent\n"                                    \
-    "  --plot DIR       also write DIR/sweep-PARAM.svg and .png: the loss factor against\n"   \
-    "                   the parameter, one curve per mode (MSE dashed)\n"                    \
-    "  -o FILE          write to FILE\n"                                                      \
-    "\nA progress bar goes to stderr when it is a terminal (not with -q).  Warnings of the\n"  \
-    "points' configs are shown with -v only.\n"
+    "                 [--values LIST | --from A --to B [--points N]] [--modes LIST]\n"        \
+    "                 [--anchor centre|start|end] [--scale PATH]\n"                           \
+    "                 [--layer core|constraining] [--key PATH] [--csv|--json]\n"              \
+    "                 [--plot DIR [--plot-name STEM]] [-o FILE] beam.yaml\n"                  \
+    "\n"                                                                                      \
+    "The loss factors of chosen modes against one parameter of one patch.  For each\n"        \
+    "value the config's text is rewritten at that one key, then loaded, meshed and\n"         \
+    "analysed afresh (tuned controllers are tuned again).  Per point and mode: the\n"         \
+    "half-power loss factor of the receptance force_at -> response_at with every loop\n"      \
+    "closed, in the band between the neighbouring modes as `hda analyze` has it; the\n"       \
+    "modal strain energy (MSE) loss factor where the layout has no active loop (MSE\n"        \
+    "does not see a controller); and the patch's mass.  A value a method cannot\n"            \
+    "evaluate (an unstable loop, no half-power peak, a patch where the mode does not\n"       \
+    "bend) leaves its cells empty, with a note on stderr.\n"                                  \
+    "\n"                                                                                      \
+    "Parameters (--param):\n"                                                                 \
+    "  length     the span's length: x/L, or a length such as '40 mm'.  The span keeps\n"     \
+    "             its centre (--anchor start or end: that end) and is shifted to stay\n"      \
+    "             on the beam, so it grows towards the root once it meets the tip\n"          \
+    "  position   the span's centre: x/L, or a length from x = 0; the length is kept\n"       \
+    "  thickness  a layer thickness ('0.5 mm'; a plain number is in m) of a cld patch,\n"     \
+    "             --layer core (the default) or constraining\n"                               \
+    "  core       the core material of a cld patch: library names, e.g. ISD112,C-1002-01\n"   \
+    "  set        the value at --key PATH (e.g. patches[0].controller.gain), each\n"          \
+    "             value written into the config as YAML text; a missing key is added\n"       \
+    "\n"                                                                                      \
+    "Options:\n"                                                                              \
+    "  --patch N         the patch to vary, numbered from 1 as `hda analyze` does\n"          \
+    "                    (default 1)\n"                                                       \
+    "  --values LIST     the values, comma-separated (';'-separated when a value holds\n"     \
+    "                    a comma), kept in the order given\n"                                 \
+    "  --from A --to B   evenly spaced values from A to B (units allowed) ...\n"              \
+    "  --points N        ... N of them, at least 2 (default 11)\n"                            \
+    "  --modes LIST      bending modes, e.g. 1,3 or 1-3 (default 1 to analysis.modes)\n"      \
+    "  --anchor END      length: keep the centre (default), the start or the end\n"           \
+    "  --scale PATH      length: also scale the number at PATH (in the config) with the\n"    \
+    "                    length, e.g. transducers.NAME.capacitance of a transducer\n"         \
+    "                    stretched over the span, whose capacitance grows with its area\n"    \
+    "  --layer LAYER     thickness: core or constraining\n"                                   \
+    "  --key PATH        set: the key path, sequence items numbered from 0\n"                 \
+    "  --csv             columns: the value (length_xL, position_xL, thickness_m, core\n"     \
+    "                    or the key path), then eta_hp_modeR and eta_mse_modeR for each\n"    \
+    "                    mode, then mass_kg; a value not computed is an empty cell\n"         \
+    "  --json            {\"sweep\": {\"param\", \"unit\", \"patch\", \"method\", \"points\":\n" \
+    "                    [{\"value\", \"span\", \"modes\": [{\"index\", \"frequency_hz\",\n"  \
+    "                    \"half_power\", \"mse\"}], \"mass_kg\"}]}}; a value not computed is\n" \
+    "                    absent\n"                                                            \
+    "  --plot DIR        also write DIR/sweep-PARAM.svg and .png: the loss factors\n"         \
+    "                    against the parameter, one colour per mode, MSE dashed\n"            \
+    "  --plot-name STEM  name those files DIR/STEM.svg and DIR/STEM.png\n"                    \
+    "  -o FILE           write to FILE\n"                                                     \
+    "Without --csv or --json the result is a table.  A progress bar goes to stderr\n"         \
+    "when stderr is a terminal (not with -q).  The warnings of the points' configs\n"         \
+    "show with -v only; the original config's show as usual.\n"
 
 enum { P_LENGTH = 0, P_POSITION, P_THICKNESS, P_CORE, P_SET, P_COUNT };
 static const char *const param_names[P_COUNT] = {"length", "position", "thickness", "core",
@@ -61,7 +79,8 @@ static const char *const param_names[P_COUNT] = {"length", "position", "thicknes
 
 typedef struct sweep_opts {
     const char *param, *patch, *values, *from, *to, *points, *modes, *layer, *key, *anchor;
-    const char *plot_dir;
+    const char *scale;
+    const char *plot_dir, *plot_name;
 } sweep_opts;
 
 /* One value of the parameter: the text written into the config and the
@@ -106,6 +125,10 @@ typedef struct sweep {
     int nmode;
     int mode[MAX_MODES];
     sweep_edit edit;
+    const char *scale;  /* --scale PATH: a number scaled with the patch length */
+    sweep_edit scale_edit;
+    double scale0;      /* its number in the config */
+    char scale_unit[64];
     sweep_point *point;
     int bar;          /* a progress bar on stderr */
     int bar_shown;
@@ -125,7 +148,9 @@ static int sweep_opt(hda_cli *cli, int opt, const char *arg, void *data)
     case 'L': o->layer = arg; return 0;
     case 'Y': o->key = arg; return 0;
     case 'A': o->anchor = arg; return 0;
+    case 'S': o->scale = arg; return 0;
     case 'D': o->plot_dir = arg; return 0;
+    case 'G': o->plot_name = arg; return 0;
     }
     return -1;
 }
@@ -512,12 +537,22 @@ static int walk_path(const hda_config *cfg, const char *path, hda_node *at, cons
             char key[128];
             if (k == 0 || k >= sizeof key)
                 return usage_error("--key '%s': expected a key name at '%s'", path, seg);
-            memcpy(key, p, k);
-            key[k] = '\0';
             if (hda_node_kind_of(cur) != HDA_NODE_MAP)
                 return usage_error("--key '%s': '%.*s' is not a mapping", path,
                                    (int)(seg - path), path);
-            next = hda_node_get(cur, key);
+            /* A key may hold dots itself (P-876.A12): the shortest run of
+             * dot-separated parts that names a key wins. */
+            for (;;) {
+                memcpy(key, p, k);
+                key[k] = '\0';
+                next = hda_node_get(cur, key);
+                if (hda_node_present(next) || p[k] != '.')
+                    break;
+                size_t more = strcspn(p + k + 1, ".[");
+                if (k + 1 + more >= sizeof key)
+                    break;
+                k += 1 + more;
+            }
             if (!hda_node_present(next)) {
                 *at = cur;
                 *rest = seg[0] == '.' ? seg + 1 : seg;
@@ -617,34 +652,80 @@ static int choose_edit(sweep *s, const hda_config *cfg)
     return HDA_EINPUT;
 }
 
-/* The config text for value v (caller frees), NULL when out of memory. */
+/* Appends src[from, to) to the text being built at *w. */
+static void put(char **w, const char *src, size_t from, size_t to)
+{
+    memcpy(*w, src + from, to - from);
+    *w += to - from;
+}
+
+/* The config text for value v (caller frees), NULL when out of memory:
+ * the source with the parameter's edit and, with --scale, the scaled
+ * number, each in its own byte range. */
 static char *point_text(const sweep *s, const hda_config *cfg, const sweep_value *v)
 {
-    char val[VALUE_TEXT + 64];
+    char val[2][VALUE_TEXT + 64];
     if (s->param == P_LENGTH || s->param == P_POSITION)
-        snprintf(val, sizeof val, "[%.10g, %.10g]", v->span[0], v->span[1]);
+        snprintf(val[0], sizeof val[0], "[%.10g, %.10g]", v->span[0], v->span[1]);
     else
-        snprintf(val, sizeof val, "%s", v->text);
+        snprintf(val[0], sizeof val[0], "%s", v->text);
+    const sweep_edit *e[2] = {&s->edit, &s->scale_edit};
+    int ne = 1;
+    if (s->scale) {
+        const double l0 = s->span0[1] - s->span0[0], l = v->span[1] - v->span[0];
+        snprintf(val[1], sizeof val[1], "%.10g%s%s", s->scale0 * l / l0,
+                 s->scale_unit[0] ? " " : "", s->scale_unit);
+        ne = 2;
+    }
+    int order[2] = {0, 1};
+    if (ne == 2 && e[1]->start < e[0]->start)
+        order[0] = 1, order[1] = 0;
     size_t len;
     const char *src = hda_doc_source(cfg->doc, &len);
-    const size_t np = strlen(s->edit.prefix), nv = strlen(val), ns = strlen(s->edit.suffix);
-    const size_t total = s->edit.start + np + nv + ns + (len - s->edit.end);
-    char *t = malloc(total + 1);
+    size_t total = len + 1;
+    for (int k = 0; k < ne; k++)
+        total += strlen(e[k]->prefix) + strlen(val[k]) + strlen(e[k]->suffix);
+    char *t = malloc(total);
     if (!t)
         return NULL;
     char *w = t;
-    memcpy(w, src, s->edit.start);
-    w += s->edit.start;
-    memcpy(w, s->edit.prefix, np);
-    w += np;
-    memcpy(w, val, nv);
-    w += nv;
-    memcpy(w, s->edit.suffix, ns);
-    w += ns;
-    memcpy(w, src + s->edit.end, len - s->edit.end);
-    w += len - s->edit.end;
+    size_t at = 0;
+    for (int j = 0; j < ne; j++) {
+        const int k = order[j];
+        put(&w, src, at, e[k]->start);
+        put(&w, e[k]->prefix, 0, strlen(e[k]->prefix));
+        put(&w, val[k], 0, strlen(val[k]));
+        put(&w, e[k]->suffix, 0, strlen(e[k]->suffix));
+        at = e[k]->end;
+    }
+    put(&w, src, at, len);
     *w = '\0';
     return t;
+}
+
+/* With --scale PATH: the number at PATH, which must be in the config and
+ * apart from the span, is rewritten in proportion to each point's patch
+ * length.  Returns HDA_OK or exit status 2. */
+static int choose_scale(sweep *s, const hda_config *cfg)
+{
+    hda_node n;
+    const char *rest = "";
+    int rc = walk_path(cfg, s->scale, &n, &rest);
+    if (rc)
+        return rc;
+    const char *text = hda_node_scalar(n);
+    if (*rest || !text)
+        return usage_error("--scale '%s' must name a number in the config, such as a "
+                           "transducer's capacitance under transducers:", s->scale);
+    if (!number_and_suffix(text, &s->scale0, s->scale_unit, sizeof s->scale_unit) ||
+        !(s->scale0 > 0))
+        return usage_error("--scale '%s' holds '%s', not a positive number", s->scale, text);
+    sweep_edit *e = &s->scale_edit;
+    if (hda_node_source_range(n, &e->start, &e->end))
+        return cli_fail(HDA_EINPUT);
+    if (e->start < s->edit.end && s->edit.start < e->end)
+        return usage_error("--scale '%s' lies inside the patch's span", s->scale);
+    return HDA_OK;
 }
 
 /* ---- One point -------------------------------------------------------------- */
@@ -838,6 +919,10 @@ static void write_json(const sweep *s, const hda_config *cfg, FILE *out)
         fputs(", \"layer\": ", out);
         cli_json_string(out, s->layer);
     }
+    if (s->scale) {
+        fputs(", \"scale\": ", out);
+        cli_json_string(out, s->scale);
+    }
     fputs(", \"unit\": ", out);
     cli_json_string(out, s->param == P_SET ? "" : s->unit);
     fprintf(out, ", \"patch\": %d, \"method\": ", s->patch + 1);
@@ -944,7 +1029,7 @@ static void write_table(const sweep *s, const hda_config *cfg, FILE *out)
 /* DIR/sweep-PARAM.svg and .png: the half-power loss factor (and MSE,
  * dashed) against the parameter, one colour per mode.  Returns an hda
  * status. */
-static int write_plot(const sweep *s, const hda_config *cfg, const char *dir)
+static int write_plot(const sweep *s, const hda_config *cfg, const char *dir, const char *stem)
 {
     int active = 0;
     for (int i = 0; i < s->nvalue; i++)
@@ -1049,10 +1134,13 @@ static int write_plot(const sweep *s, const hda_config *cfg, const char *dir)
                  cfg->name, s->param == P_THICKNESS ? layer : "",
                  s->param == P_THICKNESS ? " thickness" : param_names[s->param], s->patch + 1,
                  pc->method);
-    const char *stem = param_names[s->param];
     for (int f = 0; f < 2 && !rc; f++) {
         char file[1200];
-        snprintf(file, sizeof file, "%s/sweep-%s.%s", dir, stem, f == 0 ? "svg" : "png");
+        if (stem)
+            snprintf(file, sizeof file, "%s/%s.%s", dir, stem, f == 0 ? "svg" : "png");
+        else
+            snprintf(file, sizeof file, "%s/sweep-%s.%s", dir, param_names[s->param],
+                     f == 0 ? "svg" : "png");
         rc = plot_line_write(p, file, 960, 600);
     }
 done:
@@ -1079,7 +1167,9 @@ int cmd_sweep(hda_cli *cli, int argc, char **argv)
                                           {"layer", required_argument, NULL, 'L'},
                                           {"key", required_argument, NULL, 'Y'},
                                           {"anchor", required_argument, NULL, 'A'},
+                                          {"scale", required_argument, NULL, 'S'},
                                           {"plot", required_argument, NULL, 'D'},
+                                          {"plot-name", required_argument, NULL, 'G'},
                                           {NULL, 0, NULL, 0}};
     int first = cli_parse(cli, argc, argv, USAGE, extra, "", sweep_opt, &o);
     if (first < 0)
@@ -1117,6 +1207,13 @@ int cmd_sweep(hda_cli *cli, int argc, char **argv)
         else if (strcmp(o.anchor, "centre") && strcmp(o.anchor, "center"))
             return usage_error("--anchor expects centre, start or end, got '%s'", o.anchor);
     }
+    if (o.plot_name && (!o.plot_dir || !*o.plot_name || strchr(o.plot_name, '/')))
+        return usage_error(o.plot_dir ? "--plot-name takes a file name without '/', got '%s'"
+                                      : "--plot-name goes with --plot DIR",
+                           o.plot_name);
+    if (o.scale && s.param != P_LENGTH)
+        return usage_error("--scale applies to --param length only");
+    s.scale = o.scale;
     if ((s.param == P_SET) != (o.key != NULL))
         return usage_error(o.key ? "--key applies to --param set only"
                                  : "--param set needs --key PATH, e.g. "
@@ -1163,8 +1260,9 @@ int cmd_sweep(hda_cli *cli, int argc, char **argv)
         rc = o.values ? parse_values(&s, o.values) : make_range(&s, &o);
     }
     if (!rc && !(rc = value_numbers(&s, o.values == NULL)) &&
-        !(rc = parse_modes(&s, o.modes, cfg->analysis.modes)))
-        rc = choose_edit(&s, cfg);
+        !(rc = parse_modes(&s, o.modes, cfg->analysis.modes)) && !(rc = choose_edit(&s, cfg)) &&
+        s.scale)
+        rc = choose_scale(&s, cfg);
     if (!rc) {
         s.point = calloc((size_t)s.nvalue, sizeof *s.point);
         mode_cell *cells = s.point ? calloc((size_t)s.nvalue * s.nmode, sizeof *cells) : NULL;
@@ -1198,7 +1296,7 @@ int cmd_sweep(hda_cli *cli, int argc, char **argv)
             write_table(&s, cfg, out);
         cli_close_output(out);
     }
-    if (!rc && o.plot_dir && (rc = write_plot(&s, cfg, o.plot_dir)))
+    if (!rc && o.plot_dir && (rc = write_plot(&s, cfg, o.plot_dir, o.plot_name)))
         rc = cli_fail(rc);
     if (s.point)
         free(s.point[0].cell);

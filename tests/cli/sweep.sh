@@ -139,6 +139,38 @@ expect_status 0 hda sweep --csv --param set --key 'patches[0].controller.tune' \
 cp "$OUT" "$T_TMP/tune.csv"
 check "tune: false and true differ" csv_check "$T_TMP/tune.csv" 2 eta_hp_mode1
 
+# ---- --anchor, --scale, the tip ------------------------------------------------------------
+# --anchor start keeps x/L 0.06; the key of --scale holds dots in a name.
+expect_status 0 hda sweep --json --param length --anchor start --values 0.2,0.4 --modes 1 $AD
+cp "$OUT" "$T_TMP/plain.json"
+expect_status 0 hda sweep --json --param length --anchor start --values 0.2,0.4 --modes 1 \
+    --scale transducers.P-876.A12-copy.capacitance $AD
+cp "$OUT" "$T_TMP/scaled.json"
+check "--anchor start keeps the start; --scale changes nothing at the config's own length, less gain when longer" python3 -c '
+import json, sys
+a = json.load(open(sys.argv[1]))["sweep"]
+b = json.load(open(sys.argv[2]))["sweep"]
+assert b["scale"] == "transducers.P-876.A12-copy.capacitance" and "scale" not in a
+for s in (a, b):
+    assert [abs(p["span"][0] - 0.06) < 1e-12 for p in s["points"]] == [True, True], s
+eta = lambda s, i: s["points"][i]["modes"][0]["half_power"]
+assert abs(eta(a, 0) - eta(b, 0)) <= 1e-9 * eta(a, 0), (eta(a, 0), eta(b, 0))
+assert eta(b, 1) < 0.8 * eta(a, 1), (eta(a, 1), eta(b, 1))
+' "$T_TMP/plain.json" "$T_TMP/scaled.json"
+# A span that would pass the tip is shifted towards the root, keeping its length.
+expect_status 0 hda sweep --json --param length --values 0.95 --modes 2 $CLD
+check "a span longer than the room at the tip grows towards the root" python3 -c '
+import json, sys
+p = json.load(open(sys.argv[1]))["sweep"]["points"][0]
+assert abs(p["span"][0] - 0.05) < 1e-9 and p["span"][1] == 1, p["span"]
+' "$OUT"
+expect_status 2 hda sweep --param position --values 0.3 --scale transducers.P-876.A12-copy.capacitance $AD
+expect_stderr '--scale applies to --param length only'
+expect_status 2 hda sweep --param length --values 0.3 --scale transducers.P-876.A12-copy.source $AD
+expect_stderr "--scale 'transducers.P-876.A12-copy.source' holds 'configs/transducers.yaml, P-876.A12', not a positive number"
+expect_status 2 hda sweep --param length --values 0.3 --scale transducers.none.capacitance $AD
+expect_stderr 'must name a number in the config'
+
 # ---- a point a method cannot evaluate -----------------------------------------------------
 # At x/L 0.8-1.0 mode 1 barely bends: the controller cannot act there.
 expect_status 0 hda sweep --csv --param position --from 0.1 --to 0.9 --points 3 --modes 1,2 $AD
@@ -210,6 +242,12 @@ check "AD gain plot: PNG" png_ok "$P/ad/sweep-set.png"
 expect_status 0 hda sweep --csv --param core --values ISD113,ISD112,C-1002-01 --modes 2 \
     --plot "$P/core" $CLD
 check "core plot: 2 curves over named cores" svg_curves "$P/core/sweep-core.svg" 2
+expect_status 0 hda sweep --csv --param length --values 0.1,0.2 --modes 2 --plot "$P/named" \
+    --plot-name cld-length $CLD
+check "--plot-name names the files" svg_curves "$P/named/cld-length.svg" 2
+check "--plot-name PNG" png_ok "$P/named/cld-length.png"
+expect_status 2 hda sweep --param length --values 0.1 --plot-name x $CLD
+expect_stderr '--plot-name goes with --plot DIR'
 
 # ---- -o and --help -------------------------------------------------------------------------
 expect_status 0 hda sweep --csv --param length --values 0.1,0.2 --modes 2 -o "$T_TMP/o.csv" $CLD
