@@ -20,24 +20,24 @@
     "  --json     machine output\n"
 
 #define VERIFY_USAGE                                                                          \
-    "Usage: hda verify [--json] layout.yaml\n"                                                \
+    "Usage: hda verify [--json] [-o FILE] layout.yaml\n"                                                \
     "\nChecks the patches of a layout (a config, as hda design -o writes) against every\n"   \
     "rule of design.rulebook and the FE model: each target's half-power loss factor and\n"  \
     "frequency on the combined layout.  Exit status 1 when a rule fails.\n"                  \
-    "\n  --json     machine output\n"
+    "\n  --json     machine output\n  -o FILE    write the report to FILE\n"
 
 #define RECOMMEND_USAGE                                                                       \
-    "Usage: hda recommend [--json] beam.yaml\n"                                               \
+    "Usage: hda recommend [--json] [-o FILE] beam.yaml\n"                                               \
     "\nRules-only advice from the bare beam, without optimisation: the targets from the\n"   \
     "highest down, their strain-energy peaks, the mass budget, and the spans and layers\n"   \
-    "each method would try.\n\n  --json     machine output\n"
+    "each method would try.\n\n  --json     machine output\n  -o FILE    write the advice to FILE\n"
 
 #define RULES_USAGE                                                                           \
-    "Usage: hda rules [--json] [--rulebook NAME|FILE]\n"                                      \
+    "Usage: hda rules [--json] [-o FILE] [--rulebook NAME|FILE]\n"                                      \
     "\nPrints the rulebook (default paper-2020): every rule's id, source section,\n"         \
     "severity, kind and the method or core that checks it, its text and parameters.\n"      \
     "\n  --rulebook R  a shipped rulebook name or a path to your own\n"                       \
-    "  --json        machine output\n"
+    "  --json        machine output\n  -o FILE       write the listing to FILE\n"
 
 static double now(void)
 {
