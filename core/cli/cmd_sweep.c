@@ -17,7 +17,8 @@
     "                 [--values LIST | --from A --to B [--points N]] [--modes LIST]\n"        \
     "                 [--anchor centre|start|end] [--scale PATH]\n"                           \
     "                 [--layer core|constraining] [--key PATH] [--csv|--json]\n"              \
-    "                 [--plot DIR [--plot-name STEM]] [-o FILE] beam.yaml\n"                  \
+    "                 [--plot DIR [--plot-name STEM] [--plot-y SCALE]] [-o FILE]\n"           \
+    "                 beam.yaml\n"                                                            \
     "\n"                                                                                      \
     "The loss factors of chosen modes against one parameter of one patch.  For each\n"        \
     "value the config's text is rewritten at that one key, then loaded, meshed and\n"         \
@@ -64,6 +65,8 @@
     "  --plot DIR        also write DIR/sweep-PARAM.svg and .png: the loss factors\n"         \
     "                    against the parameter, one colour per mode, MSE dashed\n"            \
     "  --plot-name STEM  name those files DIR/STEM.svg and DIR/STEM.png\n"                    \
+    "  --plot-y SCALE    the loss factor axis: linear, log, or auto (the default: log\n"      \
+    "                    when the curves span more than two decades)\n"                       \
     "  -o FILE           write to FILE\n"                                                     \
     "Without --csv or --json the result is a table.  A progress bar goes to stderr\n"         \
     "when stderr is a terminal (not with -q).  The warnings of the points' configs\n"         \
@@ -80,7 +83,7 @@ static const char *const param_names[P_COUNT] = {"length", "position", "thicknes
 typedef struct sweep_opts {
     const char *param, *patch, *values, *from, *to, *points, *modes, *layer, *key, *anchor;
     const char *scale;
-    const char *plot_dir, *plot_name;
+    const char *plot_dir, *plot_name, *plot_y;
 } sweep_opts;
 
 /* One value of the parameter: the text written into the config and the
@@ -151,6 +154,7 @@ static int sweep_opt(hda_cli *cli, int opt, const char *arg, void *data)
     case 'S': o->scale = arg; return 0;
     case 'D': o->plot_dir = arg; return 0;
     case 'G': o->plot_name = arg; return 0;
+    case 'Z': o->plot_y = arg; return 0;
     }
     return -1;
 }
@@ -1029,7 +1033,8 @@ static void write_table(const sweep *s, const hda_config *cfg, FILE *out)
 /* DIR/sweep-PARAM.svg and .png: the half-power loss factor (and MSE,
  * dashed) against the parameter, one colour per mode.  Returns an hda
  * status. */
-static int write_plot(const sweep *s, const hda_config *cfg, const char *dir, const char *stem)
+static int write_plot(const sweep *s, const hda_config *cfg, const char *dir, const char *stem,
+                      int ylog)
 {
     int active = 0;
     for (int i = 0; i < s->nvalue; i++)
@@ -1086,9 +1091,9 @@ static int write_plot(const sweep *s, const hda_config *cfg, const char *dir, co
                        "is nothing to plot");
         goto done;
     }
-    /* Log scale where the curves span more than a decade, so that small
-     * loss factors still read; linear otherwise. */
-    p->y.log = hi / lo > 10;
+    /* By default a log scale where the curves span more than two decades,
+     * so that small loss factors still read; linear otherwise. */
+    p->y.log = ylog < 0 ? hi / lo > 100 : ylog;
     snprintf(p->y.label, sizeof p->y.label, "loss factor \u03b7 [\u2013]");
     if (!p->y.log) {
         p->y.lo = 0;
@@ -1170,6 +1175,7 @@ int cmd_sweep(hda_cli *cli, int argc, char **argv)
                                           {"scale", required_argument, NULL, 'S'},
                                           {"plot", required_argument, NULL, 'D'},
                                           {"plot-name", required_argument, NULL, 'G'},
+                                          {"plot-y", required_argument, NULL, 'Z'},
                                           {NULL, 0, NULL, 0}};
     int first = cli_parse(cli, argc, argv, USAGE, extra, "", sweep_opt, &o);
     if (first < 0)
@@ -1211,6 +1217,17 @@ int cmd_sweep(hda_cli *cli, int argc, char **argv)
         return usage_error(o.plot_dir ? "--plot-name takes a file name without '/', got '%s'"
                                       : "--plot-name goes with --plot DIR",
                            o.plot_name);
+    int ylog = -1;
+    if (o.plot_y) {
+        if (!o.plot_dir)
+            return usage_error("--plot-y goes with --plot DIR");
+        if (!strcmp(o.plot_y, "log"))
+            ylog = 1;
+        else if (!strcmp(o.plot_y, "linear"))
+            ylog = 0;
+        else if (strcmp(o.plot_y, "auto"))
+            return usage_error("--plot-y expects linear, log or auto, got '%s'", o.plot_y);
+    }
     if (o.scale && s.param != P_LENGTH)
         return usage_error("--scale applies to --param length only");
     s.scale = o.scale;
@@ -1296,7 +1313,7 @@ int cmd_sweep(hda_cli *cli, int argc, char **argv)
             write_table(&s, cfg, out);
         cli_close_output(out);
     }
-    if (!rc && o.plot_dir && (rc = write_plot(&s, cfg, o.plot_dir, o.plot_name)))
+    if (!rc && o.plot_dir && (rc = write_plot(&s, cfg, o.plot_dir, o.plot_name, ylog)))
         rc = cli_fail(rc);
     if (s.point)
         free(s.point[0].cell);
