@@ -248,6 +248,15 @@ check "--plot-name names the files" svg_curves "$P/named/cld-length.svg" 2
 check "--plot-name PNG" png_ok "$P/named/cld-length.png"
 expect_status 2 hda sweep --param length --values 0.1 --plot-name x $CLD
 expect_stderr '--plot-name goes with --plot DIR'
+# --plot-y: a log and a linear axis make different drawings of one sweep.
+expect_status 0 hda sweep --csv --param length --values 0.05,0.1,0.4 --modes 2 --plot "$P/y" \
+    --plot-name log --plot-y log $CLD
+expect_status 0 hda sweep --csv --param length --values 0.05,0.1,0.4 --modes 2 --plot "$P/y" \
+    --plot-name lin --plot-y linear $CLD
+check "--plot-y log and linear draw different axes" sh -c "! cmp -s '$P/y/log.svg' '$P/y/lin.svg'"
+check "--plot-y: both valid" svg_curves "$P/y/log.svg" 2
+expect_status 2 hda sweep --param length --values 0.1 --plot "$P/y" --plot-y cubic $CLD
+expect_stderr "--plot-y expects linear, log or auto, got 'cubic'"
 
 # ---- -o and --help -------------------------------------------------------------------------
 expect_status 0 hda sweep --csv --param length --values 0.1,0.2 --modes 2 -o "$T_TMP/o.csv" $CLD
