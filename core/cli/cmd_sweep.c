@@ -295,8 +295,8 @@ static int read_number(const sweep *s, const char *opt, const char *text, double
     return HDA_OK;
 }
 
-/* Sets value i's span from its number (length or position), shifting a
- * length's span to stay on the beam.  Returns HDA_OK or exit status 2. */
+/* Sets v's span from its number (a length or a centre), a length's span
+ * shifted to stay on the beam.  Returns HDA_OK or exit status 2. */
 static int place_span(sweep *s, sweep_value *v)
 {
     const double l0 = s->span0[1] - s->span0[0], c0 = 0.5 * (s->span0[0] + s->span0[1]);
@@ -323,7 +323,6 @@ static int place_span(sweep *s, sweep_value *v)
         v->span[0] = fmax(0, c - 0.5 * l0);
         v->span[1] = fmin(1, c + 0.5 * l0);
     }
-    /* The text written into the config: the span as x/L. */
     return HDA_OK;
 }
 
@@ -792,6 +791,7 @@ static int eval_point(sweep *s, int i, const char *text)
     all = calloc((size_t)top + 2, sizeof *all);
     phi = malloc((size_t)m->ndof * sizeof *phi);
     if (!all || !phi) {
+        bar_clear(s);
         rc = cli_fail(hda_error(HDA_ENOMEM, "out of memory"));
         goto done;
     }
@@ -801,6 +801,7 @@ static int eval_point(sweep *s, int i, const char *text)
             hda_error_clear();
             rc = HDA_OK;
         } else {
+            bar_clear(s);
             rc = cli_fail(rc);
         }
         goto done;
