@@ -68,7 +68,7 @@
     "  --plot-y SCALE    the loss factor axis: linear, log, or auto (the default: log\n"      \
     "                    when the curves span more than two decades)\n"                       \
     "  -o FILE           write to FILE\n"                                                     \
-    "Without --csv or --json the result is a table.  A progress bar goes to stderr\n"         \
+    "\nWithout --csv or --json the result is a table.  A progress bar goes to stderr\n"         \
     "when stderr is a terminal (not with -q).  The warnings of the points' configs\n"         \
     "show with -v only; the original config's show as usual.\n"
 
