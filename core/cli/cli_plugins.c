@@ -32,7 +32,7 @@ int cli_exe_dir(char *buf, size_t len)
 }
 
 /* The parent of the executable's directory ("/usr/local" for
- * /usr/local/bin/hda, "/work/build" for /work/build/bin/hda) into buf.
+ * /usr/local/bin/hda, "build" for build/bin/hda) into buf.
  * Returns 0, or -1 when the executable cannot be found; every caller has a
  * fallback, so the error cli_exe_dir() records is superseded by theirs. */
 static int exe_prefix(char *buf, size_t len)
