@@ -394,6 +394,10 @@ int hda_design_run(const hda_config *cfg, const hda_plugins *plugins, const char
         hda_design_free(d);
         return hda_error(HDA_EINPUT, "no loaded method can propose patches");
     }
+    if (cfg->npatch > 0)
+        hda_warn("%s: the %d patch%s given under patches: %s left out; design proposes its own "
+                 "(hda verify checks a given layout)", hda_doc_file(cfg->doc), cfg->npatch,
+                 cfg->npatch == 1 ? "" : "es", cfg->npatch == 1 ? "is" : "are");
     /* Per target, highest first: each method's best alone; once an active
      * method wins, lower targets take it (§5.1). */
     int active_won = 0;
