@@ -44,6 +44,11 @@ int cli_model_subset(const hda_config *cfg, const hda_plugins *plugins,
 FILE *cli_output(const hda_cli *cli);
 void cli_close_output(FILE *out);
 
+/* Parses a whole number option in [lo, hi] into *out; on a bad value prints
+ * "hda CMD: --OPT expects a whole number from LO to HI, got 'ARG'" and
+ * returns -1 (the option handler's usage error), else 0. */
+int cli_int_option(const char *cmd, const char *opt, const char *arg, long lo, long hi, long *out);
+
 /* Writes s as a JSON string literal. */
 void cli_json_string(FILE *out, const char *s);
 

@@ -41,13 +41,9 @@ static int analyze_opt(hda_cli *cli, int opt, const char *arg, void *data)
         o->plot_dir = arg;
         return 0;
     }
-    char *end;
-    long v = strtol(arg, &end, 10);
-    if (opt != 'n' || *end || v < 1 || v > 50) {
-        fprintf(stderr, "hda analyze: --modes expects a whole number from 1 to 50, got '%s'\n",
-                arg);
+    long v;
+    if (opt != 'n' || cli_int_option("analyze", "--modes", arg, 1, 50, &v))
         return -1;
-    }
     o->modes = (int)v;
     return 0;
 }

@@ -26,16 +26,8 @@ typedef struct frf_opts {
 static int frf_opt(hda_cli *cli, int opt, const char *arg, void *data)
 {
     frf_opts *o = data;
-    if (opt == 'n') {
-        char *end;
-        o->points = strtol(arg, &end, 10);
-        if (*end || o->points < 2 || o->points > 1000000) {
-            fprintf(stderr, "hda frf: --points expects a whole number from 2 to 1000000, got "
-                    "'%s'\n", arg);
-            return -1;
-        }
-        return 0;
-    }
+    if (opt == 'n')
+        return cli_int_option("frf", "--points", arg, 2, 1000000, &o->points);
     if (opt == 'O') {
         o->open = 1;
         return 0;

@@ -24,13 +24,9 @@ static int modes_opt(hda_cli *cli, int opt, const char *arg, void *data)
 {
     modes_opts *o = data;
     if (opt == 'n') {
-        char *end;
-        long v = strtol(arg, &end, 10);
-        if (*end || v < 1 || v > 50) {
-            fprintf(stderr, "hda modes: --modes expects a whole number from 1 to 50, got '%s'\n",
-                    arg);
+        long v;
+        if (cli_int_option("modes", "--modes", arg, 1, 50, &v))
             return -1;
-        }
         o->modes = (int)v;
         return 0;
     }

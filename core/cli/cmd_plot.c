@@ -93,23 +93,14 @@ static int plot_opt(hda_cli *cli, int opt, const char *arg, void *data)
         return 0;
     }
     case 'n': {
-        long v = strtol(arg, &end, 10);
-        if (*end || v < 1 || v > 50) {
-            fprintf(stderr, "hda plot: --modes expects a whole number from 1 to 50, got '%s'\n",
-                    arg);
+        long v;
+        if (cli_int_option("plot", "--modes", arg, 1, 50, &v))
             return -1;
-        }
         j->modes = (int)v;
         return 0;
     }
     case 'p':
-        j->points = strtol(arg, &end, 10);
-        if (*end || j->points < 10 || j->points > 100000) {
-            fprintf(stderr, "hda plot: --points expects a whole number from 10 to 100000, "
-                    "got '%s'\n", arg);
-            return -1;
-        }
-        return 0;
+        return cli_int_option("plot", "--points", arg, 10, 100000, &j->points);
     case 's': {
         long w = strtol(arg, &end, 10), h = 0;
         if (*end == 'x')

@@ -153,6 +153,19 @@ void cli_close_output(FILE *out)
         fflush(out);
 }
 
+int cli_int_option(const char *cmd, const char *opt, const char *arg, long lo, long hi, long *out)
+{
+    char *end;
+    long v = strtol(arg, &end, 10);
+    if (end == arg || *end || v < lo || v > hi) {
+        fprintf(stderr, "hda %s: %s expects a whole number from %ld to %ld, got '%s'\n", cmd, opt,
+                lo, hi, arg);
+        return -1;
+    }
+    *out = v;
+    return 0;
+}
+
 void cli_json_string(FILE *out, const char *s)
 {
     fputc('"', out);
