@@ -62,6 +62,12 @@ int cli_parse(hda_cli *cli, int argc, char **argv, const char *usage,
               const struct option *extra, const char *extra_short, cli_opt_handler handler,
               void *data);
 
+/* cli_parse() for commands that take exactly one config file: returns the
+ * file's index in argv, or -1 after a usage message, or -2 after --help. */
+int cli_parse_file(hda_cli *cli, int argc, char **argv, const char *usage,
+                   const struct option *extra, const char *extra_short, cli_opt_handler handler,
+                   void *data);
+
 /* Subcommands: argv[0] is the subcommand's name. */
 int cmd_analyze(hda_cli *cli, int argc, char **argv);
 int cmd_design(hda_cli *cli, int argc, char **argv);

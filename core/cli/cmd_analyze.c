@@ -76,14 +76,10 @@ int cmd_analyze(hda_cli *cli, int argc, char **argv)
     static const struct option extra[] = {{"modes", required_argument, NULL, 'n'},
                                           {"plot", required_argument, NULL, 'p'},
                                           {NULL, 0, NULL, 0}};
-    int first = cli_parse(cli, argc, argv, USAGE, extra, "", analyze_opt, &opts);
+    int first = cli_parse_file(cli, argc, argv, USAGE, extra, "", analyze_opt, &opts);
     int nmodes = opts.modes;
     if (first < 0)
         return first == -2 ? 0 : HDA_EINPUT;
-    if (argc - first != 1) {
-        fprintf(stderr, "hda analyze: expected one config file\n%s", USAGE);
-        return HDA_EINPUT;
-    }
     hda_config *cfg;
     hda_model *m;
     int rc = cli_load_model(cli, argv[first], &cfg, &m);

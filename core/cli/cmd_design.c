@@ -272,14 +272,10 @@ static int run_design(hda_cli *cli, int argc, char **argv, int kind)
     const char *plot_dir = NULL;
     static const struct option extra[] = {{"plot", required_argument, NULL, 'p'},
                                           {NULL, 0, NULL, 0}};
-    int first = cli_parse(cli, argc, argv, usage, kind == 0 ? extra : NULL, "",
-                          kind == 0 ? plot_opt : NULL, &plot_dir);
+    int first = cli_parse_file(cli, argc, argv, usage, kind == 0 ? extra : NULL, "",
+                               kind == 0 ? plot_opt : NULL, &plot_dir);
     if (first < 0)
         return first == -2 ? 0 : HDA_EINPUT;
-    if (argc - first != 1) {
-        fprintf(stderr, "hda %s: expected one config file\n%s", argv[0], usage);
-        return HDA_EINPUT;
-    }
     /* For design, -o is the layout; the report goes to stdout. */
     const char *layout_file = kind == 0 ? cli->output : NULL;
     if (kind == 0)

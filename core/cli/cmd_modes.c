@@ -120,13 +120,9 @@ int cmd_modes(hda_cli *cli, int argc, char **argv)
     static const struct option extra[] = {{"modes", required_argument, NULL, 'n'},
                                           {"peaks", required_argument, NULL, 'p'},
                                           {NULL, 0, NULL, 0}};
-    int first = cli_parse(cli, argc, argv, USAGE, extra, "", modes_opt, &o);
+    int first = cli_parse_file(cli, argc, argv, USAGE, extra, "", modes_opt, &o);
     if (first < 0)
         return first == -2 ? 0 : HDA_EINPUT;
-    if (argc - first != 1) {
-        fprintf(stderr, "hda modes: expected one config file\n%s", USAGE);
-        return HDA_EINPUT;
-    }
     hda_config *cfg;
     hda_model *m;
     int rc = cli_load_model(cli, argv[first], &cfg, &m);

@@ -713,13 +713,9 @@ int cmd_plot(hda_cli *cli, int argc, char **argv)
                                           {"points", required_argument, NULL, 'p'},
                                           {"size", required_argument, NULL, 's'},
                                           {NULL, 0, NULL, 0}};
-    int first = cli_parse(cli, argc, argv, USAGE, extra, "", plot_opt, &j);
+    int first = cli_parse_file(cli, argc, argv, USAGE, extra, "", plot_opt, &j);
     if (first < 0)
         return first == -2 ? 0 : HDA_EINPUT;
-    if (argc - first != 1) {
-        fprintf(stderr, "hda plot: expected one config file\n%s", USAGE);
-        return HDA_EINPUT;
-    }
     if (cli->csv) {
         fprintf(stderr, "hda plot: --csv does not apply; the plots are files\n%s", USAGE);
         return HDA_EINPUT;

@@ -46,6 +46,18 @@ int cli_parse(hda_cli *cli, int argc, char **argv, const char *usage,
     return optind;
 }
 
+int cli_parse_file(hda_cli *cli, int argc, char **argv, const char *usage,
+                   const struct option *extra, const char *extra_short, cli_opt_handler handler,
+                   void *data)
+{
+    int first = cli_parse(cli, argc, argv, usage, extra, extra_short, handler, data);
+    if (first >= 0 && argc - first != 1) {
+        fprintf(stderr, "hda %s: expected one config file\n%s", argv[0], usage);
+        return -1;
+    }
+    return first;
+}
+
 int cli_load_model(hda_cli *cli, const char *file, hda_config **cfg, hda_model **model)
 {
     *cfg = NULL;
