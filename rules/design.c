@@ -14,7 +14,11 @@ void hda_design_free(hda_design *d)
 {
     if (!d)
         return;
-    hda_model_free(d->layout);
+    if (d->verified) /* d->layout is the verification's */
+        hda_design_free(d->verified);
+    else
+        hda_model_free(d->layout);
+    hda_config_free(d->layout_cfg);
     hda_model_free(d->bare);
     for (int t = 0; t < HDA_MAX_TARGETS; t++)
         for (int k = 0; k < d->nmethods; k++) {
@@ -31,7 +35,7 @@ void hda_design_free(hda_design *d)
 
 /* The highest-ranked peak of a mode, by both definitions. */
 static int target_peaks(const hda_model *bare, const double *phi, double f, double energy,
-                        hda_design_target *t)
+                        hda_design_target *t, hda_target_result *tr)
 {
     hda_lobe *lobes = NULL, *elobes = NULL;
     int n, ne;
@@ -48,6 +52,17 @@ static int target_peaks(const hda_model *bare, const double *phi, double f, doub
             t->energy_span[1] = elobes[k].peak[1];
             t->peak_max = lobes[k].x_max;
         }
+    /* Every lobe, peaks by rank and then the boundary lobes, for fitting a
+     * patch beside earlier ones. */
+    tr->nlobe = 0;
+    for (int rank = 1; !rc && rank <= n; rank++)
+        for (int k = 0; k < n && tr->nlobe < 16; k++)
+            if (lobes[k].rank == rank)
+                tr->lobe[tr->nlobe++] = (hda_target_lobe){lobes[k].x0, lobes[k].x1,
+                                                          lobes[k].x_max, rank};
+    for (int k = 0; !rc && k < n && tr->nlobe < 16; k++)
+        if (lobes[k].rank == 0)
+            tr->lobe[tr->nlobe++] = (hda_target_lobe){lobes[k].x0, lobes[k].x1, lobes[k].x_max, 0};
     if (!rc && !t->has_peak && n > 0) {
         /* No interior peak (a cantilever's first mode): the boundary lobe. */
         t->lobe[0] = lobes[0].x0;
@@ -61,7 +76,21 @@ static int target_peaks(const hda_model *bare, const double *phi, double f, doub
     return rc;
 }
 
-static int cmp_desc(const void *a, const void *b) { return *(const int *)b - *(const int *)a; }
+/* The node of design.targets[k] (the sequence's k-th entry, or the scalar). */
+static hda_node target_node(const hda_config *cfg, int k)
+{
+    hda_node seq = hda_node_get(cfg->design.node, "targets");
+    return hda_node_kind_of(seq) == HDA_NODE_SEQ ? hda_node_at(seq, k) : seq;
+}
+
+void hda_target_band(const hda_modes *md, int r, double band[2])
+{
+    const double f = md->freq_hz[hda_modes_bending(md, r)];
+    const double below = r > 1 ? md->freq_hz[hda_modes_bending(md, r - 1)] : f / 9;
+    const double above = md->freq_hz[hda_modes_bending(md, r + 1)];
+    band[0] = sqrt(below * f);
+    band[1] = sqrt(f * above);
+}
 
 /* Common start of design, verify and recommend: the rulebook, the bare beam,
  * its modes and the targets from the highest down, the methods and budget. */
@@ -78,41 +107,67 @@ static int design_begin(const hda_config *cfg, const hda_plugins *plugins, const
     if (!rc)
         rc = hda_model_bare(cfg, &d->bare);
     int modes[HDA_MAX_TARGETS];
+    hda_node where[HDA_MAX_TARGETS]; /* the config node that asked for each target */
     int nt = cfg->design.ntarget;
     memcpy(modes, cfg->design.target, (size_t)nt * sizeof *modes);
+    for (int k = 0; k < nt; k++)
+        where[k] = target_node(cfg, k);
     /* verify: the patches' own targets, when they say */
     if (!rc && kind == 1) {
         for (int p = 0; p < cfg->npatch; p++) {
             int m = cfg->patch[p].target, seen = 0;
             for (int k = 0; k < nt; k++)
                 seen |= modes[k] == m;
-            if (m > 0 && !seen && nt < HDA_MAX_TARGETS)
+            if (m > 0 && !seen && nt < HDA_MAX_TARGETS) {
+                where[nt] = hda_node_get(cfg->patch[p].node, "target");
                 modes[nt++] = m;
+            }
         }
     }
     if (!rc && nt == 0)
         rc = hda_error(HDA_EINPUT, "%s: no targets (design.targets)", hda_doc_file(cfg->doc));
-    qsort(modes, (size_t)nt, sizeof *modes, cmp_desc);
+    /* A target is one of the modes the analysis reports. */
+    for (int k = 0; !rc && k < nt; k++)
+        if (modes[k] > cfg->analysis.modes)
+            rc = hda_node_error(where[k], "mode %d is beyond the %d bending modes of "
+                                "analysis.modes; raise analysis.modes or drop the target",
+                                modes[k], cfg->analysis.modes);
+    /* Highest first, keeping each target's node with it. */
+    for (int a = 1; a < nt; a++)
+        for (int b = a; b > 0 && modes[b] > modes[b - 1]; b--) {
+            int m = modes[b];
+            hda_node n = where[b];
+            modes[b] = modes[b - 1];
+            where[b] = where[b - 1];
+            modes[b - 1] = m;
+            where[b - 1] = n;
+        }
     hda_modes *md = NULL;
     if (!rc)
         rc = hda_modes_solve(d->bare, 100.0, modes[0] + 1, &md);
     for (int t = 0; !rc && t < nt; t++) {
         hda_design_target *tg = &d->target[t];
+        hda_target_result *tr = &d->result[t];
         const int r = modes[t];
         const int i = hda_modes_bending(md, r);
         tg->mode = r;
         tg->f_hz = md->freq_hz[i];
-        const double below = r > 1 ? md->freq_hz[hda_modes_bending(md, r - 1)] : tg->f_hz / 9;
-        const double above = md->freq_hz[hda_modes_bending(md, r + 1)];
-        tg->band[0] = sqrt(below * tg->f_hz);
-        tg->band[1] = sqrt(tg->f_hz * above);
+        if (tg->f_hz < cfg->analysis.band[0] || tg->f_hz > cfg->analysis.band[1]) {
+            rc = hda_node_error(where[t], "mode %d of the bare beam is at %.4g Hz, outside "
+                                "analysis.band %.4g-%.4g Hz; widen the band or drop the target",
+                                r, tg->f_hz, cfg->analysis.band[0], cfg->analysis.band[1]);
+            break;
+        }
+        hda_target_band(md, r, tg->band);
         tg->amplitude = cfg->design.amplitude[r];
-        rc = target_peaks(d->bare, md->phi + (size_t)i * d->bare->ndof, tg->f_hz,
-                          cfg->analysis.peak_energy, tg);
-        d->result[t].mode = r;
-        d->result[t].f_bare = tg->f_hz;
-        d->result[t].chosen = -1;
-        d->result[t].patch = -1;
+        const double *phi = md->phi + (size_t)i * d->bare->ndof;
+        rc = target_peaks(d->bare, phi, tg->f_hz, cfg->analysis.peak_energy, tg, tr);
+        if (!rc)
+            rc = hda_loss_mse(d->bare, tg->f_hz, phi, &tr->eta_bare, NULL);
+        tr->mode = r;
+        tr->f_bare = tg->f_hz;
+        tr->chosen = -1;
+        tr->patch = -1;
     }
     d->ntarget = nt;
     hda_modes_free(md);
@@ -220,13 +275,144 @@ static int target_eta(const hda_config *cfg, const hda_model *m, const hda_desig
                                t->band[0], t->band[1], hp);
 }
 
-/* Evaluates every candidate of method k for target t alone on the beam and
- * keeps the best by half-power eta within the budget. */
+/* A number from the rulebook's first rule of a kind, or dflt without one:
+ * the engine keeps its guarantees under a rulebook that omits the rule. */
+static double kind_param(const hda_design *d, const char *kind, const char *key, double dflt)
+{
+    const hda_rule *r = hda_rulebook_kind(d->rules, kind);
+    return r ? hda_rule_number(r, key, dflt) : dflt;
+}
+
+double hda_design_min_gain_margin(const hda_design *d)
+{
+    return kind_param(d, "loop-stability", "min_gain_margin", 2.0);
+}
+
+double hda_design_min_damping_ratio(const hda_design *d)
+{
+    return kind_param(d, "adds-damping", "min_ratio", 1.5);
+}
+
+/* The spans taken by the patches chosen for targets before t. */
+static int taken_spans(const hda_design *d, int t, double (*taken)[2], int *mode)
+{
+    int n = 0;
+    for (int u = 0; u < t; u++) {
+        const hda_target_result *tr = &d->result[u];
+        if (tr->chosen < 0)
+            continue;
+        taken[n][0] = tr->best[tr->chosen].span[0];
+        taken[n][1] = tr->best[tr->chosen].span[1];
+        mode[n++] = tr->mode;
+    }
+    return n;
+}
+
+static int spans_overlap(const double a[2], const double b[2])
+{
+    return a[0] < b[1] - 1e-9 && b[0] < a[1] - 1e-9;
+}
+
+/* The free position of a span of length len inside region [r0, r1] whose
+ * centre is nearest c, avoiding the taken spans; 0 when none fits. */
+static int fit_in(double r0, double r1, double len, double c, const double (*taken)[2], int n,
+                  double out[2])
+{
+    /* Free gaps of the region: between consecutive taken ends. */
+    double edge[2 * HDA_MAX_TARGETS + 2];
+    int ne = 0;
+    edge[ne++] = r0;
+    for (int i = 0; i < n; i++) {
+        edge[ne++] = taken[i][0];
+        edge[ne++] = taken[i][1];
+    }
+    edge[ne++] = r1;
+    int found = 0;
+    double best = INFINITY;
+    for (int i = 0; i < ne; i++)
+        for (int j = 0; j < ne; j++) {
+            const double g0 = fmax(edge[i], r0), g1 = fmin(edge[j], r1);
+            if (g1 - g0 < len - 1e-12)
+                continue;
+            const double lo = g0 + 0.5 * len, hi = g1 - 0.5 * len;
+            const double cc = fmin(fmax(c, lo), hi);
+            const double s[2] = {cc - 0.5 * len, cc + 0.5 * len};
+            int free = s[0] >= -1e-12 && s[1] <= 1 + 1e-12;
+            for (int k = 0; free && k < n; k++)
+                free = !spans_overlap(s, taken[k]);
+            if (free && fabs(cc - c) < best) {
+                best = fabs(cc - c);
+                out[0] = fmax(s[0], 0);
+                out[1] = fmin(s[1], 1);
+                found = 1;
+            }
+        }
+    return found;
+}
+
+/* Fits a candidate's span beside the patches of higher targets, keeping its
+ * length: unchanged when free; else the free room of the lobe it lies in,
+ * nearest its centre; else the mode's next strain-energy peaks by rank, at
+ * their maxima.  Returns 1 with note saying what was done, 0 when nothing
+ * fits (note says why). */
+static int place_span(const hda_design *d, int t, const double want[2], double out[2],
+                      char *note, size_t len)
+{
+    double taken[HDA_MAX_TARGETS][2];
+    int mode[HDA_MAX_TARGETS];
+    const int n = taken_spans(d, t, taken, mode);
+    const hda_target_result *tr = &d->result[t];
+    const double l = want[1] - want[0], c = 0.5 * (want[0] + want[1]);
+    note[0] = '\0';
+    out[0] = want[0];
+    out[1] = want[1];
+    int hit = -1;
+    for (int i = 0; i < n && hit < 0; i++)
+        if (spans_overlap(want, taken[i]))
+            hit = i;
+    if (hit < 0)
+        return 1;
+    int own = -1;
+    for (int k = 0; k < tr->nlobe && own < 0; k++)
+        if (c >= tr->lobe[k].x0 - 1e-9 && c <= tr->lobe[k].x1 + 1e-9)
+            own = k;
+    if (own >= 0 && fit_in(tr->lobe[own].x0, tr->lobe[own].x1, l, c, taken, n, out)) {
+        snprintf(note, len, "fitted into the free room of its peak (x/L %.3f-%.3f) beside the "
+                 "mode-%d patch at %.3f-%.3f", tr->lobe[own].x0, tr->lobe[own].x1, mode[hit],
+                 taken[hit][0], taken[hit][1]);
+        return 1;
+    }
+    for (int k = 0; k < tr->nlobe; k++) {
+        const hda_target_lobe *lb = &tr->lobe[k];
+        if (k == own)
+            continue;
+        if (fit_in(lb->x0, lb->x1, l, lb->x_max, taken, n, out)) {
+            snprintf(note, len, "moved to the mode's %s strain-energy %s (x/L %.3f-%.3f): the "
+                     "mode-%d patch at %.3f-%.3f takes its own place", lb->rank ? "next" :
+                     "boundary", lb->rank ? "peak" : "lobe", lb->x0, lb->x1, mode[hit],
+                     taken[hit][0], taken[hit][1]);
+            return 1;
+        }
+    }
+    snprintf(note, len, "no free room of x/L %.3f in any strain-energy lobe of mode %d beside "
+             "the patches of higher targets (mode-%d patch at %.3f-%.3f)", l, tr->mode, mode[hit],
+             taken[hit][0], taken[hit][1]);
+    return 0;
+}
+
+/* Evaluates every candidate of method k for target t alone on the beam, each
+ * fitted beside the patches chosen for higher targets, and keeps the best by
+ * half-power eta within the budget.  A candidate whose loop keeps too small a
+ * gain margin, or that does not raise the mode's loss factor over the bare
+ * beam's by the rulebook's ratio, is rejected, and the reason kept. */
 static int evaluate_method(hda_design *d, int t, int k, hda_method_best *best)
 {
     const hda_method *m = d->cand_method[k];
     hda_candidates *list = &d->cand[t][k];
     const hda_design_target *tg = &d->target[t];
+    const hda_target_result *tr = &d->result[t];
+    const double min_gm = hda_design_min_gain_margin(d);
+    const double min_ratio = hda_design_min_damping_ratio(d);
     hda_rule_ctx ctx = ctx_of(d);
     ctx.layout = NULL;
     memset(best, 0, sizeof *best);
@@ -245,6 +431,14 @@ static int evaluate_method(hda_design *d, int t, int k, hda_method_best *best)
                      1e3 * c->mass_kg, 1e3 * d->budget_kg);
             continue;
         }
+        char placed[200];
+        double span[2];
+        if (!place_span(d, t, c->span, span, placed, sizeof placed)) {
+            snprintf(best->why, sizeof best->why, "%s", placed);
+            continue;
+        }
+        c->span[0] = span[0];
+        c->span[1] = span[1];
         hda_model *model;
         void *mstate = d->cand_state[k];
         const int target = tg->mode;
@@ -259,6 +453,13 @@ static int evaluate_method(hda_design *d, int t, int k, hda_method_best *best)
         }
         if (rc)
             return rc;
+        const double gm = m->patch_gain_margin ? m->patch_gain_margin(mstate, c->patch) : 0;
+        if (is_active(m) && m->patch_gain_margin && !(gm >= min_gm)) {
+            snprintf(best->why, sizeof best->why, "its loop keeps a gain margin of %.3g, below "
+                     "%.3g", gm, min_gm);
+            hda_model_free(model);
+            continue;
+        }
         hda_half_power hp;
         rc = target_eta(d->cfg, model, tg, &hp);
         if (rc == HDA_ENUMERIC) {
@@ -271,6 +472,13 @@ static int evaluate_method(hda_design *d, int t, int k, hda_method_best *best)
             hda_model_free(model);
             return rc;
         }
+        if (!(hp.eta >= min_ratio * tr->eta_bare)) {
+            snprintf(best->why, sizeof best->why, "adds no damping: eta %.4g at x/L %.3f-%.3f "
+                     "is below %.3g x the bare beam's %.4g", hp.eta, span[0], span[1], min_ratio,
+                     tr->eta_bare);
+            hda_model_free(model);
+            continue;
+        }
         if (!best->ok || hp.eta > best->eta) {
             best->ok = 1;
             best->eta = hp.eta;
@@ -278,7 +486,9 @@ static int evaluate_method(hda_design *d, int t, int k, hda_method_best *best)
             best->span[1] = c->span[1];
             best->mass_kg = model->patch[0].mass;
             best->a_max = m->patch_a_max ? m->patch_a_max(mstate, c->patch) : 0;
+            best->gain_margin = gm;
             best->candidate = i;
+            snprintf(best->placed, sizeof best->placed, "%s", placed);
             if (m->patch_describe)
                 m->patch_describe(mstate, c->patch, best->summary, sizeof best->summary);
             else
@@ -287,46 +497,6 @@ static int evaluate_method(hda_design *d, int t, int k, hda_method_best *best)
         hda_model_free(model);
     }
     return HDA_OK;
-}
-
-/* Moves a later-chosen patch off an earlier one, keeping its length, to the
- * side its centre lies on; gives up (and says so) when it would leave the
- * beam or hit a third patch. */
-static void resolve_overlaps(hda_design *d, int n, double (*span)[2], const int *order_mode,
-                             const char *const *name)
-{
-    for (int j = 1; j < n; j++)
-        for (int i = 0; i < j; i++) {
-            double *a = span[i], *b = span[j];
-            if (!(a[0] < b[1] - 1e-9 && b[0] < a[1] - 1e-9))
-                continue;
-            const double len = b[1] - b[0];
-            double nb[2];
-            if (0.5 * (b[0] + b[1]) < 0.5 * (a[0] + a[1])) {
-                nb[0] = a[0] - len;
-                nb[1] = a[0];
-            } else {
-                nb[0] = a[1];
-                nb[1] = a[1] + len;
-            }
-            int ok = nb[0] >= -1e-12 && nb[1] <= 1 + 1e-12;
-            for (int k = 0; ok && k < n; k++)
-                if (k != j && k != i && span[k][0] < nb[1] - 1e-9 && nb[0] < span[k][1] - 1e-9)
-                    ok = 0;
-            size_t l = strlen(d->overlap_note);
-            if (ok) {
-                snprintf(d->overlap_note + l, sizeof d->overlap_note - l,
-                         "%smoved the %s patch of mode %d from %.3f-%.3f to %.3f-%.3f off the "
-                         "mode-%d patch", l ? "; " : "", name[j], order_mode[j], b[0], b[1],
-                         fmax(nb[0], 0), fmin(nb[1], 1), order_mode[i]);
-                b[0] = fmax(nb[0], 0);
-                b[1] = fmin(nb[1], 1);
-            } else {
-                snprintf(d->overlap_note + l, sizeof d->overlap_note - l,
-                         "%scould not move the mode-%d patch off the mode-%d patch",
-                         l ? "; " : "", order_mode[j], order_mode[i]);
-            }
-        }
 }
 
 /* Frequencies and half-power damping of every target on the layout. */
@@ -339,12 +509,15 @@ static int verify_targets(hda_design *d)
         hda_target_result *tr = &d->result[t];
         /* Bands around the layout's own (open-loop) frequencies. */
         const int r = tg->mode;
-        const double f = md->freq_hz[hda_modes_bending(md, r)];
-        const double below = r > 1 ? md->freq_hz[hda_modes_bending(md, r - 1)] : f / 9;
-        const double above = md->freq_hz[hda_modes_bending(md, r + 1)];
+        tr->f_layout = md->freq_hz[hda_modes_bending(md, r)];
         hda_design_target probe = *tg;
-        probe.band[0] = sqrt(below * f);
-        probe.band[1] = sqrt(f * above);
+        hda_target_band(md, r, probe.band);
+        if (tr->patch >= 0) {
+            const hda_patch *p = &d->layout->patch[tr->patch];
+            tr->a_max = p->method->patch_a_max ? p->method->patch_a_max(p->method_state, p->state) : 0;
+            tr->gain_margin = p->method->patch_gain_margin
+                                  ? p->method->patch_gain_margin(p->method_state, p->state) : 0;
+        }
         hda_half_power hp;
         rc = target_eta(d->cfg, d->layout, &probe, &hp);
         if (rc == HDA_ENUMERIC) {
@@ -356,20 +529,17 @@ static int verify_targets(hda_design *d)
         tr->has_hybrid = !rc;
         tr->eta_hybrid = hp.eta;
         tr->f_hybrid = hp.f_peak;
-        if (tr->patch >= 0) {
-            const hda_patch *p = &d->layout->patch[tr->patch];
-            tr->a_max = p->method->patch_a_max ? p->method->patch_a_max(p->method_state, p->state) : 0;
-        }
     }
     hda_modes_free(md);
     return rc;
 }
 
 /* Common end of design and verify: each target's damping on the layout, then
- * every rule; hands d to *out, or frees it when anything failed (rc). */
+ * every rule; hands d to *out, or frees it when anything failed (rc).  A
+ * design's numbers already come from the verification of its written layout. */
 static int design_finish(hda_design *d, const hda_plugins *plugins, int rc, hda_design **out)
 {
-    if (!rc)
+    if (!rc && !d->verified)
         rc = verify_targets(d);
     if (!rc) {
         hda_rule_ctx ctx = ctx_of(d);
@@ -381,6 +551,140 @@ static int design_finish(hda_design *d, const hda_plugins *plugins, int rc, hda_
     }
     *out = d;
     return HDA_OK;
+}
+
+/* Builds the combined layout of the chosen patches that are not left out, in
+ * the order of choice (highest target first), and re-tunes its controllers
+ * from the highest target down (§3.3). */
+static int combine(hda_design *d)
+{
+    const hda_method *method[HDA_MAX_TARGETS];
+    void *mstate[HDA_MAX_TARGETS], *patch[HDA_MAX_TARGETS];
+    double span[HDA_MAX_TARGETS][2];
+    int target[HDA_MAX_TARGETS], of[HDA_MAX_TARGETS];
+    int n = 0, rc = HDA_OK;
+    d->overlap_note[0] = '\0';
+    for (int t = 0; t < d->ntarget; t++) {
+        hda_target_result *tr = &d->result[t];
+        tr->patch = -1;
+        if (tr->chosen < 0 || *tr->dropped)
+            continue;
+        const hda_method_best *b = &tr->best[tr->chosen];
+        int k = 0;
+        while (d->cand_method[k] != b->method)
+            k++;
+        method[n] = b->method;
+        mstate[n] = d->cand_state[k];
+        patch[n] = d->cand[t][k].c[b->candidate].patch;
+        span[n][0] = b->span[0];
+        span[n][1] = b->span[1];
+        target[n] = tr->mode;
+        of[n] = t;
+        if (*b->placed) {
+            size_t l = strlen(d->overlap_note);
+            snprintf(d->overlap_note + l, sizeof d->overlap_note - l, "%smode %d's %s patch %s",
+                     l ? "; " : "", tr->mode, b->method->name, b->placed);
+        }
+        n++;
+    }
+    if (d->verified) {
+        hda_design_free(d->verified);
+        d->verified = NULL;
+    } else {
+        hda_model_free(d->layout);
+    }
+    d->layout = NULL;
+    d->nretuned = 0;
+    rc = n > 0 ? build_layout(d->cfg, n, method, mstate, patch, (const double(*)[2])span, target,
+                              &d->layout)
+               : hda_model_bare(d->cfg, &d->layout);
+    for (int i = 0; !rc && i < n; i++) {
+        d->patch_target[i] = of[i];
+        d->result[of[i]].patch = i;
+    }
+    for (int i = 0; !rc && i < n; i++) {
+        hda_patch *pt = &d->layout->patch[i];
+        if (!is_active(pt->method) || !pt->method->patch_retune)
+            continue;
+        rc = pt->method->patch_retune(pt->method_state, pt, d->layout);
+        d->retuned[d->nretuned++] = target[i];
+    }
+    return rc;
+}
+
+/* Writes the combined layout as hda design -o does, loads it back and runs
+ * hda verify on it; the design then reports that verification's numbers, so
+ * that design, its -o file and verify agree by construction, and a layout the
+ * model cannot build is never reported. */
+static int verify_written(hda_design *d, const hda_plugins *plugins, const char *datadir)
+{
+    char *text = NULL;
+    size_t len = 0;
+    FILE *mem = open_memstream(&text, &len);
+    if (!mem)
+        return hda_error(HDA_ENOMEM, "out of memory for the layout");
+    int rc = hda_design_write_layout(d, mem);
+    if (fclose(mem) && !rc)
+        rc = hda_error(HDA_ENOMEM, "out of memory for the layout");
+    char name[1100];
+    snprintf(name, sizeof name, "%s (designed layout)", hda_doc_file(d->cfg->doc));
+    hda_config *cfg = NULL;
+    hda_design *v = NULL;
+    if (!rc)
+        rc = hda_config_load_string(text, name, datadir, &cfg);
+    free(text);
+    if (!rc)
+        rc = hda_verify_run(cfg, plugins, datadir, &v);
+    if (rc) {
+        /* The engine wrote a layout its own model refuses: a defect of the
+         * engine or a plugin, not of the user's input. */
+        rc = hda_error(HDA_ENUMERIC, "internal error: the designed layout does not verify: %s",
+                       hda_errmsg());
+        hda_config_free(cfg);
+        return rc;
+    }
+    for (int t = 0; t < d->ntarget; t++) {
+        hda_target_result *tr = &d->result[t];
+        for (int u = 0; u < v->ntarget; u++) {
+            const hda_target_result *vr = &v->result[u];
+            if (vr->mode != tr->mode)
+                continue;
+            tr->patch = vr->patch;
+            tr->f_layout = vr->f_layout;
+            tr->f_hybrid = vr->f_hybrid;
+            tr->eta_hybrid = vr->eta_hybrid;
+            tr->has_hybrid = vr->has_hybrid;
+            tr->a_max = vr->a_max;
+            tr->gain_margin = vr->gain_margin;
+        }
+    }
+    memcpy(d->patch_target, v->patch_target, sizeof d->patch_target);
+    hda_model_free(d->layout);
+    hda_config_free(d->layout_cfg);
+    d->verified = v;
+    d->layout_cfg = cfg;
+    d->layout = v->layout;
+    return HDA_OK;
+}
+
+/* Whether target t's damping on the verified layout falls short: no
+ * half-power peak, or a loss factor under the rulebook's ratio of the bare
+ * beam's.  Says why in tr->dropped. */
+static int falls_short(const hda_design *d, hda_target_result *tr)
+{
+    const double ratio = hda_design_min_damping_ratio(d);
+    if (tr->patch < 0)
+        return 0;
+    if (!tr->has_hybrid)
+        snprintf(tr->dropped, sizeof tr->dropped, "left out: the layout shows no half-power peak "
+                 "of mode %d with it", tr->mode);
+    else if (!(tr->eta_hybrid >= ratio * tr->eta_bare))
+        snprintf(tr->dropped, sizeof tr->dropped, "left out: in the combined layout it adds no "
+                 "damping (eta %.4g, below %.3g x the bare beam's %.4g)", tr->eta_hybrid, ratio,
+                 tr->eta_bare);
+    else
+        return 0;
+    return 1;
 }
 
 int hda_design_run(const hda_config *cfg, const hda_plugins *plugins, const char *datadir,
@@ -418,49 +722,23 @@ int hda_design_run(const hda_config *cfg, const hda_plugins *plugins, const char
             active_won |= is_active(tr->best[tr->chosen].method);
         }
     }
-    /* Combination, in the order of choice (highest target first). */
-    const hda_method *method[HDA_MAX_TARGETS];
-    void *mstate[HDA_MAX_TARGETS], *patch[HDA_MAX_TARGETS];
-    double span[HDA_MAX_TARGETS][2];
-    int target[HDA_MAX_TARGETS], of[HDA_MAX_TARGETS];
-    const char *name[HDA_MAX_TARGETS];
-    int n = 0;
-    for (int t = 0; t < d->ntarget && !rc; t++) {
-        hda_target_result *tr = &d->result[t];
-        if (tr->chosen < 0)
-            continue;
-        const hda_method_best *b = &tr->best[tr->chosen];
-        int k = 0;
-        while (d->cand_method[k] != b->method)
-            k++;
-        method[n] = b->method;
-        mstate[n] = d->cand_state[k];
-        patch[n] = d->cand[t][k].c[b->candidate].patch;
-        span[n][0] = b->span[0];
-        span[n][1] = b->span[1];
-        target[n] = tr->mode;
-        name[n] = b->method->name;
-        of[n] = t;
-        n++;
-    }
-    if (!rc)
-        resolve_overlaps(d, n, span, target, name);
-    if (!rc && n > 0)
-        rc = build_layout(cfg, n, method, mstate, patch, (const double(*)[2])span, target,
-                          &d->layout);
-    if (!rc && n == 0)
-        rc = hda_model_bare(cfg, &d->layout);
-    for (int i = 0; !rc && i < n; i++) {
-        d->patch_target[i] = of[i];
-        d->result[of[i]].patch = i;
-    }
-    /* Re-tune the controllers from the highest target down (§3.3). */
-    for (int i = 0; !rc && i < n; i++) {
-        hda_patch *pt = &d->layout->patch[i];
-        if (!is_active(pt->method) || !pt->method->patch_retune)
-            continue;
-        rc = pt->method->patch_retune(pt->method_state, pt, d->layout);
-        d->retuned[d->nretuned++] = target[i];
+    /* Combine, verify the written layout, and leave out a patch that adds no
+     * damping there, one at a time (the others may recover without it),
+     * until every remaining one does. */
+    for (int round = 0; !rc && round <= d->ntarget; round++) {
+        rc = combine(d);
+        if (!rc)
+            rc = verify_written(d, plugins, datadir);
+        int dropped = 0;
+        for (int t = 0; !rc && !dropped && t < d->ntarget; t++)
+            if (falls_short(d, &d->result[t])) {
+                hda_warn("design: mode %d's %s patch is %s", d->result[t].mode,
+                         d->result[t].best[d->result[t].chosen].method->name,
+                         d->result[t].dropped);
+                dropped = 1;
+            }
+        if (!dropped)
+            break;
     }
     return design_finish(d, plugins, rc, out);
 }

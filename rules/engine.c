@@ -201,7 +201,9 @@ static int k_verify(void *state, const hda_rule_ctx *ctx, const hda_rule *rule, 
             st = HDA_RULE_FAIL;
             continue;
         }
-        const double df = (tr->f_hybrid - tr->f_bare) / tr->f_bare;
+        /* The shift of the undamped eigenfrequency: what added mass and
+         * stiffness do, not where damping moves the response peak. */
+        const double df = (tr->f_layout - tr->f_bare) / tr->f_bare;
         int bad = fabs(df) > shift || (tr->eta_alone > 0 && tr->eta_hybrid < keep * tr->eta_alone);
         if (bad)
             st = HDA_RULE_FAIL;
@@ -218,7 +220,67 @@ static int k_verify(void *state, const hda_rule_ctx *ctx, const hda_rule *rule, 
     return say(out, st, "%s", msg);
 }
 
+/* adds-damping: every target's loss factor on the layout rises over the
+ * bare beam's by at least params.min_ratio (§5.1's verification: a patch
+ * that does not damp its mode is no design). */
+static int k_adds_damping(void *state, const hda_rule_ctx *ctx, const hda_rule *rule, int patch,
+                          hda_rule_result *out)
+{
+    const hda_design *d = design_of(ctx);
+    const double ratio = hda_rule_number(rule, "min_ratio", 1.5);
+    char msg[400] = "";
+    hda_rule_status st = HDA_RULE_PASS;
+    for (int t = 0; d && t < ctx->ntarget; t++) {
+        const hda_target_result *tr = &d->result[t];
+        size_t len = strlen(msg);
+        const char *sep = len ? "; " : "";
+        if (tr->patch < 0) {
+            st = HDA_RULE_FAIL;
+            if (*tr->dropped)
+                snprintf(msg + len, sizeof msg - len, "%smode %d: no patch (its %s patch was %s)",
+                         sep, tr->mode, tr->best[tr->chosen].method->name, tr->dropped);
+            else if (d->kind == 0 && tr->nmethod > 0)
+                snprintf(msg + len, sizeof msg - len, "%smode %d: no method could damp it (%s: %s)",
+                         sep, tr->mode, tr->best[0].method->name, tr->best[0].why);
+            else
+                snprintf(msg + len, sizeof msg - len, "%smode %d: no patch serves it", sep, tr->mode);
+            continue;
+        }
+        const int ok = tr->has_hybrid && tr->eta_hybrid >= ratio * tr->eta_bare;
+        if (!ok)
+            st = HDA_RULE_FAIL;
+        if (tr->has_hybrid)
+            snprintf(msg + len, sizeof msg - len, "%smode %d: eta %.3g against the bare beam's "
+                     "%.3g (x%.3g, want x%.3g)", sep, tr->mode, tr->eta_hybrid, tr->eta_bare,
+                     tr->eta_hybrid / tr->eta_bare, ratio);
+        else
+            snprintf(msg + len, sizeof msg - len, "%smode %d: no half-power peak", sep, tr->mode);
+    }
+    if (!*msg)
+        return say(out, HDA_RULE_NA, "no targets");
+    return say(out, st, "%s", msg);
+}
+
+/* loop-stability: every active patch's loop on the combined layout is stable
+ * with a gain margin of at least params.min_gain_margin (App. G). */
+static int k_loop_stability(void *state, const hda_rule_ctx *ctx, const hda_rule *rule, int patch,
+                            hda_rule_result *out)
+{
+    const hda_patch *p = &ctx->layout->patch[patch];
+    if (!is_active(p->method))
+        return say(out, HDA_RULE_NA, "%s is passive", p->method->name);
+    if (!p->method->patch_gain_margin)
+        return say(out, HDA_RULE_FAIL, "%s does not report its gain margin", p->method->name);
+    const double gm = p->method->patch_gain_margin(p->method_state, p->state);
+    const double want = hda_rule_number(rule, "min_gain_margin", 2.0);
+    return say(out, gm >= want ? HDA_RULE_PASS : HDA_RULE_FAIL,
+               "%s loop stable with a gain margin of %.3g on the combined layout (want >= %.3g)",
+               p->method->name, gm, want);
+}
+
 static const hda_rule_kind core_kinds[] = {
+    {"adds-damping", 0, k_adds_damping},
+    {"loop-stability", 1, k_loop_stability},
     {"mass-budget", 1, k_mass_budget},
     {"method-order", 0, k_method_order},
     {"thin-layers", 1, k_thin_layers},

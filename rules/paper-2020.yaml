@@ -81,6 +81,13 @@ rules:
     kind: retune-order
     severity: error
 
+  - id: LOOP-STABILITY
+    section: "3.3, App. G"
+    text: Every active loop on the combined layout is stable with a gain margin of at least 2.
+    kind: loop-stability
+    severity: error
+    params: {min_gain_margin: 2}
+
   - id: HARDWARE-LIMITS
     section: "3.3"
     text: >-
@@ -95,3 +102,12 @@ rules:
     kind: verify-combined
     severity: warning
     params: {max_frequency_shift: 0.25, min_retained: 0.5}
+
+  - id: ADDS-DAMPING
+    section: "5.1"
+    text: >-
+      Every target's loss factor on the combined layout rises over the bare beam's by a
+      real margin, at least min_ratio times; a patch that does not is left out.
+    kind: adds-damping
+    severity: error
+    params: {min_ratio: 1.5}

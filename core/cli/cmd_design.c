@@ -140,14 +140,23 @@ static void print_design_text(FILE *out, const hda_design *d, double seconds)
             if (d->kind == 0)
                 fprintf(out, " alone %.4f,", tr->eta_alone);
             if (tr->has_hybrid)
-                fprintf(out, " %s %.4f, f %.2f Hz (%+.2f Hz)", d->kind == 0 ? "in the hybrid" : "",
-                        tr->eta_hybrid, tr->f_hybrid, tr->f_hybrid - tr->f_bare);
+                fprintf(out, " %s%.4f (bare beam %.4g); f %.2f Hz (%+.2f Hz), peak %.2f Hz",
+                        d->kind == 0 ? "in the layout " : "", tr->eta_hybrid, tr->eta_bare,
+                        tr->f_layout, tr->f_layout - tr->f_bare, tr->f_hybrid);
             else
-                fputs(" (no half-power peak found)", out);
+                fprintf(out, " (no half-power peak found); f %.2f Hz (%+.2f Hz)", tr->f_layout,
+                        tr->f_layout - tr->f_bare);
             if (tr->a_max > 0)
-                fprintf(out, ", a_max %.3g mm", 1e3 * tr->a_max);
+                fprintf(out, "; a_max %.3g mm at x/L %.3g", 1e3 * tr->a_max,
+                        cfg->analysis.response_at);
+            if (tr->gain_margin > 0)
+                fprintf(out, "; gain margin %.3g", tr->gain_margin);
             fputc('\n', out);
+            if (d->kind == 0 && tr->chosen >= 0 && *tr->best[tr->chosen].placed)
+                fprintf(out, "  placed: %s\n", tr->best[tr->chosen].placed);
         }
+        if (*tr->dropped)
+            fprintf(out, "  %s patch %s\n", tr->best[tr->chosen].method->name, tr->dropped);
         for (int k = 0; d->kind == 0 && k < tr->nmethod; k++) {
             const hda_method_best *b = &tr->best[k];
             if (b->ok)
@@ -176,10 +185,11 @@ static void print_design_json(FILE *out, const hda_design *d, double seconds)
     int first = 1;
     for (int t = d->ntarget - 1; t >= 0; t--) {
         const hda_target_result *tr = &d->result[t];
-        fprintf(out, "%s\n  {\"index\": %d, \"kind\": \"bending\", \"bare_frequency_hz\": %.9g",
-                first ? "" : ",", tr->mode, tr->f_bare);
+        fprintf(out, "%s\n  {\"index\": %d, \"kind\": \"bending\", \"bare_frequency_hz\": %.9g, "
+                "\"frequency_hz\": %.9g, \"bare_loss_factor\": %.6g", first ? "" : ",", tr->mode,
+                tr->f_bare, tr->f_layout, tr->eta_bare);
         if (tr->has_hybrid)
-            fprintf(out, ", \"frequency_hz\": %.9g, \"loss_factor\": {\"half_power\": %.6g}",
+            fprintf(out, ", \"peak_hz\": %.9g, \"loss_factor\": {\"half_power\": %.6g}",
                     tr->f_hybrid, tr->eta_hybrid);
         fputc('}', out);
         first = 0;
@@ -202,11 +212,19 @@ static void print_design_json(FILE *out, const hda_design *d, double seconds)
                 p->span[0], p->span[1], 1e3 * L * p->span[0], 1e3 * L * p->span[1], p->mass);
         if (d->kind == 0)
             fprintf(out, ", \"eta_alone\": %.6g", tr->eta_alone);
+        fprintf(out, ", \"frequency_hz\": %.9g, \"delta_f_hz\": %.6g", tr->f_layout,
+                tr->f_layout - tr->f_bare);
         if (tr->has_hybrid)
-            fprintf(out, ", \"eta_hybrid\": %.6g, \"delta_f_hz\": %.6g", tr->eta_hybrid,
-                    tr->f_hybrid - tr->f_bare);
+            fprintf(out, ", \"eta_hybrid\": %.6g, \"peak_hz\": %.9g", tr->eta_hybrid,
+                    tr->f_hybrid);
         if (tr->a_max > 0)
             fprintf(out, ", \"a_max_m\": %.6g", tr->a_max);
+        if (tr->gain_margin > 0)
+            fprintf(out, ", \"controller\": {\"gain_margin\": %.6g}", tr->gain_margin);
+        if (d->kind == 0 && tr->chosen >= 0 && *tr->best[tr->chosen].placed) {
+            fputs(", \"placed\": ", out);
+            cli_json_string(out, tr->best[tr->chosen].placed);
+        }
         fputs(", \"description\": ", out);
         cli_json_string(out, desc);
         if (d->kind == 0) {
@@ -215,7 +233,8 @@ static void print_design_json(FILE *out, const hda_design *d, double seconds)
                 const hda_method_best *b = &tr->best[k];
                 fprintf(out, "%s{\"method\": ", k ? ", " : "");
                 cli_json_string(out, b->method->name);
-                fprintf(out, ", \"evaluated\": %d", b->evaluated);
+                fprintf(out, ", \"evaluated\": %d, \"chosen\": %s", b->evaluated,
+                        k == tr->chosen ? "true" : "false");
                 if (b->ok)
                     fprintf(out, ", \"eta\": %.6g", b->eta);
                 else {
@@ -281,9 +300,18 @@ static int run_design(hda_cli *cli, int argc, char **argv, int kind)
     if (kind == 0)
         cli->output = NULL;
     hda_config *cfg;
-    int rc = hda_config_load(argv[first], cli->datadir, &cfg);
-    if (rc)
+    int rc;
+    if (kind == 0) {
+        /* A given patches: block is left out of the design, but it is still
+         * validated exactly as analyze does, so a config design accepts is
+         * one every command accepts. */
+        hda_model *given = NULL;
+        if ((rc = cli_load_model(cli, argv[first], &cfg, &given)))
+            return rc;
+        hda_model_free(given);
+    } else if ((rc = hda_config_load(argv[first], cli->datadir, &cfg))) {
         return cli_fail(rc);
+    }
     hda_design *d = NULL;
     const double t0 = now();
     rc = kind == 0   ? hda_design_run(cfg, &cli->plugins, cli->datadir, &d)

@@ -48,6 +48,7 @@ int pz_design_parse(pz_state *s, const hda_config *cfg, hda_node node)
     if (h->node_kind(node) == HDA_NODE_NONE) {
         snprintf(s->tr[0], sizeof s->tr[0], "P-876.A12");
         s->ntr = 1;
+        s->tr_default = 1;
     } else {
         if ((rc = h->node_check_keys(node, keys)) ||
             (rc = h->cfg_number(node, "max_shift", HDA_DIM_NONE, HDA_POSITIVE, &s->shift_bound)))
@@ -63,6 +64,7 @@ int pz_design_parse(pz_state *s, const hda_config *cfg, hda_node node)
         } else if (h->node_kind(t) == HDA_NODE_NONE) {
             snprintf(s->tr[0], sizeof s->tr[0], "P-876.A12");
             s->ntr = 1;
+            s->tr_default = 1;
         } else if (n < 1 || n > PZ_MAX_TRANSDUCERS) {
             return h->node_error(t, "expected 1 to %d transducer names", PZ_MAX_TRANSDUCERS);
         }
@@ -168,10 +170,39 @@ int pz_propose(pz_state *s, const hda_rule_ctx *ctx, const hda_design_target *t,
         for (int k = 0; k < nshift; k++)
             shifts[k] = pz_host->rule_list_number(rule, "shifts", k, 0);
     }
-    for (int k = 0; k < s->ntr; k++) {
-        pz_transducer tr = {0};
-        if ((rc = transducer_by_name(cfg, s->node, s->tr[k], &tr)))
+    /* The transducers to try: those named, or by default the P-876.A12 and,
+     * when it is wider than the beam, every other transducer of the library
+     * (a narrow beam gets a narrower one rather than none). */
+    char names[PZ_MAX_TRANSDUCERS][64];
+    int nnames = 0;
+    for (int k = 0; k < s->ntr; k++)
+        snprintf(names[nnames++], sizeof names[0], "%s", s->tr[k]);
+    if (s->tr_default) {
+        pz_transducer tr0 = {0};
+        if ((rc = transducer_by_name(cfg, s->node, s->tr[0], &tr0)))
             return rc;
+        const char *all = pz_host->library_transducer_names(cfg->lib);
+        while (tr0.width > cfg->beam.width * (1 + 1e-12) && all && *all &&
+               nnames < PZ_MAX_TRANSDUCERS) {
+            size_t n = strcspn(all, ",");
+            if (n > 0 && n < sizeof names[0] && strncmp(all, s->tr[0], n)) {
+                memcpy(names[nnames], all, n);
+                names[nnames++][n] = '\0';
+            }
+            all += n;
+            all += strspn(all, ", ");
+        }
+    }
+    int fits = 0;
+    for (int k = 0; k < nnames; k++) {
+        pz_transducer tr = {0};
+        if ((rc = transducer_by_name(cfg, s->node, names[k], &tr)))
+            return rc;
+        /* A transducer wider than the beam is no candidate: the layout
+         * would be refused by every command that reads it. */
+        if (tr.width > cfg->beam.width * (1 + 1e-12))
+            continue;
+        fits++;
         /* A transducer's patch is as long as the transducer; the rule's
          * coverage bounds it where the two disagree. */
         double len = tr.length / L, peak[2] = {0, 0};
@@ -228,6 +259,11 @@ int pz_propose(pz_state *s, const hda_rule_ctx *ctx, const hda_design_target *t,
                 return rc;
         }
     }
+    if (!fits && nnames > 0)
+        pz_host->warn("piezo-ad: no candidate for mode %d: %s %s wider than the %g mm beam "
+                      "(name one that fits under design.methods.piezo-ad.transducers)", t->mode,
+                      nnames == 1 ? names[0] : "every transducer tried",
+                      nnames == 1 ? "is" : "is", 1e3 * cfg->beam.width);
     return HDA_OK;
 }
 

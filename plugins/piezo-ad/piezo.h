@@ -306,6 +306,9 @@ typedef struct pz_state {
     pz_amp amp;                          /* v_max 0: the transducer's */
     double shift_bound;
     double budget_kg;                    /* mass of the first transducer */
+    int tr_default;                      /* transducers not named: the library's
+                                            others are tried when the default
+                                            does not fit the beam */
 } pz_state;
 
 PZ_API int pz_state_new(pz_state **out);

@@ -69,6 +69,11 @@ typedef struct hda_design_target {
     double budget_kg;  /* mass budget of a patch; 0 = none */
 } hda_design_target;
 
+/* The band in which mode r's half-power peak is looked for: from the
+ * geometric mean with the bending mode below (f/3 for mode 1) to
+ * the geometric mean with the one above; md must hold mode r + 1. */
+void hda_target_band(const hda_modes *md, int r, double band[2]);
+
 /* A rule's peak span for a target: params.peak "energy" gives the central
  * energy part, anything else the whole lobe. */
 void hda_rule_peak(const hda_rule *r, const hda_design_target *t, double span[2]);
@@ -142,11 +147,19 @@ typedef struct hda_method_best {
     double eta;           /* half-power loss factor of the patch alone */
     double span[2];
     double mass_kg;
-    double a_max;         /* m, active methods */
+    double a_max;         /* m at the response point, active methods */
+    double gain_margin;   /* of an active patch's loop alone on the beam; 0 passive */
     char summary[200];
     char why[300];        /* why nothing was chosen, when !ok */
+    char placed[200];     /* how the span was fitted beside earlier patches, "" if not moved */
     int candidate;        /* index into the method's candidate list */
 } hda_method_best;
+
+/* A strain-energy lobe of a target mode, x/L. */
+typedef struct hda_target_lobe {
+    double x0, x1, x_max;
+    int rank;             /* 1 = the largest peak; 0 for a boundary lobe */
+} hda_target_lobe;
 
 /* What happened to one target. */
 typedef struct hda_target_result {
@@ -156,8 +169,16 @@ typedef struct hda_target_result {
     hda_method_best best[8];
     int chosen;           /* index into best, -1 when no method could serve */
     int patch;            /* index into the layout, -1 when none */
-    double f_bare, f_hybrid, eta_alone, eta_hybrid, a_max;
+    double f_bare;        /* undamped eigenfrequency of the bare beam, Hz */
+    double f_layout;      /* undamped eigenfrequency on the layout, Hz */
+    double f_hybrid;      /* half-power response peak on the layout, Hz */
+    double eta_bare;      /* the bare beam's loss factor of the mode (MSE) */
+    double eta_alone, eta_hybrid, a_max;
+    double gain_margin;   /* of the serving active patch on the layout; 0 passive */
     int has_hybrid;
+    int nlobe;            /* the mode's strain-energy lobes on the bare beam */
+    hda_target_lobe lobe[16];
+    char dropped[300];    /* why a chosen patch was left out of the layout, "" if not */
 } hda_target_result;
 
 typedef struct hda_design {
@@ -182,6 +203,10 @@ typedef struct hda_design {
     void *cand_state[8];
     int nmethods;
     double budget_kg;
+    /* design: the layout as written (-o), loaded back and verified; the
+     * numbers and rules above are that verification's */
+    hda_config *layout_cfg;
+    struct hda_design *verified;
 } hda_design;
 
 /* Runs the §5.1 flowchart on a config's beam: targets from the highest down,
@@ -198,6 +223,11 @@ int hda_verify_run(const hda_config *cfg, const struct hda_plugins *plugins, con
 int hda_recommend_run(const hda_config *cfg, const struct hda_plugins *plugins,
                       const char *datadir, hda_design **out);
 void hda_design_free(hda_design *d);
+/* The gain margin every active loop of a design keeps (the rulebook's
+ * loop-stability min_gain_margin, 2 without that rule) and the ratio over the
+ * bare beam's loss factor a patch must reach (adds-damping min_ratio, 1.5). */
+double hda_design_min_gain_margin(const hda_design *d);
+double hda_design_min_damping_ratio(const hda_design *d);
 /* Number of rule outcomes with status fail. */
 int hda_design_failures(const hda_design *d);
 /* Writes the layout as a config (the input's keys, with `patches:` filled). */

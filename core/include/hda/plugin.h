@@ -151,9 +151,14 @@ typedef struct hda_method {
     double (*patch_thickness)(void *state, void *patch);
     /* One line naming layers or transducer and controller settings. */
     int (*patch_describe)(void *state, void *patch, char *buf, size_t len);
-    /* Tip amplitude (m) at which an active patch saturates, 0 when passive;
-     * valid after patch_check. */
+    /* Amplitude (m) at the response point (analysis.response_at) at which
+     * an active patch's amplifier saturates, 0 when passive; valid after
+     * patch_check. */
     double (*patch_a_max)(void *state, void *patch);
+    /* Gain margin (limit gain / gain, >= 1 when stable) of an active patch's
+     * loop on the model it was checked on; 0 when passive.  Valid after
+     * patch_check. (ABI 1, appended) */
+    double (*patch_gain_margin)(void *state, void *patch);
 } hda_method;
 
 #define HDA_METHOD_ACTIVE 1u
