@@ -19,6 +19,7 @@ void hda_design_free(hda_design *d)
     else
         hda_model_free(d->layout);
     hda_config_free(d->layout_cfg);
+    free(d->layout_text);
     hda_model_free(d->bare);
     for (int t = 0; t < HDA_MAX_TARGETS; t++)
         for (int k = 0; k < d->nmethods; k++) {
@@ -556,8 +557,9 @@ static int design_finish(hda_design *d, const hda_plugins *plugins, int rc, hda_
 /* Builds the combined layout of the chosen patches that are not left out, in
  * the order of choice (highest target first), and re-tunes its controllers
  * from the highest target down (§3.3). */
-static int combine(hda_design *d)
+static int combine(hda_design *d, int *dropped)
 {
+    *dropped = 0;
     const hda_method *method[HDA_MAX_TARGETS];
     void *mstate[HDA_MAX_TARGETS], *patch[HDA_MAX_TARGETS];
     double span[HDA_MAX_TARGETS][2];
@@ -609,6 +611,22 @@ static int combine(hda_design *d)
         rc = pt->method->patch_retune(pt->method_state, pt, d->layout);
         d->retuned[d->nretuned++] = target[i];
     }
+    /* The check verify will run on the written layout, run here first, so
+     * that a loop the combination made unstable is left out, not reported. */
+    for (int i = 0; !rc && i < n; i++) {
+        hda_patch *pt = &d->layout->patch[i];
+        if (!pt->method->patch_check)
+            continue;
+        rc = pt->method->patch_check(pt->method_state, pt, d->layout);
+        if (rc == HDA_ENUMERIC) {
+            hda_target_result *tr = &d->result[of[i]];
+            snprintf(tr->dropped, sizeof tr->dropped, "left out: on the combined layout %s",
+                     hda_errmsg());
+            hda_error_clear();
+            *dropped = 1;
+            return HDA_OK;
+        }
+    }
     return rc;
 }
 
@@ -632,7 +650,6 @@ static int verify_written(hda_design *d, const hda_plugins *plugins, const char 
     hda_design *v = NULL;
     if (!rc)
         rc = hda_config_load_string(text, name, datadir, &cfg);
-    free(text);
     if (!rc)
         rc = hda_verify_run(cfg, plugins, datadir, &v);
     if (rc) {
@@ -641,8 +658,11 @@ static int verify_written(hda_design *d, const hda_plugins *plugins, const char 
         rc = hda_error(HDA_ENUMERIC, "internal error: the designed layout does not verify: %s",
                        hda_errmsg());
         hda_config_free(cfg);
+        free(text);
         return rc;
     }
+    free(d->layout_text);
+    d->layout_text = text;
     for (int t = 0; t < d->ntarget; t++) {
         hda_target_result *tr = &d->result[t];
         for (int u = 0; u < v->ntarget; u++) {
@@ -726,20 +746,19 @@ int hda_design_run(const hda_config *cfg, const hda_plugins *plugins, const char
      * damping there, one at a time (the others may recover without it),
      * until every remaining one does. */
     for (int round = 0; !rc && round <= d->ntarget; round++) {
-        rc = combine(d);
-        if (!rc)
-            rc = verify_written(d, plugins, datadir);
         int dropped = 0;
+        rc = combine(d, &dropped);
+        if (!rc && !dropped)
+            rc = verify_written(d, plugins, datadir);
         for (int t = 0; !rc && !dropped && t < d->ntarget; t++)
-            if (falls_short(d, &d->result[t])) {
-                hda_warn("design: mode %d's %s patch is %s", d->result[t].mode,
-                         d->result[t].best[d->result[t].chosen].method->name,
-                         d->result[t].dropped);
-                dropped = 1;
-            }
+            dropped = falls_short(d, &d->result[t]);
         if (!dropped)
             break;
     }
+    for (int t = 0; !rc && t < d->ntarget; t++)
+        if (*d->result[t].dropped)
+            hda_warn("design: mode %d's %s patch is %s", d->result[t].mode,
+                     d->result[t].best[d->result[t].chosen].method->name, d->result[t].dropped);
     return design_finish(d, plugins, rc, out);
 }
 

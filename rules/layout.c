@@ -85,6 +85,11 @@ static void emit_block(FILE *out, const char *key, hda_node n)
 
 int hda_design_write_layout(const hda_design *d, FILE *out)
 {
+    /* A design writes exactly the text it verified. */
+    if (d->layout_text) {
+        fputs(d->layout_text, out);
+        return ferror(out) ? hda_error(HDA_EINPUT, "could not write the layout") : HDA_OK;
+    }
     const hda_config *cfg = d->cfg;
     hda_node root = hda_doc_root(cfg->doc);
     fprintf(out, "# Layout written by hda design from %s; check it with hda verify.\n",

@@ -265,7 +265,7 @@ static int plot_opt(hda_cli *cli, int opt, const char *arg, void *data)
 
 /* Plots the designed layout: written as a config in memory, loaded back and
  * handed to the plot module like any config with patches. */
-static int plot_layout(hda_cli *cli, const hda_design *d, const char *dir)
+static int plot_layout(hda_cli *cli, const hda_design *d, const char *dir, const char *layout_file)
 {
     char *text = NULL;
     size_t len = 0;
@@ -274,9 +274,17 @@ static int plot_layout(hda_cli *cli, const hda_design *d, const char *dir)
         return cli_fail(hda_error(HDA_ENOMEM, "out of memory for the layout"));
     int rc = hda_design_write_layout(d, mem);
     fclose(mem);
+    /* Messages name the -o file, whose lines these are, or say that the
+     * layout was not written. */
+    char name[1100];
+    if (layout_file)
+        snprintf(name, sizeof name, "%s", layout_file);
+    else
+        snprintf(name, sizeof name, "%s (designed layout, not written: use -o)",
+                 hda_doc_file(d->cfg->doc));
     hda_config *lay = NULL;
     if (!rc)
-        rc = hda_config_load_string(text, hda_doc_file(d->cfg->doc), cli->datadir, &lay);
+        rc = hda_config_load_string(text, name, cli->datadir, &lay);
     free(text);
     if (rc)
         return cli_fail(rc);
@@ -403,7 +411,7 @@ static int run_design(hda_cli *cli, int argc, char **argv, int kind)
         }
     }
     if (!rc && plot_dir)
-        rc = plot_layout(cli, d, plot_dir);
+        rc = plot_layout(cli, d, plot_dir, layout_file);
     if (!rc && kind != 2 && hda_design_failures(d))
         rc = HDA_ERULES;
     hda_design_free(d);

@@ -340,12 +340,24 @@ static int plot_frf(hda_cli *cli, const hda_config *cfg, plot_job *j)
         unsigned long long keep = v == 0 ? 0 : v == nvar - 1 ? ~0ull : 1ull << (v - 1);
         hda_model *m = NULL;
         int n = 0;
-        if ((rc = cli_model_subset(cfg, &cli->plugins, keep, &m)) ||
-            (rc = frf_curve(cfg, m, j->points, &f[v], &mag[v], &n))) {
+        plot_curve *c = &p->curve[v];
+        rc = cli_model_subset(cfg, &cli->plugins, keep, &m);
+        if (rc == HDA_ENUMERIC && v > 0 && v < nvar - 1) {
+            /* A patch whose loop is unstable without the others has no
+             * curve of its own; the legend says why and the rest is drawn. */
+            char name[96];
+            patch_name(cfg, v - 1, name, sizeof name);
+            snprintf(c->label, sizeof c->label, "%.60s alone: unstable, not drawn", name);
+            hda_warn("plot: %s alone is not drawn: %s", name, hda_errmsg());
+            c->color = (v - 1) % PLOT_NCOLOR_CYCLE;
+            hda_error_clear();
+            rc = HDA_OK;
+            continue;
+        }
+        if (rc || (rc = frf_curve(cfg, m, j->points, &f[v], &mag[v], &n))) {
             hda_model_free(m);
             break;
         }
-        plot_curve *c = &p->curve[v];
         c->x = f[v];
         c->y = mag[v];
         c->n = n;
@@ -583,7 +595,7 @@ static int plot_energy(hda_cli *cli, const hda_config *cfg, plot_job *j)
         for (int q = 0; q < m->npatch && p->nband < PLOT_MAX_BANDS; q++)
             p->band[p->nband++] = (plot_band){1e3 * m->x[m->patch[q].e0],
                                               1e3 * m->x[m->patch[q].e1]};
-        snprintf(p->title, sizeof p->title, "Mode %d at %.2f Hz: strain energy per layer%s", r,
+        snprintf(p->title, sizeof p->title, "Mode %d, undamped %.2f Hz: strain energy per layer%s", r,
                  f, cfg->npatch ? " (patches shaded)" : "");
         snprintf(p->x.label, sizeof p->x.label, "position along the beam x [mm]");
         p->x.lo = 0;

@@ -1,6 +1,7 @@
 /* The single error path of libhda: every failure records its sentence here. */
 #include <stdarg.h>
 #include <stdio.h>
+#include <string.h>
 #include "hda/error.h"
 
 static _Thread_local char last_msg[2048];
@@ -9,10 +10,14 @@ static int verbosity;
 
 int hda_error(int status, const char *fmt, ...)
 {
+    /* Formatted apart first: a caller may pass hda_errmsg() itself as an
+     * argument, to put a new sentence in front of the old one. */
+    char msg[sizeof last_msg];
     va_list ap;
     va_start(ap, fmt);
-    vsnprintf(last_msg, sizeof last_msg, fmt, ap);
+    vsnprintf(msg, sizeof msg, fmt, ap);
     va_end(ap);
+    memcpy(last_msg, msg, sizeof last_msg);
     last_status = status;
     return status;
 }

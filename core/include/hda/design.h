@@ -207,6 +207,7 @@ typedef struct hda_design {
      * numbers and rules above are that verification's */
     hda_config *layout_cfg;
     struct hda_design *verified;
+    char *layout_text;         /* the layout as written and verified */
 } hda_design;
 
 /* Runs the §5.1 flowchart on a config's beam: targets from the highest down,
