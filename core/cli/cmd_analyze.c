@@ -158,7 +158,8 @@ int cmd_analyze(hda_cli *cli, int argc, char **argv)
             if (mr->has_complex)
                 fprintf(out, ", \"complex_frequency_hz\": %.9g", mr->f_complex);
             if (mr->has_hp)
-                fprintf(out, ", \"half_power_peak_hz\": %.9g", mr->hp.f_peak);
+                fprintf(out, ", \"peak_hz\": %.9g, \"half_power_peak_hz\": %.9g", mr->hp.f_peak,
+                        mr->hp.f_peak);
             fputs(", \"energy\": {", out);
             for (int k = 0; k < nnames; k++) {
                 fprintf(out, "%s", k ? ", " : "");
