@@ -8,7 +8,7 @@
 #include "bench.h"
 
 static const hda_beam cantilever = {0.2868, 0.040, 0.002, 70e9, 2700, 1e-4,
-                                    {HDA_BC_CLAMPED, HDA_BC_FREE}};
+                                    {HDA_BC_CLAMPED, HDA_BC_FREE}, HDA_CLAMP_BASE};
 
 static double exact_f1(void)
 {

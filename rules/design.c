@@ -236,9 +236,7 @@ static int build_layout(const hda_config *cfg, int n, const hda_method *const *m
 {
     *out = NULL;
     hda_model *m = NULL;
-    const hda_material *mat = cfg->beam.material;
-    hda_beam bm = {cfg->beam.length, cfg->beam.width, cfg->beam.thickness, mat->youngs_modulus,
-                   mat->density, mat->loss_factor, {cfg->beam.bc[0], cfg->beam.bc[1]}};
+    hda_beam bm = hda_beam_of_config(cfg);
     int rc = hda_model_new(&bm, cfg->analysis.temperature, &m);
     for (int i = 0; !rc && i < n; i++) {
         unsigned fields = method[i]->patch_fields ? method[i]->patch_fields(mstate[i], patch[i]) : 0;

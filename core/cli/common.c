@@ -94,9 +94,7 @@ int cli_model_subset(const hda_config *cfg, const hda_plugins *plugins,
                      unsigned long long keep_mask, hda_model **model)
 {
     *model = NULL;
-    const hda_material *mat = cfg->beam.material;
-    hda_beam bm = {cfg->beam.length, cfg->beam.width, cfg->beam.thickness, mat->youngs_modulus,
-                   mat->density, mat->loss_factor, {cfg->beam.bc[0], cfg->beam.bc[1]}};
+    hda_beam bm = hda_beam_of_config(cfg);
     hda_model *m = NULL;
     int rc = hda_model_new(&bm, cfg->analysis.temperature, &m);
     if (rc)

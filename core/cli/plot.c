@@ -741,14 +741,22 @@ static void support(cairo_t *cr, hda_bc bc, double x, double y, double h, int si
             cairo_arc(cr, x + side * 4.5, y + h * 0.5, 4, 0, 2 * M_PI);
             cairo_stroke(cr);
         }
-    } else if (bc == HDA_BC_PINNED) {
-        const double yb = y + 0.5 * h, tri = 12;
+    } else if (bc == HDA_BC_PINNED || bc == HDA_BC_ROLLER) {
+        /* A triangle on the ground; a roller's stands on two wheels, the
+         * textbook sign that it does not hold the beam axially. */
+        const double yb = y + 0.5 * h, tri = 12, r = 2.5;
+        const double yg = yb + tri + (bc == HDA_BC_ROLLER ? 2 * r + 1 : 3);
         cairo_move_to(cr, x, yb);
         cairo_line_to(cr, x - tri * 0.6, yb + tri);
         cairo_line_to(cr, x + tri * 0.6, yb + tri);
         cairo_close_path(cr);
-        cairo_move_to(cr, x - tri, yb + tri + 3);
-        cairo_line_to(cr, x + tri, yb + tri + 3);
+        if (bc == HDA_BC_ROLLER)
+            for (int k = -1; k <= 1; k += 2) {
+                cairo_new_sub_path(cr);
+                cairo_arc(cr, x + k * tri * 0.35, yb + tri + r, r, 0, 2 * M_PI);
+            }
+        cairo_move_to(cr, x - tri, yg);
+        cairo_line_to(cr, x + tri, yg);
         cairo_stroke(cr);
     }
 }

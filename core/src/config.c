@@ -8,6 +8,7 @@
 #include <string.h>
 #include "hda/config.h"
 #include "hda/error.h"
+#include "hda/model.h"
 #include "library.h"
 
 #define MAX_MODES 50
@@ -26,14 +27,30 @@ void hda_config_free(hda_config *cfg)
     free(cfg);
 }
 
-/* The name of a boundary condition ("clamped"); a static string. */
+/* Support kinds by their config names, in the order messages list them. */
+static const struct {
+    const char *name;
+    hda_bc bc;
+} bc_kinds[] = {{"clamped", HDA_BC_CLAMPED}, {"pinned", HDA_BC_PINNED},
+                {"roller", HDA_BC_ROLLER},   {"free", HDA_BC_FREE},
+                {"sliding", HDA_BC_SLIDING}};
+#define N_BC_KINDS (sizeof bc_kinds / sizeof *bc_kinds)
+
+/* The name of a support kind ("clamped"); a static string. */
 const char *hda_bc_name(hda_bc bc)
 {
-    switch (bc) {
-    case HDA_BC_CLAMPED: return "clamped";
-    case HDA_BC_PINNED: return "pinned";
-    case HDA_BC_FREE: return "free";
-    case HDA_BC_SLIDING: return "sliding";
+    for (size_t i = 0; i < N_BC_KINDS; i++)
+        if (bc_kinds[i].bc == bc)
+            return bc_kinds[i].name;
+    return "?";
+}
+
+/* The name of a clamp_holds value ("base"); a static string. */
+const char *hda_clamp_holds_name(hda_clamp_holds holds)
+{
+    switch (holds) {
+    case HDA_CLAMP_BASE: return "base";
+    case HDA_CLAMP_ALL: return "all";
     }
     return "?";
 }
@@ -143,37 +160,72 @@ static int parse_analysis(hda_config *cfg, hda_node root)
     return HDA_OK;
 }
 
+/* The support kind named by text[0, len), or -1. */
+static int bc_kind(const char *text, size_t len)
+{
+    for (size_t i = 0; i < N_BC_KINDS; i++)
+        if (strlen(bc_kinds[i].name) == len && !strncmp(text, bc_kinds[i].name, len))
+            return (int)bc_kinds[i].bc;
+    return -1;
+}
+
 /* Parses "<left>-<right>" into bc[2]. */
 static int parse_boundary(hda_node n, const char *text, hda_bc bc[2])
 {
-    static const char *const names[] = {"clamped", "pinned", "free", "sliding"};
     const char *dash = strchr(text, '-');
-    int found = 0;
     if (dash) {
-        size_t l0 = (size_t)(dash - text);
-        const char *right = dash + 1;
-        for (int i = 0; i < 4; i++) {
-            if (strlen(names[i]) == l0 && !strncmp(text, names[i], l0)) {
-                bc[0] = (hda_bc)i;
-                found |= 1;
-            }
-            if (!strcmp(right, names[i])) {
-                bc[1] = (hda_bc)i;
-                found |= 2;
-            }
+        int left = bc_kind(text, (size_t)(dash - text));
+        int right = bc_kind(dash + 1, strlen(dash + 1));
+        if (left >= 0 && right >= 0) {
+            bc[0] = (hda_bc)left;
+            bc[1] = (hda_bc)right;
+            return HDA_OK;
         }
     }
-    if (found == 3)
-        return HDA_OK;
+    char kinds[128] = "";
+    for (size_t i = 0; i < N_BC_KINDS; i++)
+        snprintf(kinds + strlen(kinds), sizeof kinds - strlen(kinds), "%s%s",
+                 i == 0 ? "" : i + 1 == N_BC_KINDS ? " or " : ", ", bc_kinds[i].name);
     return hda_node_error(n, "unknown boundary '%s'; expected <left>-<right> with each "
-                          "side clamped, pinned, free or sliding (e.g. clamped-free)", text);
+                          "side %s (e.g. clamped-free, pinned-roller)", text, kinds);
+}
+
+/* Reads `beam.clamp_holds` (default base) into *out. */
+static int parse_clamp_holds(hda_node beam, hda_clamp_holds *out)
+{
+    const char *text = NULL;
+    int rc = hda_cfg_string(beam, "clamp_holds", 0, &text);
+    *out = HDA_CLAMP_BASE;
+    if (rc || !text)
+        return rc;
+    if (!strcmp(text, "base"))
+        return HDA_OK;
+    if (!strcmp(text, "all")) {
+        *out = HDA_CLAMP_ALL;
+        return HDA_OK;
+    }
+    return hda_node_error(hda_node_get(beam, "clamp_holds"), "unknown clamp_holds '%s'; "
+                          "expected base (a clamp grips the base beam only) or all (it grips "
+                          "every layer that reaches the clamped end)", text);
+}
+
+/* Warns when `clamp_holds: all` has no clamp to act on. */
+static void check_clamp_holds(const hda_config *cfg)
+{
+    if (cfg->beam.clamp_holds != HDA_CLAMP_ALL || cfg->beam.bc[0] == HDA_BC_CLAMPED ||
+        cfg->beam.bc[1] == HDA_BC_CLAMPED)
+        return;
+    hda_node n = hda_node_get(cfg->beam.node, "clamp_holds");
+    hda_warn("%s:%d:%d: %s: 'all' has no effect: neither end of a %s-%s beam is clamped",
+             hda_doc_file(n.doc), hda_node_line(n), hda_node_column(n), n.path,
+             hda_bc_name(cfg->beam.bc[0]), hda_bc_name(cfg->beam.bc[1]));
 }
 
 /* Reads the required `beam:`; its material must be elastic. */
 static int parse_beam(hda_config *cfg, hda_node root)
 {
     static const char *const keys[] = {"length", "width", "thickness", "material",
-                                       "boundary", NULL};
+                                       "boundary", "clamp_holds", NULL};
     hda_node b = hda_node_get(root, "beam");
     int rc;
     const char *boundary;
@@ -187,7 +239,8 @@ static int parse_beam(hda_config *cfg, hda_node root)
         (rc = hda_cfg_number(b, "thickness", HDA_DIM_LENGTH, HDA_REQUIRED | HDA_POSITIVE,
                              &cfg->beam.thickness)) ||
         (rc = hda_cfg_string(b, "boundary", HDA_REQUIRED, &boundary)) ||
-        (rc = parse_boundary(hda_node_get(b, "boundary"), boundary, cfg->beam.bc)))
+        (rc = parse_boundary(hda_node_get(b, "boundary"), boundary, cfg->beam.bc)) ||
+        (rc = parse_clamp_holds(b, &cfg->beam.clamp_holds)))
         return rc;
     hda_node mat = hda_node_get(b, "material");
     if (!hda_node_present(mat))
@@ -195,7 +248,51 @@ static int parse_beam(hda_config *cfg, hda_node root)
     if ((rc = hda_library_resolve(cfg->lib, mat, 0, &cfg->beam.material)))
         return rc;
     cfg->beam.node = b;
+    check_clamp_holds(cfg);
     return HDA_OK;
+}
+
+/* Whether support bc holds w, so that a point there neither moves nor is
+ * moved. */
+static int holds_w(hda_bc bc)
+{
+    return (hda_bc_fixed_slots(bc, HDA_CLAMP_BASE) >> HDA_SLOT_W) & 1u;
+}
+
+/* Refuses analysis.<key> = x on an end whose support holds w; what says
+ * why such a point is useless. */
+static int check_point(const hda_config *cfg, hda_node analysis, const char *key, double x,
+                       const char *what)
+{
+    const int end = x == 0.0 ? 0 : x == 1.0 ? 1 : -1;
+    if (end < 0 || !holds_w(cfg->beam.bc[end]))
+        return HDA_OK;
+    const hda_bc *bc = cfg->beam.bc;
+    return hda_node_error(hda_node_get(analysis, key), "x/L = %d is the %s end, where the %s "
+                          "support holds w = 0, so %s; expected a point off the supports, "
+                          "%s x/L %s on a %s-%s beam", end, end ? "right" : "left",
+                          hda_bc_name(bc[end]), what, holds_w(bc[0]) ? "0 <" : "0 <=",
+                          holds_w(bc[1]) ? "< 1" : "<= 1", hda_bc_name(bc[0]),
+                          hda_bc_name(bc[1]));
+}
+
+/* Checks analysis.force_at and response_at against the supports, and sets
+ * response_at's default: the tip, the end that is free to move (x/L = 1,
+ * else 0); a beam held at both ends has none, and the mirror image of the
+ * force point stands in.  Runs after parse_analysis() and parse_beam(). */
+static int check_points(hda_config *cfg, hda_node root)
+{
+    hda_node a = hda_node_get(root, "analysis");
+    if (!hda_node_present(hda_node_get(a, "response_at"))) {
+        const hda_bc *bc = cfg->beam.bc;
+        cfg->analysis.response_at = !holds_w(bc[1])   ? 1.0
+                                    : !holds_w(bc[0]) ? 0.0
+                                                      : 1.0 - cfg->analysis.force_at;
+    }
+    int rc = check_point(cfg, a, "force_at", cfg->analysis.force_at,
+                         "a force there moves nothing");
+    return rc ? rc : check_point(cfg, a, "response_at", cfg->analysis.response_at,
+                                 "the response there is zero at every frequency");
 }
 
 /* Reads `mesh:`, refusing fewer elements than the analysis needs; runs
@@ -477,6 +574,7 @@ static int config_from_doc(hda_doc *doc, const char *datadir, hda_config **out)
         (rc = hda_library_add_materials(cfg->lib, hda_node_get(root, "materials"), 0)) ||
         (rc = hda_library_add_transducers(cfg->lib, hda_node_get(root, "transducers"), 0)) ||
         (rc = parse_analysis(cfg, root)) || (rc = parse_beam(cfg, root)) ||
+        (rc = check_points(cfg, root)) ||
         (rc = parse_mesh(cfg, root)) || (rc = parse_patches(cfg, root)) ||
         (rc = parse_design(cfg, root)))
         goto fail;

@@ -25,13 +25,16 @@ int hda_local_size(unsigned fields)
     return n;
 }
 
-unsigned hda_bc_fixed_slots(hda_bc bc)
+unsigned hda_bc_fixed_slots(hda_bc bc, hda_clamp_holds holds)
 {
     const unsigned w = 1u << HDA_SLOT_W, t = 1u << HDA_SLOT_THETA;
     const unsigned ub = 1u << HDA_SLOT(HDA_F_UB);
     switch (bc) {
-    case HDA_BC_CLAMPED: return w | t | ub;
+    /* A mask may name slots the end node lacks: numbering skips them, so
+     * "all" needs no knowledge of which layers reach the end. */
+    case HDA_BC_CLAMPED: return holds == HDA_CLAMP_ALL ? HDA_SLOTS_ALL : w | t | ub;
     case HDA_BC_PINNED: return w | ub;
+    case HDA_BC_ROLLER: return w;
     case HDA_BC_SLIDING: return t;
     case HDA_BC_FREE: default: return 0;
     }
@@ -48,8 +51,8 @@ int hda_model_new(const hda_beam *beam, double temp_k, hda_model **out)
         return hda_error(HDA_ENOMEM, "out of memory creating the model");
     m->beam = *beam;
     m->temperature = temp_k;
-    m->fixed[0] = hda_bc_fixed_slots(beam->bc[0]);
-    m->fixed[1] = hda_bc_fixed_slots(beam->bc[1]);
+    m->fixed[0] = hda_bc_fixed_slots(beam->bc[0], beam->clamp_holds);
+    m->fixed[1] = hda_bc_fixed_slots(beam->bc[1], beam->clamp_holds);
     *out = m;
     return HDA_OK;
 }
@@ -567,18 +570,18 @@ void hda_model_point_output(const hda_model *m, double x, double *r)
 
 /* ---- From a config ------------------------------------------------------ */
 
-static hda_beam beam_of(const hda_config *cfg)
+hda_beam hda_beam_of_config(const hda_config *cfg)
 {
     const hda_material *mat = cfg->beam.material;
     return (hda_beam){cfg->beam.length, cfg->beam.width, cfg->beam.thickness,
                       mat->youngs_modulus, mat->density, mat->loss_factor,
-                      {cfg->beam.bc[0], cfg->beam.bc[1]}};
+                      {cfg->beam.bc[0], cfg->beam.bc[1]}, cfg->beam.clamp_holds};
 }
 
 int hda_model_bare(const hda_config *cfg, hda_model **out)
 {
     *out = NULL;
-    hda_beam bm = beam_of(cfg);
+    hda_beam bm = hda_beam_of_config(cfg);
     hda_model *m = NULL;
     int rc = hda_model_new(&bm, cfg->analysis.temperature, &m);
     if (!rc && !(rc = hda_model_mesh(m, cfg->mesh.elements)))
@@ -596,7 +599,7 @@ int hda_model_from_config(const hda_config *cfg, const struct hda_plugins *plugi
                           hda_model **out)
 {
     *out = NULL;
-    hda_beam bm = beam_of(cfg);
+    hda_beam bm = hda_beam_of_config(cfg);
     hda_model *m;
     int rc = hda_model_new(&bm, cfg->analysis.temperature, &m);
     if (rc)

@@ -57,7 +57,12 @@ static double density(const lobe_ctx *L, int e, double xi)
     return c->Q > 0 ? c->E * k * k / (c->Q * l) : c->E / l;
 }
 
-static int fixed_slope(hda_bc bc) { return bc == HDA_BC_CLAMPED || bc == HDA_BC_SLIDING; }
+/* Whether support bc holds the slope (clamped, sliding): there the curvature
+ * need not vanish, and a lobe peaking at it is a boundary lobe. */
+static int fixed_slope(hda_bc bc)
+{
+    return (hda_bc_fixed_slots(bc, HDA_CLAMP_BASE) >> HDA_SLOT_THETA) & 1u;
+}
 
 int hda_mode_lobes(const hda_model *m, double f_hz, const double *u, hda_peak_def def,
                    double energy_fraction, hda_lobe **lobes, int *nlobes)

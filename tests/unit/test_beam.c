@@ -8,7 +8,7 @@
 #include "unit.h"
 
 static const hda_beam alu = {0.2868, 0.040, 0.002, 70e9, 2700, 0.0,
-                             {HDA_BC_CLAMPED, HDA_BC_FREE}};
+                             {HDA_BC_CLAMPED, HDA_BC_FREE}, HDA_CLAMP_BASE};
 
 static hda_model *make_beam(hda_bc left, hda_bc right, int ne, double eta)
 {

@@ -34,9 +34,7 @@ static int build(const hda_config *cfg, int set_fix, unsigned fix1, hda_model **
 {
     if (!set_fix)
         return hda_model_from_config(cfg, &plugins, out);
-    const hda_material *mat = cfg->beam.material;
-    hda_beam bm = {cfg->beam.length, cfg->beam.width, cfg->beam.thickness, mat->youngs_modulus,
-                   mat->density, mat->loss_factor, {cfg->beam.bc[0], cfg->beam.bc[1]}};
+    hda_beam bm = hda_beam_of_config(cfg);
     hda_model *m;
     int rc = hda_model_new(&bm, cfg->analysis.temperature, &m);
     if (rc)
@@ -818,9 +816,7 @@ static const char *const table3_layouts[3] = {"full", "ve-peak", "structure-peak
  * of the largest bending strain-energy density in its largest interior lobe. */
 static double bare_mode2_peak(const hda_config *cfg)
 {
-    const hda_material *mat = cfg->beam.material;
-    hda_beam bm = {cfg->beam.length, cfg->beam.width, cfg->beam.thickness, mat->youngs_modulus,
-                   mat->density, mat->loss_factor, {cfg->beam.bc[0], cfg->beam.bc[1]}};
+    hda_beam bm = hda_beam_of_config(cfg);
     hda_model *m;
     CU_ASSERT_FATAL(hda_model_new(&bm, cfg->analysis.temperature, &m) == HDA_OK);
     CU_ASSERT_FATAL(hda_model_mesh(m, cfg->mesh.elements) == HDA_OK);

@@ -241,7 +241,135 @@ static void test_spans_and_boundaries(void)
     CU_ASSERT_STRING_EQUAL(hda_bc_name(HDA_BC_PINNED), "pinned");
     CU_ASSERT_STRING_EQUAL(hda_bc_name(HDA_BC_FREE), "free");
     CU_ASSERT_STRING_EQUAL(hda_bc_name(HDA_BC_SLIDING), "sliding");
+    CU_ASSERT_STRING_EQUAL(hda_bc_name(HDA_BC_ROLLER), "roller");
     CU_ASSERT_STRING_EQUAL(hda_bc_name((hda_bc)9), "?");
+}
+
+/* ---- Supports: end kinds, clamp_holds, points on a support -------------- */
+
+static const hda_bc all_kinds[5] = {HDA_BC_CLAMPED, HDA_BC_PINNED, HDA_BC_ROLLER, HDA_BC_FREE,
+                                    HDA_BC_SLIDING};
+
+/* Whether kind holds w (a point there is refused), as the tests expect it. */
+static int kind_holds_w(hda_bc bc)
+{
+    return bc == HDA_BC_CLAMPED || bc == HDA_BC_PINNED || bc == HDA_BC_ROLLER;
+}
+
+/* The lines 1-7 of BEAM with boundary left-right, then extra from line 8. */
+static void beam_yaml(char *buf, size_t len, hda_bc left, hda_bc right, const char *extra)
+{
+    snprintf(buf, len, "hda: 1\nbeam:\n  length: 286.8 mm\n  width: 40 mm\n  thickness: 2 mm\n"
+                       "  material: Al-6082\n  boundary: %s-%s\n%s",
+             hda_bc_name(left), hda_bc_name(right), extra);
+}
+
+static void test_support_kinds(void)
+{
+    /* Every pair of the five kinds parses back to itself, and the response
+     * point defaults to the tip: the end free to move, else the mirror
+     * image of the force point. */
+    char yaml[512];
+    for (int l = 0; l < 5; l++)
+        for (int r = 0; r < 5; r++) {
+            beam_yaml(yaml, sizeof yaml, all_kinds[l], all_kinds[r], "analysis: {force_at: 0.3}\n");
+            hda_config *cfg = load(yaml);
+            CU_ASSERT_EQUAL(cfg->beam.bc[0], all_kinds[l]);
+            CU_ASSERT_EQUAL(cfg->beam.bc[1], all_kinds[r]);
+            CU_ASSERT_EQUAL(cfg->beam.clamp_holds, HDA_CLAMP_BASE);
+            const double want = !kind_holds_w(all_kinds[r])   ? 1.0
+                                : !kind_holds_w(all_kinds[l]) ? 0.0
+                                                              : 0.7;
+            if (cfg->analysis.response_at != want)
+                fprintf(stderr, "  %s-%s: response_at %g, want %g\n", hda_bc_name(all_kinds[l]),
+                        hda_bc_name(all_kinds[r]), cfg->analysis.response_at, want);
+            CU_ASSERT_EQUAL(cfg->analysis.response_at, want);
+            hda_config_free(cfg);
+        }
+    /* Held at both ends with the default force point: x/L = 0.98. */
+    hda_config *cfg = load(BEAM_WITH("286.8 mm", "40 mm", "2 mm", "Al-6082", "pinned-roller"));
+    UNIT_REL(cfg->analysis.response_at, 0.98, 1e-15);
+    hda_config_free(cfg);
+    /* A point given on an end that does not hold w is kept. */
+    cfg = load(BEAM_WITH("286.8 mm", "40 mm", "2 mm", "Al-6082", "sliding-free")
+               "analysis: {force_at: 0, response_at: 1}\n");
+    CU_ASSERT_EQUAL(cfg->analysis.force_at, 0.0);
+    CU_ASSERT_EQUAL(cfg->analysis.response_at, 1.0);
+    hda_config_free(cfg);
+}
+
+static void test_clamp_holds(void)
+{
+    hda_config *cfg = load(BEAM "  clamp_holds: all\n");
+    CU_ASSERT_EQUAL(cfg->beam.clamp_holds, HDA_CLAMP_ALL);
+    hda_beam bm = hda_beam_of_config(cfg);
+    CU_ASSERT_EQUAL(bm.clamp_holds, HDA_CLAMP_ALL);
+    hda_config_free(cfg);
+    cfg = load(BEAM "  clamp_holds: base\n");
+    CU_ASSERT_EQUAL(cfg->beam.clamp_holds, HDA_CLAMP_BASE);
+    hda_config_free(cfg);
+    /* No clamp to act on: a warning (kept off the test's output), not an
+     * error. */
+    hda_set_verbosity(-1);
+    cfg = load(BEAM_WITH("286.8 mm", "40 mm", "2 mm", "Al-6082", "pinned-roller")
+               "  clamp_holds: all\n");
+    hda_set_verbosity(0);
+    CU_ASSERT_EQUAL(cfg->beam.clamp_holds, HDA_CLAMP_ALL);
+    hda_config_free(cfg);
+    CU_ASSERT_STRING_EQUAL(hda_clamp_holds_name(HDA_CLAMP_BASE), "base");
+    CU_ASSERT_STRING_EQUAL(hda_clamp_holds_name(HDA_CLAMP_ALL), "all");
+    CU_ASSERT_STRING_EQUAL(hda_clamp_holds_name((hda_clamp_holds)7), "?");
+
+    FAILS(BEAM "  clamp_holds: everything\n", "t.yaml:8:16: beam.clamp_holds: ",
+          "unknown clamp_holds 'everything'; expected base (a clamp grips the base beam only) "
+          "or all (it grips every layer that reaches the clamped end)");
+    FAILS(BEAM "  clamp_holds: All\n", "t.yaml:8:16: beam.clamp_holds: ",
+          "unknown clamp_holds 'All'");
+    FAILS(BEAM "  clamp_holds: [all]\n", "t.yaml:8:16: beam.clamp_holds: ",
+          "expected a string, got a sequence");
+    FAILS(BEAM "  clamp_holds:\n", "t.yaml:8:15: beam.clamp_holds: ", "expected a string");
+}
+
+static void test_points_on_supports(void)
+{
+    /* Each kind that holds w, at each end, refuses both points there; the
+     * other end is free so that only the end under test is held. */
+    char yaml[512], where[64];
+    const char *const keys[2] = {"force_at", "response_at"};
+    for (int k = 0; k < 5; k++) {
+        if (!kind_holds_w(all_kinds[k]))
+            continue;
+        for (int end = 0; end < 2; end++)
+            for (int key = 0; key < 2; key++) {
+                char extra[64];
+                snprintf(extra, sizeof extra, "analysis:\n  %s: %d\n", keys[key], end);
+                beam_yaml(yaml, sizeof yaml, end ? HDA_BC_FREE : all_kinds[k],
+                          end ? all_kinds[k] : HDA_BC_FREE, extra);
+                snprintf(where, sizeof where, "t.yaml:9:%d: analysis.%s: ",
+                         (int)strlen(keys[key]) + 5, keys[key]);
+                char what[160];
+                snprintf(what, sizeof what, "x/L = %d is the %s end, where the %s support holds "
+                         "w = 0", end, end ? "right" : "left", hda_bc_name(all_kinds[k]));
+                FAILS(yaml, where, what);
+            }
+    }
+    /* The whole message, once for each point. */
+    FAILS(BEAM_WITH("286.8 mm", "40 mm", "2 mm", "Al-6082", "pinned-pinned")
+          "analysis:\n  response_at: 1.0\n",
+          "t.yaml:9:16: analysis.response_at: ",
+          "x/L = 1 is the right end, where the pinned support holds w = 0, so the response "
+          "there is zero at every frequency; expected a point off the supports, 0 < x/L < 1 "
+          "on a pinned-pinned beam");
+    FAILS(BEAM_WITH("286.8 mm", "40 mm", "2 mm", "Al-6082", "roller-free")
+          "analysis:\n  force_at: 0.0\n",
+          "t.yaml:9:13: analysis.force_at: ",
+          "x/L = 0 is the left end, where the roller support holds w = 0, so a force there "
+          "moves nothing; expected a point off the supports, 0 < x/L <= 1 on a roller-free "
+          "beam");
+    /* The default response point of a cantilever is its tip; written
+     * explicitly on the clamp it is refused. */
+    FAILS(BEAM "analysis:\n  response_at: 0\n", "t.yaml:9:16: analysis.response_at: ",
+          "0 < x/L <= 1 on a clamped-free beam");
 }
 
 static void test_overrides_and_inline(void)
@@ -345,7 +473,8 @@ static void test_unknown_keys(void)
           "unknown key 'colour'; allowed keys: hda, name, materials, transducers, beam, "
           "mesh, analysis, patches, design");
     FAILS(BEAM "  colour: red\n", "t.yaml:8:3: beam.colour: ",
-          "unknown key 'colour'; allowed keys: length, width, thickness, material, boundary");
+          "unknown key 'colour'; allowed keys: length, width, thickness, material, boundary, "
+          "clamp_holds");
     FAILS(BEAM "  Width: 3 mm\n", "t.yaml:8:3: beam.Width: ", "did you mean 'width'?");
     FAILS(BEAM "mesh:\n  elements: 40\n  order: 3\n", "t.yaml:10:3: mesh.order: ",
           "allowed keys: elements");
@@ -384,8 +513,8 @@ static void test_wrong_types(void)
     FAILS(BEAM_WITH("286.8 mm", "40 mm", "2 mm", "Al-6082", "{left: clamped}"),
           "t.yaml:7:13: beam.boundary: ", "expected a string, got a mapping");
     FAILS("hda: 1\nbeam: [1, 2]\n", "t.yaml:2:7: beam: ",
-          "expected a mapping with keys length, width, thickness, material, boundary, got a "
-          "sequence");
+          "expected a mapping with keys length, width, thickness, material, boundary, "
+          "clamp_holds, got a sequence");
     FAILS("[1, 2]\n", "t.yaml:1:1: ", "expected a mapping with keys hda, name");
     FAILS(BEAM "analysis:\n  modes: 4.5\n", "t.yaml:9:10: analysis.modes: ",
           "expected the number of modes (a whole number), got '4.5'");
@@ -481,7 +610,7 @@ static void test_non_physical(void)
     FAILS(BEAM_WITH("286.8 mm", "40 mm", "2 mm", "Al-6082", "clamped-fixed"),
           "t.yaml:7:13: beam.boundary: ",
           "unknown boundary 'clamped-fixed'; expected <left>-<right> with each side clamped, "
-          "pinned, free or sliding");
+          "pinned, roller, free or sliding");
     FAILS(BEAM_WITH("286.8 mm", "40 mm", "2 mm", "Al-6082", "clamped"),
           "t.yaml:7:13: beam.boundary: ", "unknown boundary 'clamped'");
     FAILS(BEAM_WITH("286.8 mm", "40 mm", "2 mm", "Al-6082", "free-free-free"),
@@ -989,6 +1118,9 @@ int main(void)
         {"full config", test_full_config},
         {"defaults", test_defaults},
         {"spans and boundaries", test_spans_and_boundaries},
+        {"support kinds and the default response point", test_support_kinds},
+        {"clamp_holds", test_clamp_holds},
+        {"points on a support are located errors", test_points_on_supports},
         {"overrides and inline materials", test_overrides_and_inline},
         {"config file", test_config_file},
         {"YAML syntax errors", test_yaml_syntax},

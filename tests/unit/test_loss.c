@@ -8,7 +8,8 @@
 
 static hda_model *damped_cantilever(double eta, int ne)
 {
-    hda_beam b = {0.2868, 0.040, 0.002, 70e9, 2700, eta, {HDA_BC_CLAMPED, HDA_BC_FREE}};
+    hda_beam b = {0.2868, 0.040, 0.002, 70e9, 2700, eta, {HDA_BC_CLAMPED, HDA_BC_FREE},
+                  HDA_CLAMP_BASE};
     hda_model *m = NULL;
     CU_ASSERT_FATAL(hda_model_new(&b, 293.15, &m) == HDA_OK);
     CU_ASSERT_FATAL(hda_model_mesh(m, ne) == HDA_OK);

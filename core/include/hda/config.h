@@ -180,7 +180,22 @@ int hda_library_resolve(const hda_library *lib, hda_node value, int want_viscoel
 
 /* ---- The parsed config ------------------------------------------------ */
 
-typedef enum hda_bc { HDA_BC_CLAMPED = 0, HDA_BC_PINNED, HDA_BC_FREE, HDA_BC_SLIDING } hda_bc;
+/* The kind of support at one end of the beam (`beam.boundary`).  What each
+ * holds is hda_bc_fixed_slots() in model.h.  New kinds are appended so that
+ * the values stay what plugins were built with. */
+typedef enum hda_bc {
+    HDA_BC_CLAMPED = 0, /* w, theta and the base's u_b held */
+    HDA_BC_PINNED,      /* w and u_b held: the pivot of a pinned-roller beam */
+    HDA_BC_FREE,        /* nothing held */
+    HDA_BC_SLIDING,     /* theta held, w and the axial motion free */
+    HDA_BC_ROLLER       /* w held, the axial motion and theta free */
+} hda_bc;
+
+/* Which layers a clamped end grips (`beam.clamp_holds`). */
+typedef enum hda_clamp_holds {
+    HDA_CLAMP_BASE = 0, /* the base beam only: w, theta, u_b */
+    HDA_CLAMP_ALL       /* every field of the end node: each layer that reaches the clamp */
+} hda_clamp_holds;
 
 typedef enum hda_peak_def {
     HDA_PEAK_LOBE = 0, /* the whole lobe between curvature zeros */
@@ -204,6 +219,7 @@ typedef struct hda_config {
         double length, width, thickness; /* m */
         const hda_material *material;
         hda_bc bc[2];
+        hda_clamp_holds clamp_holds;
         hda_node node;
     } beam;
     struct {
@@ -212,8 +228,8 @@ typedef struct hda_config {
     struct {
         int modes;
         double temperature;  /* K */
-        double force_at;     /* x/L */
-        double response_at;  /* x/L */
+        double force_at;     /* x/L, never on an end that holds w */
+        double response_at;  /* x/L, never on an end that holds w; default the tip */
         double band[2];      /* Hz */
         hda_peak_def peak_def;
         double peak_energy;  /* fraction for HDA_PEAK_ENERGY */
@@ -242,7 +258,10 @@ int hda_config_load_string(const char *text, const char *name, const char *datad
                            hda_config **out);
 void hda_config_free(hda_config *cfg);
 
+/* The config names of a support kind ("clamped") and of a clamp_holds
+ * value ("base"); static strings, "?" for a value out of range. */
 const char *hda_bc_name(hda_bc bc);
+const char *hda_clamp_holds_name(hda_clamp_holds holds);
 
 #ifdef __cplusplus
 }

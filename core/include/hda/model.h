@@ -27,6 +27,8 @@ enum {
 #define HDA_SLOT_THETA 1
 #define HDA_SLOT(field) ((field) + 1)
 #define HDA_NSLOT (HDA_NFIELD + 1)
+/* Every slot of a node: the fixed mask of an end that holds all layers. */
+#define HDA_SLOTS_ALL ((1u << HDA_NSLOT) - 1u)
 
 /* Size of an element's local vector for a field mask: 4 Hermite DOFs
  * (w1, theta1, w2, theta2) when HDA_F_W is set, then (node1, node2) for each
@@ -98,6 +100,7 @@ typedef struct hda_beam {
     double length, width, thickness;
     double youngs_modulus, density, loss_factor;
     hda_bc bc[2];
+    hda_clamp_holds clamp_holds; /* which layers a clamped end holds */
 } hda_beam;
 
 typedef struct hda_model {
@@ -122,9 +125,16 @@ typedef struct hda_model {
     double beam_mass;        /* kg */
 } hda_model;
 
-/* Slot mask fixed by a boundary condition: clamped w, theta, u_b; pinned w,
- * u_b; sliding theta; free nothing. */
-unsigned hda_bc_fixed_slots(hda_bc bc);
+/* Slot mask fixed by a support: clamped w, theta, u_b (every slot of the end
+ * node with HDA_CLAMP_ALL: a constraining layer's u_c, a plugin's fields);
+ * pinned w, u_b; roller w; sliding theta; free nothing.  This is the one
+ * home of what each kind holds: whether an end holds w or theta is asked
+ * here. */
+unsigned hda_bc_fixed_slots(hda_bc bc, hda_clamp_holds holds);
+
+/* The beam of a loaded config (dimensions, material, supports, clamp_holds),
+ * as every model built from a config starts. */
+hda_beam hda_beam_of_config(const hda_config *cfg);
 
 /* A model of a bare beam; add patches with hda_model_add_patch(), then
  * hda_model_mesh() and hda_model_assemble().  Free with hda_model_free(). */
