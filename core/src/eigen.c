@@ -1,6 +1,7 @@
 /* Lowest real eigenmodes of (Re K, M) by ARPACK's shift-invert Lanczos on a
  * banded Cholesky factorisation of K - sigma M: O(N b^2) per solve. */
 #include <arpack/arpack.h>
+#include <float.h>
 #include <lapacke.h>
 #include <math.h>
 #include <stdlib.h>
@@ -186,9 +187,34 @@ done:
     return rc;
 }
 
+/* The eigenvalue below which a mode is rigid, for the Rayleigh quotients of
+ * rayleigh().  A rigid mode's quotient is round-off, which grows with the
+ * mesh and the slenderness, as eps times the largest K_ii / M_ii does (for
+ * the axial fields that is E / (rho l^2) of the shortest element).
+ * Measured, as a share of lref: 1e-9 on the paper's beam at 120 elements
+ * (threshold 2e-5), 4e-8 on a steel strip with L/h = 2000 at 97 elements
+ * (threshold 3e-4), 1e-5 with L/h = 4000 and a CLD patch at 1000 elements
+ * (threshold 1e-3); a fixed 1e-7 lref called the axial translation of such
+ * strips an axial mode.  Elastic bending modes lie far above: beta L = pi/2
+ * (roller-sliding, the lowest of any supports) gives lref / 16.  So the
+ * threshold is 100 eps max K_ii / M_ii, at least 1e-7 lref, at most 1e-3
+ * lref (beyond that, past 3000 or so elements, the mesh warning applies). */
+static double rigid_threshold(const hda_model *m, const hda_band *K, double lref)
+{
+    double q = 0.0;
+    for (int i = 0; i < K->n; i++) {
+        const double k = K->ab[K->kd + (size_t)i * (K->kd + 1)];
+        const double mass = m->M.ab[m->M.kd + (size_t)i * (m->M.kd + 1)];
+        if (mass > 0 && k / mass > q)
+            q = k / mass;
+    }
+    return fmin(fmax(100 * DBL_EPSILON * q, 1e-7 * lref), 1e-3 * lref);
+}
+
 /* Kinetic energy of the (w, theta) part against the axial part decides the
- * kind; the sign makes the largest transverse displacement positive. */
-static hda_mode_kind classify(const hda_model *m, double *phi, double lambda, double lref,
+ * kind, below rigid an eigenvalue is a rigid mode; the sign makes the
+ * largest transverse displacement positive. */
+static hda_mode_kind classify(const hda_model *m, double *phi, double lambda, double rigid,
                               double *scratch)
 {
     const int n = m->ndof;
@@ -215,40 +241,32 @@ static hda_mode_kind classify(const hda_model *m, double *phi, double lambda, do
     if (wmax < 0)
         for (int i = 0; i < n; i++)
             phi[i] = -phi[i];
-    if (fabs(lambda) < 1e-7 * lref)
+    if (fabs(lambda) < rigid)
         return HDA_MODE_RIGID;
     return tb >= 0.5 * tt ? HDA_MODE_BENDING : HDA_MODE_AXIAL;
 }
 
-/* Replaces each elastic eigenvalue by the Rayleigh quotient of its vector,
- * with the strain energy summed element by element: the vector's error enters
- * squared, and the element sums avoid the eps N^4 cancellation of phi^T K phi
- * on fine meshes. */
-static int rayleigh_refine(const hda_model *m, double f_ref, hda_modes *md)
+/* The Rayleigh quotient of phi into *lambda, with the strain energy summed
+ * element by element: the vector's error enters squared, and the element
+ * sums avoid the eps N^4 cancellation of phi^T K phi on fine meshes, so this
+ * is both the refined eigenvalue and what tells a rigid mode (zero strain
+ * energy up to round-off) from an elastic one.  U holds ne * nlayer values,
+ * y ndof; *lambda is kept when phi has no kinetic energy. */
+static int rayleigh(const hda_model *m, double f_ref, const double *phi, double *U, double *y,
+                    double *lambda)
 {
-    const int n = m->ndof;
-    double *U = malloc((size_t)m->ne * m->nlayer * sizeof *U), *y = malloc((size_t)n * sizeof *y);
-    int rc = (!U || !y) ? hda_error(HDA_ENOMEM, "out of memory refining eigenvalues") : HDA_OK;
-    for (int i = 0; i < md->n && !rc; i++) {
-        if (md->kind[i] == HDA_MODE_RIGID) {
-            md->lambda[i] = 0.0;
-            continue;
-        }
-        const double *phi = md->phi + (size_t)i * n;
-        if ((rc = hda_energy_elements(m, f_ref, phi, U)))
-            break;
-        double two_u = 0.0, t = 0.0;
-        for (int k = 0; k < m->ne * m->nlayer; k++)
-            two_u += 2.0 * U[k];
-        hda_band_symv(&m->M, phi, y);
-        for (int k = 0; k < n; k++)
-            t += phi[k] * y[k];
-        if (t > 0 && two_u > 0)
-            md->lambda[i] = two_u / t;
-    }
-    free(U);
-    free(y);
-    return rc;
+    int rc = hda_energy_elements(m, f_ref, phi, U);
+    if (rc)
+        return rc;
+    double two_u = 0.0, t = 0.0;
+    for (int k = 0; k < m->ne * m->nlayer; k++)
+        two_u += 2.0 * U[k];
+    hda_band_symv(&m->M, phi, y);
+    for (int k = 0; k < m->ndof; k++)
+        t += phi[k] * y[k];
+    if (t > 0)
+        *lambda = two_u / t;
+    return HDA_OK;
 }
 
 int hda_modes_solve(const hda_model *m, double f_ref, int nbending, hda_modes **out)
@@ -266,11 +284,12 @@ int hda_modes_solve(const hda_model *m, double f_ref, int nbending, hda_modes **
         return rc;
     }
     const double lref = lambda_ref(m);
-    const double sigma = -0.05 * lref;
+    const double sigma = -0.05 * lref, rigid = rigid_threshold(m, &K, lref);
     hda_modes *md = calloc(1, sizeof *md);
-    double *lambda = NULL, *vec = NULL, *scratch = malloc(2 * (size_t)n * sizeof *scratch);
+    double *lambda = NULL, *vec = NULL, *scratch = malloc(3 * (size_t)n * sizeof *scratch);
+    double *U = malloc((size_t)m->ne * m->nlayer * sizeof *U);
     hda_mode_kind *kind = NULL;
-    if (!md || !scratch) {
+    if (!md || !scratch || !U) {
         rc = hda_error(HDA_ENOMEM, "out of memory for the modes");
         goto fail;
     }
@@ -296,7 +315,12 @@ int hda_modes_solve(const hda_model *m, double f_ref, int nbending, hda_modes **
         got = 0;
         last = -1;
         for (int i = 0; i < nv; i++) {
-            kind[i] = classify(m, vec + (size_t)i * n, lambda[i], lref, scratch);
+            double *phi = vec + (size_t)i * n;
+            if ((rc = rayleigh(m, f_ref, phi, U, scratch + 2 * (size_t)n, &lambda[i])))
+                goto fail;
+            kind[i] = classify(m, phi, lambda[i], rigid, scratch);
+            if (kind[i] == HDA_MODE_RIGID)
+                lambda[i] = 0.0;
             if (kind[i] == HDA_MODE_BENDING && ++got == nbending && last < 0)
                 last = i;
         }
@@ -320,17 +344,17 @@ int hda_modes_solve(const hda_model *m, double f_ref, int nbending, hda_modes **
         rc = hda_error(HDA_ENOMEM, "out of memory for the modes");
         goto fail;
     }
-    if ((rc = rayleigh_refine(m, f_ref, md)))
-        goto fail;
     for (int i = 0; i < md->n; i++)
         md->freq_hz[i] = sqrt(fmax(lambda[i], 0.0)) / (2 * M_PI);
     free(K.ab);
     free(scratch);
+    free(U);
     *out = md;
     return HDA_OK;
 fail:
     free(K.ab);
     free(scratch);
+    free(U);
     free(lambda);
     free(vec);
     free(kind);

@@ -1,6 +1,7 @@
 /* The bare Euler-Bernoulli beam against exact solutions (THEORY §10): element
- * matrices, null spaces, frequencies for five boundary pairs, h^4 convergence,
- * receptance, band solvers and the lobes of cantilever modes. */
+ * matrices, null spaces, frequencies for the boundary pairs of the closed
+ * forms (roller ends included), h^4 convergence, receptance, band solvers and
+ * the lobes of cantilever modes. */
 #include <complex.h>
 #include <lapacke.h>
 #include <string.h>
@@ -131,6 +132,117 @@ static void test_five_boundary_pairs(void)
     /* mirrored: the right end carries the clamp */
     const double pc[4] = {3.926602, 7.068583, 10.210176, 13.351769};
     check_pair(HDA_BC_PINNED, HDA_BC_CLAMPED, pc);
+}
+
+/* Rigid modes of a model: how many, and how many of them move axially. */
+static void count_rigid(const hda_model *m, const hda_modes *md, int *rigid, int *axial)
+{
+    *rigid = *axial = 0;
+    for (int i = 0; i < md->n; i++) {
+        if (md->kind[i] != HDA_MODE_RIGID)
+            continue;
+        (*rigid)++;
+        double ax = 0, all = 0;
+        for (int node = 0; node <= m->ne; node++) {
+            int du = m->dof[node * HDA_NSLOT + HDA_SLOT(HDA_F_UB)];
+            int dw = m->dof[node * HDA_NSLOT + HDA_SLOT_W];
+            double ub = du >= 0 ? md->phi[i * m->ndof + du] : 0;
+            double wv = dw >= 0 ? md->phi[i * m->ndof + dw] : 0;
+            ax += ub * ub;
+            all += ub * ub + wv * wv;
+        }
+        *axial += ax > 0.5 * all;
+    }
+}
+
+/* A roller holds w only: for the bare beam, whose bending and extension do
+ * not couple, it bends like a pin, and an end pair that holds no u_b keeps
+ * the axial rigid mode (roller-free also the rotation about the roller). */
+static void test_roller_ends(void)
+{
+    const double pp[4] = {M_PI, 2 * M_PI, 3 * M_PI, 4 * M_PI};
+    /* clamped-pinned and pinned-free share tan(beta L) = tanh(beta L) */
+    const double cp[4] = {3.926602, 7.068583, 10.210176, 13.351769};
+    check_pair(HDA_BC_PINNED, HDA_BC_ROLLER, pp);
+    check_pair(HDA_BC_ROLLER, HDA_BC_PINNED, pp);
+    check_pair(HDA_BC_ROLLER, HDA_BC_ROLLER, pp);
+    check_pair(HDA_BC_CLAMPED, HDA_BC_ROLLER, cp);
+    check_pair(HDA_BC_ROLLER, HDA_BC_CLAMPED, cp);
+    check_pair(HDA_BC_ROLLER, HDA_BC_FREE, cp);
+    check_pair(HDA_BC_FREE, HDA_BC_ROLLER, cp);
+
+    /* Against the pinned end the roller changes only the axial motion: the
+     * bending frequencies agree to round-off, the rigid modes differ. */
+    static const struct {
+        hda_bc l, r, twin_l, twin_r;
+        int rigid, axial;
+    } cases[] = {
+        {HDA_BC_PINNED, HDA_BC_ROLLER, HDA_BC_PINNED, HDA_BC_PINNED, 0, 0},
+        {HDA_BC_ROLLER, HDA_BC_ROLLER, HDA_BC_PINNED, HDA_BC_PINNED, 1, 1},
+        {HDA_BC_ROLLER, HDA_BC_FREE, HDA_BC_PINNED, HDA_BC_FREE, 2, 1},
+        {HDA_BC_CLAMPED, HDA_BC_ROLLER, HDA_BC_CLAMPED, HDA_BC_PINNED, 0, 0},
+        {HDA_BC_ROLLER, HDA_BC_SLIDING, HDA_BC_PINNED, HDA_BC_SLIDING, 1, 1},
+    };
+    for (size_t c = 0; c < sizeof cases / sizeof *cases; c++) {
+        hda_model *m = make_beam(cases[c].l, cases[c].r, 40, 0.0);
+        hda_model *t = make_beam(cases[c].twin_l, cases[c].twin_r, 40, 0.0);
+        hda_modes *md, *mt;
+        CU_ASSERT_FATAL(hda_modes_solve(m, 100.0, 3, &md) == HDA_OK);
+        CU_ASSERT_FATAL(hda_modes_solve(t, 100.0, 3, &mt) == HDA_OK);
+        int rigid, axial;
+        count_rigid(m, md, &rigid, &axial);
+        if (rigid != cases[c].rigid || axial != cases[c].axial)
+            fprintf(stderr, "  %s-%s: %d rigid modes (%d axial), want %d (%d)\n",
+                    hda_bc_name(cases[c].l), hda_bc_name(cases[c].r), rigid, axial,
+                    cases[c].rigid, cases[c].axial);
+        CU_ASSERT_EQUAL(rigid, cases[c].rigid);
+        CU_ASSERT_EQUAL(axial, cases[c].axial);
+        for (int r = 1; r <= 3; r++)
+            UNIT_REL(md->freq_hz[hda_modes_bending(md, r)], mt->freq_hz[hda_modes_bending(mt, r)],
+                     1e-10);
+        hda_modes_free(md);
+        hda_modes_free(mt);
+        hda_model_free(m);
+        hda_model_free(t);
+    }
+}
+
+/* A slender strip (L/h = 2000) keeps its rigid modes rigid: their computed
+ * eigenvalues carry round-off of order eps E / (rho l^2) from the axial
+ * stiffness, which a fixed threshold took for an axial mode. */
+static void test_slender_rigid_modes(void)
+{
+    static const struct {
+        hda_bc l, r;
+        int rigid, axial;
+        double betaL1;
+    } cases[] = {{HDA_BC_FREE, HDA_BC_FREE, 3, 1, 4.730041},
+                 {HDA_BC_ROLLER, HDA_BC_FREE, 2, 1, 3.926602},
+                 {HDA_BC_ROLLER, HDA_BC_ROLLER, 1, 1, M_PI}};
+    for (size_t c = 0; c < sizeof cases / sizeof *cases; c++) {
+        hda_beam b = {1.0, 0.030, 0.5e-3, 207e9, 7850, 0.0, {cases[c].l, cases[c].r},
+                      HDA_CLAMP_BASE};
+        hda_model *m = NULL;
+        hda_modes *md = NULL;
+        CU_ASSERT_FATAL(hda_model_new(&b, 293.15, &m) == HDA_OK);
+        CU_ASSERT_FATAL(hda_model_mesh(m, 97) == HDA_OK && hda_model_assemble(m) == HDA_OK);
+        CU_ASSERT_FATAL(hda_modes_solve(m, 1.0, 3, &md) == HDA_OK);
+        int rigid, axial;
+        count_rigid(m, md, &rigid, &axial);
+        if (rigid != cases[c].rigid || axial != cases[c].axial)
+            fprintf(stderr, "  %s-%s strip: %d rigid modes (%d axial), want %d (%d)\n",
+                    hda_bc_name(cases[c].l), hda_bc_name(cases[c].r), rigid, axial,
+                    cases[c].rigid, cases[c].axial);
+        CU_ASSERT_EQUAL(rigid, cases[c].rigid);
+        CU_ASSERT_EQUAL(axial, cases[c].axial);
+        const double EI = 207e9 * 0.030 * pow(0.5e-3, 3) / 12, rA = 7850 * 0.030 * 0.5e-3;
+        const int i = hda_modes_bending(md, 1);
+        CU_ASSERT_FATAL(i >= 0);
+        UNIT_REL(md->freq_hz[i], cases[c].betaL1 * cases[c].betaL1 / (2 * M_PI) * sqrt(EI / rA),
+                 1e-6);
+        hda_modes_free(md);
+        hda_model_free(m);
+    }
 }
 
 static double cantilever_error(int ne, int mode, const double betaL)
@@ -328,6 +440,8 @@ int main(void)
         {"element matrices symmetric", test_element_symmetric},
         {"free-free K null space: 2 bending + 1 axial", test_free_free_null_space},
         {"beta L for five boundary pairs at 60 elements", test_five_boundary_pairs},
+        {"roller ends: beta L, rigid modes, the pinned twin", test_roller_ends},
+        {"rigid modes of a slender strip stay rigid", test_slender_rigid_modes},
         {"h^4 convergence", test_h4_convergence},
         {"first frequency within 1e-6 from 60 to 800 elements", test_first_frequency_fine_meshes},
         {"static tip receptance", test_static_receptance},
