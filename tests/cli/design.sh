@@ -29,10 +29,26 @@ expect_methods "3:piezo-ad 2:piezo-ad 1:piezo-ad"
 expect_status 0 hda design --json $EX/paper-cantilever.yaml
 expect_methods "3:piezo-ad 2:piezo-ad 1:piezo-ad"
 cp "$OUT" "$J"
+# With slow hardware CLD takes mode 3 and AD mode 1.  Mode 2 is a near tie
+# (CLD 0.032, AD 0.031 where the AD patch fits beside mode 3's CLD patch), so
+# the test asks for the better of the two, not for a name.
+expect_hybrid() {
+    check "$LAST: mode 3 cld, mode 1 piezo-ad, each target's winner its best candidate" \
+        python3 -c '
+import json, sys
+d = json.load(open(sys.argv[1]))
+by = {l["mode"]: l for l in d["layout"]}
+assert by[3]["method"] == "cld" and by[1]["method"] == "piezo-ad", by
+for l in d["layout"]:
+    best = max((c for c in l["candidates"] if "eta" in c), key=lambda c: c["eta"])
+    chosen = [c for c in l["candidates"] if c["chosen"]][0]
+    assert chosen is best and chosen["method"] == l["method"], l["candidates"]
+' "$OUT"
+}
 expect_status 0 hda design --json $EX/slow-amplifier.yaml
-expect_methods "3:cld 2:piezo-ad 1:piezo-ad"
+expect_hybrid
 expect_status 0 hda design --json $C/design-amplitude.yaml
-expect_methods "3:cld 2:piezo-ad 1:piezo-ad"
+expect_hybrid
 check "slow amplifier: AD lost mode 3 on damping, not by default" python3 -c '
 import json, sys
 d = json.load(open(sys.argv[1]))
@@ -58,10 +74,10 @@ for l in d["layout"]:
 ' "$OUT"
 expect_status 0 hda design $EX/slow-amplifier.yaml
 expect_stdout '^  cld, x/L 0\.[0-9]+-0\.[0-9]+ \([0-9.]+-[0-9.]+ mm\), [0-9.]+ g: '
-expect_stdout '^  piezo-ad, x/L .* PPF on mode 2: cut-off [0-9.]+ Hz, gain [0-9.]+, damping'
-expect_stdout 'eta alone [0-9.]+, in the hybrid [0-9.]+, f [0-9.]+ Hz \([+-][0-9.]+ Hz\)'
+expect_stdout '^  piezo-ad, x/L .* PPF on mode 1: cut-off [0-9.]+ Hz, gain [0-9.]+, damping'
+expect_stdout 'eta alone [0-9.]+, in the layout [0-9.]+ \(bare beam [0-9.e-]+\); f [0-9.]+ Hz \([+-][0-9.]+ Hz\), peak [0-9.]+ Hz'
 expect_stdout '^  pass +METHOD-ORDER +§5\.1 '
-expect_stdout '^  pass +RETUNE-ORDER .*modes 2, 1$'
+expect_stdout '^  pass +RETUNE-ORDER .*modes [0-9, ]*1$'
 expect_stdout '^[0-9]+ candidate models evaluated in [0-9]+ ms$'
 expect_stdout_count 0 'nan|inf'
 
