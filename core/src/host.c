@@ -62,6 +62,7 @@ static const hda_host host = {
     .rulebook_kind = hda_rulebook_kind,
     .candidates_add = hda_candidates_add,
     .library_material = hda_library_material,
+    .vprint = hda_vprint_named,
 };
 
 /* Returns the process-wide host table; owned by libhda, never freed. */

@@ -7,6 +7,7 @@
 #include "hda/model.h"
 #include "hda/analysis.h"
 #include "hda/plugin.h"
+#include "hda/print.h"
 
 #define HDA_VERSION "0.1.0"
 

@@ -10,6 +10,7 @@
 #include "hda/model.h"
 #include "hda/analysis.h"
 #include "hda/design.h"
+#include "hda/print.h"
 
 #ifdef __cplusplus
 extern "C" {
@@ -104,6 +105,11 @@ typedef struct hda_host {
      * called name (a method's default choices have no config node to
      * resolve), NULL when absent; no error is recorded. */
     const hda_material *(*library_material)(const hda_library *lib, const char *name);
+    /* Added for reports (ABI 1, appended): hda_vprint_named(), the checked
+     * printf every number of a patch_report (text or JSON) goes through, so
+     * that a non-finite value fails the command instead of reaching the
+     * document.  key may be NULL. */
+    int (*vprint)(FILE *out, const char *key, const char *fmt, va_list ap);
 } hda_host;
 
 /* A damping method.  Every slot after `summary` may be NULL. */
