@@ -46,7 +46,7 @@ run: deps
 	@$(MAKE) --no-print-directory all
 	$(HDA) design configs/examples/paper-cantilever.yaml
 
-$(BUILD)/obj/%.o: %.c $(HEADERS) $(wildcard core/src/*.h) $(wildcard rules/*.h)
+$(BUILD)/obj/%.o: %.c $(HEADERS) $(wildcard core/src/*.h) $(wildcard rules/*.h) $(wildcard core/cli/*.h)
 	@mkdir -p $(dir $@)
 	$(CC) $(CPPFLAGS) $(ALLCFLAGS) -c $< -o $@
 
