@@ -3,6 +3,7 @@
 #define HDA_CLI_H
 
 #include "hda/hda.h"
+#include "outfile.h"
 
 typedef struct hda_cli {
     const char *prog;        /* "hda" */
@@ -10,6 +11,8 @@ typedef struct hda_cli {
     const char *plugin_file; /* --plugin FILE, or NULL */
     int json, csv, quiet, verbose;
     const char *output;      /* -o FILE */
+    int status;              /* the exit status when cli_parse() returns -1 */
+    int ready;               /* data and plugins found (cli_parse) */
     hda_plugins plugins;
     char datadir[1024];
 } hda_cli;
@@ -40,9 +43,18 @@ int cli_load_model(hda_cli *cli, const char *file, hda_config **cfg, hda_model *
 int cli_model_subset(const hda_config *cfg, const hda_plugins *plugins,
                      unsigned long long keep_mask, hda_model **model);
 
-/* Opens -o FILE or returns stdout; NULL (after a message) when it cannot. */
-FILE *cli_output(const hda_cli *cli);
-void cli_close_output(FILE *out);
+/* The files a command reading config (may be NULL) must not write over:
+ * config, every file of the data directory and the loaded plugins. */
+int cli_inputs_of(const hda_cli *cli, const char *config, cli_inputs *in);
+/* Collects the inputs of config into *in and opens path (-o FILE, NULL for
+ * standard output) as *out before the computation.  Returns an exit
+ * status, after a message on failure (then *in is freed). */
+int cli_begin_output(hda_cli *cli, const char *config, const char *path, cli_inputs *in,
+                     cli_out *out);
+/* Commits out when rc is 0, else drops it (rc is an exit status whose
+ * message was printed).  Returns the exit status, after a message when the
+ * commit fails. */
+int cli_end_output(int rc, cli_out *out);
 
 /* Parses a whole number option in [lo, hi] into *out; on a bad value prints
  * "hda CMD: --OPT expects a whole number from LO to HI, got 'ARG'" and
@@ -52,10 +64,12 @@ int cli_int_option(const char *cmd, const char *opt, const char *arg, long lo, l
 /* Writes s as a JSON string literal. */
 void cli_json_string(FILE *out, const char *s);
 
-/* Parses the options every file command shares (--json, --csv, -o, --help)
- * plus extra ones; handler gets the other options.  Returns the index of the
- * first operand, or -1 after a usage message (exit status 2), or -2 after
- * --help (exit status 0). */
+/* Parses the options every command shares (--json, --csv, -o, --help and
+ * the global ones: --plugin-dir, --plugin, -q, -v) plus extra ones, GNU
+ * style: options anywhere, `--` ends them; handler gets the extra options.
+ * Then finds the data and loads the plugins.  Returns the index of the
+ * first operand, or -1 with cli->status the exit status: 0 after --help, 2
+ * after a usage message, 4 when a plugin fails to load. */
 typedef int (*cli_opt_handler)(hda_cli *cli, int opt, const char *arg, void *data);
 struct option;
 int cli_parse(hda_cli *cli, int argc, char **argv, const char *usage,
@@ -63,7 +77,7 @@ int cli_parse(hda_cli *cli, int argc, char **argv, const char *usage,
               void *data);
 
 /* cli_parse() for commands that take exactly one config file: returns the
- * file's index in argv, or -1 after a usage message, or -2 after --help. */
+ * file's index in argv, or -1 as cli_parse() does. */
 int cli_parse_file(hda_cli *cli, int argc, char **argv, const char *usage,
                    const struct option *extra, const char *extra_short, cli_opt_handler handler,
                    void *data);
@@ -80,12 +94,14 @@ int cmd_plugins(hda_cli *cli, int argc, char **argv);
 int cmd_plot(hda_cli *cli, int argc, char **argv);
 int cmd_sweep(hda_cli *cli, int argc, char **argv);
 
-/* Writes every plot of `hda plot` (SVG and PNG) for cfg into dir, for the
- * --plot option of other commands.  Returns an exit status, after a message
- * on failure. */
-int cli_plot_all(hda_cli *cli, const hda_config *cfg, const char *dir);
-/* Creates directory dir and its missing parents, for plot files.  Returns
- * HDA_OK, or HDA_EINPUT with a message (a file in the way, no permission). */
-int cli_make_dir(const char *dir);
+/* The --plot DIR option of other commands: every plot of `hda plot` (SVG
+ * and PNG).  cli_plot_begin() opens DIR before the computation, refusing a
+ * plot file that is one of in (cfg gives the number of modes);
+ * cli_plot_all() draws cfg's plots into it; cli_plot_end() puts them in
+ * place when rc is 0, else removes them.  Each returns an exit status,
+ * after a message on failure. */
+int cli_plot_begin(const hda_config *cfg, const char *dir, const cli_inputs *in, cli_outdir *d);
+int cli_plot_all(hda_cli *cli, const hda_config *cfg, cli_outdir *d);
+int cli_plot_end(int rc, cli_outdir *d, const cli_inputs *in);
 
 #endif

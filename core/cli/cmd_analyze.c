@@ -26,6 +26,7 @@ typedef struct mode_result {
     hda_half_power hp;
     int has_hp;
     char hp_note[160];
+    char complex_note[160];
     double *energy; /* by layer name index */
 } mode_result;
 
@@ -79,12 +80,25 @@ int cmd_analyze(hda_cli *cli, int argc, char **argv)
     int first = cli_parse_file(cli, argc, argv, USAGE, extra, "", analyze_opt, &opts);
     int nmodes = opts.modes;
     if (first < 0)
-        return first == -2 ? 0 : HDA_EINPUT;
-    hda_config *cfg;
-    hda_model *m;
-    int rc = cli_load_model(cli, argv[first], &cfg, &m);
+        return cli->status;
+    /* Outputs first: an unwritable one fails before the computation. */
+    cli_inputs in;
+    cli_out doc;
+    cli_outdir plots = {0};
+    int rc = cli_begin_output(cli, argv[first], cli->output, &in, &doc);
     if (rc)
         return rc;
+    hda_config *cfg = NULL;
+    hda_model *m = NULL;
+    if (!(rc = cli_load_model(cli, argv[first], &cfg, &m)) && opts.plot_dir)
+        rc = cli_plot_begin(cfg, opts.plot_dir, &in, &plots);
+    if (rc) {
+        cli_out_abort(&doc);
+        cli_inputs_free(&in);
+        hda_model_free(m);
+        hda_config_free(cfg);
+        return rc;
+    }
     if (!nmodes)
         nmodes = cfg->analysis.modes;
     hda_model *bare = NULL;
@@ -121,7 +135,13 @@ int cmd_analyze(hda_cli *cli, int argc, char **argv)
             break;
         for (int l = 0; l < m->nlayer; l++)
             mr->energy[of_layer[l]] += frac[l];
-        if (hda_loss_complex(m, mr->f, phi, &mr->f_complex, &mr->complex_eta, NULL) == HDA_OK)
+        /* A loss factor that is not finite is one that was not found: '-'
+         * with a note, as the report's legend says. */
+        if (hda_loss_complex(m, mr->f, phi, &mr->f_complex, &mr->complex_eta, NULL) != HDA_OK)
+            snprintf(mr->complex_note, sizeof mr->complex_note, "%s", hda_errmsg());
+        else if (!isfinite(mr->complex_eta) || !isfinite(mr->f_complex))
+            snprintf(mr->complex_note, sizeof mr->complex_note, "the loss factor is not finite");
+        else
             mr->has_complex = 1;
         hda_error_clear();
     }
@@ -131,45 +151,46 @@ int cmd_analyze(hda_cli *cli, int argc, char **argv)
         double lo = r > 1 ? sqrt(res[r - 2].f * mr->f) : mr->f / 3;
         double hi = sqrt(mr->f * (r < nmodes ? res[r].f : f_next));
         if (hda_loss_half_power(m, 1, cfg->analysis.force_at * L, cfg->analysis.response_at * L,
-                                lo, hi, &mr->hp) == HDA_OK)
-            mr->has_hp = 1;
-        else
+                                lo, hi, &mr->hp) != HDA_OK)
             snprintf(mr->hp_note, sizeof mr->hp_note, "%s", hda_errmsg());
+        else if (!isfinite(mr->hp.eta) || !isfinite(mr->hp.f_peak))
+            snprintf(mr->hp_note, sizeof mr->hp_note, "the loss factor is not finite");
+        else
+            mr->has_hp = 1;
         hda_error_clear();
     }
-    FILE *out = rc ? NULL : cli_output(cli);
+    FILE *out = doc.fp;
+    const int computed = !rc;
     if (rc) {
         rc = cli_fail(rc);
-    } else if (!out) {
-        rc = HDA_EINPUT;
     } else if (cli->json) {
         fputs("{\"modes\": [", out);
         for (int r = 1; r <= nmodes; r++) {
             const mode_result *mr = &res[r - 1];
-            fprintf(out, "%s\n  {\"index\": %d, \"kind\": \"bending\", \"frequency_hz\": %.9g, "
-                    "\"bare_frequency_hz\": %.9g, \"delta_f_hz\": %.6g, \"loss_factor\": "
-                    "{\"mse\": %.6g", r > 1 ? "," : "", r, mr->f, mr->f_bare, mr->f - mr->f_bare,
-                    mr->mse);
+            hda_print(out, "%s\n  {\"index\": %d, \"kind\": \"bending\", \"frequency_hz\": %.9g, "
+                      "\"bare_frequency_hz\": %.9g, \"delta_f_hz\": %.6g, \"loss_factor\": "
+                      "{\"mse\": %.6g", r > 1 ? "," : "", r, mr->f, mr->f_bare, mr->f - mr->f_bare,
+                      mr->mse);
             if (mr->has_complex)
-                fprintf(out, ", \"complex\": %.6g", mr->complex_eta);
+                hda_print(out, ", \"complex\": %.6g", mr->complex_eta);
             if (mr->has_hp)
-                fprintf(out, ", \"half_power\": %.6g", mr->hp.eta);
+                hda_print(out, ", \"half_power\": %.6g", mr->hp.eta);
             fputs("}", out);
             if (mr->has_complex)
-                fprintf(out, ", \"complex_frequency_hz\": %.9g", mr->f_complex);
+                hda_print(out, ", \"complex_frequency_hz\": %.9g", mr->f_complex);
             if (mr->has_hp)
-                fprintf(out, ", \"half_power_peak_hz\": %.9g", mr->hp.f_peak);
+                hda_print(out, ", \"half_power_peak_hz\": %.9g", mr->hp.f_peak);
             fputs(", \"energy\": {", out);
             for (int k = 0; k < nnames; k++) {
                 fprintf(out, "%s", k ? ", " : "");
                 cli_json_string(out, names[k]);
-                fprintf(out, ": %.6g", mr->energy[k]);
+                hda_print_named(out, "energy", ": %.6g", mr->energy[k]);
             }
             fputs("}}", out);
         }
-        fprintf(out, "],\n \"mass\": {\"beam_kg\": %.6g, \"patches_kg\": [", m->beam_mass);
+        hda_print(out, "],\n \"mass\": {\"beam_kg\": %.6g, \"patches_kg\": [", m->beam_mass);
         for (int p = 0; p < m->npatch; p++)
-            fprintf(out, "%s%.6g", p ? ", " : "", m->patch[p].mass);
+            hda_print_named(out, "patches_kg", "%s%.6g", p ? ", " : "", m->patch[p].mass);
         fputs("]}", out);
         if (m->npatch) {
             fputs(",\n \"patches\": [", out);
@@ -177,8 +198,8 @@ int cmd_analyze(hda_cli *cli, int argc, char **argv)
                 hda_patch *pt = &m->patch[p];
                 fprintf(out, "%s\n  {\"method\": ", p ? "," : "");
                 cli_json_string(out, pt->method->name);
-                fprintf(out, ", \"span\": [%.6g, %.6g], \"mass_kg\": %.6g", pt->span[0],
-                        pt->span[1], pt->mass);
+                hda_print(out, ", \"span\": [%.6g, %.6g], \"mass_kg\": %.6g", pt->span[0],
+                          pt->span[1], pt->mass);
                 if (pt->method->patch_report) {
                     fputs(", ", out);
                     rc = pt->method->patch_report(pt->method_state, pt, m, out, 1);
@@ -198,43 +219,53 @@ int cmd_analyze(hda_cli *cli, int argc, char **argv)
         fputc('\n', out);
         for (int r = 1; r <= nmodes; r++) {
             const mode_result *mr = &res[r - 1];
-            fprintf(out, "%4d %11.3f %11.3f %+9.3f %9.4g ", r, mr->f_bare, mr->f,
-                    mr->f - mr->f_bare, mr->mse);
+            hda_print_named(out, "a frequency", "%4d %11.3f %11.3f %+9.3f ", r, mr->f_bare, mr->f,
+                            mr->f - mr->f_bare);
+            hda_print_named(out, "eta MSE", "%9.4g ", mr->mse);
             if (mr->has_complex)
-                fprintf(out, "%9.4g ", mr->complex_eta);
+                hda_print_named(out, "eta cplx", "%9.4g ", mr->complex_eta);
             else
                 fprintf(out, "%9s ", "-");
             if (mr->has_hp)
-                fprintf(out, "%10.4g", mr->hp.eta);
+                hda_print_named(out, "eta 1/2-pw", "%10.4g", mr->hp.eta);
             else
                 fprintf(out, "%10s", "-");
             for (int k = 0; k < nnames; k++)
-                fprintf(out, " %*.2f%%", energy_width(names[k]) - 1, 100 * mr->energy[k]);
+                hda_print_named(out, names[k], " %*.2f%%", energy_width(names[k]) - 1,
+                                100 * mr->energy[k]);
             fputc('\n', out);
         }
         fputs("(energy: share of the mode's strain energy per layer; '-': see notes)\n", out);
-        for (int r = 1; r <= nmodes; r++)
+        for (int r = 1; r <= nmodes; r++) {
+            if (!res[r - 1].has_complex)
+                fprintf(out, "note: mode %d complex: %s\n", r, res[r - 1].complex_note);
             if (!res[r - 1].has_hp)
                 fprintf(out, "note: mode %d half-power: %s\n", r, res[r - 1].hp_note);
-        fprintf(out, "\nmass: beam %.2f g", 1e3 * m->beam_mass);
+        }
+        hda_print(out, "\nmass: beam %.2f g", 1e3 * m->beam_mass);
         for (int p = 0; p < m->npatch; p++)
-            fprintf(out, ", patch %d (%s %.3f-%.3f) %.2f g", p + 1, m->patch[p].method->name,
-                    m->patch[p].span[0], m->patch[p].span[1], 1e3 * m->patch[p].mass);
+            hda_print(out, ", patch %d (%s %.3f-%.3f) %.2f g", p + 1, m->patch[p].method->name,
+                      m->patch[p].span[0], m->patch[p].span[1], 1e3 * m->patch[p].mass);
         fputc('\n', out);
         for (int p = 0; p < m->npatch && !rc; p++) {
             hda_patch *pt = &m->patch[p];
             if (!pt->method->patch_report)
                 continue;
-            fprintf(out, "\npatch %d: %s, x/L %.3f-%.3f (%.1f-%.1f mm)\n", p + 1, pt->method->name,
-                    pt->span[0], pt->span[1], 1e3 * pt->span[0] * L, 1e3 * pt->span[1] * L);
+            hda_print(out, "\npatch %d: %s, x/L %.3f-%.3f (%.1f-%.1f mm)\n", p + 1,
+                      pt->method->name, pt->span[0], pt->span[1], 1e3 * pt->span[0] * L,
+                      1e3 * pt->span[1] * L);
             rc = pt->method->patch_report(pt->method_state, pt, m, out, 0);
         }
     }
-    if (rc && out)
-        rc = cli_fail(rc);
-    cli_close_output(out);
-    if (!rc && opts.plot_dir)
-        rc = cli_plot_all(cli, cfg, opts.plot_dir);
+    /* A patch report that failed; when it refused a number, the commit
+     * says so and drops the report. */
+    if (computed && rc)
+        rc = hda_print_refused() ? 0 : cli_fail(rc);
+    if (!rc && opts.plot_dir && !hda_print_refused())
+        rc = cli_plot_all(cli, cfg, &plots);
+    rc = cli_end_output(rc, &doc);
+    rc = cli_plot_end(rc, &plots, &in);
+    cli_inputs_free(&in);
     free(res);
     free(phi);
     free(frac);

@@ -106,23 +106,23 @@ static void print_design_text(FILE *out, const hda_design *d, double seconds)
 {
     const hda_config *cfg = d->cfg;
     const double L = cfg->beam.length;
-    fprintf(out, "%s %s: %.1f x %.1f x %.2f mm %s, %s-%s; rulebook %s", d->kind ? "Verify" : "Design",
-            cfg->name, L * 1e3, cfg->beam.width * 1e3, cfg->beam.thickness * 1e3,
-            cfg->beam.material->name, hda_bc_name(cfg->beam.bc[0]), hda_bc_name(cfg->beam.bc[1]),
-            d->rules->name);
+    hda_print(out, "%s %s: %.1f x %.1f x %.2f mm %s, %s-%s; rulebook %s", d->kind ? "Verify" : "Design",
+              cfg->name, L * 1e3, cfg->beam.width * 1e3, cfg->beam.thickness * 1e3,
+              cfg->beam.material->name, hda_bc_name(cfg->beam.bc[0]), hda_bc_name(cfg->beam.bc[1]),
+              d->rules->name);
     if (d->budget_kg > 0)
-        fprintf(out, "; budget %.2f g per patch", 1e3 * d->budget_kg);
+        hda_print(out, "; budget %.2f g per patch", 1e3 * d->budget_kg);
     fputs("\n\ntargets, highest first:\n", out);
     for (int t = 0; t < d->ntarget; t++) {
         const hda_design_target *tg = &d->target[t];
         const hda_target_result *tr = &d->result[t];
-        fprintf(out, "mode %d (%.2f Hz", tg->mode, tg->f_hz);
+        hda_print(out, "mode %d (%.2f Hz", tg->mode, tg->f_hz);
         if (tg->has_peak)
-            fprintf(out, ", peak %.3f-%.3f, max at %.3f", tg->lobe[0], tg->lobe[1], tg->peak_max);
+            hda_print(out, ", peak %.3f-%.3f, max at %.3f", tg->lobe[0], tg->lobe[1], tg->peak_max);
         else
             fputs(", no strain-energy peak", out);
         if (tg->amplitude > 0)
-            fprintf(out, ", amplitude %.3g mm", 1e3 * tg->amplitude);
+            hda_print(out, ", amplitude %.3g mm", 1e3 * tg->amplitude);
         fputs(")\n", out);
         if (tr->patch < 0) {
             fputs("  no patch", out);
@@ -133,40 +133,40 @@ static void print_design_text(FILE *out, const hda_design *d, double seconds)
             const hda_patch *p = &d->layout->patch[tr->patch];
             char desc[256];
             describe(p, desc, sizeof desc);
-            fprintf(out, "  %s, x/L %.3f-%.3f (%.1f-%.1f mm), %.2f g%s%s\n", p->method->name,
-                    p->span[0], p->span[1], 1e3 * L * p->span[0], 1e3 * L * p->span[1],
-                    1e3 * p->mass, *desc ? ": " : "", desc);
+            hda_print(out, "  %s, x/L %.3f-%.3f (%.1f-%.1f mm), %.2f g%s%s\n", p->method->name,
+                      p->span[0], p->span[1], 1e3 * L * p->span[0], 1e3 * L * p->span[1],
+                      1e3 * p->mass, *desc ? ": " : "", desc);
             fputs("  eta", out);
             if (d->kind == 0)
-                fprintf(out, " alone %.4f,", tr->eta_alone);
+                hda_print(out, " alone %.4f,", tr->eta_alone);
             if (tr->has_hybrid)
-                fprintf(out, " %s %.4f, f %.2f Hz (%+.2f Hz)", d->kind == 0 ? "in the hybrid" : "",
-                        tr->eta_hybrid, tr->f_hybrid, tr->f_hybrid - tr->f_bare);
+                hda_print(out, " %s %.4f, f %.2f Hz (%+.2f Hz)", d->kind == 0 ? "in the hybrid" : "",
+                          tr->eta_hybrid, tr->f_hybrid, tr->f_hybrid - tr->f_bare);
             else
                 fputs(" (no half-power peak found)", out);
             if (tr->a_max > 0)
-                fprintf(out, ", a_max %.3g mm", 1e3 * tr->a_max);
+                hda_print(out, ", a_max %.3g mm", 1e3 * tr->a_max);
             fputc('\n', out);
         }
         for (int k = 0; d->kind == 0 && k < tr->nmethod; k++) {
             const hda_method_best *b = &tr->best[k];
             if (b->ok)
-                fprintf(out, "  %s %s: best eta %.4f of %d candidates (%s)\n",
-                        k == tr->chosen ? "*" : " ", b->method->name, b->eta, b->evaluated,
-                        b->summary);
+                hda_print(out, "  %s %s: best eta %.4f of %d candidates (%s)\n",
+                          k == tr->chosen ? "*" : " ", b->method->name, b->eta, b->evaluated,
+                          b->summary);
             else
                 fprintf(out, "    %s: %s\n", b->method->name, b->why);
         }
         if (d->kind == 0 && tr->forced_active)
             fputs("    (active by the ordering rule: a higher target took AD)\n", out);
     }
-    fprintf(out, "\nmass: beam %.2f g", 1e3 * d->layout->beam_mass);
+    hda_print(out, "\nmass: beam %.2f g", 1e3 * d->layout->beam_mass);
     for (int p = 0; p < d->layout->npatch; p++)
-        fprintf(out, ", patch %d %.2f g", p + 1, 1e3 * d->layout->patch[p].mass);
+        hda_print(out, ", patch %d %.2f g", p + 1, 1e3 * d->layout->patch[p].mass);
     fputc('\n', out);
     print_rules_text(out, d);
     if (d->kind == 0)
-        fprintf(out, "\n%d candidate models evaluated in %.0f ms\n", d->evaluated, 1e3 * seconds);
+        hda_print(out, "\n%d candidate models evaluated in %.0f ms\n", d->evaluated, 1e3 * seconds);
 }
 
 static void print_design_json(FILE *out, const hda_design *d, double seconds)
@@ -176,17 +176,17 @@ static void print_design_json(FILE *out, const hda_design *d, double seconds)
     int first = 1;
     for (int t = d->ntarget - 1; t >= 0; t--) {
         const hda_target_result *tr = &d->result[t];
-        fprintf(out, "%s\n  {\"index\": %d, \"kind\": \"bending\", \"bare_frequency_hz\": %.9g",
-                first ? "" : ",", tr->mode, tr->f_bare);
+        hda_print(out, "%s\n  {\"index\": %d, \"kind\": \"bending\", \"bare_frequency_hz\": %.9g",
+                  first ? "" : ",", tr->mode, tr->f_bare);
         if (tr->has_hybrid)
-            fprintf(out, ", \"frequency_hz\": %.9g, \"loss_factor\": {\"half_power\": %.6g}",
-                    tr->f_hybrid, tr->eta_hybrid);
+            hda_print(out, ", \"frequency_hz\": %.9g, \"loss_factor\": {\"half_power\": %.6g}",
+                      tr->f_hybrid, tr->eta_hybrid);
         fputc('}', out);
         first = 0;
     }
-    fprintf(out, "],\n \"mass\": {\"beam_kg\": %.6g, \"patches_kg\": [", d->layout->beam_mass);
+    hda_print(out, "],\n \"mass\": {\"beam_kg\": %.6g, \"patches_kg\": [", d->layout->beam_mass);
     for (int p = 0; p < d->layout->npatch; p++)
-        fprintf(out, "%s%.6g", p ? ", " : "", d->layout->patch[p].mass);
+        hda_print_named(out, "patches_kg", "%s%.6g", p ? ", " : "", d->layout->patch[p].mass);
     fputs("]},\n \"layout\": [", out);
     first = 1;
     for (int t = 0; t < d->ntarget; t++) {
@@ -198,15 +198,15 @@ static void print_design_json(FILE *out, const hda_design *d, double seconds)
         describe(p, desc, sizeof desc);
         fprintf(out, "%s\n  {\"mode\": %d, \"method\": ", first ? "" : ",", tr->mode);
         cli_json_string(out, p->method->name);
-        fprintf(out, ", \"span\": [%.6g, %.6g], \"span_mm\": [%.6g, %.6g], \"mass_kg\": %.6g",
-                p->span[0], p->span[1], 1e3 * L * p->span[0], 1e3 * L * p->span[1], p->mass);
+        hda_print(out, ", \"span\": [%.6g, %.6g], \"span_mm\": [%.6g, %.6g], \"mass_kg\": %.6g",
+                  p->span[0], p->span[1], 1e3 * L * p->span[0], 1e3 * L * p->span[1], p->mass);
         if (d->kind == 0)
-            fprintf(out, ", \"eta_alone\": %.6g", tr->eta_alone);
+            hda_print(out, ", \"eta_alone\": %.6g", tr->eta_alone);
         if (tr->has_hybrid)
-            fprintf(out, ", \"eta_hybrid\": %.6g, \"delta_f_hz\": %.6g", tr->eta_hybrid,
-                    tr->f_hybrid - tr->f_bare);
+            hda_print(out, ", \"eta_hybrid\": %.6g, \"delta_f_hz\": %.6g", tr->eta_hybrid,
+                      tr->f_hybrid - tr->f_bare);
         if (tr->a_max > 0)
-            fprintf(out, ", \"a_max_m\": %.6g", tr->a_max);
+            hda_print(out, ", \"a_max_m\": %.6g", tr->a_max);
         fputs(", \"description\": ", out);
         cli_json_string(out, desc);
         if (d->kind == 0) {
@@ -217,7 +217,7 @@ static void print_design_json(FILE *out, const hda_design *d, double seconds)
                 cli_json_string(out, b->method->name);
                 fprintf(out, ", \"evaluated\": %d", b->evaluated);
                 if (b->ok)
-                    fprintf(out, ", \"eta\": %.6g", b->eta);
+                    hda_print(out, ", \"eta\": %.6g", b->eta);
                 else {
                     fputs(", \"why\": ", out);
                     cli_json_string(out, b->why);
@@ -232,7 +232,7 @@ static void print_design_json(FILE *out, const hda_design *d, double seconds)
     fputs("],\n ", out);
     print_rules_json(out, d);
     if (d->kind == 0)
-        fprintf(out, ",\n \"evaluated\": %d, \"seconds\": %.4f", d->evaluated, seconds);
+        hda_print(out, ",\n \"evaluated\": %d, \"seconds\": %.4f", d->evaluated, seconds);
     fputs("}\n", out);
 }
 
@@ -244,9 +244,9 @@ static int plot_opt(hda_cli *cli, int opt, const char *arg, void *data)
     return 0;
 }
 
-/* Plots the designed layout: written as a config in memory, loaded back and
- * handed to the plot module like any config with patches. */
-static int plot_layout(hda_cli *cli, const hda_design *d, const char *dir)
+/* Plots the designed layout into dir: written as a config in memory, loaded
+ * back and handed to the plot module like any config with patches. */
+static int plot_layout(hda_cli *cli, const hda_design *d, cli_outdir *dir)
 {
     char *text = NULL;
     size_t len = 0;
@@ -275,48 +275,60 @@ static int run_design(hda_cli *cli, int argc, char **argv, int kind)
     int first = cli_parse_file(cli, argc, argv, usage, kind == 0 ? extra : NULL, "",
                                kind == 0 ? plot_opt : NULL, &plot_dir);
     if (first < 0)
-        return first == -2 ? 0 : HDA_EINPUT;
-    /* For design, -o is the layout; the report goes to stdout. */
-    const char *layout_file = kind == 0 ? cli->output : NULL;
-    if (kind == 0)
-        cli->output = NULL;
-    hda_config *cfg;
+        return cli->status;
+    /* For design, -o is the layout; the report goes to stdout.  Every
+     * output is opened before the design runs, so that an unwritable one
+     * fails at once. */
+    hda_config *cfg = NULL;
     int rc = hda_config_load(argv[first], cli->datadir, &cfg);
     if (rc)
         return cli_fail(rc);
+    cli_inputs in = {0};
+    cli_out report = {.fd = -1}, layout = {.fd = -1};
+    cli_outdir plots = {0};
+    /* The config's rulebook is read too when it is a file of its own. */
+    if ((rc = cli_inputs_of(cli, argv[first], &in)) ||
+        (rc = cli_inputs_add(&in, cfg->design.rulebook)) ||
+        (rc = cli_out_open(&report, kind == 0 ? NULL : cli->output, &in)) ||
+        (kind == 0 && cli->output && (rc = cli_out_open(&layout, cli->output, &in))))
+        rc = cli_fail(rc);
+    if (!rc && plot_dir)
+        rc = cli_plot_begin(cfg, plot_dir, &in, &plots);
+    if (rc) {
+        cli_out_abort(&report);
+        cli_out_abort(&layout);
+        cli_inputs_free(&in);
+        hda_config_free(cfg);
+        return rc;
+    }
     hda_design *d = NULL;
     const double t0 = now();
     rc = kind == 0   ? hda_design_run(cfg, &cli->plugins, cli->datadir, &d)
          : kind == 1 ? hda_verify_run(cfg, &cli->plugins, cli->datadir, &d)
                      : hda_recommend_run(cfg, &cli->plugins, cli->datadir, &d);
     const double seconds = now() - t0;
+    FILE *out = report.fp;
     if (rc) {
         rc = cli_fail(rc);
-        hda_config_free(cfg);
-        return rc;
-    }
-    FILE *out = cli_output(cli);
-    if (!out) {
-        rc = HDA_EINPUT;
     } else if (kind == 2) {
         const double L = cfg->beam.length;
         if (cli->json) {
             fputs("{\"targets\": [", out);
             for (int t = 0; t < d->ntarget; t++) {
                 const hda_design_target *tg = &d->target[t];
-                fprintf(out, "%s\n  {\"mode\": %d, \"frequency_hz\": %.9g, \"has_peak\": %s, "
-                        "\"lobe\": [%.6g, %.6g], \"energy_span\": [%.6g, %.6g], \"peak_max\": "
-                        "%.6g, \"budget_kg\": %.6g, \"proposals\": [", t ? "," : "", tg->mode,
-                        tg->f_hz, tg->has_peak ? "true" : "false", tg->lobe[0], tg->lobe[1],
-                        tg->energy_span[0], tg->energy_span[1], tg->peak_max, tg->budget_kg);
+                hda_print(out, "%s\n  {\"mode\": %d, \"frequency_hz\": %.9g, \"has_peak\": %s, "
+                          "\"lobe\": [%.6g, %.6g], \"energy_span\": [%.6g, %.6g], \"peak_max\": "
+                          "%.6g, \"budget_kg\": %.6g, \"proposals\": [", t ? "," : "", tg->mode,
+                          tg->f_hz, tg->has_peak ? "true" : "false", tg->lobe[0], tg->lobe[1],
+                          tg->energy_span[0], tg->energy_span[1], tg->peak_max, tg->budget_kg);
                 int any = 0;
                 for (int k = 0; k < d->nmethods; k++)
                     for (int i = 0; i < d->cand[t][k].n; i++) {
                         const hda_candidate *c = &d->cand[t][k].c[i];
                         fprintf(out, "%s{\"method\": ", any++ ? ", " : "");
                         cli_json_string(out, d->cand_method[k]->name);
-                        fprintf(out, ", \"span\": [%.6g, %.6g], \"mass_kg\": %.6g, \"summary\": ",
-                                c->span[0], c->span[1], c->mass_kg);
+                        hda_print(out, ", \"span\": [%.6g, %.6g], \"mass_kg\": %.6g, \"summary\": ",
+                                  c->span[0], c->span[1], c->mass_kg);
                         cli_json_string(out, c->summary);
                         fputc('}', out);
                     }
@@ -329,18 +341,18 @@ static int run_design(hda_cli *cli, int argc, char **argv, int kind)
             fprintf(out, "Recommendations for %s (rulebook %s, no optimisation)\n", cfg->name,
                     d->rules->name);
             if (d->budget_kg > 0)
-                fprintf(out, "mass budget per patch: %.2f g (%s)\n", 1e3 * d->budget_kg,
-                        cfg->design.budget_transducer ? "the AD transducer's mass, §3.3" : "design.budget");
+                hda_print(out, "mass budget per patch: %.2f g (%s)\n", 1e3 * d->budget_kg,
+                          cfg->design.budget_transducer ? "the AD transducer's mass, §3.3" : "design.budget");
             fputs("assign methods from the highest target down (§5.1); once AD wins, lower "
                   "targets take AD\n", out);
             for (int t = 0; t < d->ntarget; t++) {
                 const hda_design_target *tg = &d->target[t];
-                fprintf(out, "\nmode %d, %.2f Hz: ", tg->mode, tg->f_hz);
+                hda_print(out, "\nmode %d, %.2f Hz: ", tg->mode, tg->f_hz);
                 if (tg->has_peak)
-                    fprintf(out, "peak %.3f-%.3f (%.1f-%.1f mm), its 90 %% energy %.3f-%.3f, max "
-                            "at %.3f\n", tg->lobe[0], tg->lobe[1], 1e3 * L * tg->lobe[0],
-                            1e3 * L * tg->lobe[1], tg->energy_span[0], tg->energy_span[1],
-                            tg->peak_max);
+                    hda_print(out, "peak %.3f-%.3f (%.1f-%.1f mm), its 90 %% energy %.3f-%.3f, max "
+                              "at %.3f\n", tg->lobe[0], tg->lobe[1], 1e3 * L * tg->lobe[0],
+                              1e3 * L * tg->lobe[1], tg->energy_span[0], tg->energy_span[1],
+                              tg->peak_max);
                 else
                     fputs("no strain-energy peak: cover 10-20 % of the beam from near the root "
                           "(§3.1.2)\n", out);
@@ -349,8 +361,8 @@ static int run_design(hda_cli *cli, int argc, char **argv, int kind)
                     fprintf(out, "  %-9s %d candidate%s", d->cand_method[k]->name, c->n,
                             c->n == 1 ? "" : "s");
                     for (int i = 0; i < c->n && i < 3; i++)
-                        fprintf(out, "%s x/L %.3f-%.3f %.2f g %s", i ? ";" : ":", c->c[i].span[0],
-                                c->c[i].span[1], 1e3 * c->c[i].mass_kg, c->c[i].summary);
+                        hda_print(out, "%s x/L %.3f-%.3f %.2f g %s", i ? ";" : ":", c->c[i].span[0],
+                                  c->c[i].span[1], 1e3 * c->c[i].mass_kg, c->c[i].summary);
                     fputs(c->n > 3 ? "; ...\n" : "\n", out);
                 }
             }
@@ -360,22 +372,19 @@ static int run_design(hda_cli *cli, int argc, char **argv, int kind)
     } else {
         print_design_text(out, d, seconds);
     }
-    cli_close_output(out);
-    if (!rc && layout_file) {
-        FILE *lf = fopen(layout_file, "w");
-        if (!lf) {
-            fprintf(stderr, "hda design: cannot write %s\n", layout_file);
-            rc = HDA_EINPUT;
-        } else {
-            rc = hda_design_write_layout(d, lf);
-            if (fclose(lf) && !rc)
-                rc = hda_error(HDA_EINPUT, "could not write %s", layout_file);
-            if (rc)
-                rc = cli_fail(rc);
-        }
-    }
-    if (!rc && plot_dir)
-        rc = plot_layout(cli, d, plot_dir);
+    if (!rc && layout.fp && (rc = hda_design_write_layout(d, layout.fp)) && !hda_print_refused())
+        rc = cli_fail(rc);
+    if (hda_print_refused())
+        rc = 0; /* the commit says which number and drops the documents */
+    if (!rc && plot_dir && !hda_print_refused())
+        rc = plot_layout(cli, d, &plots);
+    /* The files first, the report last: it describes them. */
+    if (!rc && layout.fp)
+        rc = cli_end_output(rc, &layout);
+    rc = cli_plot_end(rc, &plots, &in);
+    rc = cli_end_output(rc, &report);
+    cli_out_abort(&layout);
+    cli_inputs_free(&in);
     if (!rc && kind != 2 && hda_design_failures(d))
         rc = HDA_ERULES;
     hda_design_free(d);
@@ -402,7 +411,7 @@ int cmd_rules(hda_cli *cli, int argc, char **argv)
                                           {NULL, 0, NULL, 0}};
     int first = cli_parse(cli, argc, argv, RULES_USAGE, extra, "", rules_opt, &book);
     if (first < 0)
-        return first == -2 ? 0 : HDA_EINPUT;
+        return cli->status;
     if (first != argc) {
         fprintf(stderr, "hda rules: takes no file\n%s", RULES_USAGE);
         return HDA_EINPUT;
@@ -411,11 +420,14 @@ int cmd_rules(hda_cli *cli, int argc, char **argv)
     int rc = hda_rulebook_load(book, cli->datadir, &rb);
     if (rc)
         return cli_fail(rc);
-    FILE *out = cli_output(cli);
-    if (!out) {
+    /* The rulebook is an input like the data directory's files. */
+    cli_inputs in;
+    cli_out doc;
+    if ((rc = cli_begin_output(cli, rb->file, cli->output, &in, &doc))) {
         hda_rulebook_free(rb);
-        return HDA_EINPUT;
+        return rc;
     }
+    FILE *out = doc.fp;
     if (cli->json) {
         fputs("{\"rulebook\": ", out);
         cli_json_string(out, rb->name);
@@ -467,7 +479,8 @@ int cmd_rules(hda_cli *cli, int argc, char **argv)
     }
     if (cli->json)
         fputs("]}\n", out);
-    cli_close_output(out);
+    rc = cli_end_output(0, &doc);
+    cli_inputs_free(&in);
     hda_rulebook_free(rb);
-    return 0;
+    return rc;
 }

@@ -21,6 +21,8 @@ typedef struct frf_opts {
     long points;
     int open;
     const char *band[2];
+    int argc; /* the command line, for --band's second value */
+    char **argv;
 } frf_opts;
 
 static int frf_opt(hda_cli *cli, int opt, const char *arg, void *data)
@@ -33,7 +35,14 @@ static int frf_opt(hda_cli *cli, int opt, const char *arg, void *data)
         return 0;
     }
     if (opt == 'b') {
+        /* The second value is the next word, taken as getopt takes an
+         * option's argument, so that --band may stand anywhere. */
+        if (optind >= o->argc) {
+            fprintf(stderr, "hda frf: --band needs two frequencies\n");
+            return -1;
+        }
         o->band[0] = arg;
+        o->band[1] = o->argv[optind++];
         return 0;
     }
     return -1;
@@ -41,32 +50,27 @@ static int frf_opt(hda_cli *cli, int opt, const char *arg, void *data)
 
 int cmd_frf(hda_cli *cli, int argc, char **argv)
 {
-    frf_opts o = {400, 0, {NULL, NULL}};
+    frf_opts o = {400, 0, {NULL, NULL}, argc, argv};
     static const struct option extra[] = {{"points", required_argument, NULL, 'n'},
                                           {"open", no_argument, NULL, 'O'},
                                           {"band", required_argument, NULL, 'b'},
                                           {NULL, 0, NULL, 0}};
-    int first = cli_parse(cli, argc, argv, USAGE, extra, "", frf_opt, &o);
+    int first = cli_parse_file(cli, argc, argv, USAGE, extra, "", frf_opt, &o);
     if (first < 0)
-        return first == -2 ? 0 : HDA_EINPUT;
-    /* --band takes two values: the second is the next operand. */
-    if (o.band[0]) {
-        if (first >= argc) {
-            fprintf(stderr, "hda frf: --band needs two frequencies\n%s", USAGE);
-            return HDA_EINPUT;
-        }
-        o.band[1] = argv[first++];
-    }
-    if (argc - first != 1) {
-        fprintf(stderr, "hda frf: expected one config file\n%s", USAGE);
-        return HDA_EINPUT;
-    }
+        return cli->status;
+    cli_inputs in;
+    cli_out doc;
+    int rc = cli_begin_output(cli, argv[first], cli->output, &in, &doc);
+    if (rc)
+        return rc;
     double band[2];
     hda_config *cfg;
     hda_model *m;
-    int rc = cli_load_model(cli, argv[first], &cfg, &m);
-    if (rc)
+    if ((rc = cli_load_model(cli, argv[first], &cfg, &m))) {
+        cli_out_abort(&doc);
+        cli_inputs_free(&in);
         return rc;
+    }
     band[0] = cfg->analysis.band[0];
     band[1] = cfg->analysis.band[1];
     for (int k = 0; k < 2 && o.band[0]; k++) {
@@ -103,27 +107,24 @@ int cmd_frf(hda_cli *cli, int argc, char **argv)
             rc = cli_fail(rc);
     }
     if (!rc) {
-        FILE *out = cli_output(cli);
-        if (!out) {
-            rc = HDA_EINPUT;
-        } else {
+        FILE *out = doc.fp;
+        if (cli->json)
+            fputs("{\"frf\": [", out);
+        else
+            fputs("frequency_hz,magnitude_m_per_n,phase_deg\n", out);
+        for (long k = 0; k < o.points; k++) {
+            double mag = cabs(H[k]), ph = carg(H[k]) * 180 / M_PI;
             if (cli->json)
-                fputs("{\"frf\": [", out);
+                hda_print(out, "%s\n  {\"frequency_hz\": %.9g, \"magnitude_m_per_n\": %.9g, "
+                          "\"phase_deg\": %.6g}", k ? "," : "", f[k], mag, ph);
             else
-                fputs("frequency_hz,magnitude_m_per_n,phase_deg\n", out);
-            for (long k = 0; k < o.points; k++) {
-                double mag = cabs(H[k]), ph = carg(H[k]) * 180 / M_PI;
-                if (cli->json)
-                    fprintf(out, "%s\n  {\"frequency_hz\": %.9g, \"magnitude_m_per_n\": %.9g, "
-                            "\"phase_deg\": %.6g}", k ? "," : "", f[k], mag, ph);
-                else
-                    fprintf(out, "%.9g,%.9g,%.6g\n", f[k], mag, ph);
-            }
-            if (cli->json)
-                fputs("]}\n", out);
-            cli_close_output(out);
+                hda_print_named(out, "a CSV row", "%.9g,%.9g,%.6g\n", f[k], mag, ph);
         }
+        if (cli->json)
+            fputs("]}\n", out);
     }
+    rc = cli_end_output(rc, &doc);
+    cli_inputs_free(&in);
     free(f);
     free(H);
     hda_model_free(m);

@@ -47,10 +47,10 @@ static int modes_opt(hda_cli *cli, int opt, const char *arg, void *data)
 static void print_text(FILE *out, const hda_config *cfg, const hda_model *m, const hda_modes *md,
                        hda_lobe **lobes, const int *nl)
 {
-    fprintf(out, "%s: %.1f x %.1f x %.2f mm %s, %s-%s, %d elements, %d DOFs\n", cfg->name,
-            cfg->beam.length * 1e3, cfg->beam.width * 1e3, cfg->beam.thickness * 1e3,
-            cfg->beam.material->name, hda_bc_name(cfg->beam.bc[0]), hda_bc_name(cfg->beam.bc[1]),
-            m->ne, m->ndof);
+    hda_print(out, "%s: %.1f x %.1f x %.2f mm %s, %s-%s, %d elements, %d DOFs\n", cfg->name,
+              cfg->beam.length * 1e3, cfg->beam.width * 1e3, cfg->beam.thickness * 1e3,
+              cfg->beam.material->name, hda_bc_name(cfg->beam.bc[0]), hda_bc_name(cfg->beam.bc[1]),
+              m->ne, m->ndof);
     fprintf(out, "%4s  %-8s %13s  %4s  %-13s %7s %7s  %s\n", "mode", "kind", "frequency", "lobe",
             "span (x/L)", "max at", "energy", "peak");
     int index = 0;
@@ -58,7 +58,7 @@ static void print_text(FILE *out, const hda_config *cfg, const hda_model *m, con
         char idx[16] = "-";
         if (md->kind[i] == HDA_MODE_BENDING)
             snprintf(idx, sizeof idx, "%d", ++index);
-        fprintf(out, "%4s  %-8s %10.3f Hz", idx, hda_mode_kind_name(md->kind[i]), md->freq_hz[i]);
+        hda_print(out, "%4s  %-8s %10.3f Hz", idx, hda_mode_kind_name(md->kind[i]), md->freq_hz[i]);
         if (md->kind[i] != HDA_MODE_BENDING || !lobes[i]) {
             fputc('\n', out);
             continue;
@@ -67,12 +67,12 @@ static void print_text(FILE *out, const hda_config *cfg, const hda_model *m, con
             const hda_lobe *lb = &lobes[i][k];
             if (k > 0)
                 fprintf(out, "%28s", "");
-            fprintf(out, "  %4d  %.3f-%.3f   %7.3f %6.1f%%  ", k + 1, lb->x0, lb->x1, lb->x_max,
-                    100 * lb->energy);
+            hda_print(out, "  %4d  %.3f-%.3f   %7.3f %6.1f%%  ", k + 1, lb->x0, lb->x1, lb->x_max,
+                      100 * lb->energy);
             if (lb->boundary)
                 fputs("boundary lobe\n", out);
             else
-                fprintf(out, "peak %d: %.3f-%.3f\n", lb->rank, lb->peak[0], lb->peak[1]);
+                hda_print(out, "peak %d: %.3f-%.3f\n", lb->rank, lb->peak[0], lb->peak[1]);
         }
     }
 }
@@ -85,15 +85,15 @@ static void print_json(FILE *out, const hda_modes *md, hda_lobe **lobes, const i
         fprintf(out, "%s\n  {", i ? "," : "");
         if (md->kind[i] == HDA_MODE_BENDING)
             fprintf(out, "\"index\": %d, ", ++index);
-        fprintf(out, "\"kind\": \"%s\", \"frequency_hz\": %.9g", hda_mode_kind_name(md->kind[i]),
-                md->freq_hz[i]);
+        hda_print(out, "\"kind\": \"%s\", \"frequency_hz\": %.9g", hda_mode_kind_name(md->kind[i]),
+                  md->freq_hz[i]);
         if (md->kind[i] == HDA_MODE_BENDING && lobes[i]) {
             fputs(", \"lobes\": [", out);
             for (int k = 0; k < nl[i]; k++) {
                 const hda_lobe *lb = &lobes[i][k];
-                fprintf(out, "%s{\"span\": [%.6g, %.6g], \"max_at\": %.6g, \"energy\": %.6g, "
-                        "\"boundary\": %s}", k ? ", " : "", lb->x0, lb->x1, lb->x_max,
-                        lb->energy, lb->boundary ? "true" : "false");
+                hda_print(out, "%s{\"span\": [%.6g, %.6g], \"max_at\": %.6g, \"energy\": %.6g, "
+                          "\"boundary\": %s}", k ? ", " : "", lb->x0, lb->x1, lb->x_max,
+                          lb->energy, lb->boundary ? "true" : "false");
             }
             fputs("], \"peaks\": [", out);
             int first = 1;
@@ -102,9 +102,9 @@ static void print_json(FILE *out, const hda_modes *md, hda_lobe **lobes, const i
                     const hda_lobe *lb = &lobes[i][k];
                     if (lb->boundary || lb->rank != rank)
                         continue;
-                    fprintf(out, "%s{\"rank\": %d, \"span\": [%.6g, %.6g], \"max_at\": %.6g, "
-                            "\"energy\": %.6g}", first ? "" : ", ", rank, lb->peak[0],
-                            lb->peak[1], lb->x_max, lb->energy);
+                    hda_print(out, "%s{\"rank\": %d, \"span\": [%.6g, %.6g], \"max_at\": %.6g, "
+                              "\"energy\": %.6g}", first ? "" : ", ", rank, lb->peak[0],
+                              lb->peak[1], lb->x_max, lb->energy);
                     first = 0;
                 }
             fputc(']', out);
@@ -122,12 +122,19 @@ int cmd_modes(hda_cli *cli, int argc, char **argv)
                                           {NULL, 0, NULL, 0}};
     int first = cli_parse_file(cli, argc, argv, USAGE, extra, "", modes_opt, &o);
     if (first < 0)
-        return first == -2 ? 0 : HDA_EINPUT;
-    hda_config *cfg;
-    hda_model *m;
-    int rc = cli_load_model(cli, argv[first], &cfg, &m);
+        return cli->status;
+    cli_inputs in;
+    cli_out doc;
+    int rc = cli_begin_output(cli, argv[first], cli->output, &in, &doc);
     if (rc)
         return rc;
+    hda_config *cfg;
+    hda_model *m;
+    if ((rc = cli_load_model(cli, argv[first], &cfg, &m))) {
+        cli_out_abort(&doc);
+        cli_inputs_free(&in);
+        return rc;
+    }
     const int nmodes = o.modes ? o.modes : cfg->analysis.modes;
     const hda_peak_def def = o.peak_def >= 0 ? (hda_peak_def)o.peak_def : cfg->analysis.peak_def;
     /* The moduli are evaluated at the first mode's own frequency (they matter only
@@ -147,20 +154,14 @@ int cmd_modes(hda_cli *cli, int argc, char **argv)
         if (md->kind[i] == HDA_MODE_BENDING)
             rc = hda_mode_lobes(m, md->f_ref, md->phi + (size_t)i * m->ndof, def,
                                 cfg->analysis.peak_energy, &lobes[i], &nl[i]);
-    if (!rc) {
-        FILE *out = cli_output(cli);
-        if (!out)
-            rc = HDA_EINPUT;
-        else {
-            if (cli->json)
-                print_json(out, md, lobes, nl);
-            else
-                print_text(out, cfg, m, md, lobes, nl);
-            cli_close_output(out);
-        }
-    } else {
+    if (!rc && cli->json)
+        print_json(doc.fp, md, lobes, nl);
+    else if (!rc)
+        print_text(doc.fp, cfg, m, md, lobes, nl);
+    else
         rc = cli_fail(rc);
-    }
+    rc = cli_end_output(rc, &doc);
+    cli_inputs_free(&in);
     for (int i = 0; md && lobes && i < md->n; i++)
         free(lobes[i]);
     free(lobes);

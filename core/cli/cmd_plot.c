@@ -1,12 +1,10 @@
 /* `hda plot` and `--plot DIR`: the receptance of the bare beam, of each patch
  * alone and of all patches together; per mode the strain energy per layer
  * along the beam with the mode shape; the layout drawn to scale. */
-#include <errno.h>
 #include <getopt.h>
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
-#include <sys/stat.h>
 #include "cli.h"
 #include "plot.h"
 
@@ -35,7 +33,8 @@
 enum { WANT_FRF = 1, WANT_ENERGY = 2, WANT_LAYOUT = 4, WANT_ALL = 7 };
 
 typedef struct plot_job {
-    const char *dir;
+    const char *dir;      /* DIR as the listing names it */
+    cli_outdir *out;      /* where the files are drawn until they are complete */
     int svg, png;
     unsigned want;
     int modes;     /* 0: analysis.modes */
@@ -120,37 +119,6 @@ static int plot_opt(hda_cli *cli, int opt, const char *arg, void *data)
 
 /* ---- Files --------------------------------------------------------------- */
 
-/* Creates dir and its missing parents.  Returns HDA_OK or HDA_EINPUT. */
-static int make_dir(const char *dir)
-{
-    char path[1024];
-    if (snprintf(path, sizeof path, "%s", dir) >= (int)sizeof path)
-        return hda_error(HDA_EINPUT, "the plot directory's name is too long");
-    for (char *p = path + 1;; p++) {
-        if (*p != '/' && *p != '\0')
-            continue;
-        const char keep = *p;
-        *p = '\0';
-        struct stat st;
-        if (stat(path, &st) != 0) {
-            if (mkdir(path, 0777) != 0 && errno != EEXIST)
-                return hda_error(HDA_EINPUT, "cannot create the plot directory %s: %s", path,
-                                 strerror(errno));
-        } else if (!S_ISDIR(st.st_mode)) {
-            return hda_error(HDA_EINPUT, "cannot write plots into %s: it is not a directory",
-                             path);
-        }
-        *p = keep;
-        if (!keep)
-            return HDA_OK;
-    }
-}
-
-int cli_make_dir(const char *dir)
-{
-    return make_dir(dir);
-}
-
 /* Lists one written file: a text line, or a member of the JSON array. */
 static void list_file(plot_job *j, const char *file, const char *kind, const char *noun,
                       int n, const char *const *labels)
@@ -177,6 +145,17 @@ static void list_file(plot_job *j, const char *file, const char *kind, const cha
     j->listed++;
 }
 
+/* The file stem.EXT of format f (0 SVG, 1 PNG): returns the path to draw
+ * it to (NULL after an error) and puts the name it is listed by,
+ * DIR/stem.EXT, into listed. */
+static const char *plot_file(plot_job *j, const char *stem, int f, char *listed, size_t len)
+{
+    char name[256];
+    snprintf(name, sizeof name, "%s.%s", stem, f == 0 ? "svg" : "png");
+    snprintf(listed, len, "%s/%s", j->dir, name);
+    return cli_outdir_file(j->out, name);
+}
+
 /* Writes a line plot in each chosen format as DIR/stem.EXT and lists it. */
 static int emit_line(plot_job *j, const char *stem, const char *kind, const plot_line *p)
 {
@@ -187,8 +166,8 @@ static int emit_line(plot_job *j, const char *stem, const char *kind, const plot
         if (!(f == 0 ? j->svg : j->png))
             continue;
         char file[1200];
-        snprintf(file, sizeof file, "%s/%s.%s", j->dir, stem, f == 0 ? "svg" : "png");
-        int rc = plot_line_write(p, file, j->width, j->height);
+        const char *draw = plot_file(j, stem, f, file, sizeof file);
+        int rc = draw ? plot_line_write(p, draw, j->width, j->height) : hda_errstatus();
         if (rc)
             return rc;
         list_file(j, file, kind, "curves", p->ncurve, labels);
@@ -670,8 +649,9 @@ static int plot_layout_file(const hda_config *cfg, plot_job *j)
         if (!(f == 0 ? j->svg : j->png))
             continue;
         char file[1200];
-        snprintf(file, sizeof file, "%s/layout.%s", j->dir, f == 0 ? "svg" : "png");
-        if (!(rc = plot_layout_write(&lay, file, j->width, j->height)))
+        const char *draw = plot_file(j, "layout", f, file, sizeof file);
+        rc = draw ? plot_layout_write(&lay, draw, j->width, j->height) : hda_errstatus();
+        if (!rc)
             list_file(j, file, "layout", "patches", np, labels);
     }
     free(pt);
@@ -683,8 +663,8 @@ static int plot_layout_file(const hda_config *cfg, plot_job *j)
 /* Every plot the job asks for; returns an hda status. */
 static int plot_config(hda_cli *cli, const hda_config *cfg, plot_job *j)
 {
-    int rc = make_dir(j->dir);
-    if (!rc && (j->want & WANT_FRF))
+    int rc = HDA_OK;
+    if (j->want & WANT_FRF)
         rc = plot_frf(cli, cfg, j);
     if (!rc && (j->want & WANT_ENERGY))
         rc = plot_energy(cli, cfg, j);
@@ -694,11 +674,65 @@ static int plot_config(hda_cli *cli, const hda_config *cfg, plot_job *j)
     return rc;
 }
 
-int cli_plot_all(hda_cli *cli, const hda_config *cfg, const char *dir)
+/* Opens DIR for the job's files and refuses, before anything is computed,
+ * every file name the job will write that is one of in. */
+static int plot_open(plot_job *j, const hda_config *cfg, cli_outdir *d, const cli_inputs *in)
 {
-    plot_job j = {.dir = dir, .svg = 1, .png = 1, .want = WANT_ALL, .points = 600,
-                  .width = 960, .height = 600};
+    int rc = cli_outdir_open(d, j->dir);
+    const int modes = j->modes ? j->modes : cfg->analysis.modes;
+    for (int f = 0; f < 2 && !rc; f++) {
+        if (!(f == 0 ? j->svg : j->png))
+            continue;
+        const char *ext = f == 0 ? "svg" : "png";
+        char name[64];
+        if (j->want & WANT_FRF) {
+            snprintf(name, sizeof name, "frf.%s", ext);
+            rc = cli_outdir_refuse(d, name, in);
+        }
+        for (int r = 1; !rc && (j->want & WANT_ENERGY) && r <= modes; r++) {
+            snprintf(name, sizeof name, "energy-mode%d.%s", r, ext);
+            rc = cli_outdir_refuse(d, name, in);
+        }
+        if (!rc && (j->want & WANT_LAYOUT)) {
+            snprintf(name, sizeof name, "layout.%s", ext);
+            rc = cli_outdir_refuse(d, name, in);
+        }
+    }
+    if (rc)
+        cli_outdir_abort(d);
+    j->out = d;
+    return rc;
+}
+
+/* The job of --plot DIR: everything, SVG and PNG. */
+static plot_job default_job(const char *dir)
+{
+    return (plot_job){.dir = dir, .svg = 1, .png = 1, .want = WANT_ALL, .points = 600,
+                      .width = 960, .height = 600};
+}
+
+int cli_plot_begin(const hda_config *cfg, const char *dir, const cli_inputs *in, cli_outdir *d)
+{
+    plot_job j = default_job(dir);
+    int rc = plot_open(&j, cfg, d, in);
+    return rc ? cli_fail(rc) : 0;
+}
+
+int cli_plot_all(hda_cli *cli, const hda_config *cfg, cli_outdir *d)
+{
+    plot_job j = default_job(d->target);
+    j.out = d;
     int rc = plot_config(cli, cfg, &j);
+    return rc ? cli_fail(rc) : 0;
+}
+
+int cli_plot_end(int rc, cli_outdir *d, const cli_inputs *in)
+{
+    if (rc || !d->target) {
+        cli_outdir_abort(d);
+        return rc;
+    }
+    rc = cli_outdir_commit(d, in);
     return rc ? cli_fail(rc) : 0;
 }
 
@@ -715,32 +749,39 @@ int cmd_plot(hda_cli *cli, int argc, char **argv)
                                           {NULL, 0, NULL, 0}};
     int first = cli_parse_file(cli, argc, argv, USAGE, extra, "", plot_opt, &j);
     if (first < 0)
-        return first == -2 ? 0 : HDA_EINPUT;
+        return cli->status;
     if (cli->csv) {
         fprintf(stderr, "hda plot: --csv does not apply; the plots are files\n%s", USAGE);
         return HDA_EINPUT;
     }
-    /* Loading the whole model first reports config and plugin errors exactly
-     * as the other commands do, before any file is written. */
-    hda_config *cfg;
-    hda_model *m;
-    int rc = cli_load_model(cli, argv[first], &cfg, &m);
+    cli_inputs in;
+    cli_out list;
+    int rc = cli_begin_output(cli, argv[first], cli->output, &in, &list);
     if (rc)
         return rc;
+    /* Loading the whole model first reports config and plugin errors exactly
+     * as the other commands do, before any file is written. */
+    hda_config *cfg = NULL;
+    hda_model *m = NULL;
+    cli_outdir d = {0};
+    rc = cli_load_model(cli, argv[first], &cfg, &m);
     hda_model_free(m);
-    FILE *out = cli_output(cli);
-    if (!out) {
-        hda_config_free(cfg);
-        return HDA_EINPUT;
+    if (!rc && (rc = plot_open(&j, cfg, &d, &in)))
+        rc = cli_fail(rc);
+    if (!rc) {
+        j.list = list.fp;
+        j.json = cli->json;
+        if (j.json)
+            fputs("{\"plots\": [", list.fp);
+        if ((rc = plot_config(cli, cfg, &j)))
+            rc = cli_fail(rc);
+        if (j.json)
+            fputs("]}\n", list.fp);
     }
-    j.list = out;
-    j.json = cli->json;
-    if (j.json)
-        fputs("{\"plots\": [", out);
-    rc = plot_config(cli, cfg, &j);
-    if (j.json)
-        fputs("]}\n", out);
-    cli_close_output(out);
+    /* The files first: the listing names them as they are in DIR. */
+    rc = cli_plot_end(rc, &d, &in);
+    rc = cli_end_output(rc, &list);
+    cli_inputs_free(&in);
     hda_config_free(cfg);
-    return rc ? cli_fail(rc) : 0;
+    return rc;
 }

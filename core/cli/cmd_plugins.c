@@ -1,7 +1,5 @@
 /* `hda plugins`: lists the loaded damping methods, their versions, ABI and
  * files, as a table for people or JSON for scripts. */
-#include <errno.h>
-#include <getopt.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -9,42 +7,18 @@
 
 #define USAGE "Usage: hda [--plugin FILE] [--plugin-dir DIR] plugins [--json] [-o FILE]\n"
 
-static void usage(FILE *out)
-{
-    fputs(USAGE
-          "List the damping-method plugins hda loaded: name, version, plugin ABI and file.\n"
-          "\n"
-          "  --json        print {\"plugins\": [{\"name\", \"version\", \"abi\", \"file\", "
-          "\"summary\"}]}\n"
-          "  -o FILE       write the listing to FILE instead of standard output\n"
-          "  -h, --help    print this help\n"
-          "\n"
-          "Plugins are searched in --plugin FILE, --plugin-dir DIR, HDA_PLUGIN_PATH\n"
-          "(colon-separated), the lib/hda/plugins directory beside hda's bin/, and\n" HDA_PREFIX
-          "/lib/hda/plugins; a file name found earlier shadows later ones.\n",
-          out);
-}
-
-/* Writes s as a JSON string literal, escaping what JSON requires. */
-static void json_string(FILE *out, const char *s)
-{
-    fputc('"', out);
-    for (const unsigned char *p = (const unsigned char *)s; *p; p++) {
-        switch (*p) {
-        case '"': fputs("\\\"", out); break;
-        case '\\': fputs("\\\\", out); break;
-        case '\n': fputs("\\n", out); break;
-        case '\t': fputs("\\t", out); break;
-        case '\r': fputs("\\r", out); break;
-        default:
-            if (*p < 0x20)
-                fprintf(out, "\\u%04x", *p);
-            else
-                fputc(*p, out);
-        }
-    }
-    fputc('"', out);
-}
+#define HELP                                                                              \
+    USAGE                                                                                 \
+    "List the damping-method plugins hda loaded: name, version, plugin ABI and file.\n"   \
+    "\n"                                                                                  \
+    "  --json        print {\"plugins\": [{\"name\", \"version\", \"abi\", \"file\", "         \
+    "\"summary\"}]}\n"                                                                     \
+    "  -o FILE       write the listing to FILE instead of standard output\n"              \
+    "  -h, --help    print this help\n"                                                   \
+    "\n"                                                                                  \
+    "Plugins are searched in --plugin FILE, --plugin-dir DIR, HDA_PLUGIN_PATH\n"          \
+    "(colon-separated), the lib/hda/plugins directory beside hda's bin/, and\n" HDA_PREFIX \
+    "/lib/hda/plugins; a file name found earlier shadows later ones.\n"
 
 static void print_json(FILE *out, const hda_plugins *set)
 {
@@ -53,13 +27,13 @@ static void print_json(FILE *out, const hda_plugins *set)
         const hda_plugin *p = &set->plugin[i];
         fputs(i ? ",\n  {" : "\n  {", out);
         fputs("\"name\": ", out);
-        json_string(out, p->method->name);
+        cli_json_string(out, p->method->name);
         fputs(", \"version\": ", out);
-        json_string(out, p->method->version);
+        cli_json_string(out, p->method->version);
         fprintf(out, ", \"abi\": %u, \"file\": ", p->method->abi);
-        json_string(out, p->file);
+        cli_json_string(out, p->file);
         fputs(", \"summary\": ", out);
-        json_string(out, p->method->summary);
+        cli_json_string(out, p->method->summary);
         fputc('}', out);
     }
     fputs(set->n ? "\n]}\n" : "]}\n", out);
@@ -86,64 +60,34 @@ static void print_table(FILE *out, const hda_plugins *set)
     }
 }
 
-/* `hda plugins [--json] [-o FILE] [--help]` over the plugins main.c loaded
- * into cli->plugins.  Returns the exit status: 0, 2 for a usage error. */
+/* `hda plugins [--json] [-o FILE] [--help]` over the plugins cli_parse()
+ * loaded into cli->plugins.  Returns the exit status: 0, 2 for a usage
+ * error or an unwritable output, 3 when writing fails. */
 int cmd_plugins(hda_cli *cli, int argc, char **argv)
 {
-    static const struct option longopts[] = {
-        {"json", no_argument, NULL, 'j'},
-        {"output", required_argument, NULL, 'o'},
-        {"help", no_argument, NULL, 'h'},
-        {NULL, 0, NULL, 0},
-    };
-    int json = cli->json;
-    const char *output = cli->output;
-    /* main.c may have run getopt on its own argv; optind = 0 makes glibc
-     * start afresh on ours, and opterr = 0 lets us word the complaint. */
-    optind = 0;
-    opterr = 0;
-    int c;
-    while ((c = getopt_long(argc, argv, "+o:h", longopts, NULL)) != -1) {
-        switch (c) {
-        case 'j': json = 1; break;
-        case 'o': output = optarg; break;
-        case 'h': usage(stdout); return 0;
-        default:
-            if (optopt == 'o')
-                fprintf(stderr, "hda plugins: option -o needs a file name\n");
-            else
-                fprintf(stderr, "hda plugins: unknown option %s\n", argv[optind - 1]);
-            fputs(USAGE "Run 'hda plugins --help' for details.\n", stderr);
-            return HDA_EINPUT;
-        }
-    }
-    if (optind < argc) {
-        fprintf(stderr, "hda plugins: unexpected argument %s\n", argv[optind]);
+    int first = cli_parse(cli, argc, argv, HELP, NULL, "", NULL, NULL);
+    if (first < 0)
+        return cli->status;
+    if (first < argc) {
+        fprintf(stderr, "hda plugins: unexpected argument %s\n", argv[first]);
         fputs(USAGE "Run 'hda plugins --help' for details.\n", stderr);
         return HDA_EINPUT;
     }
-
-    FILE *out = stdout;
-    int to_file = output && strcmp(output, "-") != 0;
-    if (to_file) {
-        out = fopen(output, "w");
-        if (!out)
-            return cli_fail(hda_error(HDA_EINPUT, "cannot write %s: %s", output,
-                                      strerror(errno)));
-    }
-    if (json)
-        print_json(out, &cli->plugins);
+    cli_inputs in;
+    cli_out out;
+    int rc = cli_begin_output(cli, NULL, cli->output, &in, &out);
+    if (rc)
+        return rc;
+    if (cli->json)
+        print_json(out.fp, &cli->plugins);
     else
-        print_table(out, &cli->plugins);
-    if (cli->plugins.n == 0 && !cli->quiet && !json) {
+        print_table(out.fp, &cli->plugins);
+    if (cli->plugins.n == 0 && !cli->quiet && !cli->json) {
         char *path = cli_plugin_path(cli);
         fprintf(stderr, "hda: no plugins found in %s\n", path ? path : "the plugin path");
         free(path);
     }
-    int failed = ferror(out);
-    failed |= (to_file ? fclose(out) : fflush(out)) != 0;
-    if (failed)
-        return cli_fail(hda_error(HDA_EINPUT, "cannot write the plugin list to %s",
-                                  to_file ? output : "standard output"));
-    return 0;
+    rc = cli_end_output(0, &out);
+    cli_inputs_free(&in);
+    return rc;
 }

@@ -894,20 +894,20 @@ static void write_csv(const sweep *s, FILE *out)
         if (s->param == P_CORE || s->param == P_SET)
             csv_field(out, v->text);
         else
-            fprintf(out, "%.10g", v->x);
+            hda_print_named(out, col, "%.10g", v->x);
         const sweep_point *pt = &s->point[i];
         for (int k = 0; k < s->nmode; k++) {
             const mode_cell *c = &pt->cell[k];
             fputc(',', out);
             if (c->has_hp)
-                fprintf(out, "%.6g", c->hp);
+                hda_print_named(out, "eta_hp", "%.6g", c->hp);
             fputc(',', out);
             if (c->has_mse)
-                fprintf(out, "%.6g", c->mse);
+                hda_print_named(out, "eta_mse", "%.6g", c->mse);
         }
         fputc(',', out);
         if (pt->has_mass)
-            fprintf(out, "%.6g", pt->mass);
+            hda_print_named(out, "mass_kg", "%.6g", pt->mass);
         fputc('\n', out);
     }
 }
@@ -940,24 +940,24 @@ static void write_json(const sweep *s, const hda_config *cfg, FILE *out)
         if (s->param == P_CORE || s->param == P_SET)
             cli_json_string(out, v->text);
         else
-            fprintf(out, "%.10g", v->x);
+            hda_print_named(out, "value", "%.10g", v->x);
         if (s->param == P_LENGTH || s->param == P_POSITION)
-            fprintf(out, ", \"span\": [%.10g, %.10g]", v->span[0], v->span[1]);
+            hda_print(out, ", \"span\": [%.10g, %.10g]", v->span[0], v->span[1]);
         fputs(", \"modes\": [", out);
         for (int k = 0; k < s->nmode; k++) {
             const mode_cell *c = &pt->cell[k];
             fprintf(out, "%s{\"index\": %d", k ? ", " : "", s->mode[k]);
             if (c->has_f)
-                fprintf(out, ", \"frequency_hz\": %.9g", c->f);
+                hda_print(out, ", \"frequency_hz\": %.9g", c->f);
             if (c->has_hp)
-                fprintf(out, ", \"half_power\": %.6g", c->hp);
+                hda_print(out, ", \"half_power\": %.6g", c->hp);
             if (c->has_mse)
-                fprintf(out, ", \"mse\": %.6g", c->mse);
+                hda_print(out, ", \"mse\": %.6g", c->mse);
             fputc('}', out);
         }
         fputc(']', out);
         if (pt->has_mass)
-            fprintf(out, ", \"mass_kg\": %.6g", pt->mass);
+            hda_print(out, ", \"mass_kg\": %.6g", pt->mass);
         fputc('}', out);
     }
     fputs("]}}\n", out);
@@ -998,29 +998,29 @@ static void write_table(const sweep *s, const hda_config *cfg, FILE *out)
         const sweep_value *v = &s->value[i];
         const sweep_point *pt = &s->point[i];
         if (s->param == P_THICKNESS)
-            fprintf(out, "%16.4g", 1e3 * v->x);
+            hda_print_named(out, "thickness", "%16.4g", 1e3 * v->x);
         else if (span)
-            fprintf(out, "%16.4f", v->x);
+            hda_print_named(out, param_names[s->param], "%16.4f", v->x);
         else
             fprintf(out, "%16.16s", v->text);
         if (span)
-            fprintf(out, "   %.3f-%.3f", v->span[0], v->span[1]);
+            hda_print_named(out, "span", "   %.3f-%.3f", v->span[0], v->span[1]);
         for (int k = 0; k < s->nmode; k++) {
             const mode_cell *c = &pt->cell[k];
             if (c->has_hp)
-                fprintf(out, " %11.4g", c->hp);
+                hda_print_named(out, "hp", " %11.4g", c->hp);
             else
                 fprintf(out, " %11s", "-");
             if (!active) {
                 if (c->has_mse)
-                    fprintf(out, " %11.4g", c->mse);
+                    hda_print_named(out, "MSE", " %11.4g", c->mse);
                 else
                     fprintf(out, " %11s", "-");
             }
             missing |= !c->has_hp || (!active && !c->has_mse);
         }
         if (pt->has_mass)
-            fprintf(out, " %9.3f\n", 1e3 * pt->mass);
+            hda_print_named(out, "mass", " %9.3f\n", 1e3 * pt->mass);
         else
             fprintf(out, " %9s\n", "-");
     }
@@ -1031,10 +1031,19 @@ static void write_table(const sweep *s, const hda_config *cfg, FILE *out)
     fputs(")\n", out);
 }
 
-/* DIR/sweep-PARAM.svg and .png: the half-power loss factor (and MSE,
- * dashed) against the parameter, one colour per mode.  Returns an hda
+/* The plot's file name without extension: --plot-name, else sweep-PARAM. */
+static void plot_stem(const sweep *s, const char *name, char *buf, size_t len)
+{
+    if (name)
+        snprintf(buf, len, "%s", name);
+    else
+        snprintf(buf, len, "sweep-%s", param_names[s->param]);
+}
+
+/* DIR/STEM.svg and .png, drawn into d: the half-power loss factor (and
+ * MSE, dashed) against the parameter, one colour per mode.  Returns an hda
  * status. */
-static int write_plot(const sweep *s, const hda_config *cfg, const char *dir, const char *stem,
+static int write_plot(const sweep *s, const hda_config *cfg, cli_outdir *d, const char *stem,
                       int ylog)
 {
     int active = 0;
@@ -1044,9 +1053,7 @@ static int write_plot(const sweep *s, const hda_config *cfg, const char *dir, co
     if (s->nmode * per_mode > PLOT_MAX_CURVES)
         return hda_error(HDA_EINPUT, "a sweep plot shows at most %d modes%s; %d were asked for",
                          PLOT_MAX_CURVES / per_mode, active ? "" : " (with MSE)", s->nmode);
-    int rc = cli_make_dir(dir);
-    if (rc)
-        return rc;
+    int rc = HDA_OK;
     const int n = s->nvalue;
     plot_line *p = calloc(1, sizeof *p);
     double *x = malloc((size_t)n * sizeof *x);
@@ -1141,13 +1148,10 @@ static int write_plot(const sweep *s, const hda_config *cfg, const char *dir, co
                  s->param == P_THICKNESS ? " thickness" : param_names[s->param], s->patch + 1,
                  pc->method);
     for (int f = 0; f < 2 && !rc; f++) {
-        char file[1200];
-        if (stem)
-            snprintf(file, sizeof file, "%s/%s.%s", dir, stem, f == 0 ? "svg" : "png");
-        else
-            snprintf(file, sizeof file, "%s/sweep-%s.%s", dir, param_names[s->param],
-                     f == 0 ? "svg" : "png");
-        rc = plot_line_write(p, file, 960, 600);
+        char name[300];
+        snprintf(name, sizeof name, "%s.%s", stem, f == 0 ? "svg" : "png");
+        const char *file = cli_outdir_file(d, name);
+        rc = file ? plot_line_write(p, file, 960, 600) : hda_errstatus();
     }
 done:
     plot_cleanup();
@@ -1180,7 +1184,7 @@ int cmd_sweep(hda_cli *cli, int argc, char **argv)
                                           {NULL, 0, NULL, 0}};
     int first = cli_parse(cli, argc, argv, USAGE, extra, "", sweep_opt, &o);
     if (first < 0)
-        return first == -2 ? 0 : HDA_EINPUT;
+        return cli->status;
     if (argc - first != 1)
         return usage_error("expected one config file");
     if (cli->json && cli->csv)
@@ -1257,16 +1261,43 @@ int cmd_sweep(hda_cli *cli, int argc, char **argv)
         s.patch = (int)n - 1;
     }
 
-    /* The original config and its model: its errors and warnings are
-     * reported once, located in the file, as `hda analyze` reports them. */
-    hda_config *cfg;
-    hda_model *m0;
-    int rc = cli_load_model(cli, s.file, &cfg, &m0);
+    /* The outputs before the long computation, so that an unwritable one
+     * fails at once. */
+    cli_inputs in;
+    cli_out doc;
+    cli_outdir plots = {0};
+    char stem[256];
+    plot_stem(&s, o.plot_name, stem, sizeof stem);
+    int rc = cli_begin_output(cli, s.file, cli->output, &in, &doc);
     if (rc)
         return rc;
+    if (o.plot_dir) {
+        char svg[300], png[300];
+        snprintf(svg, sizeof svg, "%s.svg", stem);
+        snprintf(png, sizeof png, "%s.png", stem);
+        if ((rc = cli_outdir_open(&plots, o.plot_dir)) ||
+            (rc = cli_outdir_refuse(&plots, svg, &in)) ||
+            (rc = cli_outdir_refuse(&plots, png, &in))) {
+            rc = cli_fail(rc);
+            cli_outdir_abort(&plots);
+            cli_out_abort(&doc);
+            cli_inputs_free(&in);
+            return rc;
+        }
+    }
+    /* The original config and its model: its errors and warnings are
+     * reported once, located in the file, as `hda analyze` reports them. */
+    hda_config *cfg = NULL;
+    hda_model *m0 = NULL;
+    if ((rc = cli_load_model(cli, s.file, &cfg, &m0))) {
+        cli_outdir_abort(&plots);
+        cli_out_abort(&doc);
+        cli_inputs_free(&in);
+        return rc;
+    }
     hda_model_free(m0);
     s.length = cfg->beam.length;
-    FILE *out = NULL;
+    FILE *out = doc.fp;
     if (cfg->npatch == 0)
         rc = usage_error("%s has no patches: a sweep varies one of them", s.file);
     else if (s.patch >= cfg->npatch)
@@ -1303,8 +1334,6 @@ int cmd_sweep(hda_cli *cli, int argc, char **argv)
         bar_draw(&s, s.nvalue);
         bar_clear(&s);
     }
-    if (!rc && !(out = cli_output(cli)))
-        rc = HDA_EINPUT;
     if (!rc) {
         if (cli->csv)
             write_csv(&s, out);
@@ -1312,10 +1341,13 @@ int cmd_sweep(hda_cli *cli, int argc, char **argv)
             write_json(&s, cfg, out);
         else
             write_table(&s, cfg, out);
-        cli_close_output(out);
     }
-    if (!rc && o.plot_dir && (rc = write_plot(&s, cfg, o.plot_dir, o.plot_name, ylog)))
+    if (!rc && o.plot_dir && !hda_print_refused() &&
+        (rc = write_plot(&s, cfg, &plots, stem, ylog)))
         rc = cli_fail(rc);
+    rc = cli_end_output(rc, &doc);
+    rc = o.plot_dir ? cli_plot_end(rc, &plots, &in) : rc;
+    cli_inputs_free(&in);
     if (s.point)
         free(s.point[0].cell);
     free(s.point);

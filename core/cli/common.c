@@ -7,35 +7,62 @@
 #include <string.h>
 #include "cli.h"
 
-int cli_parse(hda_cli *cli, int argc, char **argv, const char *usage,
-              const struct option *extra, const char *extra_short, cli_opt_handler handler,
-              void *data)
+/* Codes of the global long options, above every short option's character. */
+enum { OPT_PLUGIN_DIR = 0x100, OPT_PLUGIN };
+
+/* Parses the options into cli and the handler; returns the first operand's
+ * index or -1 with cli->status set.  No data or plugins are looked up yet,
+ * so that --help and usage errors need neither. */
+static int parse_options(hda_cli *cli, int argc, char **argv, const char *usage,
+                         const struct option *extra, const char *extra_short,
+                         cli_opt_handler handler, void *data)
 {
-    struct option opts[32];
+    struct option opts[40];
     int n = 0;
     opts[n++] = (struct option){"json", no_argument, NULL, 'j'};
     opts[n++] = (struct option){"csv", no_argument, NULL, 'c'};
     opts[n++] = (struct option){"output", required_argument, NULL, 'o'};
     opts[n++] = (struct option){"help", no_argument, NULL, 'h'};
-    for (const struct option *o = extra; o && o->name && n < 31; o++)
+    opts[n++] = (struct option){"quiet", no_argument, NULL, 'q'};
+    opts[n++] = (struct option){"verbose", no_argument, NULL, 'v'};
+    opts[n++] = (struct option){"plugin-dir", required_argument, NULL, OPT_PLUGIN_DIR};
+    opts[n++] = (struct option){"plugin", required_argument, NULL, OPT_PLUGIN};
+    for (const struct option *o = extra; o && o->name && n < 39; o++)
         opts[n++] = *o;
     opts[n] = (struct option){NULL, 0, NULL, 0};
+    /* No leading '+': GNU permutation, so options may follow the file. */
     char shorts[64];
-    snprintf(shorts, sizeof shorts, "+o:h%s", extra_short ? extra_short : "");
-    optind = 1;
+    snprintf(shorts, sizeof shorts, ":o:hqv%s", extra_short ? extra_short : "");
+    /* optind 0 makes glibc start afresh, permutation state included. */
+    optind = 0;
     opterr = 0;
+    cli->status = HDA_EINPUT;
     int c;
     while ((c = getopt_long(argc, argv, shorts, opts, NULL)) != -1) {
         switch (c) {
         case 'j': cli->json = 1; break;
         case 'c': cli->csv = 1; break;
         case 'o': cli->output = optarg; break;
-        case 'h': fputs(usage, stdout); return -2;
-        case '?':
-        case ':':
-            fprintf(stderr, "hda %s: %s option '%s'\n%s", argv[0],
-                    c == ':' ? "missing argument to" : "unknown", argv[optind - 1], usage);
+        case 'q': cli->quiet = 1; break;
+        case 'v': cli->verbose = 1; break;
+        case OPT_PLUGIN_DIR: cli->plugin_dir = optarg; break;
+        case OPT_PLUGIN: cli->plugin_file = optarg; break;
+        case 'h':
+            fputs(usage, stdout);
+            cli->status = 0;
             return -1;
+        case '?':
+        case ':': {
+            /* A long option is its word; a short one is optopt, as a word
+             * may hold several ("-qx"). */
+            const char *word = argv[optind - 1];
+            char shortopt[3] = {'-', (char)optopt, '\0'};
+            fprintf(stderr, "hda %s: %s option '%s'\n%s", argv[0],
+                    c == ':' ? "missing argument to" : "unknown",
+                    !strncmp(word, "--", 2) || optopt <= 0 || optopt >= 0x100 ? word : shortopt,
+                    usage);
+            return -1;
+        }
         default:
             if (!handler || handler(cli, c, optarg, data)) {
                 fprintf(stderr, "%s", usage);
@@ -46,15 +73,43 @@ int cli_parse(hda_cli *cli, int argc, char **argv, const char *usage,
     return optind;
 }
 
+/* Finds the data and loads the plugins once; returns an exit status. */
+static int setup(hda_cli *cli)
+{
+    hda_set_verbosity(cli->quiet ? -1 : cli->verbose);
+    if (cli->ready)
+        return 0;
+    int rc = cli_find_datadir(cli);
+    if (!rc)
+        rc = cli_load_plugins(cli);
+    if (rc)
+        return cli_fail(rc);
+    cli->ready = 1;
+    return 0;
+}
+
+int cli_parse(hda_cli *cli, int argc, char **argv, const char *usage,
+              const struct option *extra, const char *extra_short, cli_opt_handler handler,
+              void *data)
+{
+    int first = parse_options(cli, argc, argv, usage, extra, extra_short, handler, data);
+    if (first >= 0 && (cli->status = setup(cli)))
+        return -1;
+    return first;
+}
+
 int cli_parse_file(hda_cli *cli, int argc, char **argv, const char *usage,
                    const struct option *extra, const char *extra_short, cli_opt_handler handler,
                    void *data)
 {
-    int first = cli_parse(cli, argc, argv, usage, extra, extra_short, handler, data);
+    int first = parse_options(cli, argc, argv, usage, extra, extra_short, handler, data);
     if (first >= 0 && argc - first != 1) {
         fprintf(stderr, "hda %s: expected one config file\n%s", argv[0], usage);
+        cli->status = HDA_EINPUT;
         return -1;
     }
+    if (first >= 0 && (cli->status = setup(cli)))
+        return -1;
     return first;
 }
 
@@ -147,22 +202,38 @@ int cli_model_subset(const hda_config *cfg, const hda_plugins *plugins,
     return HDA_OK;
 }
 
-FILE *cli_output(const hda_cli *cli)
+int cli_inputs_of(const hda_cli *cli, const char *config, cli_inputs *in)
 {
-    if (!cli->output || !strcmp(cli->output, "-"))
-        return stdout;
-    FILE *f = fopen(cli->output, "w");
-    if (!f)
-        fprintf(stderr, "hda: cannot write %s: %s\n", cli->output, strerror(errno));
-    return f;
+    int rc = cli_inputs_add(in, config);
+    if (!rc)
+        rc = cli_inputs_add_dir(in, cli->datadir);
+    for (int k = 0; !rc && k < cli->plugins.n; k++)
+        rc = cli_inputs_add(in, cli->plugins.plugin[k].file);
+    return rc;
 }
 
-void cli_close_output(FILE *out)
+int cli_begin_output(hda_cli *cli, const char *config, const char *path, cli_inputs *in,
+                     cli_out *out)
 {
-    if (out && out != stdout)
-        fclose(out);
-    else if (out)
-        fflush(out);
+    memset(in, 0, sizeof *in);
+    int rc = cli_inputs_of(cli, config, in);
+    if (!rc)
+        rc = cli_out_open(out, path, in);
+    if (rc) {
+        cli_inputs_free(in);
+        return cli_fail(rc);
+    }
+    return 0;
+}
+
+int cli_end_output(int rc, cli_out *out)
+{
+    if (rc) {
+        cli_out_abort(out);
+        return rc;
+    }
+    rc = cli_out_commit(out);
+    return rc ? cli_fail(rc) : 0;
 }
 
 int cli_int_option(const char *cmd, const char *opt, const char *arg, long lo, long hi, long *out)
@@ -182,14 +253,18 @@ void cli_json_string(FILE *out, const char *s)
 {
     fputc('"', out);
     for (const unsigned char *p = (const unsigned char *)s; p && *p; p++) {
-        if (*p == '"' || *p == '\\')
-            fprintf(out, "\\%c", *p);
-        else if (*p == '\n')
-            fputs("\\n", out);
-        else if (*p < 0x20)
-            fprintf(out, "\\u%04x", *p);
-        else
-            fputc(*p, out);
+        switch (*p) {
+        case '"': fputs("\\\"", out); break;
+        case '\\': fputs("\\\\", out); break;
+        case '\n': fputs("\\n", out); break;
+        case '\t': fputs("\\t", out); break;
+        case '\r': fputs("\\r", out); break;
+        default:
+            if (*p < 0x20)
+                fprintf(out, "\\u%04x", *p);
+            else
+                fputc(*p, out);
+        }
     }
     fputc('"', out);
 }

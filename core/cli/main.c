@@ -4,6 +4,7 @@
 #include <stdlib.h>
 #include <string.h>
 #include "cli.h"
+#include "outfile.h"
 
 typedef struct command {
     const char *name;
@@ -43,12 +44,13 @@ static void usage(FILE *out)
           out);
 }
 
-/* Removes the global options from argv wherever they appear, so every
- * subcommand sees only its own; returns the new argc or -1 on a usage error. */
+/* Reads the global options before the command's name into cli (after it,
+ * the command's own parser takes them, anywhere on the line); returns the
+ * index of the command's name, or -1 after a message. */
 static int take_globals(hda_cli *cli, int argc, char **argv)
 {
-    int out = 1;
-    for (int i = 1; i < argc; i++) {
+    int i = 1;
+    for (; i < argc && argv[i][0] == '-'; i++) {
         const char *a = argv[i];
         const char **slot = !strcmp(a, "--plugin-dir") ? &cli->plugin_dir
                             : !strcmp(a, "--plugin")   ? &cli->plugin_file
@@ -71,56 +73,50 @@ static int take_globals(hda_cli *cli, int argc, char **argv)
             cli->quiet = 1;
         } else if (!strcmp(a, "-v") || !strcmp(a, "--verbose")) {
             cli->verbose = 1;
+        } else if (!strcmp(a, "--")) {
+            return i + 1;
         } else {
-            argv[out++] = argv[i];
+            break; /* --help, --version or an unknown option: main() says */
         }
     }
-    argv[out] = NULL;
-    return out;
+    return i;
 }
 
 int main(int argc, char **argv)
 {
+    cli_reserve_std_fds();
     hda_cli cli;
     memset(&cli, 0, sizeof cli);
     cli.prog = "hda";
-    argc = take_globals(&cli, argc, argv);
-    if (argc < 0)
+    const int at = take_globals(&cli, argc, argv);
+    if (at < 0)
         return HDA_EINPUT;
     hda_set_verbosity(cli.quiet ? -1 : cli.verbose);
-    if (argc < 2) {
-        usage(stderr);
-        return HDA_EINPUT;
-    }
-    if (!strcmp(argv[1], "--help") || !strcmp(argv[1], "-h") || !strcmp(argv[1], "help")) {
-        usage(stdout);
-        return 0;
-    }
-    if (!strcmp(argv[1], "--version")) {
-        printf("hda %s (plugin ABI %d)\n", HDA_VERSION, HDA_ABI_VERSION);
-        return 0;
-    }
-    const command *cmd = NULL;
-    for (const command *c = commands; c->name; c++)
-        if (!strcmp(c->name, argv[1]))
-            cmd = c;
-    if (!cmd) {
-        fprintf(stderr, "hda: unknown command '%s'; try 'hda --help'\n", argv[1]);
-        return HDA_EINPUT;
-    }
-    /* --help needs neither data nor plugins. */
-    int wants_help = 0;
-    for (int i = 2; i < argc; i++)
-        wants_help |= !strcmp(argv[i], "--help") || !strcmp(argv[i], "-h");
     int rc = HDA_OK;
-    if (!wants_help) {
-        if ((rc = cli_find_datadir(&cli)) || (rc = cli_load_plugins(&cli))) {
-            rc = cli_fail(rc);
-            hda_plugins_unload(&cli.plugins);
-            return rc;
+    const command *cmd = NULL;
+    if (at >= argc) {
+        usage(stderr);
+        rc = HDA_EINPUT;
+    } else if (!strcmp(argv[at], "--help") || !strcmp(argv[at], "-h") ||
+               !strcmp(argv[at], "help")) {
+        usage(stdout);
+    } else if (!strcmp(argv[at], "--version")) {
+        printf("hda %s (plugin ABI %d)\n", HDA_VERSION, HDA_ABI_VERSION);
+    } else {
+        for (const command *c = commands; c->name; c++)
+            if (!strcmp(c->name, argv[at]))
+                cmd = c;
+        if (!cmd) {
+            fprintf(stderr, "hda: unknown %s '%s'; try 'hda --help'\n",
+                    argv[at][0] == '-' ? "option" : "command", argv[at]);
+            rc = HDA_EINPUT;
         }
     }
-    rc = cmd->run(&cli, argc - 1, argv + 1);
+    /* The command finds the data and loads the plugins once it has read its
+     * options (cli_parse), so that --help needs neither. */
+    if (cmd)
+        rc = cmd->run(&cli, argc - at, argv + at);
     hda_plugins_unload(&cli.plugins);
-    return rc;
+    const int written = cli_close_stdout();
+    return rc ? rc : written;
 }

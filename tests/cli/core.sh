@@ -112,6 +112,6 @@ expect_status 2 hda
 expect_status 2 hda frobnicate
 expect_stderr "unknown command 'frobnicate'"
 expect_status 2 hda modes --plugin-dir
-expect_stderr 'needs an argument'
+expect_stderr "missing argument to option '--plugin-dir'"
 
 done_testing

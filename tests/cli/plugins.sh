@@ -52,7 +52,7 @@ expect_status 0 hda plugins --help
 expect_stdout '^Usage: hda .*plugins'
 expect_stderr_empty
 expect_status 2 hda --plugin-dir "$GOOD" plugins --bogus
-expect_stderr 'unknown option --bogus'
+expect_stderr "unknown option '--bogus'"
 expect_stderr '^Usage: '
 expect_stdout_empty
 expect_status 2 hda --plugin-dir "$GOOD" plugins extra
