@@ -169,7 +169,7 @@ static int emit_line(plot_job *j, const char *stem, const char *kind, const plot
         const char *draw = plot_file(j, stem, f, file, sizeof file);
         int rc = draw ? plot_line_write(p, draw, j->width, j->height) : hda_errstatus();
         if (rc)
-            return rc;
+            return cli_outdir_error(j->out, rc);
         list_file(j, file, kind, "curves", p->ncurve, labels);
     }
     return HDA_OK;
@@ -651,6 +651,7 @@ static int plot_layout_file(const hda_config *cfg, plot_job *j)
         char file[1200];
         const char *draw = plot_file(j, "layout", f, file, sizeof file);
         rc = draw ? plot_layout_write(&lay, draw, j->width, j->height) : hda_errstatus();
+        rc = cli_outdir_error(j->out, rc);
         if (!rc)
             list_file(j, file, "layout", "patches", np, labels);
     }

@@ -1151,7 +1151,7 @@ static int write_plot(const sweep *s, const hda_config *cfg, cli_outdir *d, cons
         char name[300];
         snprintf(name, sizeof name, "%s.%s", stem, f == 0 ? "svg" : "png");
         const char *file = cli_outdir_file(d, name);
-        rc = file ? plot_line_write(p, file, 960, 600) : hda_errstatus();
+        rc = cli_outdir_error(d, file ? plot_line_write(p, file, 960, 600) : hda_errstatus());
     }
 done:
     plot_cleanup();

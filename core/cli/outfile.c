@@ -432,7 +432,7 @@ static int make_dirs(cli_outdir *d, const char *dir)
             if (mkdir(path, 0777) == 0) {
                 char **made = realloc(d->made, (size_t)(d->nmade + 1) * sizeof *made);
                 if (made && (made[d->nmade] = strdup(path)))
-                    d->nmade++;
+                    cleanup_add(made[d->nmade++], 1);
                 if (made)
                     d->made = made;
             } else if (errno != EEXIST) {
@@ -505,6 +505,23 @@ const char *cli_outdir_file(cli_outdir *d, const char *name)
     return path;
 }
 
+int cli_outdir_error(const cli_outdir *d, int rc)
+{
+    char prefix[4096];
+    const char *msg = hda_errmsg();
+    if (!rc || !d->tmp || snprintf(prefix, sizeof prefix, "%s/", d->tmp) >= (int)sizeof prefix)
+        return rc;
+    const char *at = strstr(msg, prefix);
+    if (!at)
+        return rc;
+    char *fixed = NULL;
+    if (asprintf(&fixed, "%.*s%s/%s", (int)(at - msg), msg, d->target, at + strlen(prefix)) < 0)
+        return rc;
+    hda_error(rc, "%s", fixed);
+    free(fixed);
+    return rc;
+}
+
 int cli_outdir_commit(cli_outdir *d, const cli_inputs *in)
 {
     int rc = HDA_OK;
@@ -529,6 +546,7 @@ int cli_outdir_commit(cli_outdir *d, const cli_inputs *in)
     }
     /* Committed, the made directories are the user's now. */
     for (int i = 0; !rc && i < d->nmade; i++) {
+        cleanup_forget(d->made[i]);
         free(d->made[i]);
         d->made[i] = NULL;
     }
@@ -556,6 +574,7 @@ void cli_outdir_abort(cli_outdir *d)
     for (int i = d->nmade; i-- > 0;) {
         if (d->made[i])
             rmdir(d->made[i]);
+        cleanup_forget(d->made[i]);
         free(d->made[i]);
     }
     free(d->made);

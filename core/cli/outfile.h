@@ -84,6 +84,9 @@ int cli_outdir_refuse(const cli_outdir *d, const char *name, const cli_inputs *i
 /* The temporary path to draw file name into; NULL (with an hda error)
  * when out of memory or when name holds a '/'. */
 const char *cli_outdir_file(cli_outdir *d, const char *name);
+/* Returns rc, having made the last error's message name DIR/NAME where it
+ * named the temporary path of NAME (a drawing that failed). */
+int cli_outdir_error(const cli_outdir *d, int rc);
 /* Moves every file drawn into DIR, replacing files of the same names, after
  * checking again that none of them is an input.  Returns HDA_OK, or an hda
  * status with a message; either way d is released. */

@@ -70,7 +70,8 @@ typedef struct canvas {
 } canvas;
 
 /* Opens a surface for file by its extension and paints it white.  Returns
- * HDA_OK, or HDA_EINPUT for another extension or a surface cairo refuses. */
+ * HDA_OK, HDA_EINPUT for another extension or size, or HDA_ENUMERIC for a
+ * surface cairo cannot open. */
 static int canvas_open(canvas *c, const char *file, int width, int height)
 {
     memset(c, 0, sizeof *c);
@@ -90,7 +91,8 @@ static int canvas_open(canvas *c, const char *file, int width, int height)
     if (st != CAIRO_STATUS_SUCCESS) {
         cairo_surface_destroy(c->surface);
         c->surface = NULL;
-        return hda_error(HDA_EINPUT, "cannot write %s: %s", file, cairo_status_to_string(st));
+        /* The directory was checked before the computation: an I/O failure. */
+        return hda_error(HDA_ENUMERIC, "cannot write %s: %s", file, cairo_status_to_string(st));
     }
     c->cr = cairo_create(c->surface);
     cairo_set_source_rgb(c->cr, 1, 1, 1);
@@ -101,8 +103,8 @@ static int canvas_open(canvas *c, const char *file, int width, int height)
 }
 
 /* Finishes the drawing and writes the file (cairo writes an SVG when the
- * surface finishes, a PNG on request).  Returns HDA_OK or HDA_EINPUT naming
- * the file and cairo's reason. */
+ * surface finishes, a PNG on request).  Returns HDA_OK or HDA_ENUMERIC (a
+ * write that failed) naming the file and cairo's reason. */
 static int canvas_close(canvas *c)
 {
     cairo_status_t st = cairo_status(c->cr);
@@ -114,7 +116,7 @@ static int canvas_close(canvas *c)
         st = cairo_surface_status(c->surface);
     cairo_surface_destroy(c->surface);
     if (st != CAIRO_STATUS_SUCCESS)
-        return hda_error(HDA_EINPUT, "cannot write %s: %s", c->file, cairo_status_to_string(st));
+        return hda_error(HDA_ENUMERIC, "cannot write %s: %s", c->file, cairo_status_to_string(st));
     return HDA_OK;
 }
 

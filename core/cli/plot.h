@@ -69,8 +69,8 @@ typedef struct plot_line {
 /* Writes the line plot p to file (.svg or .png), width x height pixels
  * (points for SVG).  The legend goes into the corner of the plot area that
  * no curve crosses, or below the plot when every corner is crossed.
- * Returns HDA_OK, HDA_EINPUT for an unknown extension or a file that cannot
- * be written, HDA_ENUMERIC when an axis has no finite data. */
+ * Returns HDA_OK, HDA_EINPUT for an unknown extension, HDA_ENUMERIC for a
+ * file that cannot be written or an axis with no finite data. */
 int plot_line_write(const plot_line *p, const char *file, int width, int height);
 
 /* One patch of a layout drawing. */

@@ -88,7 +88,8 @@ static int json_key(const char *fmt, size_t end, char *buf, size_t len)
         size_t close = i - 1, open = close;
         while (open > 0 && fmt[open - 1] != '"')
             open--;
-        if (open == 0 || open == close)
+        /* A key the format makes ("\"%s\": %g") is no name. */
+        if (open == 0 || open == close || memchr(fmt + open, '%', close - open))
             return 0;
         snprintf(buf, len, "%.*s", (int)(close - open), fmt + open);
         return 1;

@@ -2,6 +2,7 @@
  * sandwich, THEORY §3) as a plugin, from parsing its patch block to the
  * element matrices it adds and the report `hda analyze` prints. */
 #include <math.h>
+#include <stdarg.h>
 #include <stddef.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -489,6 +490,33 @@ static const char *model_name(hda_ve_model m)
     }
 }
 
+/* A report being written: its stream, the host and the first failure. */
+typedef struct cld_report_out {
+    const hda_host *host;
+    FILE *f;
+    int rc;
+} cld_report_out;
+
+/* Writes to the report through the host's checked printf when it has one,
+ * so that a number that is not finite fails the command instead of
+ * reaching the report (vfprintf for a host from before that slot); keeps
+ * the first failure in o->rc. */
+static void cld_print(cld_report_out *o, const char *fmt, ...)
+    __attribute__((format(printf, 2, 3)));
+static void cld_print(cld_report_out *o, const char *fmt, ...)
+{
+    va_list ap;
+    va_start(ap, fmt);
+    int rc = HDA_OK;
+    if (HOST_HAS(o->host, vprint))
+        rc = o->host->vprint(o->f, NULL, fmt, ap);
+    else
+        vfprintf(o->f, fmt, ap);
+    va_end(ap);
+    if (!o->rc)
+        o->rc = rc;
+}
+
 /* Writes the patch's layers and their masses: a text block of indented
  * lines, or with json the members "face", "width_m", "core" and
  * "constraining" (no braces around them).  The host writes the patch's total
@@ -501,24 +529,27 @@ static int cld_patch_report(void *state, hda_patch *patch, const hda_model *m, F
     const double mv = len * p->width * p->core.thickness * p->core.mat->density;
     const double mc = len * p->width * p->constraining.thickness * p->constraining.mat->density;
     const char *face = p->face > 0 ? "top" : "bottom";
+    cld_report_out o = {((cld_state *)state)->host, out, HDA_OK};
     if (json) {
-        fprintf(out, "\"face\": \"%s\", \"width_m\": %.6g, \"core\": {\"material\": ", face,
-                p->width);
+        cld_print(&o, "\"face\": \"%s\", \"width_m\": %.6g, \"core\": {\"material\": ", face,
+                  p->width);
         json_string(out, p->core.mat->name);
-        fprintf(out, ", \"model\": \"%s\", \"thickness_m\": %.6g, \"mass_kg\": %.6g}, ",
-                model_name(p->core.mat->model), p->core.thickness, mv);
+        cld_print(&o, ", \"model\": \"%s\", \"thickness_m\": %.6g, \"mass_kg\": %.6g}, ",
+                  model_name(p->core.mat->model), p->core.thickness, mv);
         fputs("\"constraining\": {\"material\": ", out);
         json_string(out, p->constraining.mat->name);
-        fprintf(out, ", \"thickness_m\": %.6g, \"mass_kg\": %.6g}", p->constraining.thickness,
-                mc);
+        cld_print(&o, ", \"thickness_m\": %.6g, \"mass_kg\": %.6g}", p->constraining.thickness,
+                  mc);
     } else {
-        fprintf(out, "  core          %s (%s), %.4g mm, %.3g g\n", p->core.mat->name,
-                model_name(p->core.mat->model), p->core.thickness * 1e3, mv * 1e3);
-        fprintf(out, "  constraining  %s, %.4g mm, %.3g g\n", p->constraining.mat->name,
-                p->constraining.thickness * 1e3, mc * 1e3);
-        fprintf(out, "  %s face, width %.4g mm, added mass %.3g g\n", face, p->width * 1e3,
-                (mv + mc) * 1e3);
+        cld_print(&o, "  core          %s (%s), %.4g mm, %.3g g\n", p->core.mat->name,
+                  model_name(p->core.mat->model), p->core.thickness * 1e3, mv * 1e3);
+        cld_print(&o, "  constraining  %s, %.4g mm, %.3g g\n", p->constraining.mat->name,
+                  p->constraining.thickness * 1e3, mc * 1e3);
+        cld_print(&o, "  %s face, width %.4g mm, added mass %.3g g\n", face, p->width * 1e3,
+                  (mv + mc) * 1e3);
     }
+    if (o.rc)
+        return o.rc;
     return ferror(out) ? ((cld_state *)state)->host->error(HDA_EINPUT, "cld: writing the "
                                                           "report failed")
                        : HDA_OK;

@@ -2,13 +2,52 @@
  * margins, closed-loop poles and loss factor, saturation amplitude and the
  * voltages per mm of tip amplitude (paper Table 10), as text or JSON. */
 #include <math.h>
+#include <stdarg.h>
 #include "piezo.h"
 
-/* A number for JSON, or null-free absence handled by the caller; finite
- * values only ever reach here. */
+/* The first failure of the report being written; pz_report() resets it. */
+static int report_rc;
+
+/* Writes to the report through the host's checked printf when it has one,
+ * so that a number that is not finite fails the command instead of
+ * reaching the report (vfprintf for a host from before that slot); key
+ * names the number for the message when fmt does not (NULL: fmt does). */
+static void pz_vprint(FILE *out, const char *key, const char *fmt, va_list ap)
+{
+    const hda_host *h = pz_host;
+    int rc = HDA_OK;
+    if (h->size >= offsetof(hda_host, vprint) + sizeof h->vprint && h->vprint)
+        rc = h->vprint(out, key, fmt, ap);
+    else
+        vfprintf(out, fmt, ap);
+    if (!report_rc)
+        report_rc = rc;
+}
+
+static void pz_print(FILE *out, const char *fmt, ...) __attribute__((format(printf, 2, 3)));
+static void pz_print(FILE *out, const char *fmt, ...)
+{
+    va_list ap;
+    va_start(ap, fmt);
+    pz_vprint(out, NULL, fmt, ap);
+    va_end(ap);
+}
+
+static void pz_print_named(FILE *out, const char *key, const char *fmt, ...)
+    __attribute__((format(printf, 3, 4)));
+static void pz_print_named(FILE *out, const char *key, const char *fmt, ...)
+{
+    va_list ap;
+    va_start(ap, fmt);
+    pz_vprint(out, key, fmt, ap);
+    va_end(ap);
+}
+
+/* A member "key": v of a JSON object; absent values are left out by the
+ * caller. */
 static void jnum(FILE *out, const char *key, double v, int *first)
 {
-    fprintf(out, "%s\"%s\": %.6g", *first ? "" : ", ", key, v);
+    pz_print_named(out, key, "%s\"%s\": %.6g", *first ? "" : ", ", key, v);
     *first = 0;
 }
 
@@ -27,8 +66,8 @@ static void report_json(const pz_patch *p, FILE *out)
     jnum(out, "damping", c->zeta, &first);
     fprintf(out, ", \"polarity\": %d, \"tuned\": %s", c->polarity, r->tuned ? "true" : "false");
     if (r->tuned)
-        fprintf(out, ", \"max_shift\": %.6g, \"shift\": %.6g, \"admissible\": %s", r->tune_bound,
-                r->tune_shift, r->tune_ok ? "true" : "false");
+        pz_print(out, ", \"max_shift\": %.6g, \"shift\": %.6g, \"admissible\": %s", r->tune_bound,
+                 r->tune_shift, r->tune_ok ? "true" : "false");
     fputs("}, \"amplifier\": {", out);
     first = 1;
     jnum(out, "gain", c->amp.gain, &first);
@@ -39,41 +78,42 @@ static void report_json(const pz_patch *p, FILE *out)
     jnum(out, "v_max", c->amp.v_max, &first);
     jnum(out, "delay_s", c->amp.delay, &first);
     fputs("}", out);
-    fprintf(out, ", \"open_loop_hz\": %.6g, \"stable\": %s", r->f_open,
-            p->status || r->others_unstable ? "false" : "true");
+    pz_print(out, ", \"open_loop_hz\": %.6g, \"stable\": %s", r->f_open,
+             p->status || r->others_unstable ? "false" : "true");
     if (isfinite(r->gain_static_max))
-        fprintf(out, ", \"gain_static_max\": %.6g", r->gain_static_max);
+        pz_print(out, ", \"gain_static_max\": %.6g", r->gain_static_max);
     if (isfinite(r->gain_max) && isfinite(r->margin))
-        fprintf(out, ", \"gain_max\": %.6g, \"gain_margin\": %.6g", r->gain_max, r->margin);
+        pz_print(out, ", \"gain_max\": %.6g, \"gain_margin\": %.6g", r->gain_max, r->margin);
     fputs(", \"poles\": [", out);
     for (int k = 0; k < r->npole; k++)
-        fprintf(out, "%s{\"frequency_hz\": %.6g, \"damping_ratio\": %.6g}", k ? ", " : "",
-                r->pole[k].f_hz, r->pole[k].zeta);
+        pz_print(out, "%s{\"frequency_hz\": %.6g, \"damping_ratio\": %.6g}", k ? ", " : "",
+                 r->pole[k].f_hz, r->pole[k].zeta);
     fputs("]", out);
     if (r->has_eta)
-        fprintf(out, ", \"loss_factor_half_power\": %.6g, \"peak_hz\": %.6g", r->eta, r->f_peak);
+        pz_print(out, ", \"loss_factor_half_power\": %.6g, \"peak_hz\": %.6g", r->eta, r->f_peak);
     if (r->has_eta_open)
-        fprintf(out, ", \"loss_factor_open_loop\": %.6g", r->eta_open);
+        pz_print(out, ", \"loss_factor_open_loop\": %.6g", r->eta_open);
     if (isfinite(r->a_max) && r->a_max > 0)
-        fprintf(out, ", \"a_max_m\": %.6g", r->a_max);
-    fprintf(out, ", \"sensor_v_per_mm\": %.6g, \"actuator_v_per_mm\": %.6g", r->v_sensor_mm,
-            r->v_actuator_mm);
+        pz_print(out, ", \"a_max_m\": %.6g", r->a_max);
+    pz_print(out, ", \"sensor_v_per_mm\": %.6g, \"actuator_v_per_mm\": %.6g", r->v_sensor_mm,
+             r->v_actuator_mm);
     fputs(", \"sensor_v_per_mm_by_mode\": [", out);
     for (int k = 0; k < r->nv; k++)
-        fprintf(out, "%s%.6g", k ? ", " : "", r->v_sen_mode[k]);
+        pz_print_named(out, "sensor_v_per_mm_by_mode", "%s%.6g", k ? ", " : "", r->v_sen_mode[k]);
     fputs("], \"actuator_v_per_mm_by_mode\": [", out);
     for (int k = 0; k < r->nv; k++)
-        fprintf(out, "%s%.6g", k ? ", " : "", r->v_act_mode[k]);
+        pz_print_named(out, "actuator_v_per_mm_by_mode", "%s%.6g", k ? ", " : "",
+                       r->v_act_mode[k]);
     fputs("]", out);
     if (r->v_drive_mm > 0)
-        fprintf(out, ", \"drive_v_per_mm\": %.6g", r->v_drive_mm);
+        pz_print(out, ", \"drive_v_per_mm\": %.6g", r->v_drive_mm);
     if (r->amplitude > 0) {
-        fprintf(out, ", \"design_amplitude_m\": %.6g, \"saturated\": %s", r->amplitude,
-                r->saturated ? "true" : "false");
+        pz_print(out, ", \"design_amplitude_m\": %.6g, \"saturated\": %s", r->amplitude,
+                 r->saturated ? "true" : "false");
         if (r->saturated) {
-            fprintf(out, ", \"gain_unsaturated\": %.6g", r->g_unsaturated);
+            pz_print(out, ", \"gain_unsaturated\": %.6g", r->g_unsaturated);
             if (isfinite(r->eta_unsaturated))
-                fprintf(out, ", \"loss_factor_unsaturated\": %.6g", r->eta_unsaturated);
+                pz_print(out, ", \"loss_factor_unsaturated\": %.6g", r->eta_unsaturated);
         }
     }
 }
@@ -85,36 +125,36 @@ static void report_text(const pz_patch *p, FILE *out)
     fprintf(out, "  transducer   %s, actuator %s, sensor %s", p->tr.name, face(p->act_face),
             face(p->sen_face));
     if (p->glue > 0)
-        fprintf(out, ", glue %.3g mm", 1e3 * p->glue);
+        pz_print(out, ", glue %.3g mm", 1e3 * p->glue);
     fputc('\n', out);
-    fprintf(out, "  controller   PPF on mode %d (open loop %.3f Hz): cut-off %.4g Hz, gain %.4g, "
-                 "damping %.3g, polarity %+d%s\n",
-            c->mode, r->f_open, c->wc / (2 * M_PI), c->g, c->zeta, c->polarity,
-            r->tuned ? " (tuned)" : "");
+    pz_print(out, "  controller   PPF on mode %d (open loop %.3f Hz): cut-off %.4g Hz, gain %.4g, "
+                  "damping %.3g, polarity %+d%s\n",
+             c->mode, r->f_open, c->wc / (2 * M_PI), c->g, c->zeta, c->polarity,
+             r->tuned ? " (tuned)" : "");
     if (r->tuned)
-        fprintf(out, "  tuning       cut-off, then gain, then damping for the largest half-power "
-                     "loss factor with one peak, no new peak and a shift of at most %.0f%% "
-                     "(got %.1f%%)%s\n",
-                100 * r->tune_bound, 100 * r->tune_shift,
-                r->tune_ok ? "" : "; no admissible setting found, the start values kept");
-    fprintf(out, "  amplifier    gain %.4g", c->amp.gain);
+        pz_print(out, "  tuning       cut-off, then gain, then damping for the largest half-power "
+                      "loss factor with one peak, no new peak and a shift of at most %.0f%% "
+                      "(got %.1f%%)%s\n",
+                 100 * r->tune_bound, 100 * r->tune_shift,
+                 r->tune_ok ? "" : "; no admissible setting found, the start values kept");
+    pz_print(out, "  amplifier    gain %.4g", c->amp.gain);
     if (c->amp.bandwidth > 0)
-        fprintf(out, ", low-pass %.4g Hz order %d", c->amp.bandwidth, c->amp.order);
+        pz_print(out, ", low-pass %.4g Hz order %d", c->amp.bandwidth, c->amp.order);
     else
         fputs(", no low-pass", out);
     if (c->amp.delay > 0)
-        fprintf(out, ", delay %.3g ms", 1e3 * c->amp.delay);
-    fprintf(out, ", v_max %.4g V\n", c->amp.v_max);
+        pz_print(out, ", delay %.3g ms", 1e3 * c->amp.delay);
+    pz_print(out, ", v_max %.4g V\n", c->amp.v_max);
     fprintf(out, "  stability    %s", p->status ? "UNSTABLE" : r->others_unstable ? "unstable "
             "through another patch's loop (stable with that loop off)" : "stable");
     if (!r->others_unstable) {
         if (isfinite(r->gain_max))
-            fprintf(out, ", gain margin %.3g (unstable from g = %.4g", r->margin, r->gain_max);
+            pz_print(out, ", gain margin %.3g (unstable from g = %.4g", r->margin, r->gain_max);
         else
             fputs(", no gain limit found", out);
         if (isfinite(r->gain_static_max))
-            fprintf(out, "%sstatic limit g = %.4g", isfinite(r->gain_max) ? "; " : " (",
-                    r->gain_static_max);
+            pz_print(out, "%sstatic limit g = %.4g", isfinite(r->gain_max) ? "; " : " (",
+                     r->gain_static_max);
         if (isfinite(r->gain_max) || isfinite(r->gain_static_max))
             fputc(')', out);
     }
@@ -122,50 +162,53 @@ static void report_text(const pz_patch *p, FILE *out)
     if (r->npole) {
         fputs("  poles        closed loop", out);
         for (int k = 0; k < r->npole; k++)
-            fprintf(out, "%s %.4g Hz (zeta %.3g)", k ? "," : "", r->pole[k].f_hz, r->pole[k].zeta);
+            pz_print(out, "%s %.4g Hz (zeta %.3g)", k ? "," : "", r->pole[k].f_hz, r->pole[k].zeta);
         fputc('\n', out);
     }
     if (r->has_eta) {
-        fprintf(out, "  damping      eta %.4g by half-power, peak at %.4g Hz", r->eta, r->f_peak);
+        pz_print(out, "  damping      eta %.4g by half-power, peak at %.4g Hz", r->eta, r->f_peak);
         if (r->has_eta_open)
-            fprintf(out, " (open loop %.3g)", r->eta_open);
+            pz_print(out, " (open loop %.3g)", r->eta_open);
         fputc('\n', out);
     } else if (!p->status) {
         fprintf(out, "  damping      no half-power loss factor: %s\n",
                 r->eta_note[0] ? r->eta_note : "no clear peak");
     }
     if (isfinite(r->a_max) && r->a_max > 0)
-        fprintf(out, "  saturation   a_max %.3g mm of tip amplitude at +/-%.4g V (mode %d)\n",
-                1e3 * r->a_max, c->amp.v_max, c->mode);
+        pz_print(out, "  saturation   a_max %.3g mm of tip amplitude at +/-%.4g V (mode %d)\n",
+                 1e3 * r->a_max, c->amp.v_max, c->mode);
     if (r->amplitude > 0) {
         if (r->saturated) {
-            fprintf(out, "               design amplitude %.3g mm exceeds it: gain lowered from "
-                         "%.4g to %.4g",
-                    1e3 * r->amplitude, r->g_unsaturated, c->g);
+            pz_print(out, "               design amplitude %.3g mm exceeds it: gain lowered from "
+                          "%.4g to %.4g",
+                     1e3 * r->amplitude, r->g_unsaturated, c->g);
             if (isfinite(r->eta_unsaturated) && r->has_eta)
-                fprintf(out, ", eta %.4g -> %.4g", r->eta_unsaturated, r->eta);
+                pz_print(out, ", eta %.4g -> %.4g", r->eta_unsaturated, r->eta);
             fputc('\n', out);
         } else {
-            fprintf(out, "               design amplitude %.3g mm: within it, full gain\n",
-                    1e3 * r->amplitude);
+            pz_print(out, "               design amplitude %.3g mm: within it, full gain\n",
+                     1e3 * r->amplitude);
         }
     }
     fputs("  voltages     open circuit, per mm of tip amplitude (sensor / actuator):", out);
     for (int k = 0; k < r->nv; k++)
-        fprintf(out, "%s mode %d %.3g / %.3g V", k ? "," : "", k + 1, r->v_sen_mode[k],
-                r->v_act_mode[k]);
+        pz_print(out, "%s mode %d %.3g / %.3g V", k ? "," : "", k + 1, r->v_sen_mode[k],
+                 r->v_act_mode[k]);
     fputc('\n', out);
     if (r->v_drive_mm > 0)
-        fprintf(out, "               actuator drive %.3g V per mm at the closed-loop peak of mode "
-                     "%d\n",
-                r->v_drive_mm, c->mode);
+        pz_print(out, "               actuator drive %.3g V per mm at the closed-loop peak of mode "
+                      "%d\n",
+                 r->v_drive_mm, c->mode);
 }
 
 int pz_report(const pz_patch *p, const hda_model *m, FILE *out, int json)
 {
+    report_rc = HDA_OK;
     if (json)
         report_json(p, out);
     else
         report_text(p, out);
+    if (report_rc)
+        return report_rc;
     return ferror(out) ? pz_host->error(HDA_EINPUT, "cannot write the piezo-ad report") : HDA_OK;
 }
