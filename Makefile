@@ -32,7 +32,8 @@ LIBHDA   := $(BUILD)/lib/libhda.so
 HDA      := $(BUILD)/bin/hda
 PLUGIN_SO := $(PLUGINS:%=$(BUILD)/lib/hda/plugins/%.so)
 UNIT_BIN := $(UNIT_SRC:tests/unit/%.c=$(BUILD)/tests/%)
-TPLUG_SO := $(TPLUG_SRC:tests/plugins/%.c=$(BUILD)/tests/plugins/%.so) $(BUILD)/tests/plugins/not-elf.so
+TPLUG_SO := $(TPLUG_SRC:tests/plugins/%.c=$(BUILD)/tests/plugins/%.so) $(BUILD)/tests/plugins/not-elf.so \
+  $(BUILD)/tests/plugins/truncated.so
 DATA_OUT := $(addprefix $(BUILD)/share/hda/,$(notdir $(DATA)))
 HEADERS  := $(wildcard core/include/hda/*.h)
 
@@ -75,12 +76,15 @@ $(BUILD)/share/hda/%.yaml: rules/%.yaml
 	@mkdir -p $(dir $@)
 	cp $< $@
 
-$(BUILD)/tests/plugins/%.so: tests/plugins/%.c $(HEADERS)
+$(BUILD)/tests/plugins/%.so: tests/plugins/%.c $(HEADERS) $(wildcard tests/plugins/*.h)
 	@mkdir -p $(dir $@)
 	$(CC) $(CPPFLAGS) $(ALLCFLAGS) -shared $(LDFLAGS) $< -o $@
 $(BUILD)/tests/plugins/not-elf.so:
 	@mkdir -p $(dir $@)
 	echo "this is a text file, not a shared object" > $@
+# good.so cut after its headers and notes: its loadable segments run past the end.
+$(BUILD)/tests/plugins/truncated.so: $(BUILD)/tests/plugins/good.so
+	head -c 2048 $< > $@
 
 # Suites may compile a plugin's pure functions in, so they depend on its sources.
 $(BUILD)/tests/%: tests/unit/%.c tests/unit/unit.h $(LIBHDA) $(wildcard plugins/*/*.c plugins/*/*.h)

@@ -139,12 +139,8 @@ static int design_begin(const hda_config *cfg, const hda_plugins *plugins, const
     for (int i = 0; !rc && hda_node_present(methods) && i < hda_node_len(methods); i++) {
         hda_node v;
         const char *name = hda_node_key_at(methods, i, &v);
-        if (!hda_plugins_find(plugins, name)) {
-            char *names = hda_plugins_names(plugins);
-            rc = hda_node_error(v, "no loaded method '%s'; loaded: %s", name,
-                                names && *names ? names : "none");
-            free(names);
-        }
+        if (!hda_plugins_find(plugins, name))
+            rc = hda_plugins_missing(plugins, name, v);
     }
     /* The budget: the active method's transducer (§3.3) or a mass. */
     if (!rc) {

@@ -140,8 +140,11 @@ static int path_add(char **out, size_t *len, size_t *cap, const char *dir, size_
 }
 
 /* Returns the directories cli_load_plugins() searches, colon-separated and
- * without duplicates: --plugin-dir, HDA_PLUGIN_PATH, EXE/../lib/hda/plugins,
- * HDA_PREFIX/lib/hda/plugins.  NULL when out of memory; the caller frees. */
+ * without duplicates: --plugin-dir, HDA_PLUGIN_PATH, EXE/../lib/hda/plugins.
+ * HDA_PREFIX/lib/hda/plugins stands in for the last only when the executable
+ * cannot be found: an hda run from a build tree must not also pick up an
+ * installed copy of the plugins, which may be of another version.  NULL when
+ * out of memory; the caller frees. */
 char *cli_plugin_path(const hda_cli *cli)
 {
     char *out = NULL;
@@ -159,10 +162,12 @@ char *cli_plugin_path(const hda_cli *cli)
     }
     char prefix[1024], dir[1200];
     if (exe_prefix(prefix, sizeof prefix) == 0 &&
-        join(dir, sizeof dir, prefix, "lib/hda/plugins") == 0)
+        join(dir, sizeof dir, prefix, "lib/hda/plugins") == 0) {
         bad |= path_add(&out, &len, &cap, dir, strlen(dir));
-    const char *installed = HDA_PREFIX "/lib/hda/plugins";
-    bad |= path_add(&out, &len, &cap, installed, strlen(installed));
+    } else {
+        const char *installed = HDA_PREFIX "/lib/hda/plugins";
+        bad |= path_add(&out, &len, &cap, installed, strlen(installed));
+    }
     if (bad) {
         free(out);
         hda_error(HDA_ENOMEM, "out of memory building the plugin search path");
@@ -172,9 +177,12 @@ char *cli_plugin_path(const hda_cli *cli)
 }
 
 /* Loads --plugin FILE, then every directory of cli_plugin_path() into
- * cli->plugins.  An explicit file or directory that is missing is an error,
- * a default directory that is missing is not.  Returns HDA_OK, or the
- * failure's status (HDA_EPLUGIN) with cli->plugins left empty. */
+ * cli->plugins.  What the user named for this run is strict: a --plugin FILE
+ * that fails, or a --plugin-dir that is missing or that others can change,
+ * stops the command.  A broken file in a directory only costs its own
+ * method: it is a warning here, and an error (exit 4) in a command whose
+ * config uses that method, or in `hda plugins`.  Returns HDA_OK, or the
+ * failure's status (HDA_EPLUGIN, HDA_ENOMEM) with cli->plugins left empty. */
 int cli_load_plugins(hda_cli *cli)
 {
     int st = HDA_OK;
@@ -194,11 +202,18 @@ int cli_load_plugins(hda_cli *cli)
         st = path ? hda_plugins_load_dirs(&cli->plugins, path) : HDA_ENOMEM;
         free(path);
     }
+    /* The directory itself refused (others can change it, it cannot be
+     * read) is kept under its own name. */
+    for (int i = 0; !st && cli->plugin_dir && i < cli->plugins.nbroken; i++)
+        if (strcmp(cli->plugins.broken[i].file, cli->plugin_dir) == 0)
+            st = hda_error(HDA_EPLUGIN, "%s", cli->plugins.broken[i].reason);
     if (st) {
         /* Leave an empty set behind, so the caller only reports the error. */
         hda_plugins_unload(&cli->plugins);
         return st;
     }
+    for (int i = 0; i < cli->plugins.nbroken; i++)
+        hda_warn("%s (not loaded)", cli->plugins.broken[i].reason);
     if (cli->verbose)
         for (int i = 0; i < cli->plugins.n; i++)
             fprintf(stderr, "hda: plugin %s %s from %s\n", cli->plugins.plugin[i].method->name,

@@ -12,16 +12,19 @@
 static void usage(FILE *out)
 {
     fputs(USAGE
-          "List the damping-method plugins hda loaded: name, version, plugin ABI and file.\n"
+          "List the damping-method plugins hda loaded: name, version, plugin ABI and file,\n"
+          "and those it could not load (version \"broken\"; exit status 4).\n"
           "\n"
           "  --json        print {\"plugins\": [{\"name\", \"version\", \"abi\", \"file\", "
-          "\"summary\"}]}\n"
+          "\"summary\"}],\n"
+          "                \"broken\": [{\"name\", \"abi\", \"file\", \"reason\"}]}\n"
           "  -o FILE       write the listing to FILE instead of standard output\n"
           "  -h, --help    print this help\n"
           "\n"
           "Plugins are searched in --plugin FILE, --plugin-dir DIR, HDA_PLUGIN_PATH\n"
-          "(colon-separated), the lib/hda/plugins directory beside hda's bin/, and\n" HDA_PREFIX
-          "/lib/hda/plugins; a file name found earlier shadows later ones.\n",
+          "(colon-separated) and the lib/hda/plugins directory beside hda's bin/; a file\n"
+          "name found earlier shadows later ones.  A plugin must be a regular file that\n"
+          "nobody but you and root can change, in directories nobody else can change.\n",
           out);
 }
 
@@ -62,7 +65,22 @@ static void print_json(FILE *out, const hda_plugins *set)
         json_string(out, p->method->summary);
         fputc('}', out);
     }
-    fputs(set->n ? "\n]}\n" : "]}\n", out);
+    fputs(set->n ? "\n], \"broken\": [" : "], \"broken\": [", out);
+    for (int i = 0; i < set->nbroken; i++) {
+        const hda_plugin_broken *b = &set->broken[i];
+        fputs(i ? ",\n  {" : "\n  {", out);
+        fputs("\"name\": ", out);
+        json_string(out, b->method);
+        /* An ABI number only when the file declared one. */
+        if (b->abi)
+            fprintf(out, ", \"abi\": %u", b->abi);
+        fputs(", \"file\": ", out);
+        json_string(out, b->file);
+        fputs(", \"reason\": ", out);
+        json_string(out, b->reason);
+        fputc('}', out);
+    }
+    fputs(set->nbroken ? "\n]}\n" : "]}\n", out);
 }
 
 static int width(int w, const char *s)
@@ -78,16 +96,52 @@ static void print_table(FILE *out, const hda_plugins *set)
         wn = width(wn, set->plugin[i].method->name);
         wv = width(wv, set->plugin[i].method->version);
     }
+    for (int i = 0; i < set->nbroken; i++)
+        wn = width(wn, set->broken[i].method[0] ? set->broken[i].method : "-");
+    if (set->nbroken)
+        wv = width(wv, "broken");
     fprintf(out, "%-*s  %-*s  %-3s  %s\n", wn, "NAME", wv, "VERSION", "ABI", "FILE");
     for (int i = 0; i < set->n; i++) {
         const hda_plugin *p = &set->plugin[i];
         fprintf(out, "%-*s  %-*s  %-3u  %s\n", wn, p->method->name, wv, p->method->version,
                 p->method->abi, p->file);
     }
+    /* A broken file's name is what it declares (or its file name), its ABI
+     * only when declared: nothing of it was run to ask. */
+    for (int i = 0; i < set->nbroken; i++) {
+        const hda_plugin_broken *b = &set->broken[i];
+        char abi[16] = "-";
+        if (b->abi)
+            snprintf(abi, sizeof abi, "%u", b->abi);
+        fprintf(out, "%-*s  %-*s  %-3s  %s\n", wn, b->method[0] ? b->method : "-", wv, "broken",
+                abi, b->file);
+    }
+}
+
+/* Records "N plugin files or directories could not be loaded: A, B" and
+ * returns HDA_EPLUGIN;
+ * the reasons were the warnings of cli_load_plugins(). */
+static int broken_error(const hda_plugins *set)
+{
+    char files[1536] = "";
+    size_t used = 0;
+    for (int i = 0; i < set->nbroken && used < sizeof files; i++) {
+        int w = snprintf(files + used, sizeof files - used, "%s%s", i ? ", " : "",
+                         set->broken[i].file);
+        if (w < 0)
+            break;
+        used += (size_t)w;
+    }
+    if (set->nbroken == 1)
+        return hda_error(HDA_EPLUGIN, "1 plugin file or directory could not be loaded: %s",
+                         files);
+    return hda_error(HDA_EPLUGIN, "%d plugin files or directories could not be loaded: %s",
+                     set->nbroken, files);
 }
 
 /* `hda plugins [--json] [-o FILE] [--help]` over the plugins main.c loaded
- * into cli->plugins.  Returns the exit status: 0, 2 for a usage error. */
+ * into cli->plugins.  Returns the exit status: 0, 2 for a usage error, 4 when
+ * a plugin file could not be loaded (it is listed all the same). */
 int cmd_plugins(hda_cli *cli, int argc, char **argv)
 {
     static const struct option longopts[] = {
@@ -135,7 +189,7 @@ int cmd_plugins(hda_cli *cli, int argc, char **argv)
         print_json(out, &cli->plugins);
     else
         print_table(out, &cli->plugins);
-    if (cli->plugins.n == 0 && !cli->quiet && !json) {
+    if (cli->plugins.n == 0 && cli->plugins.nbroken == 0 && !cli->quiet && !json) {
         char *path = cli_plugin_path(cli);
         fprintf(stderr, "hda: no plugins found in %s\n", path ? path : "the plugin path");
         free(path);
@@ -145,5 +199,7 @@ int cmd_plugins(hda_cli *cli, int argc, char **argv)
     if (failed)
         return cli_fail(hda_error(HDA_EINPUT, "cannot write the plugin list to %s",
                                   to_file ? output : "standard output"));
+    if (cli->plugins.nbroken)
+        return cli_fail(broken_error(&cli->plugins));
     return 0;
 }

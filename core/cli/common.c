@@ -110,11 +110,7 @@ int cli_model_subset(const hda_config *cfg, const hda_plugins *plugins,
         const hda_patch_cfg *pc = &cfg->patch[p];
         const hda_method *method = hda_plugins_find(plugins, pc->method);
         if (!method) {
-            char *names = hda_plugins_names(plugins);
-            rc = hda_node_error(hda_node_get(pc->node, "method"),
-                                "unknown method '%s'; loaded methods: %s", pc->method,
-                                names && *names ? names : "none");
-            free(names);
+            rc = hda_plugins_missing(plugins, pc->method, hda_node_get(pc->node, "method"));
             break;
         }
         void *mstate = NULL;

@@ -606,11 +606,7 @@ int hda_model_from_config(const hda_config *cfg, const struct hda_plugins *plugi
         const hda_patch_cfg *pc = &cfg->patch[p];
         const hda_method *method = plugins ? hda_plugins_find(plugins, pc->method) : NULL;
         if (!method) {
-            char *names = plugins ? hda_plugins_names(plugins) : NULL;
-            rc = hda_node_error(hda_node_get(pc->node, "method"),
-                                "unknown method '%s'; loaded methods: %s", pc->method,
-                                names && *names ? names : "none");
-            free(names);
+            rc = hda_plugins_missing(plugins, pc->method, hda_node_get(pc->node, "method"));
             hda_model_free(m);
             return rc;
         }

@@ -1,5 +1,6 @@
-/* The plugin loader: opens damping-method shared objects, checks their table
- * against the ABI this hda speaks, and keeps them in a set found by name. */
+/* The plugin loader: opens damping-method shared objects once plugin_check.c
+ * vouched for them, checks their table against the ABI this hda speaks, and
+ * keeps them, and the files that failed, in a set found by name. */
 #include <dirent.h>
 #include <dlfcn.h>
 #include <errno.h>
@@ -9,6 +10,7 @@
 #include <sys/stat.h>
 #include "hda/error.h"
 #include "hda/plugin.h"
+#include "plugin_check.h"
 
 /* The smallest table an ABI 1 plugin may hand us: the three strings after the
  * header.  Every slot from init on is optional, so a plugin built against an
@@ -109,26 +111,31 @@ static hda_method *normalised_copy(const hda_method *m)
     return copy;
 }
 
-/* Loads file into set (zero-initialised before the first call).  Returns
- * HDA_OK, or HDA_EPLUGIN (HDA_ENOMEM) with one sentence naming file; on
- * failure the handle is closed and set is unchanged.  The set owns the
- * loaded plugin, including the full-size copy of its table that
- * set->plugin[i].method points to, until hda_plugins_unload(). */
-int hda_plugins_load_file(hda_plugins *set, const char *file)
+/* Loads file into set (zero-initialised before the first call), filling
+ * *decl with what its note declares as far as it was read.  Returns HDA_OK,
+ * or HDA_EPLUGIN (HDA_ENOMEM) with one sentence naming file; on failure the
+ * handle is closed and set is unchanged.  The set owns the loaded plugin,
+ * including the full-size copy of its table that set->plugin[i].method
+ * points to, until hda_plugins_unload(). */
+static int load_file(hda_plugins *set, const char *file, hda_plugin_decl *decl)
 {
+    memset(decl, 0, sizeof *decl);
     if (!set || !file || !*file)
         return hda_error(HDA_EPLUGIN, "no plugin file given");
-    struct stat st;
-    if (stat(file, &st) != 0) {
-        if (errno == ENOENT)
-            return hda_error(HDA_EPLUGIN, "plugin %s does not exist", file);
-        return hda_error(HDA_EPLUGIN, "plugin %s cannot be opened: %s", file, strerror(errno));
-    }
-    if (S_ISDIR(st.st_mode))
-        return hda_error(HDA_EPLUGIN, "plugin %s is a directory, not a shared object", file);
     if (strlen(file) >= sizeof set->plugin[0].file)
         return hda_error(HDA_EPLUGIN, "plugin path %s is longer than %zu characters", file,
                          sizeof set->plugin[0].file - 1);
+    /* Nothing of the file runs before this: dlopen() would run its
+     * constructors.  The file is then opened again by name rather than as
+     * /proc/self/fd/N: the check refused any file or directory that anyone
+     * but the user and root can change, so nobody else can swap the file in
+     * between, and glibc identifies loaded objects by name (a reused
+     * descriptor number would return an earlier plugin's handle), while
+     * debuggers and sanitizer symbolizers could not open another process's
+     * /proc/self/fd to read the plugin's symbols. */
+    int rc = hda_plugin_check_file(file, decl);
+    if (rc)
+        return rc;
 
     dlerror();
     void *handle = open_object(file);
@@ -165,6 +172,11 @@ int hda_plugins_load_file(hda_plugins *set, const char *file)
                          HDA_PLUGIN_ENTRY);
     }
     int st_check = check_table(m, file);
+    if (!st_check && strcmp(m->name, decl->method) != 0)
+        st_check = hda_error(HDA_EPLUGIN,
+                             "plugin %s declares method \"%s\" in its HDA_PLUGIN_DECLARE line "
+                             "but its table defines \"%s\"; make them the same",
+                             file, decl->method, m->name);
     if (st_check) {
         dlclose(handle);
         return st_check;
@@ -216,12 +228,50 @@ int hda_plugins_load_file(hda_plugins *set, const char *file)
     return HDA_OK;
 }
 
-/* Whether the set already holds a plugin whose file has basename name; such a
- * file shadows any later one of that name. */
-static int basename_loaded(const hda_plugins *set, const char *name)
+int hda_plugins_load_file(hda_plugins *set, const char *file)
+{
+    hda_plugin_decl decl;
+    return load_file(set, file, &decl);
+}
+
+/* Keeps file's failure, whose sentence is the last error, in set->broken
+ * under the method it declares, else its base name without ".so".  Returns
+ * HDA_OK, or HDA_ENOMEM. */
+static int add_broken(hda_plugins *set, const char *file, const hda_plugin_decl *decl)
+{
+    hda_plugin_broken *grown = realloc(set->broken, (size_t)(set->nbroken + 1) * sizeof *grown);
+    if (!grown)
+        return hda_error(HDA_ENOMEM, "out of memory noting the failure of plugin %s", file);
+    set->broken = grown;
+    hda_plugin_broken *b = &set->broken[set->nbroken++];
+    memset(b, 0, sizeof *b);
+    snprintf(b->file, sizeof b->file, "%s", file);
+    snprintf(b->reason, sizeof b->reason, "%s", hda_errmsg());
+    b->abi = decl ? decl->abi : 0;
+    if (decl && decl->method[0]) {
+        snprintf(b->method, sizeof b->method, "%s", decl->method);
+    } else if (decl) {
+        const char *base = strrchr(file, '/');
+        base = base ? base + 1 : file;
+        size_t n = strlen(base);
+        if (n > 3 && strcmp(base + n - 3, ".so") == 0)
+            n -= 3;
+        if (n < sizeof b->method)
+            memcpy(b->method, base, n);
+    }
+    return HDA_OK;
+}
+
+/* Whether the set already holds a plugin, loaded or broken, whose file has
+ * basename name; such a file shadows any later one of that name, so that a
+ * broken override is reported rather than silently replaced. */
+static int basename_seen(const hda_plugins *set, const char *name)
 {
     for (int i = 0; i < set->n; i++)
         if (strcmp(base_name(set->plugin[i].file), name) == 0)
+            return 1;
+    for (int i = 0; i < set->nbroken; i++)
+        if (strcmp(base_name(set->broken[i].file), name) == 0)
             return 1;
     return 0;
 }
@@ -237,49 +287,65 @@ static int is_plugin_name(const char *name)
     return name[0] != '.' && n > 3 && strcmp(name + n - 3, ".so") == 0;
 }
 
-/* Loads the *.so files of one directory in name order.  Returns HDA_OK (also
- * for a directory that does not exist), else the first failure's status. */
-static int load_dir(hda_plugins *set, const char *dir)
+/* Lists the plugin names (*.so, not hidden) of an open directory, sorted,
+ * into *names (*n of them; the caller frees each and the array).  Returns
+ * HDA_OK, or HDA_ENOMEM. */
+static int list_dir(DIR *d, const char *dir, char ***names, size_t *n)
 {
-    DIR *d = opendir(dir);
-    if (!d) {
-        if (errno == ENOENT || errno == ENOTDIR)
-            return HDA_OK;
-        return hda_error(HDA_EPLUGIN, "plugin directory %s cannot be read: %s", dir,
-                         strerror(errno));
-    }
-    char **names = NULL;
-    size_t n = 0, cap = 0;
-    int status = HDA_OK;
+    size_t cap = 0;
+    *names = NULL;
+    *n = 0;
     struct dirent *e;
     while ((e = readdir(d)) != NULL) {
         if (!is_plugin_name(e->d_name))
             continue;
-        if (n == cap) {
+        if (*n == cap) {
             size_t ncap = cap ? 2 * cap : 16;
-            char **grown = realloc(names, ncap * sizeof *grown);
-            if (!grown) {
-                status = hda_error(HDA_ENOMEM, "out of memory listing plugin directory %s", dir);
-                break;
-            }
-            names = grown;
+            char **grown = realloc(*names, ncap * sizeof *grown);
+            if (!grown)
+                return hda_error(HDA_ENOMEM, "out of memory listing plugin directory %s", dir);
+            *names = grown;
             cap = ncap;
         }
-        if (!(names[n] = strdup(e->d_name))) {
-            status = hda_error(HDA_ENOMEM, "out of memory listing plugin directory %s", dir);
-            break;
-        }
-        n++;
+        if (!((*names)[*n] = strdup(e->d_name)))
+            return hda_error(HDA_ENOMEM, "out of memory listing plugin directory %s", dir);
+        (*n)++;
     }
+    if (*n > 1)
+        qsort(*names, *n, sizeof **names, compare_names);
+    return HDA_OK;
+}
+
+/* Loads the *.so files of one directory in name order; a directory or file
+ * that fails goes to set->broken.  Returns HDA_OK (also for a directory that
+ * does not exist), or HDA_ENOMEM. */
+static int load_dir(hda_plugins *set, const char *dir)
+{
+    char what[600];
+    snprintf(what, sizeof what, "plugin directory %s", dir);
+    DIR *d = opendir(dir);
+    if (!d) {
+        if (errno == ENOENT || errno == ENOTDIR)
+            return HDA_OK;
+        hda_error(HDA_EPLUGIN, "plugin directory %s cannot be read: %s", dir, strerror(errno));
+        return add_broken(set, dir, NULL);
+    }
+    /* A directory others can change is skipped whole, in one sentence,
+     * rather than once for each of its files. */
+    if (hda_plugin_check_dir(dir, what) != HDA_OK) {
+        closedir(d);
+        return add_broken(set, dir, NULL);
+    }
+    char **names;
+    size_t n;
+    int status = list_dir(d, dir, &names, &n);
     closedir(d);
-    if (n > 1)
-        qsort(names, n, sizeof *names, compare_names);
 
     size_t dlen = strlen(dir);
     /* "dir/" is written once; a trailing slash in the list is not doubled. */
     int slash = dlen > 0 && dir[dlen - 1] == '/' ? 0 : 1;
     for (size_t i = 0; i < n && status == HDA_OK; i++) {
-        if (basename_loaded(set, names[i]))
+        if (basename_seen(set, names[i]))
             continue;
         size_t len = dlen + (size_t)slash + strlen(names[i]) + 1;
         char *path = malloc(len);
@@ -289,10 +355,16 @@ static int load_dir(hda_plugins *set, const char *dir)
         }
         snprintf(path, len, "%s%s%s", dir, slash ? "/" : "", names[i]);
         struct stat st;
+        hda_plugin_decl decl;
         /* Directories named *.so are not plugins; anything else that fails to
-         * open is reported, since the user put it where plugins live. */
-        if (!(stat(path, &st) == 0 && S_ISDIR(st.st_mode)))
-            status = hda_plugins_load_file(set, path);
+         * load is kept, since the user put it where plugins live. */
+        if (!(stat(path, &st) == 0 && S_ISDIR(st.st_mode))) {
+            int rc = load_file(set, path, &decl);
+            if (rc == HDA_ENOMEM)
+                status = rc;
+            else if (rc)
+                status = add_broken(set, path, &decl);
+        }
         free(path);
     }
     for (size_t i = 0; i < n; i++)
@@ -303,9 +375,9 @@ static int load_dir(hda_plugins *set, const char *dir)
 
 /* Loads every *.so of each directory in the colon-separated list dirs.  A
  * directory that does not exist is skipped without a word: callers that were
- * given one explicitly check it themselves.  Returns HDA_OK, or the status of
- * the first failure, where loading stops; plugins loaded before it stay in
- * set, for the caller to unload. */
+ * given one explicitly check it themselves.  Returns HDA_OK, or HDA_ENOMEM,
+ * where loading stops; what loaded before stays in set, for the caller to
+ * unload. */
 int hda_plugins_load_dirs(hda_plugins *set, const char *dirs)
 {
     if (!dirs)
@@ -330,6 +402,34 @@ int hda_plugins_load_dirs(hda_plugins *set, const char *dirs)
     }
     free(list);
     return status;
+}
+
+const hda_plugin_broken *hda_plugins_broken_for(const hda_plugins *set, const char *name)
+{
+    if (!set || !name)
+        return NULL;
+    for (int i = 0; i < set->nbroken; i++)
+        if (strcmp(set->broken[i].method, name) == 0)
+            return &set->broken[i];
+    return NULL;
+}
+
+int hda_plugins_missing(const hda_plugins *set, const char *name, hda_node node)
+{
+    const hda_plugin_broken *b = hda_plugins_broken_for(set, name);
+    if (b) {
+        /* The location comes from hda_node_error(); the status is the
+         * plugin's, so that the command exits 4 rather than 2. */
+        hda_node_error(node, "method '%s' is unavailable: %s", name, b->reason);
+        char msg[2048];
+        snprintf(msg, sizeof msg, "%s", hda_errmsg());
+        return hda_error(HDA_EPLUGIN, "%s", msg);
+    }
+    char *names = set ? hda_plugins_names(set) : NULL;
+    int rc = hda_node_error(node, "unknown method '%s'; loaded methods: %s", name,
+                            names && *names ? names : "none");
+    free(names);
+    return rc;
 }
 
 /* Returns the method called name, owned by set, or NULL (no error recorded:
@@ -387,4 +487,7 @@ void hda_plugins_unload(hda_plugins *set)
     free(set->plugin);
     set->plugin = NULL;
     set->n = 0;
+    free(set->broken);
+    set->broken = NULL;
+    set->nbroken = 0;
 }

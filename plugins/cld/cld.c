@@ -555,4 +555,5 @@ static const hda_method cld_method = {
 
 /* The plugin's one exported symbol; the table is static and never freed. */
 const hda_method *hda_plugin_entry(void);
+HDA_PLUGIN_DECLARE("cld");
 const hda_method *hda_plugin_entry(void) { return &cld_method; }

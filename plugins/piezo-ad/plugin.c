@@ -243,4 +243,5 @@ static const hda_method method = {
 };
 
 __attribute__((visibility("default"))) const hda_method *hda_plugin_entry(void);
+HDA_PLUGIN_DECLARE("piezo-ad");
 const hda_method *hda_plugin_entry(void) { return &method; }

@@ -1,5 +1,7 @@
-/* A plugin claiming ABI 0, from before the ABI was versioned. */
-#include "hda/plugin.h"
+/* A plugin declaring ABI 0, from before the ABI was versioned. */
+#include "marker.h"
+
+TEST_MARKER_CONSTRUCTOR("abi-old")
 
 const hda_method *hda_plugin_entry(void);
 
@@ -11,4 +13,5 @@ static const hda_method method = {
     .summary = "Built for plugin ABI 0",
 };
 
+TEST_NOTE(0, "test-abi-old");
 const hda_method *hda_plugin_entry(void) { return &method; }

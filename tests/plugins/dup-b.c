@@ -11,4 +11,5 @@ static const hda_method method = {
     .summary = "Clashes with dup-a.so",
 };
 
+HDA_PLUGIN_DECLARE("test-dup");
 const hda_method *hda_plugin_entry(void) { return &method; }

@@ -43,4 +43,5 @@ static const hda_method method = {
     .fini = good_fini,
 };
 
+HDA_PLUGIN_DECLARE("test-good");
 const hda_method *hda_plugin_entry(void) { return &method; }

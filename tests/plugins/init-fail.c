@@ -25,4 +25,5 @@ static const hda_method method = {
     .fini = fail_fini,
 };
 
+HDA_PLUGIN_DECLARE("test-init-fail");
 const hda_method *hda_plugin_entry(void) { return &method; }

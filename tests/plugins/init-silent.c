@@ -14,4 +14,5 @@ static const hda_method method = {
     .init = silent_init,
 };
 
+HDA_PLUGIN_DECLARE("test-init-silent");
 const hda_method *hda_plugin_entry(void) { return &method; }

@@ -20,4 +20,5 @@ static const struct longer table = {
     .future_slot = NULL,
 };
 
+HDA_PLUGIN_DECLARE("test-long");
 const hda_method *hda_plugin_entry(void) { return &table.m; }

@@ -15,4 +15,5 @@ static const struct head_only table = {
     HDA_ABI_VERSION, sizeof table, "test-min", "1.0", "Only the mandatory slots",
 };
 
+HDA_PLUGIN_DECLARE("test-min");
 const hda_method *hda_plugin_entry(void) { return (const hda_method *)(const void *)&table; }

@@ -12,3 +12,5 @@ static const hda_method method = {
 };
 
 const hda_method *hda_plugin_entri(void) { return &method; }
+
+HDA_PLUGIN_DECLARE("test-no-entry");

@@ -11,4 +11,5 @@ static const hda_method method = {
     .summary = NULL,
 };
 
+HDA_PLUGIN_DECLARE("test-no-summary");
 const hda_method *hda_plugin_entry(void) { return &method; }

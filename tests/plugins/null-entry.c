@@ -3,4 +3,5 @@
 
 const hda_method *hda_plugin_entry(void);
 
+HDA_PLUGIN_DECLARE("test-null-entry");
 const hda_method *hda_plugin_entry(void) { return NULL; }

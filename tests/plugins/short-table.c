@@ -12,4 +12,5 @@ static const hda_method method = {
     .summary = "Never read: the size does not cover it",
 };
 
+HDA_PLUGIN_DECLARE("test-short");
 const hda_method *hda_plugin_entry(void) { return &method; }

@@ -19,4 +19,5 @@ static const hda_method method = {
     .init = undefined_init,
 };
 
+HDA_PLUGIN_DECLARE("test-undefined");
 const hda_method *hda_plugin_entry(void) { return &method; }

@@ -4,6 +4,7 @@
 #define HDA_PLUGIN_H
 
 #include <stddef.h>
+#include <stdint.h>
 #include <stdio.h>
 #include "hda/error.h"
 #include "hda/config.h"
@@ -162,6 +163,51 @@ typedef struct hda_method {
 typedef const hda_method *(*hda_plugin_entry_fn)(void);
 const hda_method *hda_plugin_entry(void);
 
+/* ---- Declaration read before any plugin code runs ---------------------- */
+
+/* dlopen() runs a shared object's constructors, and the ABI number in the
+ * table is only known after hda_plugin_entry() ran, so the host checks an ELF
+ * note that it reads from the file itself first: a plugin built for another
+ * ABI, or one without the note, is refused before any of its code runs.
+ * Every plugin puts one line beside its entry function:
+ *
+ *     HDA_PLUGIN_DECLARE("cld");
+ *
+ * naming the method its table defines (the host refuses a mismatch). */
+#define HDA_NOTE_OWNER "hda"
+#define HDA_NOTE_PLUGIN 1u /* note type: an hda_plugin_note's description */
+#define HDA_NOTE_METHOD_MAX 60
+
+/* The note as it lies in the file: the ELF note header (owner "hda" and its
+ * NUL in 4 bytes), then the description.  All sizes are multiples of 4, so
+ * the compiler adds no padding and the layout is the same on every ELF
+ * platform of this byte order. */
+typedef struct hda_plugin_note {
+    uint32_t namesz; /* sizeof owner */
+    uint32_t descsz; /* sizeof abi + sizeof method */
+    uint32_t type;   /* HDA_NOTE_PLUGIN */
+    char owner[4];   /* HDA_NOTE_OWNER */
+    uint32_t abi;    /* HDA_ABI_VERSION the plugin was built with */
+    char method[HDA_NOTE_METHOD_MAX]; /* the method's name, NUL-terminated */
+} hda_plugin_note;
+
+/* Clang's AddressSanitizer would pad the note with a red zone (and align it
+ * to 32 bytes), which breaks the note format; GCC's leaves sections alone
+ * and warns about the attribute. */
+#if defined(__clang__)
+#define HDA_NOTE_NO_ASAN_ __attribute__((no_sanitize("address")))
+#else
+#define HDA_NOTE_NO_ASAN_
+#endif
+
+/* A section whose name starts with ".note" becomes an SHT_NOTE section, which
+ * the linker puts in a PT_NOTE segment; `used` keeps the unreferenced object. */
+#define HDA_PLUGIN_DECLARE(method_name)                                                  \
+    __attribute__((section(".note.hda"), aligned(4), used)) HDA_NOTE_NO_ASAN_            \
+    static const hda_plugin_note hda_plugin_note_ = {                                    \
+        sizeof HDA_NOTE_OWNER, sizeof(uint32_t) + HDA_NOTE_METHOD_MAX, HDA_NOTE_PLUGIN,    \
+        HDA_NOTE_OWNER, HDA_ABI_VERSION, method_name}
+
 /* ---- Loader ----------------------------------------------------------- */
 
 typedef struct hda_plugin {
@@ -171,22 +217,45 @@ typedef struct hda_plugin {
     void *state;
 } hda_plugin;
 
+/* A plugin file that could not be loaded from a directory.  The set keeps it
+ * so that `hda plugins` can list it, and a config that names its method can
+ * be told why that method is missing, while every other command runs. */
+typedef struct hda_plugin_broken {
+    char file[512];
+    char method[HDA_NOTE_METHOD_MAX]; /* declared name, else the file's base name */
+    unsigned abi;                      /* declared ABI, 0 when unknown */
+    char reason[1024];                 /* the loader's sentence, naming the file */
+} hda_plugin_broken;
+
 typedef struct hda_plugins {
     int n;
     hda_plugin *plugin;
+    int nbroken;
+    hda_plugin_broken *broken;
 } hda_plugins;
 
 /* The host table libhda hands to plugins. */
 const hda_host *hda_host_services(void);
 
 /* Loads one plugin file into set; HDA_EPLUGIN with one sentence naming the
- * file on any failure (missing, not a shared object, no entry symbol, ABI,
- * short table, duplicate name, failed init). */
+ * file on any failure (missing, not a regular file, writable by others, not
+ * an ELF shared object for this machine, truncated, no or a wrong ABI note,
+ * no entry symbol, table ABI, short table, name unlike the note's, duplicate
+ * name, failed init).  Nothing of the file runs before its note is checked. */
 int hda_plugins_load_file(hda_plugins *set, const char *file);
 /* Loads every *.so of each directory in the colon-separated list dirs, in
- * order; a file name seen in an earlier directory shadows later ones. */
+ * order; a file name seen in an earlier directory shadows later ones, also
+ * when that earlier file is broken.  A file or directory that fails is kept
+ * in set->broken and loading goes on: returns HDA_OK, or HDA_ENOMEM. */
 int hda_plugins_load_dirs(hda_plugins *set, const char *dirs);
 const hda_method *hda_plugins_find(const hda_plugins *set, const char *name);
+/* The broken file that declares method name (or is called NAME.so when it
+ * declares nothing readable), NULL when none. */
+const hda_plugin_broken *hda_plugins_broken_for(const hda_plugins *set, const char *name);
+/* Words the failure for a config node naming a method that is not loaded:
+ * HDA_EPLUGIN with node's location and the broken file's reason when one
+ * would have provided it, else HDA_EINPUT listing the loaded methods. */
+int hda_plugins_missing(const hda_plugins *set, const char *name, hda_node node);
 /* Comma-separated method names, for messages; caller frees. */
 char *hda_plugins_names(const hda_plugins *set);
 void hda_plugins_unload(hda_plugins *set);

@@ -276,4 +276,5 @@ static const hda_method fld_method = {
 };
 
 /* The one exported symbol (plugin.h declares it). */
+HDA_PLUGIN_DECLARE("fld");
 const hda_method *hda_plugin_entry(void) { return &fld_method; }
