@@ -11,7 +11,8 @@ WARN    := -Wall -Wextra -Wshadow -Wstrict-prototypes -Wmissing-prototypes -Wno-
 CPPFLAGS += -Icore/include -DHDA_PREFIX='"$(PREFIX)"' -D_GNU_SOURCE
 # -fcx-limited-range: complex products and quotients as plain arithmetic; the
 # default inf/NaN-safe library calls cost a third of a complex band solve.
-ALLCFLAGS = -std=c11 -fPIC -fcx-limited-range $(WARN) $(CFLAGS) $(SANITIZE)
+COMPLEX_RANGE ?= -fcx-limited-range
+ALLCFLAGS = -std=c11 -fPIC $(COMPLEX_RANGE) $(WARN) $(CFLAGS) $(SANITIZE)
 LDLIBS_CORE = -lyaml -llapacke -llapack -lblas -larpack -ldl -lm
 LDFLAGS += $(SANITIZE)
 # cairo draws the plots of the hda command only; libhda does not link it.
@@ -37,7 +38,7 @@ TPLUG_SO := $(TPLUG_SRC:tests/plugins/%.c=$(BUILD)/tests/plugins/%.so) $(BUILD)/
 DATA_OUT := $(addprefix $(BUILD)/share/hda/,$(notdir $(DATA)))
 HEADERS  := $(wildcard core/include/hda/*.h)
 
-.PHONY: all deps run check check-asan check-valgrind bench install clean
+.PHONY: all deps run check check-asan check-valgrind bench install clean fuzz fuzz-build
 all: $(LIBHDA) $(HDA) $(PLUGIN_SO) $(DATA_OUT)
 
 deps:
@@ -67,7 +68,7 @@ PLUGIN_LIBS = -llapacke -llapack -lblas -lm
 .SECONDEXPANSION:
 $(BUILD)/lib/hda/plugins/%.so: $$(wildcard plugins/%/*.c) $(HEADERS)
 	@mkdir -p $(dir $@)
-	$(CC) $(CPPFLAGS) $(ALLCFLAGS) -shared $(LDFLAGS) $(filter %.c,$^) -o $@ $(PLUGIN_LIBS)
+	$(CC) $(CPPFLAGS) $(ALLCFLAGS) $(PLUGIN_CFLAGS) -shared $(LDFLAGS) $(filter %.c,$^) -o $@ $(PLUGIN_LIBS)
 
 $(BUILD)/share/hda/%.yaml: configs/%.yaml
 	@mkdir -p $(dir $@)
@@ -100,6 +101,32 @@ check-asan:
 
 check-valgrind: all $(UNIT_BIN) $(TPLUG_SO)
 	@HDA_VALGRIND=1 sh tests/run.sh $(BUILD)
+
+# ---- fuzz: libFuzzer harnesses (tests/fuzz) over a clang ASan+UBSan build ----
+# build-fuzz/ is a whole build tree (libhda, plugins, data) instrumented for
+# coverage, so the harnesses load the real plugins through the real loader.
+# clang 14 knows no -fcx-limited-range; the fuzzers only need the same code paths.
+# Comparison tracing stays in libhda's parsers but leaves the plugins' numerics,
+# where it cost half of a design input's time.
+FUZZ_TIME ?= 60
+FUZZ_SANITIZE := -fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer
+FUZZ_BIN := $(patsubst tests/fuzz/%.c,$(BUILD)/fuzz/%,$(wildcard tests/fuzz/fuzz_*.c))
+
+fuzz: fuzz-build
+	@sh tests/fuzz/run.sh build-fuzz $(FUZZ_TIME)
+
+fuzz-build:
+	@$(MAKE) --no-print-directory BUILD=build-fuzz CC=clang OPT=-O1 COMPLEX_RANGE= \
+	  SANITIZE="$(FUZZ_SANITIZE) -fsanitize=fuzzer-no-link" \
+	  PLUGIN_CFLAGS=-fno-sanitize-coverage=trace-cmp fuzz-harnesses
+
+.PHONY: fuzz-harnesses
+fuzz-harnesses: $(LIBHDA) $(PLUGIN_SO) $(DATA_OUT) $(FUZZ_BIN) $(TPLUG_SO)
+
+$(BUILD)/fuzz/%: tests/fuzz/%.c tests/fuzz/fuzz.h $(LIBHDA)
+	@mkdir -p $(dir $@)
+	$(CC) $(CPPFLAGS) $(ALLCFLAGS) -fsanitize=fuzzer $< -o $@ -L$(BUILD)/lib -lhda \
+	  -Wl,-rpath,'$$ORIGIN/../lib' -lm
 
 # The benchmark links libhda like any client; the plugins' parts (bench_*.c)
 # call their plugin's functions compiled in, as the unit tests do.
@@ -139,4 +166,4 @@ uninstall:
 	rmdir $(INST)/include/hda $(INST)/lib/hda/plugins $(INST)/lib/hda $(INST)/share/hda 2>/dev/null || true
 
 clean:
-	rm -rf build build-asan
+	rm -rf build build-asan build-fuzz
