@@ -205,10 +205,10 @@ static void list_units(hda_dim dim, char *buf, size_t len)
     }
 }
 
-/* Parses text into SI units of dimension dim.  Returns HDA_OK and sets *si,
- * or HDA_EINPUT with a reason in why (whylen bytes, may be NULL) and in
- * hda_errmsg(); *si is left unchanged on failure. */
-int hda_unit_parse(const char *text, hda_dim dim, double *si, char *why, size_t whylen)
+/* Parses text into SI units of dimension dim; *plain says whether it was a
+ * number without a unit.  See hda_unit_parse(). */
+static int parse_text(const char *text, hda_dim dim, double *si, int *plain, char *why,
+                      size_t whylen)
 {
     if ((unsigned)dim >= HDA_DIM_COUNT_)
         return fail(why, whylen, "invalid dimension %d", (int)dim);
@@ -253,6 +253,7 @@ int hda_unit_parse(const char *text, hda_dim dim, double *si, char *why, size_t 
                         "in degrees Celsius: write e.g. \"%s degC\"",
                         num, num);
         *si = value;
+        *plain = 1;
         return HDA_OK;
     }
 
@@ -292,5 +293,134 @@ int hda_unit_parse(const char *text, hda_dim dim, double *si, char *why, size_t 
     if (dim == HDA_DIM_TEMPERATURE && !(v > 0))
         return fail(why, whylen, "temperature '%s' is at or below absolute zero", text);
     *si = v;
+    *plain = 0;
     return HDA_OK;
+}
+
+/* Parses text into SI units of dimension dim.  Returns HDA_OK and sets *si,
+ * or HDA_EINPUT with a reason in why (whylen bytes, may be NULL) and in
+ * hda_errmsg(); *si is left unchanged on failure. */
+int hda_unit_parse(const char *text, hda_dim dim, double *si, char *why, size_t whylen)
+{
+    int plain;
+    return parse_text(text, dim, si, &plain, why, whylen);
+}
+
+/* ---- Plausible ranges ----------------------------------------------------- */
+
+/* The units messages use, smallest first within each dimension: the
+ * engineering prefixes, none of the look-alikes or imperial units. */
+static const char *const display_units[] = {
+    "nm", "um", "mm", "m", "Pa", "kPa", "MPa", "GPa", "kg/m^3", "Hz", "kHz", "MHz",
+    "pF", "nF", "uF", "F", "mg", "g", "kg", "mV", "V", "kV", "ns", "us", "ms", "s",
+    "pC/N", "C/N", "m^2/N", "mV*m/N", "V*m/N", "g/m^2", "kg/m^2", "mA", "A",
+};
+#define NDISPLAY (sizeof display_units / sizeof display_units[0])
+
+/* The unit table's entry for symbol; NULL when unknown (never for the
+ * display list). */
+static const unit *unit_named(const char *symbol)
+{
+    for (size_t i = 0; i < NUNITS; i++)
+        if (!strcmp(units[i].symbol, symbol))
+            return &units[i];
+    return NULL;
+}
+
+/* Writes si, of dimension dim, as "<number> <unit>" with the largest
+ * display unit not above it (the smallest for tiny values), or in SI when
+ * that would need more than four digits before the point; temperatures in
+ * degrees Celsius.  Returns buf. */
+const char *hda_unit_format(double si, hda_dim dim, char *buf, size_t len)
+{
+    if (dim == HDA_DIM_TEMPERATURE) {
+        snprintf(buf, len, "%.5g degC", si - 273.15);
+        return buf;
+    }
+    const unit *best = NULL;
+    for (size_t i = 0; i < NDISPLAY; i++) {
+        const unit *u = unit_named(display_units[i]);
+        if (!u || u->dim != dim)
+            continue;
+        if (!best || fabs(si) >= u->scale * (1 - 1e-12))
+            best = u;
+    }
+    if (!best || dim == HDA_DIM_NONE || si == 0) {
+        snprintf(buf, len, "%.4g%s%s", si, dim ? " " : "", hda_dim_unit(dim));
+        return buf;
+    }
+    const double mantissa = si / best->scale;
+    if (fabs(mantissa) >= 1e4 || fabs(mantissa) < 1e-3)
+        snprintf(buf, len, "%.4g %s", si, hda_dim_unit(dim));
+    else
+        snprintf(buf, len, "%.4g %s", mantissa, best->symbol);
+    return buf;
+}
+
+/* Whether v lies in r (by magnitude when magnitude is set). */
+static int in_range(double v, hda_range r, int magnitude)
+{
+    const double a = magnitude ? fabs(v) : v;
+    return a >= r.lo && a <= r.hi;
+}
+
+/* For a plain number that a unit of r.dim would bring into r: the symbol
+ * whose value lies nearest the middle of r on a log scale, else NULL. */
+static const char *unit_hint(double value, hda_range r, int magnitude)
+{
+    const char *best = NULL;
+    double best_distance = 0;
+    /* The middle of the range; a range from 0 has its middle 3 decades
+     * below its top. */
+    const double mid = r.lo > 0 ? 0.5 * (log10(r.lo) + log10(r.hi)) : log10(r.hi) - 3;
+    for (size_t i = 0; value != 0 && i < NDISPLAY; i++) {
+        const unit *u = unit_named(display_units[i]);
+        if (!u || u->dim != r.dim || u->scale == 1 || !in_range(value * u->scale, r, magnitude))
+            continue;
+        const double distance = fabs(log10(fabs(value * u->scale)) - mid);
+        if (!best || distance < best_distance) {
+            best = u->symbol;
+            best_distance = distance;
+        }
+    }
+    return best;
+}
+
+/* Parses text as a number of r.dim that must lie in r (by magnitude with
+ * HDA_MAGNITUDE).  Returns HDA_OK and *si, or HDA_EINPUT with the reason
+ * ("expected a beam length from 1 mm to 100 m, got '600', which is 600 m
+ * (a plain number is SI); did you mean '600 mm'?") in why and in
+ * hda_errmsg(); *si is left unchanged on failure. */
+int hda_unit_parse_in(const char *text, hda_range r, unsigned flags, double *si, char *why,
+                      size_t whylen)
+{
+    double v;
+    int plain;
+    int rc = parse_text(text, r.dim, &v, &plain, why, whylen);
+    if (rc)
+        return rc;
+    const int magnitude = (flags & HDA_MAGNITUDE) != 0;
+    if (in_range(v, r, magnitude)) {
+        *si = v;
+        return HDA_OK;
+    }
+    char lo[48], hi[48], got[96] = "", hint[96] = "";
+    hda_unit_format(r.lo, r.dim, lo, sizeof lo);
+    hda_unit_format(r.hi, r.dim, hi, sizeof hi);
+    const char *what = r.what ? r.what : hda_dim_name(r.dim);
+    if (plain && r.dim != HDA_DIM_NONE) {
+        char sival[48];
+        snprintf(got, sizeof got, ", which is %s (a plain number is SI)",
+                 hda_unit_format(v, r.dim, sival, sizeof sival));
+        const char *sym = r.dim == HDA_DIM_TEMPERATURE ? NULL : unit_hint(v, r, magnitude);
+        if (sym) {
+            const char *p = text;
+            while (*p == ' ' || *p == '\t')
+                p++;
+            snprintf(hint, sizeof hint, "; did you mean '%.*s %s'?", (int)number_span(p), p,
+                     sym);
+        }
+    }
+    return fail(why, whylen, "expected %s %s %sfrom %s to %s, got '%s'%s%s", article(what),
+                what, magnitude ? "of magnitude " : "", lo, hi, text, got, hint);
 }

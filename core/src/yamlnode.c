@@ -2,12 +2,15 @@
  * that name file:line:column, key paths, and typed getters whose messages
  * point at the offending key. */
 #include <errno.h>
+#include <fcntl.h>
 #include <limits.h>
 #include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 #include <strings.h>
+#include <sys/stat.h>
+#include <unistd.h>
 #include <yaml.h>
 #include "hda/config.h"
 #include "hda/error.h"
@@ -127,20 +130,104 @@ static int syntax_error(const yaml_parser_t *p, const char *name, const char *te
         line = (int)p->problem_mark.line + 1;
         col = (int)p->problem_mark.column + 1;
     }
-    return hda_error(HDA_EINPUT, "%s:%d:%d: YAML syntax error: %s%s%s", name, line, col,
+    /* UTF-16 without a byte-order mark reads as UTF-8 with NUL bytes. */
+    const int nul = p->error == YAML_READER_ERROR && p->problem_value == 0 &&
+                    p->problem_offset < len && text[p->problem_offset] == '\0';
+    return hda_error(HDA_EINPUT, "%s:%d:%d: YAML syntax error: %s%s%s%s", name, line, col,
                      p->problem ? p->problem : "unreadable input", p->context ? " " : "",
-                     p->context ? p->context : "");
+                     p->context ? p->context : "",
+                     nul ? " (a NUL byte: hda reads UTF-8 only, and this may be UTF-16)" : "");
 }
 
+/* Fails unless y carries no tag but the one libyaml gives an untagged node
+ * of its kind, or one of the YAML core schema's scalar tags (!!int and the
+ * like, which say nothing hda does not infer).  Any other tag (!evil,
+ * !!binary) would be silently ignored, so it is refused. */
+static int check_tag(hda_node n, const yaml_node_t *y)
+{
+    static const char *const scalar_tags[] = {YAML_STR_TAG, YAML_INT_TAG, YAML_FLOAT_TAG,
+                                              YAML_BOOL_TAG, YAML_NULL_TAG, NULL};
+    const char *tag = (const char *)y->tag;
+    if (!tag)
+        return HDA_OK;
+    if (y->type == YAML_SCALAR_NODE) {
+        for (int i = 0; scalar_tags[i]; i++)
+            if (!strcmp(tag, scalar_tags[i]))
+                return HDA_OK;
+    } else if (!strcmp(tag, y->type == YAML_SEQUENCE_NODE ? YAML_SEQ_TAG : YAML_MAP_TAG)) {
+        return HDA_OK;
+    }
+    static const char core[] = "tag:yaml.org,2002:";
+    const int is_core = !strncmp(tag, core, sizeof core - 1);
+    return hda_node_error(n, "YAML tag '%s%.60s' is not allowed: a config is plain YAML "
+                          "without tags", is_core ? "!!" : "",
+                          is_core ? tag + sizeof core - 1 : tag);
+}
+
+/* A mapping key's text and the index of its pair, for finding duplicates. */
+typedef struct key_ref {
+    const char *text;
+    int index;
+} key_ref;
+
+static int key_ref_order(const void *a, const void *b)
+{
+    const key_ref *x = a, *y = b;
+    int c = strcmp(x->text, y->text);
+    return c ? c : (x->index > y->index) - (x->index < y->index);
+}
+
+/* For each pair of mapping y, the index of the first earlier pair with the
+ * same scalar key, or -1, into the new array *first (the caller frees it).
+ * Sorting the keys keeps this O(k log k): comparing every pair with every
+ * earlier one took a minute for a 1 MiB mapping.  Returns HDA_OK or
+ * HDA_ENOMEM. */
+static int earlier_duplicates(const hda_doc *doc, const yaml_node_t *y, int **first)
+{
+    const int k = (int)(y->data.mapping.pairs.top - y->data.mapping.pairs.start);
+    int *f = malloc(((size_t)k + 1) * sizeof *f);
+    key_ref *ref = malloc(((size_t)k + 1) * sizeof *ref);
+    if (!f || !ref) {
+        free(f);
+        free(ref);
+        return hda_error(HDA_ENOMEM, "out of memory checking the keys of a mapping");
+    }
+    int n = 0;
+    for (int i = 0; i < k; i++) {
+        f[i] = -1;
+        const yaml_node_t *key = ynode((hda_node){doc, y->data.mapping.pairs.start[i].key, ""});
+        if (key && key->type == YAML_SCALAR_NODE)
+            ref[n++] = (key_ref){scalar_text(key), i};
+    }
+    qsort(ref, (size_t)n, sizeof *ref, key_ref_order);
+    for (int i = 1, head = 0; i < n; i++) {
+        if (strcmp(ref[i].text, ref[head].text))
+            head = i;
+        else
+            f[ref[i].index] = ref[head].index;
+    }
+    free(ref);
+    *first = f;
+    return HDA_OK;
+}
+
+/* Checks a mapping's pairs in order: plain-text keys without NUL or tags,
+ * no key twice, then each value (see check_tree()). */
+static int check_pairs(hda_node n, const yaml_node_t *y, unsigned char *seen, int depth);
+
 /* Checks what libyaml accepts but a config must not contain: duplicate keys,
- * keys that are not scalars, NUL characters in text, and absurd nesting.
- * seen marks mapping/sequence nodes by walk state (aliases may share a
- * node or, refused here, nest one inside itself).  Returns HDA_OK or HDA_EINPUT via hda_node_error(). */
+ * keys that are not scalars, NUL characters in text, tags, and absurd
+ * nesting.  seen marks mapping/sequence nodes by walk state (aliases may
+ * share a node or, refused here, nest one inside itself).  Returns HDA_OK or
+ * HDA_EINPUT via hda_node_error(). */
 static int check_tree(hda_node n, unsigned char *seen, int depth)
 {
     const yaml_node_t *y = ynode(n);
     if (!y)
         return HDA_OK;
+    int rc = check_tag(n, y);
+    if (rc)
+        return rc;
     if (y->type == YAML_SCALAR_NODE) {
         if (strlen(scalar_text(y)) != y->data.scalar.length)
             return hda_node_error(n, "text contains a NUL character");
@@ -160,37 +247,45 @@ static int check_tree(hda_node n, unsigned char *seen, int depth)
         int i = 0;
         for (const yaml_node_item_t *it = y->data.sequence.items.start;
              it < y->data.sequence.items.top; it++, i++) {
-            int rc = check_tree(child_index(n, *it, i), seen, depth + 1);
-            if (rc)
+            if ((rc = check_tree(child_index(n, *it, i), seen, depth + 1)))
                 return rc;
         }
-        seen[n.id] = 2;
-        return HDA_OK;
-    }
-    for (const yaml_node_pair_t *pr = y->data.mapping.pairs.start;
-         pr < y->data.mapping.pairs.top; pr++) {
-        const yaml_node_t *k = ynode((hda_node){n.doc, pr->key, ""});
-        if (!k || k->type != YAML_SCALAR_NODE) {
-            hda_node kn = make_node(n.doc, pr->key, n.path);
-            return hda_node_error(kn, "a mapping key must be plain text, not %s",
-                                  k && k->type == YAML_MAPPING_NODE ? "a mapping"
-                                                                    : "a sequence");
-        }
-        hda_node kn = child_key(n, pr->key, scalar_text(k));
-        if (strlen(scalar_text(k)) != k->data.scalar.length)
-            return hda_node_error(kn, "key contains a NUL character");
-        for (const yaml_node_pair_t *q = y->data.mapping.pairs.start; q < pr; q++) {
-            const yaml_node_t *k2 = ynode((hda_node){n.doc, q->key, ""});
-            if (strcmp(scalar_text(k2), scalar_text(k)) == 0)
-                return hda_node_error(kn, "duplicate key '%s' (first given at line %d)",
-                                      scalar_text(k), (int)k2->start_mark.line + 1);
-        }
-        int rc = check_tree(child_key(n, pr->value, scalar_text(k)), seen, depth + 1);
-        if (rc)
-            return rc;
+    } else if ((rc = check_pairs(n, y, seen, depth))) {
+        return rc;
     }
     seen[n.id] = 2;
     return HDA_OK;
+}
+
+static int check_pairs(hda_node n, const yaml_node_t *y, unsigned char *seen, int depth)
+{
+    int *first = NULL;
+    int rc = earlier_duplicates(n.doc, y, &first);
+    if (rc)
+        return rc;
+    const yaml_node_pair_t *pairs = y->data.mapping.pairs.start;
+    const int count = (int)(y->data.mapping.pairs.top - pairs);
+    for (int i = 0; i < count && !rc; i++) {
+        const yaml_node_t *k = ynode((hda_node){n.doc, pairs[i].key, ""});
+        if (!k || k->type != YAML_SCALAR_NODE) {
+            hda_node kn = make_node(n.doc, pairs[i].key, n.path);
+            rc = hda_node_error(kn, "a mapping key must be plain text, not %s",
+                                k && k->type == YAML_MAPPING_NODE ? "a mapping" : "a sequence");
+            break;
+        }
+        hda_node kn = child_key(n, pairs[i].key, scalar_text(k));
+        if (strlen(scalar_text(k)) != k->data.scalar.length)
+            rc = hda_node_error(kn, "key contains a NUL character");
+        else if (!(rc = check_tag(kn, k)) && first[i] >= 0)
+            rc = hda_node_error(kn, "duplicate key '%s' (first given at line %d)",
+                                scalar_text(k),
+                                (int)ynode((hda_node){n.doc, pairs[first[i]].key, ""})
+                                        ->start_mark.line + 1);
+        if (!rc)
+            rc = check_tree(child_key(n, pairs[i].value, scalar_text(k)), seen, depth + 1);
+    }
+    free(first);
+    return rc;
 }
 
 /* Parses len bytes of text into a new document named name.  Returns HDA_OK
@@ -198,6 +293,13 @@ static int check_tree(hda_node n, unsigned char *seen, int depth)
  * *out untouched. */
 static int load_text(const char *text, size_t len, const char *name, hda_doc **out)
 {
+    /* libyaml reads UTF-16 after a byte-order mark, as YAML 1.1 allows; a
+     * config is UTF-8 (its byte ranges are rewritten by hda sweep). */
+    const unsigned char *t = (const unsigned char *)text;
+    if (len >= 2 && ((t[0] == 0xFF && t[1] == 0xFE) || (t[0] == 0xFE && t[1] == 0xFF)))
+        return hda_error(HDA_EINPUT, "%s:1:1: the file starts with a UTF-16 byte-order mark; "
+                         "hda reads UTF-8 only: convert it, e.g. with 'iconv -f UTF-16 -t "
+                         "UTF-8'", name);
     yaml_parser_t parser;
     hda_doc *doc = calloc(1, sizeof *doc);
     if (!doc || !(doc->file = strdup(name))) {
@@ -264,39 +366,107 @@ static int load_text(const char *text, size_t len, const char *name, hda_doc **o
     return HDA_OK;
 }
 
-/* Loads and checks file.  Returns HDA_OK and *out, which the caller frees with
- * hda_doc_free(); HDA_EINPUT when the file cannot be read or is not valid
- * YAML (message "file:line:col: YAML syntax error: ..."). */
+/* What a file that is not a regular one is, for "cannot read" messages. */
+static const char *file_kind(mode_t mode)
+{
+    if (S_ISDIR(mode))
+        return "is a directory, expected a config file";
+    if (S_ISFIFO(mode))
+        return "is a named pipe (FIFO), expected a regular file (read a pipe as '-', "
+               "standard input)";
+    if (S_ISCHR(mode))
+        return "is a character device, expected a regular file";
+    if (S_ISBLK(mode))
+        return "is a block device, expected a regular file";
+    if (S_ISSOCK(mode))
+        return "is a socket, expected a regular file";
+    return "is not a regular file";
+}
+
+/* Reads fd to its end into a new NUL-terminated buffer *text (the caller
+ * frees it) of *len bytes, refusing more than HDA_MAX_INPUT_BYTES: standard
+ * input may be endless (/dev/zero), so the bound is kept while reading.
+ * name is for messages.  Returns HDA_OK, HDA_EINPUT or HDA_ENOMEM. */
+static int read_bounded(int fd, const char *name, char **text, size_t *len)
+{
+    size_t cap = 4096, n = 0;
+    char *buf = malloc(cap + 1);
+    if (!buf)
+        return hda_error(HDA_ENOMEM, "out of memory reading '%s'", name);
+    for (;;) {
+        if (n == cap) {
+            size_t grown = cap * 2 > HDA_MAX_INPUT_BYTES + 1 ? HDA_MAX_INPUT_BYTES + 1 : cap * 2;
+            char *bigger = realloc(buf, grown + 1);
+            if (!bigger) {
+                free(buf);
+                return hda_error(HDA_ENOMEM, "out of memory reading '%s'", name);
+            }
+            buf = bigger;
+            cap = grown;
+        }
+        ssize_t got = read(fd, buf + n, cap - n);
+        if (got < 0 && errno == EINTR)
+            continue;
+        if (got < 0) {
+            int e = errno;
+            free(buf);
+            return hda_error(HDA_EINPUT, "cannot read '%s': %s", name,
+                             e == EISDIR ? "is a directory, expected a config file"
+                                         : strerror(e));
+        }
+        if (got == 0)
+            break;
+        n += (size_t)got;
+        if (n > HDA_MAX_INPUT_BYTES) {
+            free(buf);
+            return hda_error(HDA_EINPUT, "cannot read '%s': it holds more than %d KiB, the "
+                             "most hda reads of one file (docs/user-guide.md, \"Limits and "
+                             "bad input\")", name, HDA_MAX_INPUT_BYTES / 1024);
+        }
+    }
+    buf[n] = '\0';
+    *text = buf;
+    *len = n;
+    return HDA_OK;
+}
+
+/* Loads and checks file, or standard input when file is "-" (named
+ * "<stdin>" in messages).  Only regular files are opened: a FIFO would
+ * block and a device never end.  Returns HDA_OK and *out, which the caller
+ * frees with hda_doc_free(); HDA_EINPUT when the file cannot be read, is
+ * larger than HDA_MAX_INPUT_BYTES or is not valid YAML (message
+ * "file:line:col: YAML syntax error: ..."). */
 int hda_doc_load(const char *file, hda_doc **out)
 {
-    FILE *f = fopen(file, "rb");
-    if (!f)
+    const int is_stdin = !strcmp(file, "-");
+    const char *name = is_stdin ? "<stdin>" : file;
+    /* O_NONBLOCK: opening a FIFO without a writer returns at once, so that
+     * fstat() below can refuse it. */
+    int fd = is_stdin ? STDIN_FILENO : open(file, O_RDONLY | O_NONBLOCK | O_CLOEXEC);
+    if (fd < 0)
         return hda_error(HDA_EINPUT, "cannot open '%s': %s", file, strerror(errno));
-    size_t cap = 4096, len = 0;
-    char *text = malloc(cap);
-    while (text) {
-        size_t got = fread(text + len, 1, cap - len, f);
-        len += got;
-        if (len < cap)
-            break;
-        char *bigger = realloc(text, cap * 2);
-        if (!bigger) {
-            free(text);
-            text = NULL;
-            break;
-        }
-        text = bigger;
-        cap *= 2;
-    }
-    int bad = ferror(f);
-    fclose(f);
-    if (!text)
-        return hda_error(HDA_ENOMEM, "out of memory reading '%s'", file);
-    if (bad) {
-        free(text);
-        return hda_error(HDA_EINPUT, "cannot read '%s'", file);
-    }
-    int rc = load_text(text, len, file, out);
+    struct stat st;
+    int rc = HDA_OK;
+    if (fstat(fd, &st) != 0)
+        rc = hda_error(HDA_EINPUT, "cannot read '%s': %s", name, strerror(errno));
+    else if (is_stdin && S_ISDIR(st.st_mode))
+        rc = hda_error(HDA_EINPUT, "cannot read '%s': %s", name, file_kind(st.st_mode));
+    else if (!is_stdin && !S_ISREG(st.st_mode))
+        rc = hda_error(HDA_EINPUT, "cannot read '%s': %s", name, file_kind(st.st_mode));
+    else if (S_ISREG(st.st_mode) && st.st_size > HDA_MAX_INPUT_BYTES)
+        rc = hda_error(HDA_EINPUT, "cannot read '%s': it holds %.1f MiB, more than the %d "
+                       "KiB hda reads of one file (docs/user-guide.md, \"Limits and bad "
+                       "input\")", name, (double)st.st_size / (1024.0 * 1024.0),
+                       HDA_MAX_INPUT_BYTES / 1024);
+    char *text = NULL;
+    size_t len = 0;
+    if (!rc)
+        rc = read_bounded(fd, name, &text, &len);
+    if (!is_stdin)
+        close(fd);
+    if (rc)
+        return rc;
+    rc = load_text(text, len, name, out);
     free(text);
     return rc;
 }
@@ -653,10 +823,11 @@ static int check_flags(hda_node n, unsigned flags, double v, const char *text)
     return HDA_OK;
 }
 
-/* Reads scalar n as a number of dimension dim into *out (SI).  An absent n
- * is an error only with HDA_REQUIRED, else *out is left unchanged.  Returns
- * HDA_OK or HDA_EINPUT with the node's location. */
-int hda_node_number(hda_node n, hda_dim dim, unsigned flags, double *out)
+/* Reads scalar n as a number of dimension dim into *out (SI), in range r
+ * unless r is NULL.  An absent n is an error only with HDA_REQUIRED, else
+ * *out is left unchanged.  Returns HDA_OK or HDA_EINPUT with the node's
+ * location. */
+static int node_number(hda_node n, hda_dim dim, unsigned flags, const hda_range *r, double *out)
 {
     if (!hda_node_present(n) && !(flags & HDA_REQUIRED))
         return HDA_OK;
@@ -674,11 +845,27 @@ int hda_node_number(hda_node n, hda_dim dim, unsigned flags, double *out)
     char why[400];
     if (hda_unit_parse(text, dim, &v, why, sizeof why))
         return hda_node_error(n, "%s", why);
-    rc = check_flags(n, flags, v, text);
-    if (rc)
+    if ((rc = check_flags(n, flags, v, text)))
         return rc;
+    if (r && hda_unit_parse_in(text, *r, flags, &v, why, sizeof why))
+        return hda_node_error(n, "%s", why);
     *out = v;
     return HDA_OK;
+}
+
+/* Reads scalar n as a number of dimension dim into *out (SI).  An absent n
+ * is an error only with HDA_REQUIRED, else *out is left unchanged.  Returns
+ * HDA_OK or HDA_EINPUT with the node's location. */
+int hda_node_number(hda_node n, hda_dim dim, unsigned flags, double *out)
+{
+    return node_number(n, dim, flags, NULL, out);
+}
+
+/* hda_node_number() of dimension r.dim that also refuses a value outside r
+ * (by magnitude with HDA_MAGNITUDE). */
+int hda_node_number_in(hda_node n, hda_range r, unsigned flags, double *out)
+{
+    return node_number(n, r.dim, flags, &r, out);
 }
 
 /* Fails when map is present but not a mapping; absent maps pass (their
@@ -713,7 +900,17 @@ int hda_cfg_number(hda_node map, const char *key, hda_dim dim, unsigned flags, d
     int found, rc = lookup(map, key, flags, &v, &found);
     if (rc || !found)
         return rc;
-    return hda_node_number(v, dim, flags | HDA_REQUIRED, out);
+    return node_number(v, dim, flags | HDA_REQUIRED, NULL, out);
+}
+
+/* hda_cfg_number() of dimension r.dim, refusing a value outside r. */
+int hda_cfg_number_in(hda_node map, const char *key, hda_range r, unsigned flags, double *out)
+{
+    hda_node v;
+    int found, rc = lookup(map, key, flags, &v, &found);
+    if (rc || !found)
+        return rc;
+    return node_number(v, r.dim, flags | HDA_REQUIRED, &r, out);
 }
 
 /* Reads map[key] as a whole number (HDA_POSITIVE / HDA_NONNEG apply); when
@@ -780,12 +977,13 @@ int hda_cfg_bool(hda_node map, const char *key, unsigned flags, int *out)
     return hda_node_error(v, "expected true or false, got '%s'", text);
 }
 
-/* Reads map[key], a scalar or a sequence of numbers of dimension dim, into
- * out (at most max values) and their count into *n.  When absent and not
- * HDA_REQUIRED, *n is 0 and out is unchanged.  Flags apply to each value;
- * with HDA_REQUIRED an empty sequence is an error too. */
-int hda_cfg_numbers(hda_node map, const char *key, hda_dim dim, unsigned flags, double *out,
-                    int max, int *n)
+/* Reads map[key], a scalar or a sequence of numbers of dimension dim (in
+ * range r unless r is NULL), into out (at most max values) and their count
+ * into *n.  When absent and not HDA_REQUIRED, *n is 0 and out is unchanged.
+ * Flags apply to each value; with HDA_REQUIRED an empty sequence is an
+ * error too. */
+static int cfg_numbers(hda_node map, const char *key, hda_dim dim, unsigned flags,
+                       const hda_range *r, double *out, int max, int *n)
 {
     hda_node v;
     int found, rc = lookup(map, key, flags, &v, &found);
@@ -801,7 +999,7 @@ int hda_cfg_numbers(hda_node map, const char *key, hda_dim dim, unsigned flags, 
         if (len == 0 && (flags & HDA_REQUIRED))
             return hda_node_error(v, "needs at least one value");
         for (int i = 0; i < len; i++) {
-            rc = hda_node_number(hda_node_at(v, i), dim, each, &out[i]);
+            rc = node_number(hda_node_at(v, i), dim, each, r, &out[i]);
             if (rc)
                 return rc;
         }
@@ -817,9 +1015,26 @@ int hda_cfg_numbers(hda_node map, const char *key, hda_dim dim, unsigned flags, 
     }
     if (max < 1)
         return hda_node_error(v, "takes no values");
-    rc = hda_node_number(v, dim, each, &out[0]);
+    rc = node_number(v, dim, each, r, &out[0]);
     if (rc)
         return rc;
     *n = 1;
     return HDA_OK;
+}
+
+/* Reads map[key], a scalar or a sequence of numbers of dimension dim, into
+ * out (at most max values) and their count into *n.  When absent and not
+ * HDA_REQUIRED, *n is 0 and out is unchanged.  Flags apply to each value;
+ * with HDA_REQUIRED an empty sequence is an error too. */
+int hda_cfg_numbers(hda_node map, const char *key, hda_dim dim, unsigned flags, double *out,
+                    int max, int *n)
+{
+    return cfg_numbers(map, key, dim, flags, NULL, out, max, n);
+}
+
+/* hda_cfg_numbers() of dimension r.dim, refusing any value outside r. */
+int hda_cfg_numbers_in(hda_node map, const char *key, hda_range r, unsigned flags, double *out,
+                       int max, int *n)
+{
+    return cfg_numbers(map, key, r.dim, flags, &r, out, max, n);
 }

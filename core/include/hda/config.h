@@ -111,7 +111,10 @@ enum {
     HDA_REQUIRED = 1u << 0, /* missing key is an error */
     HDA_POSITIVE = 1u << 1, /* value > 0 */
     HDA_NONNEG = 1u << 2,   /* value >= 0 */
-    HDA_FRACTION = 1u << 3  /* value in [0, 1] */
+    HDA_FRACTION = 1u << 3, /* value in [0, 1] */
+    /* For the range-checked getters below: the range bounds the magnitude
+     * and the value may have either sign (d31, g31). */
+    HDA_MAGNITUDE = 1u << 4
 };
 
 /* Reads a number of dimension dim from scalar node n into *out (SI). */
@@ -124,6 +127,75 @@ int hda_cfg_bool(hda_node map, const char *key, unsigned flags, int *out);
 /* A scalar or a sequence of numbers: up to max values into out, count in *n. */
 int hda_cfg_numbers(hda_node map, const char *key, hda_dim dim, unsigned flags, double *out,
                     int max, int *n);
+
+/* ---- Plausible ranges and limits -------------------------------------- */
+
+/* The plausible range of a physical input: a value of dimension dim outside
+ * [lo, hi] (SI, inclusive) is refused with a message naming the range in
+ * readable units and, for a plain number that a unit would bring into range,
+ * a hint ("did you mean '600 mm'?").  what names the quantity without an
+ * article ("beam length").  docs/user-guide.md, "Limits and bad input",
+ * lists every range. */
+typedef struct hda_range {
+    hda_dim dim;
+    double lo, hi;
+    const char *what;
+} hda_range;
+
+/* The ranges every reader of a config shares: the core, its libraries and
+ * the plugins, so that a thickness means the same everywhere. */
+#define HDA_RANGE_BEAM_LENGTH ((hda_range){HDA_DIM_LENGTH, 1e-3, 100.0, "beam length"})
+#define HDA_RANGE_LENGTH ((hda_range){HDA_DIM_LENGTH, 1e-3, 100.0, "length"})
+#define HDA_RANGE_WIDTH ((hda_range){HDA_DIM_LENGTH, 1e-5, 10.0, "width"})
+#define HDA_RANGE_THICKNESS ((hda_range){HDA_DIM_LENGTH, 1e-6, 1.0, "thickness"})
+#define HDA_RANGE_GLUE ((hda_range){HDA_DIM_LENGTH, 0.0, 1e-3, "glue thickness"})
+#define HDA_RANGE_AMPLITUDE ((hda_range){HDA_DIM_LENGTH, 1e-9, 1.0, "amplitude"})
+#define HDA_RANGE_YOUNGS_MODULUS ((hda_range){HDA_DIM_PRESSURE, 1e6, 1e13, "Young's modulus"})
+#define HDA_RANGE_MODULUS ((hda_range){HDA_DIM_PRESSURE, 100.0, 1e13, "modulus"})
+#define HDA_RANGE_DENSITY ((hda_range){HDA_DIM_DENSITY, 1.0, 3e4, "density"})
+#define HDA_RANGE_LOSS_FACTOR ((hda_range){HDA_DIM_NONE, 0.0, 10.0, "loss factor"})
+#define HDA_RANGE_TEMPERATURE ((hda_range){HDA_DIM_TEMPERATURE, 73.15, 773.15, "temperature"})
+#define HDA_RANGE_FREQUENCY ((hda_range){HDA_DIM_FREQUENCY, 1e-3, 1e7, "frequency"})
+#define HDA_RANGE_REDUCED_FREQUENCY                                                          \
+    ((hda_range){HDA_DIM_FREQUENCY, 1e-15, 1e15, "reduced frequency"})
+#define HDA_RANGE_SHIFT_FACTOR ((hda_range){HDA_DIM_NONE, 1e-20, 1e20, "shift factor a_T"})
+#define HDA_RANGE_RELAXATION_TIME ((hda_range){HDA_DIM_TIME, 1e-15, 1e6, "relaxation time"})
+#define HDA_RANGE_DELAY ((hda_range){HDA_DIM_TIME, 0.0, 1.0, "delay"})
+#define HDA_RANGE_MASS ((hda_range){HDA_DIM_MASS, 1e-6, 1e3, "mass"})
+#define HDA_RANGE_VOLTAGE ((hda_range){HDA_DIM_VOLTAGE, 1.0, 1e4, "voltage"})
+#define HDA_RANGE_CAPACITANCE ((hda_range){HDA_DIM_CAPACITANCE, 1e-12, 1e-3, "capacitance"})
+#define HDA_RANGE_D31 ((hda_range){HDA_DIM_CHARGE_PER_FORCE, 1e-13, 1e-8, "d31"})
+#define HDA_RANGE_S11 ((hda_range){HDA_DIM_COMPLIANCE, 1e-13, 1e-8, "compliance s11"})
+#define HDA_RANGE_G31 ((hda_range){HDA_DIM_FIELD_PER_STRESS, 1e-4, 1.0, "g31"})
+#define HDA_RANGE_GAIN ((hda_range){HDA_DIM_NONE, 0.0, 1e4, "gain"})
+
+/* The most hda reads of one file (config, library, rulebook): the slowest
+ * YAML of this size (a flow list of 130,000 numbers) parses in a quarter of
+ * a second; a real config holds a few kilobytes. */
+#define HDA_MAX_INPUT_BYTES (256 * 1024)
+/* Counts a config may ask for, set where `hda analyze` and `hda design`
+ * still finish in seconds (docs/user-guide.md, "Limits and bad input"). */
+#define HDA_MAX_MODES 20
+#define HDA_MAX_ELEMENTS 1000
+#define HDA_MAX_PATCHES 64
+/* Entries of a config's own `materials:` or `transducers:`. */
+#define HDA_MAX_LIBRARY_ENTRIES 256
+
+/* Parses text as a number of r.dim (see hda_unit_parse) that must lie in
+ * r (by magnitude with HDA_MAGNITUDE in flags).  On failure returns
+ * HDA_EINPUT with the reason in why and in hda_errmsg(); *si unchanged. */
+int hda_unit_parse_in(const char *text, hda_range r, unsigned flags, double *si, char *why,
+                      size_t whylen);
+/* Formats an SI value of dimension dim with a readable unit ("1 mm",
+ * "70 GPa", "-200 degC") into buf; returns buf. */
+const char *hda_unit_format(double si, hda_dim dim, char *buf, size_t len);
+
+/* hda_node_number, hda_cfg_number and hda_cfg_numbers that also refuse a
+ * value outside r (located, with the range in the message). */
+int hda_node_number_in(hda_node n, hda_range r, unsigned flags, double *out);
+int hda_cfg_number_in(hda_node map, const char *key, hda_range r, unsigned flags, double *out);
+int hda_cfg_numbers_in(hda_node map, const char *key, hda_range r, unsigned flags, double *out,
+                       int max, int *n);
 
 /* ---- Materials -------------------------------------------------------- */
 
