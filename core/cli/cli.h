@@ -44,6 +44,10 @@ int cli_model_subset(const hda_config *cfg, const hda_plugins *plugins,
 FILE *cli_output(const hda_cli *cli);
 void cli_close_output(FILE *out);
 
+/* The most points of a curve hda frf and hda plot compute: one response
+ * solve each, 0.1 ms at 120 elements and 0.7 ms at HDA_MAX_ELEMENTS. */
+#define CLI_MAX_CURVE_POINTS 10000
+
 /* Parses a whole number option in [lo, hi] into *out; on a bad value prints
  * "hda CMD: --OPT expects a whole number from LO to HI, got 'ARG'" and
  * returns -1 (the option handler's usage error), else 0. */

@@ -42,7 +42,7 @@ static int analyze_opt(hda_cli *cli, int opt, const char *arg, void *data)
         return 0;
     }
     long v;
-    if (opt != 'n' || cli_int_option("analyze", "--modes", arg, 1, 50, &v))
+    if (opt != 'n' || cli_int_option("analyze", "--modes", arg, 1, HDA_MAX_MODES, &v))
         return -1;
     o->modes = (int)v;
     return 0;

@@ -11,7 +11,7 @@
     "\nReceptance w(response_at) / F(force_at) in m/N on a logarithmic grid over\n"          \
     "analysis.band, with every active loop closed unless --open.  CSV columns:\n"            \
     "frequency_hz, magnitude_m_per_n, phase_deg.\n"                                          \
-    "\n  --points N   grid points (default 400, at most 1000000)\n"                          \
+    "\n  --points N   grid points (default 400, at most 10000)\n"                          \
     "  --band LO HI  override analysis.band, in Hz (units allowed: '2 kHz')\n"               \
     "  --open        open loop (controllers off)\n"                                          \
     "  --json        {\"frf\": [{\"frequency_hz\", \"magnitude_m_per_n\", \"phase_deg\"}]}\n"   \
@@ -27,7 +27,7 @@ static int frf_opt(hda_cli *cli, int opt, const char *arg, void *data)
 {
     frf_opts *o = data;
     if (opt == 'n')
-        return cli_int_option("frf", "--points", arg, 2, 1000000, &o->points);
+        return cli_int_option("frf", "--points", arg, 2, CLI_MAX_CURVE_POINTS, &o->points);
     if (opt == 'O') {
         o->open = 1;
         return 0;
@@ -70,11 +70,9 @@ int cmd_frf(hda_cli *cli, int argc, char **argv)
     band[0] = cfg->analysis.band[0];
     band[1] = cfg->analysis.band[1];
     for (int k = 0; k < 2 && o.band[0]; k++) {
-        char why[160];
-        if (hda_unit_parse(o.band[k], HDA_DIM_FREQUENCY, &band[k], why, sizeof why) ||
-            !(band[k] > 0)) {
-            fprintf(stderr, "hda frf: --band: '%s' is not a positive frequency%s%s\n", o.band[k],
-                    *why ? ": " : "", why);
+        char why[400] = "";
+        if (hda_unit_parse_in(o.band[k], HDA_RANGE_FREQUENCY, 0, &band[k], why, sizeof why)) {
+            fprintf(stderr, "hda frf: --band: %s\n", why);
             rc = HDA_EINPUT;
         }
     }

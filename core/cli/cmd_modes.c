@@ -25,7 +25,7 @@ static int modes_opt(hda_cli *cli, int opt, const char *arg, void *data)
     modes_opts *o = data;
     if (opt == 'n') {
         long v;
-        if (cli_int_option("modes", "--modes", arg, 1, 50, &v))
+        if (cli_int_option("modes", "--modes", arg, 1, HDA_MAX_MODES, &v))
             return -1;
         o->modes = (int)v;
         return 0;

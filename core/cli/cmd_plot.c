@@ -94,13 +94,13 @@ static int plot_opt(hda_cli *cli, int opt, const char *arg, void *data)
     }
     case 'n': {
         long v;
-        if (cli_int_option("plot", "--modes", arg, 1, 50, &v))
+        if (cli_int_option("plot", "--modes", arg, 1, HDA_MAX_MODES, &v))
             return -1;
         j->modes = (int)v;
         return 0;
     }
     case 'p':
-        return cli_int_option("plot", "--points", arg, 10, 100000, &j->points);
+        return cli_int_option("plot", "--points", arg, 10, CLI_MAX_CURVE_POINTS, &j->points);
     case 's': {
         long w = strtol(arg, &end, 10), h = 0;
         if (*end == 'x')

@@ -76,8 +76,10 @@ enum { P_LENGTH = 0, P_POSITION, P_THICKNESS, P_CORE, P_SET, P_COUNT };
 static const char *const param_names[P_COUNT] = {"length", "position", "thickness", "core",
                                                  "set"};
 
-#define MAX_MODES 50
-#define MAX_POINTS 10000
+#define MAX_MODES HDA_MAX_MODES
+/* Each point is a whole analysis, about 0.1 s for the shipped examples:
+ * 200 of them take half a minute, behind the progress bar. */
+#define MAX_POINTS 200
 #define VALUE_TEXT 160
 
 typedef struct sweep_opts {
@@ -282,10 +284,8 @@ static int read_number(const sweep *s, const char *opt, const char *text, double
 {
     char why[400];
     if (s->param == P_THICKNESS) {
-        if (hda_unit_parse(text, HDA_DIM_LENGTH, x, why, sizeof why))
+        if (hda_unit_parse_in(text, HDA_RANGE_THICKNESS, 0, x, why, sizeof why))
             return usage_error("%s: '%s' is not a layer thickness: %s", opt, text, why);
-        if (!(*x > 0))
-            return usage_error("%s: a layer thickness must be positive, got '%s'", opt, text);
         return HDA_OK;
     }
     const char *what = s->param == P_LENGTH ? "a patch length" : "a patch position";
@@ -1252,8 +1252,9 @@ int cmd_sweep(hda_cli *cli, int argc, char **argv)
     if (o.patch) {
         char *end;
         long n = strtol(o.patch, &end, 10);
-        if (*end || end == o.patch || n < 1 || n > 100000)
-            return usage_error("--patch expects a patch number from 1, got '%s'", o.patch);
+        if (*end || end == o.patch || n < 1 || n > HDA_MAX_PATCHES)
+            return usage_error("--patch expects a patch number from 1 to %d, got '%s'",
+                               HDA_MAX_PATCHES, o.patch);
         s.patch = (int)n - 1;
     }
 

@@ -10,10 +10,8 @@
 #include "hda/error.h"
 #include "library.h"
 
-#define MAX_MODES 50
 #define MIN_ELEMENTS 8
 #define ELEMENTS_PER_MODE 4
-#define MAX_ELEMENTS 100000
 
 /* Frees cfg with its library, patches and document; NULL is allowed. */
 void hda_config_free(hda_config *cfg)
@@ -58,6 +56,20 @@ static int node_int(hda_node n, long lo, long hi, const char *what, long *out)
     return HDA_OK;
 }
 
+/* Reads scalar n as a count from 1 to hi, a limit that why explains. */
+static int node_count(hda_node n, long hi, const char *what, const char *why, long *out)
+{
+    long v;
+    int rc = node_int(n, LONG_MIN, LONG_MAX, what, &v);
+    if (rc)
+        return rc;
+    if (v < 1 || v > hi)
+        return hda_node_error(n, "%s must lie between 1 and %ld, got %ld%s%s%s", what, hi, v,
+                              v > hi ? " (" : "", v > hi ? why : "", v > hi ? ")" : "");
+    *out = v;
+    return HDA_OK;
+}
+
 /* Copies a string value into a fixed buffer, refusing one that does not fit. */
 static int copy_name(hda_node n, const char *text, char *dst, size_t len)
 {
@@ -94,12 +106,14 @@ static int parse_analysis(hda_config *cfg, hda_node root)
         return rc;
     hda_node mn = hda_node_get(a, "modes");
     if (hda_node_present(mn)) {
-        if ((rc = node_int(mn, 1, MAX_MODES, "the number of modes", &modes)))
+        if ((rc = node_count(mn, HDA_MAX_MODES, "the number of modes",
+                             "more would take hda analyze and hda design beyond seconds",
+                             &modes)))
             return rc;
         cfg->analysis.modes = (int)modes;
     }
-    if ((rc = hda_cfg_number(a, "temperature", HDA_DIM_TEMPERATURE, 0,
-                             &cfg->analysis.temperature)) ||
+    if ((rc = hda_cfg_number_in(a, "temperature", HDA_RANGE_TEMPERATURE, 0,
+                                &cfg->analysis.temperature)) ||
         (rc = hda_cfg_number(a, "force_at", HDA_DIM_NONE, HDA_FRACTION,
                              &cfg->analysis.force_at)) ||
         (rc = hda_cfg_number(a, "response_at", HDA_DIM_NONE, HDA_FRACTION,
@@ -113,7 +127,7 @@ static int parse_analysis(hda_config *cfg, hda_node root)
         if (hda_node_kind_of(band) != HDA_NODE_SEQ || hda_node_len(band) != 2)
             return hda_node_error(band, "expected two frequencies [low, high], "
                                         "e.g. [1 Hz, 1000 Hz]");
-        if ((rc = hda_cfg_numbers(a, "band", HDA_DIM_FREQUENCY, HDA_POSITIVE, b, 2, &n)))
+        if ((rc = hda_cfg_numbers_in(a, "band", HDA_RANGE_FREQUENCY, HDA_POSITIVE, b, 2, &n)))
             return rc;
         if (!(b[0] < b[1]))
             return hda_node_error(band, "the band must run from low to high, got %g Hz to "
@@ -174,18 +188,16 @@ static int parse_beam(hda_config *cfg, hda_node root)
 {
     static const char *const keys[] = {"length", "width", "thickness", "material",
                                        "boundary", NULL};
+    const unsigned R = HDA_REQUIRED | HDA_POSITIVE;
     hda_node b = hda_node_get(root, "beam");
     int rc;
     const char *boundary;
     if (!hda_node_present(b))
         return hda_node_error(root, "missing required key 'beam'");
     if ((rc = hda_node_check_keys(b, keys)) ||
-        (rc = hda_cfg_number(b, "length", HDA_DIM_LENGTH, HDA_REQUIRED | HDA_POSITIVE,
-                             &cfg->beam.length)) ||
-        (rc = hda_cfg_number(b, "width", HDA_DIM_LENGTH, HDA_REQUIRED | HDA_POSITIVE,
-                             &cfg->beam.width)) ||
-        (rc = hda_cfg_number(b, "thickness", HDA_DIM_LENGTH, HDA_REQUIRED | HDA_POSITIVE,
-                             &cfg->beam.thickness)) ||
+        (rc = hda_cfg_number_in(b, "length", HDA_RANGE_BEAM_LENGTH, R, &cfg->beam.length)) ||
+        (rc = hda_cfg_number_in(b, "width", HDA_RANGE_WIDTH, R, &cfg->beam.width)) ||
+        (rc = hda_cfg_number_in(b, "thickness", HDA_RANGE_THICKNESS, R, &cfg->beam.thickness)) ||
         (rc = hda_cfg_string(b, "boundary", HDA_REQUIRED, &boundary)) ||
         (rc = parse_boundary(hda_node_get(b, "boundary"), boundary, cfg->beam.bc)))
         return rc;
@@ -219,7 +231,9 @@ static int parse_mesh(hda_config *cfg, hda_node root)
     if (!hda_node_present(e))
         return HDA_OK;
     long n;
-    if ((rc = node_int(e, 1, MAX_ELEMENTS, "the number of elements", &n)))
+    if ((rc = node_count(e, HDA_MAX_ELEMENTS, "the number of elements",
+                         "beyond that the round-off of the assembled stiffness exceeds the "
+                         "discretisation error, and hda design slows to tens of seconds", &n)))
         return rc;
     if (n < need)
         return hda_node_error(e, "mesh too coarse: %ld elements for %d mode%s; at least %d "
@@ -269,6 +283,8 @@ static int parse_patches(hda_config *cfg, hda_node root)
     int n = hda_node_len(ps);
     if (n == 0)
         return HDA_OK;
+    if (n > HDA_MAX_PATCHES)
+        return hda_node_error(ps, "at most %d patches, got %d", HDA_MAX_PATCHES, n);
     cfg->patch = calloc((size_t)n, sizeof *cfg->patch);
     if (!cfg->patch)
         return hda_error(HDA_ENOMEM, "out of memory reading patches");
@@ -379,6 +395,9 @@ static int parse_design(hda_config *cfg, hda_node root)
                                       "'8 g'%s%s", text ? ": " : "", text ? why : "");
             if (!(cfg->design.budget_kg > 0))
                 return hda_node_error(budget, "must be positive, got '%s'", text);
+            if (hda_unit_parse_in(text, HDA_RANGE_MASS, 0, &cfg->design.budget_kg, why,
+                                  sizeof why))
+                return hda_node_error(budget, "%s", why);
             cfg->design.budget_transducer = 0;
         }
     }
@@ -397,8 +416,8 @@ static int parse_design(hda_config *cfg, hda_node root)
             if (end == key || *end || errno || mode < 1 || mode > HDA_MAX_TARGETS)
                 return hda_node_error(v, "'%s' is not a mode number (a whole number from 1 "
                                       "to %d)", key, HDA_MAX_TARGETS);
-            if ((rc = hda_node_number(v, HDA_DIM_LENGTH, HDA_REQUIRED | HDA_POSITIVE,
-                                      &cfg->design.amplitude[mode])))
+            if ((rc = hda_node_number_in(v, HDA_RANGE_AMPLITUDE, HDA_REQUIRED | HDA_POSITIVE,
+                                         &cfg->design.amplitude[mode])))
                 return rc;
         }
     }

@@ -62,6 +62,9 @@ static const hda_host host = {
     .rulebook_kind = hda_rulebook_kind,
     .candidates_add = hda_candidates_add,
     .library_material = hda_library_material,
+    .node_number_in = hda_node_number_in,
+    .cfg_number_in = hda_cfg_number_in,
+    .cfg_numbers_in = hda_cfg_numbers_in,
 };
 
 /* Returns the process-wide host table; owned by libhda, never freed. */

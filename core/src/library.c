@@ -118,9 +118,10 @@ static int grow(void **arr, int *cap, int need, size_t sz)
 
 /* ---- Reading one material entry ---------------------------------------- */
 
-/* Reads map[key], a sequence of at least two numbers, into a new array *arr
- * (count *n) that the caller frees.  Returns HDA_OK or HDA_EINPUT. */
-static int read_table(hda_node map, const char *key, hda_dim dim, double **arr, int *n)
+/* Reads map[key], a sequence of at least two numbers in range r, into a new
+ * array *arr (count *n) that the caller frees.  Returns HDA_OK or
+ * HDA_EINPUT. */
+static int read_table(hda_node map, const char *key, hda_range r, double **arr, int *n)
 {
     hda_node v = hda_node_get(map, key);
     if (!hda_node_present(v))
@@ -131,7 +132,7 @@ static int read_table(hda_node map, const char *key, hda_dim dim, double **arr, 
     double *a = malloc((size_t)len * sizeof *a);
     if (!a)
         return hda_error(HDA_ENOMEM, "out of memory reading %s", v.path);
-    int rc = hda_cfg_numbers(map, key, dim, HDA_REQUIRED | HDA_POSITIVE, a, len, n);
+    int rc = hda_cfg_numbers_in(map, key, r, HDA_REQUIRED | HDA_POSITIVE, a, len, n);
     if (rc) {
         free(a);
         return rc;
@@ -155,13 +156,13 @@ static int parse_master(hda_node e, hda_material *m)
 {
     int nf, n1, n2, rc;
     double *f = NULL;
-    if ((rc = read_table(e, "frequency", HDA_DIM_FREQUENCY, &f, &nf)))
+    if ((rc = read_table(e, "frequency", HDA_RANGE_REDUCED_FREQUENCY, &f, &nf)))
         return rc;
     m->nf = nf;
     m->log_fr = f;
-    if ((rc = read_table(e, "storage_modulus", HDA_DIM_PRESSURE, &m->log_g1, &n1)) ||
+    if ((rc = read_table(e, "storage_modulus", HDA_RANGE_MODULUS, &m->log_g1, &n1)) ||
         (rc = same_length(e, "storage_modulus", n1, "frequency", nf)) ||
-        (rc = read_table(e, "loss_modulus", HDA_DIM_PRESSURE, &m->log_g2, &n2)) ||
+        (rc = read_table(e, "loss_modulus", HDA_RANGE_MODULUS, &m->log_g2, &n2)) ||
         (rc = same_length(e, "loss_modulus", n2, "frequency", nf)))
         return rc;
     for (int i = 1; i < nf; i++)
@@ -192,14 +193,14 @@ static int parse_master(hda_node e, hda_material *m)
         if (!(m->temp = malloc((size_t)nt * sizeof *m->temp)))
             return hda_error(HDA_ENOMEM, "out of memory reading %s", tn.path);
         int got;
-        if ((rc = hda_cfg_numbers(shift, "temperature", HDA_DIM_TEMPERATURE, HDA_REQUIRED,
-                                  m->temp, nt, &got)))
+        if ((rc = hda_cfg_numbers_in(shift, "temperature", HDA_RANGE_TEMPERATURE, HDA_REQUIRED,
+                                     m->temp, nt, &got)))
             return rc;
         m->nt = nt;
         for (int i = 1; i < nt; i++)
             if (!(m->temp[i] > m->temp[i - 1]))
                 return hda_node_error(hda_node_at(tn, i), "shift temperatures must increase");
-        if ((rc = read_table(shift, "a_T", HDA_DIM_NONE, &m->log_at, &na)) ||
+        if ((rc = read_table(shift, "a_T", HDA_RANGE_SHIFT_FACTOR, &m->log_at, &na)) ||
             (rc = same_length(shift, "a_T", na, "temperature", nt)))
             return rc;
         for (int i = 0; i < nt; i++)
@@ -208,13 +209,15 @@ static int parse_master(hda_node e, hda_material *m)
     }
     if (hda_node_present(wlf)) {
         static const char *const keys[] = {"c1", "c2", "t_ref", NULL};
+        /* WLF constants of polymers lie near c1 = 17.4, c2 = 51.6 K. */
+        const hda_range c1 = {HDA_DIM_NONE, 0, 100, "WLF constant c1"};
+        const hda_range c2 = {HDA_DIM_NONE, 0, 1000, "WLF constant c2 (kelvin)"};
+        const unsigned R = HDA_REQUIRED | HDA_POSITIVE;
         if ((rc = hda_node_check_keys(wlf, keys)) ||
-            (rc = hda_cfg_number(wlf, "c1", HDA_DIM_NONE, HDA_REQUIRED | HDA_POSITIVE,
-                                 &m->wlf_c1)) ||
-            (rc = hda_cfg_number(wlf, "c2", HDA_DIM_NONE, HDA_REQUIRED | HDA_POSITIVE,
-                                 &m->wlf_c2)) ||
-            (rc = hda_cfg_number(wlf, "t_ref", HDA_DIM_TEMPERATURE, HDA_REQUIRED,
-                                 &m->wlf_tref)))
+            (rc = hda_cfg_number_in(wlf, "c1", c1, R, &m->wlf_c1)) ||
+            (rc = hda_cfg_number_in(wlf, "c2", c2, R, &m->wlf_c2)) ||
+            (rc = hda_cfg_number_in(wlf, "t_ref", HDA_RANGE_TEMPERATURE, HDA_REQUIRED,
+                                    &m->wlf_tref)))
             return rc;
         return HDA_OK;
     }
@@ -266,10 +269,10 @@ static int material_parse(hda_node e, const char *name, int need_source, hda_mat
         }
         m->model = HDA_VE_NONE;
         if ((rc = hda_node_check_keys(e, elastic_keys)) ||
-            (rc = hda_cfg_number(e, "youngs_modulus", HDA_DIM_PRESSURE,
-                                 HDA_REQUIRED | HDA_POSITIVE, &m->youngs_modulus)) ||
-            (rc = hda_cfg_number(e, "loss_factor", HDA_DIM_NONE, HDA_NONNEG,
-                                 &m->loss_factor)))
+            (rc = hda_cfg_number_in(e, "youngs_modulus", HDA_RANGE_YOUNGS_MODULUS,
+                                    HDA_REQUIRED | HDA_POSITIVE, &m->youngs_modulus)) ||
+            (rc = hda_cfg_number_in(e, "loss_factor", HDA_RANGE_LOSS_FACTOR, HDA_NONNEG,
+                                    &m->loss_factor)))
             goto fail;
         double nu = 0.3;
         if ((rc = hda_cfg_number(e, "poisson", HDA_DIM_NONE, 0, &nu)))
@@ -299,10 +302,10 @@ static int material_parse(hda_node e, const char *name, int need_source, hda_mat
             goto fail;
         switch (m->model) {
         case HDA_VE_CONSTANT:
-            if ((rc = hda_cfg_number(e, "shear_modulus", HDA_DIM_PRESSURE,
-                                     HDA_REQUIRED | HDA_POSITIVE, &m->shear_modulus)) ||
-                (rc = hda_cfg_number(e, "loss_factor", HDA_DIM_NONE,
-                                     HDA_REQUIRED | HDA_NONNEG, &m->shear_loss_factor)))
+            if ((rc = hda_cfg_number_in(e, "shear_modulus", HDA_RANGE_MODULUS,
+                                        HDA_REQUIRED | HDA_POSITIVE, &m->shear_modulus)) ||
+                (rc = hda_cfg_number_in(e, "loss_factor", HDA_RANGE_LOSS_FACTOR,
+                                        HDA_REQUIRED | HDA_NONNEG, &m->shear_loss_factor)))
                 goto fail;
             break;
         case HDA_VE_MASTER:
@@ -310,13 +313,13 @@ static int material_parse(hda_node e, const char *name, int need_source, hda_mat
                 goto fail;
             break;
         default:
-            if ((rc = hda_cfg_number(e, "g0", HDA_DIM_PRESSURE, HDA_REQUIRED | HDA_POSITIVE,
-                                     &m->g0)) ||
-                (rc = hda_cfg_number(e, "g_inf", HDA_DIM_PRESSURE,
-                                     HDA_REQUIRED | HDA_POSITIVE, &m->ginf)) ||
+            if ((rc = hda_cfg_number_in(e, "g0", HDA_RANGE_MODULUS, HDA_REQUIRED | HDA_POSITIVE,
+                                        &m->g0)) ||
+                (rc = hda_cfg_number_in(e, "g_inf", HDA_RANGE_MODULUS,
+                                        HDA_REQUIRED | HDA_POSITIVE, &m->ginf)) ||
                 (rc = hda_cfg_number(e, "alpha", HDA_DIM_NONE, HDA_REQUIRED, &m->alpha)) ||
-                (rc = hda_cfg_number(e, "tau", HDA_DIM_TIME, HDA_REQUIRED | HDA_POSITIVE,
-                                     &m->tau)))
+                (rc = hda_cfg_number_in(e, "tau", HDA_RANGE_RELAXATION_TIME,
+                                        HDA_REQUIRED | HDA_POSITIVE, &m->tau)))
                 goto fail;
             if (!(m->alpha > 0 && m->alpha < 1)) {
                 rc = hda_node_error(hda_node_get(e, "alpha"),
@@ -331,8 +334,8 @@ static int material_parse(hda_node e, const char *name, int need_source, hda_mat
             }
             break;
         }
-        if ((rc = hda_cfg_number(e, "youngs_modulus", HDA_DIM_PRESSURE, HDA_POSITIVE,
-                                 &m->youngs_modulus)))
+        if ((rc = hda_cfg_number_in(e, "youngs_modulus", HDA_RANGE_MODULUS, HDA_POSITIVE,
+                                    &m->youngs_modulus)))
             goto fail;
         if (m->youngs_modulus == 0) {
             /* An incompressible core: E = 3 G' at 20 degC and 100 Hz, or at the
@@ -345,14 +348,15 @@ static int material_parse(hda_node e, const char *name, int need_source, hda_mat
                 m->youngs_modulus = 3 * exp(m->log_g1[m->nf / 2]);
         }
         /* The layer thicknesses a core comes in (optional). */
-        if ((rc = hda_cfg_numbers(e, "thickness", HDA_DIM_LENGTH, HDA_POSITIVE, m->thickness,
-                                  (int)(sizeof m->thickness / sizeof *m->thickness),
-                                  &m->nthickness)))
+        if ((rc = hda_cfg_numbers_in(e, "thickness", HDA_RANGE_THICKNESS, HDA_POSITIVE,
+                                     m->thickness,
+                                     (int)(sizeof m->thickness / sizeof *m->thickness),
+                                     &m->nthickness)))
             goto fail;
     }
 
-    if ((rc = hda_cfg_number(e, "density", HDA_DIM_DENSITY, HDA_REQUIRED | HDA_POSITIVE,
-                             &m->density)) ||
+    if ((rc = hda_cfg_number_in(e, "density", HDA_RANGE_DENSITY, HDA_REQUIRED | HDA_POSITIVE,
+                                &m->density)) ||
         (rc = hda_cfg_string(e, "source", need_source ? HDA_REQUIRED : 0, &source)))
         goto fail;
     if (source)
@@ -427,6 +431,16 @@ static int find_transducer(const hda_library *lib, const char *name)
     return -1;
 }
 
+/* Fails when a `materials:` or `transducers:` mapping holds more entries
+ * than HDA_MAX_LIBRARY_ENTRIES: names are looked up one by one. */
+static int check_count(hda_node map, const char *what)
+{
+    const int n = hda_node_len(map);
+    if (n <= HDA_MAX_LIBRARY_ENTRIES)
+        return HDA_OK;
+    return hda_node_error(map, "at most %d %s entries, got %d", HDA_MAX_LIBRARY_ENTRIES, what, n);
+}
+
 /* Adds the entries of a `materials:` mapping, each replacing an entry of
  * the same name.  Returns HDA_OK or HDA_EINPUT/HDA_ENOMEM. */
 int hda_library_add_materials(hda_library *lib, hda_node map, int need_source)
@@ -434,7 +448,7 @@ int hda_library_add_materials(hda_library *lib, hda_node map, int need_source)
     if (!hda_node_present(map))
         return HDA_OK;
     int rc = hda_node_expect_map(map, "a mapping of material names to entries");
-    if (rc)
+    if (rc || (rc = check_count(map, "material")))
         return rc;
     for (int i = 0; i < hda_node_len(map); i++) {
         hda_node e;
@@ -465,7 +479,7 @@ int hda_library_add_transducers(hda_library *lib, hda_node map, int need_source)
     if (!hda_node_present(map))
         return HDA_OK;
     int rc = hda_node_expect_map(map, "a mapping of transducer names to entries");
-    if (rc)
+    if (rc || (rc = check_count(map, "transducer")))
         return rc;
     for (int i = 0; i < hda_node_len(map); i++) {
         hda_node e;

@@ -364,18 +364,21 @@ static int in_range(double v, hda_range r, int magnitude)
     return a >= r.lo && a <= r.hi;
 }
 
-/* For a plain number that a unit of r.dim would bring into r: the symbol
+/* For a plain number that a unit of r.dim would bring well into r (a
+ * decade inside either end, so that no hint lands on a bound): the symbol
  * whose value lies nearest the middle of r on a log scale, else NULL. */
 static const char *unit_hint(double value, hda_range r, int magnitude)
 {
     const char *best = NULL;
     double best_distance = 0;
+    const hda_range inner = {r.dim, 10 * r.lo, r.hi / 10, r.what};
     /* The middle of the range; a range from 0 has its middle 3 decades
      * below its top. */
     const double mid = r.lo > 0 ? 0.5 * (log10(r.lo) + log10(r.hi)) : log10(r.hi) - 3;
     for (size_t i = 0; value != 0 && i < NDISPLAY; i++) {
         const unit *u = unit_named(display_units[i]);
-        if (!u || u->dim != r.dim || u->scale == 1 || !in_range(value * u->scale, r, magnitude))
+        if (!u || u->dim != r.dim || u->scale == 1 ||
+            !in_range(value * u->scale, inner, magnitude))
             continue;
         const double distance = fabs(log10(fabs(value * u->scale)) - mid);
         if (!best || distance < best_distance) {

@@ -20,8 +20,9 @@
 static int cld_init(const hda_host *host, void **state)
 {
     *state = NULL;
+    /* The range-checked getters are the last slots the plugin calls. */
     if (!host || host->abi != HDA_ABI_VERSION ||
-        host->size < offsetof(hda_host, mode_at_own_frequency) + sizeof host->mode_at_own_frequency)
+        host->size < offsetof(hda_host, cfg_numbers_in) + sizeof host->cfg_numbers_in)
         return host && host->error ? host->error(HDA_EPLUGIN, "cld: the host's service table "
                                                  "is older than this plugin (ABI %u)",
                                                  HDA_ABI_VERSION)
@@ -112,8 +113,8 @@ static int parse_layer(const hda_host *h, const hda_config *cfg, hda_node patch,
     if (h->node_kind(mn) == HDA_NODE_NONE)
         return h->node_error(n, "missing required key 'material'");
     if ((rc = h->library_resolve(cfg->lib, mn, viscoelastic, &spec->mat)) ||
-        (rc = h->cfg_number(n, "thickness", HDA_DIM_LENGTH, HDA_REQUIRED | HDA_POSITIVE,
-                            &spec->thickness)))
+        (rc = h->cfg_number_in(n, "thickness", HDA_RANGE_THICKNESS, HDA_REQUIRED | HDA_POSITIVE,
+                               &spec->thickness)))
         return rc;
     spec->inline_material = h->node_kind(mn) == HDA_NODE_MAP;
     mod->host = h;
@@ -238,7 +239,7 @@ static int cld_patch_parse(void *state, const hda_config *cfg, hda_node node, vo
     p->width = cfg->beam.width;
     hda_node wn = h->node_get(node, "width");
     if (h->node_kind(wn) != HDA_NODE_NONE) {
-        if ((rc = h->cfg_number(node, "width", HDA_DIM_LENGTH, HDA_POSITIVE, &p->width)))
+        if ((rc = h->cfg_number_in(node, "width", HDA_RANGE_WIDTH, HDA_POSITIVE, &p->width)))
             goto fail;
         if (p->width > cfg->beam.width * (1 + 1e-12)) {
             rc = h->node_error(wn, "the patch (%g mm) is wider than the beam (%g mm)",

@@ -22,6 +22,9 @@ static const double default_cons_thickness[] = {0.25e-3, 0.5e-3, 1e-3};
 #define SLACK 1e-9
 /* Most spans proposed per target. */
 #define MAX_SPANS 16
+/* Most cores, and most constraining layers, design.methods.cld lists: each
+ * multiplies the candidates every target evaluates. */
+#define CLD_MAX_CHOICES 16
 
 /* ---- design.methods.cld ----------------------------------------------------- */
 
@@ -132,8 +135,8 @@ static int add_constraining(const hda_host *h, const hda_config *cfg, cld_design
             return rc;
         c->node = mn;
         c->inline_material = h->node_kind(mn) == HDA_NODE_MAP;
-        if ((rc = h->cfg_numbers(n, "thickness", HDA_DIM_LENGTH, HDA_POSITIVE, c->thickness,
-                                 CLD_MAX_THICKNESS, &c->nthickness)))
+        if ((rc = h->cfg_numbers_in(n, "thickness", HDA_RANGE_THICKNESS, HDA_POSITIVE,
+                                    c->thickness, CLD_MAX_THICKNESS, &c->nthickness)))
             return rc;
     }
     if (c->nthickness == 0) {
@@ -171,8 +174,8 @@ int cld_design_parse(void *state, const hda_config *cfg, hda_node node)
     double hv[CLD_MAX_THICKNESS];
     int nhv = 0;
     if (!rc && present)
-        rc = h->cfg_numbers(node, "core_thickness", HDA_DIM_LENGTH, HDA_POSITIVE, hv,
-                            CLD_MAX_THICKNESS, &nhv);
+        rc = h->cfg_numbers_in(node, "core_thickness", HDA_RANGE_THICKNESS, HDA_POSITIVE, hv,
+                               CLD_MAX_THICKNESS, &nhv);
 
     hda_node cores = present ? h->node_get(node, "cores") : none;
     if (!rc && h->node_kind(cores) == HDA_NODE_NONE) {
@@ -181,6 +184,9 @@ int cld_design_parse(void *state, const hda_config *cfg, hda_node node)
     } else if (!rc && h->node_kind(cores) == HDA_NODE_SEQ) {
         if (h->node_len(cores) == 0)
             rc = h->node_error(cores, "needs at least one core material");
+        else if (h->node_len(cores) > CLD_MAX_CHOICES)
+            rc = h->node_error(cores, "at most %d cores, got %d", CLD_MAX_CHOICES,
+                               h->node_len(cores));
         for (int i = 0; !rc && i < h->node_len(cores); i++)
             rc = add_core(h, cfg, o, h->node_at(cores, i), NULL, hv, nhv);
     } else if (!rc) {
@@ -191,6 +197,9 @@ int cld_design_parse(void *state, const hda_config *cfg, hda_node node)
     if (!rc && h->node_kind(cons) == HDA_NODE_SEQ) {
         if (h->node_len(cons) == 0)
             rc = h->node_error(cons, "needs at least one {material: ..., thickness: [...]}");
+        else if (h->node_len(cons) > CLD_MAX_CHOICES)
+            rc = h->node_error(cons, "at most %d constraining layers, got %d", CLD_MAX_CHOICES,
+                               h->node_len(cons));
         for (int i = 0; !rc && i < h->node_len(cons); i++)
             rc = add_constraining(h, cfg, o, h->node_at(cons, i));
     } else if (!rc) {
@@ -207,7 +216,7 @@ int cld_design_parse(void *state, const hda_config *cfg, hda_node node)
     }
     hda_node wn = present ? h->node_get(node, "width") : none;
     if (!rc && h->node_kind(wn) != HDA_NODE_NONE) {
-        rc = h->cfg_number(node, "width", HDA_DIM_LENGTH, HDA_POSITIVE, &o->width);
+        rc = h->cfg_number_in(node, "width", HDA_RANGE_WIDTH, HDA_POSITIVE, &o->width);
         if (!rc && o->width > cfg->beam.width * (1 + 1e-12))
             rc = h->node_error(wn, "the patches (%g mm) would be wider than the beam (%g mm)",
                                o->width * 1e3, cfg->beam.width * 1e3);

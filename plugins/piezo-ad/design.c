@@ -38,7 +38,6 @@ static int transducer_by_name(const hda_config *cfg, hda_node at, const char *na
 int pz_design_parse(pz_state *s, const hda_config *cfg, hda_node node)
 {
     static const char *const keys[] = {"transducers", "amplifier", "max_shift", NULL};
-    static const char *const akeys[] = {"gain", "bandwidth", "order", "v_max", "delay", NULL};
     const hda_host *h = pz_host;
     memset(s, 0, sizeof *s);
     s->node = node;
@@ -76,20 +75,8 @@ int pz_design_parse(pz_state *s, const hda_config *cfg, hda_node node)
             s->ntr = k + 1;
         }
         hda_node a = h->node_get(node, "amplifier");
-        long order = 1;
-        if (h->node_kind(a) != HDA_NODE_NONE &&
-            ((rc = h->node_check_keys(a, akeys)) ||
-             (rc = h->cfg_number(a, "gain", HDA_DIM_NONE, HDA_POSITIVE, &s->amp.gain)) ||
-             (rc = h->cfg_number(a, "bandwidth", HDA_DIM_FREQUENCY, HDA_POSITIVE,
-                                 &s->amp.bandwidth)) ||
-             (rc = h->cfg_int(a, "order", HDA_POSITIVE, &order)) ||
-             (rc = h->cfg_number(a, "v_max", HDA_DIM_VOLTAGE, HDA_POSITIVE, &s->amp.v_max)) ||
-             (rc = h->cfg_number(a, "delay", HDA_DIM_TIME, HDA_NONNEG, &s->amp.delay))))
+        if (h->node_kind(a) != HDA_NODE_NONE && (rc = pz_amp_read(a, &s->amp)))
             return rc;
-        if (order > 8)
-            return h->node_error(h->node_get(a, "order"), "a low-pass order of %ld is not an "
-                                                          "amplifier model (expected 1 to 8)", order);
-        s->amp.order = (int)order;
     }
     /* Every named transducer must read, now rather than per candidate. */
     for (int k = 0; k < s->ntr; k++) {

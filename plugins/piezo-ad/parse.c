@@ -59,40 +59,44 @@ int pz_transducer_read(hda_node e, const char *name, pz_transducer *tr)
     snprintf(tr->name, sizeof tr->name, "%s", name);
     int rc;
     if ((rc = h->node_check_keys(e, keys)) ||
-        (rc = h->cfg_number(e, "length", HDA_DIM_LENGTH, R, &tr->length)) ||
-        (rc = h->cfg_number(e, "width", HDA_DIM_LENGTH, R, &tr->width)) ||
-        (rc = h->cfg_number(e, "thickness", HDA_DIM_LENGTH, R, &tr->thickness)) ||
-        (rc = h->cfg_number(e, "capacitance", HDA_DIM_CAPACITANCE, R, &tr->capacitance)) ||
-        (rc = h->cfg_number(e, "v_max", HDA_DIM_VOLTAGE, R, &tr->v_max)) ||
-        (rc = h->cfg_number(e, "v_max_optimised", HDA_DIM_VOLTAGE, HDA_POSITIVE,
-                            &tr->v_max_optimised)) ||
-        (rc = h->cfg_number(e, "glue", HDA_DIM_LENGTH, HDA_NONNEG, &tr->glue)))
+        (rc = h->cfg_number_in(e, "length", HDA_RANGE_LENGTH, R, &tr->length)) ||
+        (rc = h->cfg_number_in(e, "width", HDA_RANGE_WIDTH, R, &tr->width)) ||
+        (rc = h->cfg_number_in(e, "thickness", HDA_RANGE_THICKNESS, R, &tr->thickness)) ||
+        (rc = h->cfg_number_in(e, "capacitance", HDA_RANGE_CAPACITANCE, R, &tr->capacitance)) ||
+        (rc = h->cfg_number_in(e, "v_max", HDA_RANGE_VOLTAGE, R, &tr->v_max)) ||
+        (rc = h->cfg_number_in(e, "v_max_optimised", HDA_RANGE_VOLTAGE, HDA_POSITIVE,
+                               &tr->v_max_optimised)) ||
+        (rc = h->cfg_number_in(e, "glue", HDA_RANGE_GLUE, HDA_NONNEG, &tr->glue)))
         return rc;
     hda_node c = h->node_get(e, "ceramic");
     if (h->node_kind(c) == HDA_NODE_NONE)
         return h->node_error(e, "transducer '%s' has no 'ceramic' block (length, width, "
                                 "thickness, d31, s11, density)", name);
+    /* d31 and g31 are negative for the usual poling; their ranges bound the
+     * magnitude, so that a zero d31 (a ceramic that neither actuates nor
+     * senses) is refused too. */
     if ((rc = h->node_check_keys(c, ckeys)) ||
-        (rc = h->cfg_number(c, "length", HDA_DIM_LENGTH, R, &tr->c_length)) ||
-        (rc = h->cfg_number(c, "width", HDA_DIM_LENGTH, R, &tr->c_width)) ||
-        (rc = h->cfg_number(c, "thickness", HDA_DIM_LENGTH, R, &tr->c_thickness)) ||
-        (rc = h->cfg_number(c, "d31", HDA_DIM_CHARGE_PER_FORCE, HDA_REQUIRED, &tr->d31)) ||
-        (rc = h->cfg_number(c, "s11", HDA_DIM_COMPLIANCE, R, &tr->s11)) ||
-        (rc = h->cfg_number(c, "density", HDA_DIM_DENSITY, R, &tr->density)) ||
+        (rc = h->cfg_number_in(c, "length", HDA_RANGE_LENGTH, R, &tr->c_length)) ||
+        (rc = h->cfg_number_in(c, "width", HDA_RANGE_WIDTH, R, &tr->c_width)) ||
+        (rc = h->cfg_number_in(c, "thickness", HDA_RANGE_THICKNESS, R, &tr->c_thickness)) ||
+        (rc = h->cfg_number_in(c, "d31", HDA_RANGE_D31, HDA_REQUIRED | HDA_MAGNITUDE,
+                               &tr->d31)) ||
+        (rc = h->cfg_number_in(c, "s11", HDA_RANGE_S11, R, &tr->s11)) ||
+        (rc = h->cfg_number_in(c, "density", HDA_RANGE_DENSITY, R, &tr->density)) ||
         (rc = h->cfg_number(c, "k31", HDA_DIM_NONE, HDA_FRACTION, &tr->k31)) ||
-        (rc = h->cfg_number(c, "g31", HDA_DIM_FIELD_PER_STRESS, 0, &tr->g31)) ||
-        (rc = h->cfg_number(c, "loss_factor", HDA_DIM_NONE, HDA_NONNEG, &tr->loss_factor)))
+        (rc = h->cfg_number_in(c, "g31", HDA_RANGE_G31, HDA_MAGNITUDE, &tr->g31)) ||
+        (rc = h->cfg_number_in(c, "loss_factor", HDA_RANGE_LOSS_FACTOR, HDA_NONNEG,
+                               &tr->loss_factor)))
         return rc;
-    if (tr->d31 == 0)
-        return h->node_error(h->node_get(c, "d31"), "d31 must not be zero: the ceramic would "
-                                                    "neither actuate nor sense");
     hda_node v = h->node_get(e, "cover");
     if (h->node_kind(v) != HDA_NODE_NONE &&
         ((rc = h->node_check_keys(v, vkeys)) ||
-         (rc = h->cfg_number(v, "thickness", HDA_DIM_LENGTH, R, &tr->cover_thickness)) ||
-         (rc = h->cfg_number(v, "youngs_modulus", HDA_DIM_PRESSURE, R, &tr->cover_modulus)) ||
-         (rc = h->cfg_number(v, "density", HDA_DIM_DENSITY, R, &tr->cover_density)) ||
-         (rc = h->cfg_number(v, "loss_factor", HDA_DIM_NONE, HDA_NONNEG, &tr->cover_loss))))
+         (rc = h->cfg_number_in(v, "thickness", HDA_RANGE_THICKNESS, R, &tr->cover_thickness)) ||
+         (rc = h->cfg_number_in(v, "youngs_modulus", HDA_RANGE_YOUNGS_MODULUS, R,
+                                &tr->cover_modulus)) ||
+         (rc = h->cfg_number_in(v, "density", HDA_RANGE_DENSITY, R, &tr->cover_density)) ||
+         (rc = h->cfg_number_in(v, "loss_factor", HDA_RANGE_LOSS_FACTOR, HDA_NONNEG,
+                                &tr->cover_loss))))
         return rc;
     if (tr->c_length > tr->length * (1 + 1e-9) || tr->c_width > tr->width * (1 + 1e-9))
         return h->node_error(c, "the ceramic (%g x %g mm) is larger than the transducer "
@@ -146,9 +150,11 @@ static int parse_controller(hda_node node, pz_patch *p)
     const unsigned need = p->tune ? HDA_POSITIVE : HDA_REQUIRED | HDA_POSITIVE;
     double fc = 0;
     p->shift_bound = PZ_SHIFT_BOUND;
-    if ((rc = h->cfg_number(c, "cutoff", HDA_DIM_FREQUENCY, need, &fc)) ||
-        (rc = h->cfg_number(c, "gain", HDA_DIM_NONE, need, &p->ctrl.g)) ||
-        (rc = h->cfg_number(c, "damping", HDA_DIM_NONE, need, &p->ctrl.zeta)) ||
+    /* A PPF damping ratio lies about 0.05 to 1; beyond 10 it is no filter. */
+    const hda_range damping = {HDA_DIM_NONE, 0, 10, "PPF damping ratio"};
+    if ((rc = h->cfg_number_in(c, "cutoff", HDA_RANGE_FREQUENCY, need, &fc)) ||
+        (rc = h->cfg_number_in(c, "gain", HDA_RANGE_GAIN, need, &p->ctrl.g)) ||
+        (rc = h->cfg_number_in(c, "damping", damping, need, &p->ctrl.zeta)) ||
         (rc = h->cfg_number(c, "max_shift", HDA_DIM_NONE, HDA_POSITIVE, &p->shift_bound)))
         return rc;
     if (p->shift_bound >= 1)
@@ -158,40 +164,43 @@ static int parse_controller(hda_node node, pz_patch *p)
     p->has_gain = p->ctrl.g > 0;
     p->has_damping = p->ctrl.zeta > 0;
     p->ctrl.wc = 2 * M_PI * fc;
-    if (p->ctrl.zeta > 10)
-        return h->node_error(h->node_get(c, "damping"), "damping %g is not a damping factor "
-                                                        "(expected about 0.05 to 1)", p->ctrl.zeta);
     p->ctrl.polarity = 1;
     return HDA_OK;
 }
 
-static int parse_amplifier(hda_node node, pz_patch *p)
+int pz_amp_read(hda_node n, pz_amp *a)
 {
     static const char *const keys[] = {"gain", "bandwidth", "order", "v_max", "delay", NULL};
     const hda_host *h = pz_host;
-    pz_amp *a = &p->ctrl.amp;
-    a->gain = 1;
-    a->bandwidth = 0;
-    a->order = 1;
-    a->v_max = p->tr.v_max;
-    a->delay = 0;
-    hda_node n = h->node_get(node, "amplifier");
-    if (h->node_kind(n) == HDA_NODE_NONE)
-        return HDA_OK;
-    long order = 1;
+    long order = a->order;
     int rc;
     if ((rc = h->node_check_keys(n, keys)) ||
-        (rc = h->cfg_number(n, "gain", HDA_DIM_NONE, HDA_POSITIVE, &a->gain)) ||
-        (rc = h->cfg_number(n, "bandwidth", HDA_DIM_FREQUENCY, HDA_POSITIVE, &a->bandwidth)) ||
+        (rc = h->cfg_number_in(n, "gain", HDA_RANGE_GAIN, HDA_POSITIVE, &a->gain)) ||
+        (rc = h->cfg_number_in(n, "bandwidth", HDA_RANGE_FREQUENCY, HDA_POSITIVE,
+                               &a->bandwidth)) ||
         (rc = h->cfg_int(n, "order", HDA_POSITIVE, &order)) ||
-        (rc = h->cfg_number(n, "v_max", HDA_DIM_VOLTAGE, HDA_POSITIVE, &a->v_max)) ||
-        (rc = h->cfg_number(n, "delay", HDA_DIM_TIME, HDA_NONNEG, &a->delay)))
+        (rc = h->cfg_number_in(n, "v_max", HDA_RANGE_VOLTAGE, HDA_POSITIVE, &a->v_max)) ||
+        (rc = h->cfg_number_in(n, "delay", HDA_RANGE_DELAY, HDA_NONNEG, &a->delay)))
         return rc;
     if (order > 8)
         return h->node_error(h->node_get(n, "order"), "a low-pass order of %ld is not an "
                                                       "amplifier model (expected 1 to 8)", order);
     a->order = (int)order;
     return HDA_OK;
+}
+
+static int parse_amplifier(hda_node node, pz_patch *p)
+{
+    pz_amp *a = &p->ctrl.amp;
+    a->gain = 1;
+    a->bandwidth = 0;
+    a->order = 1;
+    a->v_max = p->tr.v_max;
+    a->delay = 0;
+    hda_node n = pz_host->node_get(node, "amplifier");
+    if (pz_host->node_kind(n) == HDA_NODE_NONE)
+        return HDA_OK;
+    return pz_amp_read(n, a);
 }
 
 int pz_patch_parse(const hda_config *cfg, hda_node node, pz_patch **out)
@@ -224,7 +233,7 @@ int pz_patch_parse(const hda_config *cfg, hda_node node, pz_patch **out)
     p->glue = p->tr.glue;
     if ((rc = read_face(node, "actuator", &p->act_face)) ||
         (rc = read_face(node, "sensor", &p->sen_face)) ||
-        (rc = h->cfg_number(node, "glue", HDA_DIM_LENGTH, HDA_NONNEG, &p->glue)))
+        (rc = h->cfg_number_in(node, "glue", HDA_RANGE_GLUE, HDA_NONNEG, &p->glue)))
         goto fail;
     if (p->sen_face == 0)
         p->sen_face = -p->act_face;

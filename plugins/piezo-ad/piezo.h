@@ -149,6 +149,9 @@ PZ_API void pz_patch_free(pz_patch *p);
 /* Reads and validates a transducer entry (node) called name into tr;
  * HDA_OK or HDA_EINPUT. */
 PZ_API int pz_transducer_read(hda_node node, const char *name, pz_transducer *tr);
+/* Reads an `amplifier:` block (gain, bandwidth, order, v_max, delay) over
+ * the defaults in *a, each key range-checked; HDA_OK or HDA_EINPUT. */
+PZ_API int pz_amp_read(hda_node node, pz_amp *a);
 
 /* ---- Element (THEORY §4) and loop vectors (§5) -------------------------- */
 

@@ -10,10 +10,10 @@ const hda_host *pz_host;
 
 static int pz_init(const hda_host *host, void **state)
 {
-    /* The slots used here all exist in ABI 1; errmsg, added later, is read
+    /* Every slot up to the range-checked getters is called; errmsg is read
      * only after a size check. */
     if (!host || host->abi != HDA_ABI_VERSION ||
-        host->size < offsetof(hda_host, mode_at_own_frequency) + sizeof host->mode_at_own_frequency)
+        host->size < offsetof(hda_host, cfg_numbers_in) + sizeof host->cfg_numbers_in)
         return HDA_EPLUGIN;
     pz_host = host;
     pz_state *s;

@@ -30,7 +30,7 @@ expect_status 0 hda modes --modes 2 --peaks energy $EX
 expect_stdout_count 2 'bending'
 expect_stdout 'peak 1: 0\.3[0-9]+-0\.7[0-9]+$'
 expect_status 2 hda modes --modes 0 $EX
-expect_stderr 'whole number from 1 to 50'
+expect_stderr 'whole number from 1 to 20'
 expect_status 2 hda modes --peaks middle $EX
 expect_stderr 'lobe or energy'
 expect_status 2 hda modes
@@ -62,7 +62,7 @@ expect_status 2 hda frf --points 1 $EX
 expect_status 2 hda frf --band 100 10 $EX
 expect_stderr 'is not below'
 expect_status 2 hda frf --band 100 '3 mm' $EX
-expect_stderr 'not a positive frequency'
+expect_stderr "--band: unit 'mm' is a length, expected a frequency"
 
 # ---- analyze ------------------------------------------------------------------
 expect_status 0 hda analyze $EX

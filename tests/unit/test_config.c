@@ -494,9 +494,10 @@ static void test_analysis_values(void)
     FAILS(BEAM "analysis:\n  temperature: 20\n", "t.yaml:9:16: analysis.temperature: ",
           "write e.g. \"20 degC\"");
     FAILS(BEAM "analysis:\n  modes: 0\n", "t.yaml:9:10: analysis.modes: ",
-          "must lie between 1 and 50, got 0");
-    FAILS(BEAM "analysis:\n  modes: 51\n", "t.yaml:9:10: analysis.modes: ",
-          "must lie between 1 and 50, got 51");
+          "must lie between 1 and 20, got 0");
+    FAILS(BEAM "analysis:\n  modes: 21\n", "t.yaml:9:10: analysis.modes: ",
+          "must lie between 1 and 20, got 21 (more would take hda analyze and hda design "
+          "beyond seconds)");
     FAILS(BEAM "analysis:\n  force_at: 1.5\n", "t.yaml:9:13: analysis.force_at: ",
           "must lie between 0 and 1, got '1.5'");
     FAILS(BEAM "analysis:\n  response_at: 200 mm\n", "t.yaml:9:16: analysis.response_at: ",

@@ -150,7 +150,8 @@ typedef struct hda_range {
 #define HDA_RANGE_THICKNESS ((hda_range){HDA_DIM_LENGTH, 1e-6, 1.0, "thickness"})
 #define HDA_RANGE_GLUE ((hda_range){HDA_DIM_LENGTH, 0.0, 1e-3, "glue thickness"})
 #define HDA_RANGE_AMPLITUDE ((hda_range){HDA_DIM_LENGTH, 1e-9, 1.0, "amplitude"})
-#define HDA_RANGE_YOUNGS_MODULUS ((hda_range){HDA_DIM_PRESSURE, 1e6, 1e13, "Young's modulus"})
+#define HDA_RANGE_YOUNGS_MODULUS                                                             \
+    ((hda_range){HDA_DIM_PRESSURE, 1e6, 1e13, "Young's modulus"})
 #define HDA_RANGE_MODULUS ((hda_range){HDA_DIM_PRESSURE, 100.0, 1e13, "modulus"})
 #define HDA_RANGE_DENSITY ((hda_range){HDA_DIM_DENSITY, 1.0, 3e4, "density"})
 #define HDA_RANGE_LOSS_FACTOR ((hda_range){HDA_DIM_NONE, 0.0, 10.0, "loss factor"})

@@ -104,6 +104,14 @@ typedef struct hda_host {
      * called name (a method's default choices have no config node to
      * resolve), NULL when absent; no error is recorded. */
     const hda_material *(*library_material)(const hda_library *lib, const char *name);
+    /* Added for plausible ranges (ABI 1, appended): node_number, cfg_number
+     * and cfg_numbers that also refuse a value outside r with a located
+     * message (config.h, HDA_RANGE_*). */
+    int (*node_number_in)(hda_node n, hda_range r, unsigned flags, double *out);
+    int (*cfg_number_in)(hda_node map, const char *key, hda_range r, unsigned flags,
+                         double *out);
+    int (*cfg_numbers_in)(hda_node map, const char *key, hda_range r, unsigned flags,
+                          double *out, int max, int *n);
 } hda_host;
 
 /* A damping method.  Every slot after `summary` may be NULL. */
