@@ -103,9 +103,16 @@ def close(a, b):
     return a == b or abs(a - b) <= REL * max(abs(a), abs(b))
 
 
+# Each case runs in a directory of its own: paths the environment gives
+# relative to the source tree are made absolute.
+ENV = dict(os.environ)
+if ENV.get("HDA_DATADIR"):
+    ENV["HDA_DATADIR"] = os.path.abspath(ENV["HDA_DATADIR"])
+
+
 def run(args, cwd):
     p = subprocess.run([os.path.abspath(HDA)] + args, cwd=cwd, capture_output=True, text=True,
-                       timeout=120)
+                       timeout=120, env=ENV)
     return p.returncode, p.stdout, p.stderr
 
 
