@@ -215,6 +215,14 @@ static int pz_describe_slot(void *state, void *patch, char *buf, size_t len)
 
 static double pz_a_max_slot(void *state, void *patch) { return pz_patch_a_max(patch); }
 
+/* The loop's gain margin from the last check; 0 when it is not finite (a
+ * loop whose other modes are unstable has no margin to report). */
+static double pz_gain_margin_slot(void *state, void *patch)
+{
+    const double gm = ((const pz_patch *)patch)->res.margin;
+    return isfinite(gm) && gm > 0 ? gm : 0;
+}
+
 static const hda_method method = {
     .abi = HDA_ABI_VERSION,
     .size = sizeof(hda_method),
@@ -240,6 +248,7 @@ static const hda_method method = {
     .patch_thickness = pz_thickness_slot,
     .patch_describe = pz_describe_slot,
     .patch_a_max = pz_a_max_slot,
+    .patch_gain_margin = pz_gain_margin_slot,
 };
 
 __attribute__((visibility("default"))) const hda_method *hda_plugin_entry(void);

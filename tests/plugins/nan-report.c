@@ -48,4 +48,5 @@ static const hda_method method = {
     .patch_report = nan_report,
 };
 
+HDA_PLUGIN_DECLARE("test-nan-report");
 const hda_method *hda_plugin_entry(void) { return &method; }
