@@ -77,13 +77,20 @@ above "clamp_holds all lowers mode 1's loss factor by more than a half" "$eta_ba
 # Without the key the clamp holds the base only.
 expect_status 0 hda analyze --json "$(with_line $CANT 12 -)"
 within "no clamp_holds is base" "$(json_mode complex_frequency_hz 1)" "$f_base" 1e-12
-# The layout that design writes keeps clamp_holds, so verify sees the same beam.
-expect_status 0 hda design -o "$T_TMP/cant-layout.yaml" "$(with_line $CANT 0 'design: {targets: [1]}')"
-if grep -q '^  clamp_holds: all$' "$T_TMP/cant-layout.yaml"; then
-    ok "design -o writes clamp_holds: all"
+# The layout that design writes keeps clamp_holds, so verify sees the same
+# beam; whether the design's rules pass (0) or not (1) is not the point here.
+run hda design -o "$T_TMP/cant-layout.yaml" "$(with_line $CANT 0 'design: {targets: [1]}')"
+if [ "$STATUS" -le 1 ] && grep -q '^  clamp_holds: all$' "$T_TMP/cant-layout.yaml"; then
+    ok "design -o writes clamp_holds: all (exit $STATUS)"
 else
-    not_ok "design -o writes clamp_holds: all"
+    not_ok "design -o writes clamp_holds: all (exit $STATUS)"
+    show stderr "$ERR"
     show layout "$T_TMP/cant-layout.yaml"
+fi
+run hda verify "$T_TMP/cant-layout.yaml"
+if [ "$STATUS" -le 1 ]; then ok "verify reads the layout (exit $STATUS)"; else
+    not_ok "verify reads the layout: exit $STATUS"
+    show stderr "$ERR"
 fi
 
 # ---- every command on a beam with rigid modes --------------------------------------
