@@ -198,7 +198,8 @@ done:
  * strips an axial mode.  Elastic bending modes lie far above: beta L = pi/2
  * (roller-sliding, the lowest of any supports) gives lref / 16.  So the
  * threshold is 100 eps max K_ii / M_ii, at least 1e-7 lref, at most 1e-3
- * lref (beyond that, past 3000 or so elements, the mesh warning applies). */
+ * lref (round-off reaches that only past 3000 elements, 2e-3 at 10000 on
+ * the L/h = 2000 strip, far beyond a config's HDA_MAX_ELEMENTS). */
 static double rigid_threshold(const hda_model *m, const hda_band *K, double lref)
 {
     double q = 0.0;
