@@ -40,7 +40,8 @@ static void usage(FILE *out)
           "  --json, --csv     machine output, where the command has it\n"
           "  --version         print the version\n"
           "\n`hda COMMAND --help` describes a command.  Exit status: 0 success, 1 failing\n"
-          "rules, 2 bad input or usage, 3 numerical failure, 4 plugin load or ABI error.\n",
+          "rules, 2 bad input or usage (an unwritable output included), 3 numerical\n"
+          "failure or a failed write, 4 plugin load or ABI error.\n",
           out);
 }
 

@@ -267,6 +267,16 @@ static int open_temporary(cli_out *o)
         const int e = errno;
         free(o->tmp);
         o->tmp = NULL;
+        struct stat st;
+        /* A file one may write in a directory one may not: say why. */
+        if (stat(o->target, &st) == 0 && (e == EACCES || e == EPERM || e == EROFS)) {
+            char *d = dir_of(o->target);
+            int rc = hda_error(HDA_EINPUT, "cannot write %s: no temporary file can be made "
+                               "beside it in %s (%s), and hda replaces a file only whole",
+                               o->name, d ? d : "its directory", strerror(e));
+            free(d);
+            return rc;
+        }
         return hda_error(HDA_EINPUT, "cannot write %s: %s", o->name, strerror(e));
     }
     cleanup_add(o->tmp, 0);
@@ -292,7 +302,9 @@ int cli_out_open(cli_out *o, const char *path, const cli_inputs *in)
         return open_memory(o);
     }
     int rc = HDA_OK;
-    if (!(o->name = strdup(path)) || !(o->target = follow_links(path)))
+    if (!*path)
+        rc = hda_error(HDA_EINPUT, "cannot write '': %s", strerror(ENOENT));
+    else if (!(o->name = strdup(path)) || !(o->target = follow_links(path)))
         rc = out_of_memory();
     else if ((rc = cli_inputs_refuse(in, path, path)))
         ;
@@ -453,6 +465,8 @@ static int make_dirs(cli_outdir *d, const char *dir)
 int cli_outdir_open(cli_outdir *d, const char *dir)
 {
     memset(d, 0, sizeof *d);
+    if (!*dir)
+        return hda_error(HDA_EINPUT, "cannot write into '': %s", strerror(ENOENT));
     if (!(d->target = strdup(dir)))
         return out_of_memory();
     int rc = make_dirs(d, dir);

@@ -206,6 +206,10 @@ expect_stderr_text "cannot write into $T/a-file: it is not a directory"
 expect_stdout_empty
 expect_status 2 hda sweep --param length --values 0.1 --plot "$T/a-file" "$T/sweep.yaml"
 expect_stderr_text "cannot write into $T/a-file: it is not a directory"
+expect_status 2 hda modes -o '' "$T/in.yaml"
+expect_stderr_text "cannot write '': No such file or directory"
+expect_status 2 hda analyze --plot '' "$T/in.yaml"
+expect_stderr_text "cannot write into '': No such file or directory"
 if [ "$(id -u)" -ne 0 ]; then
     # Permissions mean nothing to root, so this runs for other users only.
     mkdir -p "$T/ro"
@@ -213,6 +217,8 @@ if [ "$(id -u)" -ne 0 ]; then
     chmod 555 "$T/ro"
     expect_status 2 hda modes -o "$T/ro/new.txt" "$T/in.yaml"
     expect_stderr_text "cannot write $T/ro/new.txt: Permission denied"
+    expect_status 2 hda modes -o "$T/ro/out.txt" "$T/in.yaml"
+    expect_stderr_text "cannot write $T/ro/out.txt: no temporary file can be made beside it in $T/ro"
     chmod 755 "$T/ro"
     chmod 444 "$T/ro/out.txt"
     expect_status 2 hda modes -o "$T/ro/out.txt" "$T/in.yaml"
