@@ -1,5 +1,6 @@
 /* fld: free-layer damping, the plugin guide's complete example of an hda
  * damping method built out of tree against the installed headers. */
+#include <stdarg.h>
 #include <stddef.h>
 #include <stdlib.h>
 #include <string.h>
@@ -225,19 +226,36 @@ static int fld_patch_write(void *state, void *patch, FILE *out, int indent)
     return HDA_OK;
 }
 
+/* printf through the host's vprint, which refuses a number that is not
+ * finite (the command then fails instead of printing "inf"); plain vfprintf
+ * for a host from before that slot.  Returns the host's status. */
+static int fld_print(const hda_host *h, FILE *out, const char *fmt, ...)
+    __attribute__((format(printf, 3, 4)));
+static int fld_print(const hda_host *h, FILE *out, const char *fmt, ...)
+{
+    va_list ap;
+    va_start(ap, fmt);
+    int rc = HDA_OK;
+    if (h->size >= offsetof(hda_host, vprint) + sizeof h->vprint && h->vprint)
+        rc = h->vprint(out, NULL, fmt, ap);
+    else
+        vfprintf(out, fmt, ap);
+    va_end(ap);
+    return rc;
+}
+
 /* The layer for `hda analyze`: a text line, or JSON members. */
 static int fld_patch_report(void *state, hda_patch *patch, const hda_model *m, FILE *out,
                             int json)
 {
     const fld_patch *p = patch->state;
+    const hda_host *h = ((fld_state *)state)->host;
     if (json)
-        fprintf(out, "\"face\": \"%s\", \"thickness_m\": %.6g, \"loss_factor\": %.6g",
-                p->face > 0 ? "top" : "bottom", p->thickness, p->mat->loss_factor);
-    else
-        fprintf(out, "  free layer %.4g mm on the %s face, E %.4g GPa, loss factor %.3g, "
-                "mass %.3g g\n", p->thickness * 1e3, p->face > 0 ? "top" : "bottom",
-                p->mat->youngs_modulus * 1e-9, p->mat->loss_factor, patch->mass * 1e3);
-    return HDA_OK;
+        return fld_print(h, out, "\"face\": \"%s\", \"thickness_m\": %.6g, \"loss_factor\": %.6g",
+                         p->face > 0 ? "top" : "bottom", p->thickness, p->mat->loss_factor);
+    return fld_print(h, out, "  free layer %.4g mm on the %s face, E %.4g GPa, loss factor "
+                     "%.3g, mass %.3g g\n", p->thickness * 1e3, p->face > 0 ? "top" : "bottom",
+                     p->mat->youngs_modulus * 1e-9, p->mat->loss_factor, patch->mass * 1e3);
 }
 
 /* The thickness the layer adds to its face (m), for the thin-layer rule. */
