@@ -12,7 +12,9 @@ export BUILD HDA_BUILD HDA_DATADIR
 unset HDA_PLUGIN_PATH
 
 tmp=$(mktemp -d "${TMPDIR:-/tmp}/hda-run.XXXXXX") || exit 1
-trap 'rm -rf "$tmp"' EXIT INT TERM
+trap 'rm -rf "$tmp"' EXIT
+# Interrupted, the run stops: its counts would be meaningless without $tmp.
+trap 'exit 130' INT TERM
 
 VALGRIND=
 if [ "${HDA_VALGRIND:-0}" = 1 ]; then
