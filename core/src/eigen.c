@@ -94,10 +94,13 @@ static int dense_eig(const hda_band *K, const hda_band *M, double *lambda, doubl
     return info ? hda_error(HDA_ENUMERIC, "dense eigen solve failed (info %d)", info) : HDA_OK;
 }
 
-/* nev eigenpairs nearest sigma (from below), ascending, M-orthonormal. */
+/* nev eigenpairs nearest sigma (from below), ascending, M-orthonormal.
+ * *converged is 0, with no error recorded, when ARPACK stopped with fewer
+ * than nev converged Ritz pairs: the caller retries with more vectors. */
 static int lanczos(const hda_band *K, const hda_band *M, double sigma, int nev, double *lambda,
-                   double *vec)
+                   double *vec, int *converged)
 {
+    *converged = 1;
     const int n = K->n, kd = K->kd, ld = kd + 1;
     solve_ws w = {n, kd, malloc((size_t)ld * n * sizeof(double)), M, NULL};
     /* ARPACK's recommended minimum 2 nev + 1 Lanczos vectors: more vectors
@@ -154,7 +157,10 @@ static int lanczos(const hda_band *K, const hda_band *M, double sigma, int nev, 
         goto done;
     }
     if (iparam[4] < nev) {
-        rc = hda_error(HDA_ENUMERIC, "the eigen solver converged on %d of %d modes", iparam[4], nev);
+        /* A multiple eigenvalue with more copies than Ritz vectors (the
+         * three rigid modes of a free-free beam against nev = 2) defeats
+         * single-vector Lanczos; more vectors resolve the cluster. */
+        *converged = 0;
         goto done;
     }
     dseupd_c(1, "A", select, d, vec, n, sigma, "G", n, "LM", nev, 0.0, resid, ncv, v, n, iparam,
@@ -295,7 +301,8 @@ int hda_modes_solve(const hda_model *m, double f_ref, int nbending, hda_modes **
         goto fail;
     }
     /* One spare mode; when rigid or axial modes crowd the wanted bending ones
-     * out, ask for twice as many until enough elastic bending modes are in. */
+     * out, or Lanczos does not converge on them all, ask for twice as many
+     * until enough elastic bending modes are in (at worst the dense solve). */
     int nev = nbending + 1, got = 0, last = -1;
     for (;;) {
         const int dense = nev >= n - 1 || n <= 40;
@@ -310,9 +317,15 @@ int hda_modes_solve(const hda_model *m, double f_ref, int nbending, hda_modes **
             rc = hda_error(HDA_ENOMEM, "out of memory for the modes");
             goto fail;
         }
-        rc = dense ? dense_eig(&K, &m->M, lambda, vec) : lanczos(&K, &m->M, sigma, nv, lambda, vec);
+        int converged = 1;
+        rc = dense ? dense_eig(&K, &m->M, lambda, vec)
+                   : lanczos(&K, &m->M, sigma, nv, lambda, vec, &converged);
         if (rc)
             goto fail;
+        if (!converged) {
+            nev *= 2;
+            continue;
+        }
         got = 0;
         last = -1;
         for (int i = 0; i < nv; i++) {

@@ -135,6 +135,76 @@ static int fails(const char *yaml, const char *want, const char *where)
     return rc;
 }
 
+/* A beam of any boundary pair with one piezo-ad patch (transducer tr at x/L
+ * [x0, x1], controller ctrl) or none (tr NULL); lengths in mm.  The caller
+ * frees the text. */
+static char *beam_yaml(double L_mm, double b_mm, double h_mm, const char *material,
+                       const char *boundary, int elements, const char *tr, double x0, double x1,
+                       const char *ctrl)
+{
+    char *s = NULL;
+    size_t n = 0;
+    FILE *f = open_memstream(&s, &n);
+    fprintf(f, "hda: 1\n"
+               "name: generated beam\n"
+               "beam: {length: %.17g mm, width: %.17g mm, thickness: %.17g mm, material: %s, "
+               "boundary: %s}\n"
+               "mesh: {elements: %d}\n"
+               "analysis: {modes: 4, temperature: 20 degC, force_at: 0.02, response_at: 1.0, "
+               "band: [1 Hz, 100 kHz]}\n",
+            L_mm, b_mm, h_mm, material, boundary, elements);
+    if (tr)
+        fprintf(f, "patches:\n"
+                   "  - method: piezo-ad\n"
+                   "    span: [%.17g, %.17g]\n"
+                   "    transducer: %s\n"
+                   "    controller: %s\n",
+                x0, x1, tr, ctrl);
+    fclose(f);
+    return s;
+}
+
+/* The free-free bar of the independent model in issue 9: 207.9 mm, with the
+ * paper cantilever's 40 x 2 mm Al-6082 section, at the meshes of the issue. */
+static const int ff_meshes[] = {40, 45, 50, 51, 52, 53, 56, 70, 80, 100, 200};
+#define FF_NMESH ((int)(sizeof ff_meshes / sizeof *ff_meshes))
+
+/* ---- Modes of a free-free beam ------------------------------------------- */
+
+/* Asking for one bending mode of a free-free beam used to fail with "the
+ * eigen solver converged on 0 of 2 modes": two Ritz vectors against the
+ * triple eigenvalue 0 of the rigid modes.  Every mesh must give the three
+ * rigid modes and the first bending mode at beta L = 4.730041. */
+static void test_free_free_modes(void)
+{
+    const double L = 0.2079, h = 0.002, E = 70e9, rho = 2700;
+    const double f1 = pow(4.730041, 2) / (2 * M_PI * L * L) * sqrt(E * h * h / (12 * rho));
+    for (int q = 0; q < FF_NMESH; q++) {
+        char *y = beam_yaml(207.9, 40, 2, "Al-6082", "free-free", ff_meshes[q], NULL, 0, 0, NULL);
+        hda_config *cfg;
+        hda_model *m = NULL;
+        CU_ASSERT_EQUAL_FATAL(hda_config_load_string(y, "x.yaml", unit_datadir(), &cfg), HDA_OK);
+        CU_ASSERT_EQUAL_FATAL(hda_model_bare(cfg, &m), HDA_OK);
+        for (int nb = 1; nb <= 3; nb++) {
+            hda_modes *md = NULL;
+            int rc = hda_modes_solve(m, 100.0, nb, &md);
+            if (rc)
+                fprintf(stderr, "  %d elements, %d bending modes: %s\n", m->ne, nb, hda_errmsg());
+            CU_ASSERT_EQUAL(rc, HDA_OK);
+            if (rc)
+                continue;
+            int rigid = 0;
+            for (int k = 0; k < md->n; k++)
+                rigid += md->kind[k] == HDA_MODE_RIGID;
+            CU_ASSERT_EQUAL(rigid, 3);
+            UNIT_REL(md->freq_hz[hda_modes_bending(md, 1)], f1, 1e-5);
+            hda_modes_free(md);
+        }
+        done(m, cfg);
+        free(y);
+    }
+}
+
 /* ---- THEORY §10: PPF on one mode --------------------------------------- */
 
 /* xi'' + 2 zeta w xi' + w^2 xi = g w^2 eta, eta'' + 2 zeta_f w_f eta' +
@@ -1039,6 +1109,7 @@ static void test_design(void)
 }
 
 static const unit_test tests[] = {
+    {"free-free modes: one bending mode beside three rigid ones", test_free_free_modes},
     {"PPF on one mode: poles and stability (THEORY 10)", test_ppf_one_mode},
     {"amplifier lag and delay lower the limit", test_ppf_amplifier_delay},
     {"dense eigenvalues against known ones", test_eig},
