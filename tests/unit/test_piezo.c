@@ -173,14 +173,22 @@ static const int ff_meshes[] = {40, 45, 50, 51, 52, 53, 56, 70, 80, 100, 200};
 
 /* Asking for one bending mode of a free-free beam used to fail with "the
  * eigen solver converged on 0 of 2 modes": two Ritz vectors against the
- * triple eigenvalue 0 of the rigid modes.  Every mesh must give the three
- * rigid modes and the first bending mode at beta L = 4.730041. */
+ * triple eigenvalue 0 of the rigid modes.  From 250 elements the rigid
+ * modes' Lanczos eigenvalues, carrying the round-off of K - sigma M, passed
+ * the rigid threshold and counted as bending modes near 0 Hz.  Every mesh
+ * must give the three rigid modes and the first bending mode at
+ * beta L = 4.730041. */
 static void test_free_free_modes(void)
 {
     const double L = 0.2079, h = 0.002, E = 70e9, rho = 2700;
     const double f1 = pow(4.730041, 2) / (2 * M_PI * L * L) * sqrt(E * h * h / (12 * rho));
-    for (int q = 0; q < FF_NMESH; q++) {
-        char *y = beam_yaml(207.9, 40, 2, "Al-6082", "free-free", ff_meshes[q], NULL, 0, 0, NULL);
+    int meshes[FF_NMESH + 3];
+    memcpy(meshes, ff_meshes, sizeof ff_meshes);
+    meshes[FF_NMESH] = 250;
+    meshes[FF_NMESH + 1] = 400;
+    meshes[FF_NMESH + 2] = 600;
+    for (int q = 0; q < FF_NMESH + 3; q++) {
+        char *y = beam_yaml(207.9, 40, 2, "Al-6082", "free-free", meshes[q], NULL, 0, 0, NULL);
         hda_config *cfg;
         hda_model *m = NULL;
         CU_ASSERT_EQUAL_FATAL(hda_config_load_string(y, "x.yaml", unit_datadir(), &cfg), HDA_OK);
@@ -196,6 +204,8 @@ static void test_free_free_modes(void)
             int rigid = 0;
             for (int k = 0; k < md->n; k++)
                 rigid += md->kind[k] == HDA_MODE_RIGID;
+            if (rigid != 3)
+                fprintf(stderr, "  %d elements: %d rigid modes, want 3\n", m->ne, rigid);
             CU_ASSERT_EQUAL(rigid, 3);
             UNIT_REL(md->freq_hz[hda_modes_bending(md, 1)], f1, 1e-5);
             hda_modes_free(md);
