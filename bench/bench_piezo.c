@@ -160,7 +160,7 @@ void bench_piezo(void)
             printf("\npiezo-ad: one PPF tuning (mode 1 with mode 2's loop closed, N = 100):\n"
                    "  tuned cut-off %.2f Hz, gain %.3g, damping %.3g: eta %.3f (shift %.1f%%, "
                    "bound %.0f%%)\n",
-                   p->ctrl.wc / (2 * M_PI), p->ctrl.g, p->ctrl.zeta, p->res.eta,
+                   p->ctrl.fc, p->ctrl.g, p->ctrl.zeta, p->res.eta,
                    100 * p->res.tune_shift, 100 * p->res.tune_bound);
         hda_model_free(m);
         hda_config_free(cfg);

@@ -22,46 +22,96 @@ void pz_ctx_free(pz_ctx *c)
     free(c);
 }
 
-/* Modal frequencies and damping, the inputs and outputs of this plugin's
- * loops, and their static residual, for the state-space model. */
+/* How far a rigid mode's modal input or output may rise above round-off,
+ * relative to the largest over the elastic modes, before the loop is taken
+ * to drive or see it (the Lanczos vectors give about 1e-10). */
+#define PZ_RIGID_TOL 1e-6
+
+/* A piezo pair acts on the stretch of its layers between the patch ends:
+ * the actuator's end forces and moments cancel over any rigid motion
+ * (phi_R^T B = 0) and a rigid motion stretches no sensor (C phi_R = 0), so
+ * rigid modes are neither controllable nor observable.  They stay in the
+ * open loop as free-body double integrators (lambda = 0 twice), untouched by
+ * any gain, and out of the closed-loop model: there their round-off inputs
+ * and outputs would couple a Jordan block at lambda = 0, whose eigenvalues
+ * move by the square root of the coupling and look unstable at any gain.
+ * Checks that this holds; HDA_ENUMERIC names the loop that breaks it. */
+static int rigid_decoupled(const pz_ctx *c)
+{
+    const pz_rom *rom = c->rom;
+    const hda_modes *md = rom->modes;
+    const int n = rom->n;
+    for (int j = 0; j < c->nl; j++) {
+        const int lj = c->loop_of[j];
+        const double *pB = rom->pB + (size_t)lj * n, *pC = rom->pC + (size_t)lj * n;
+        double bmax = 0, cmax = 0, brig = 0, crig = 0;
+        for (int k = 0; k < n; k++) {
+            if (md->kind[k] == HDA_MODE_RIGID) {
+                brig = fmax(brig, fabs(pB[k]));
+                crig = fmax(crig, fabs(pC[k]));
+            } else {
+                bmax = fmax(bmax, fabs(pB[k]));
+                cmax = fmax(cmax, fabs(pC[k]));
+            }
+        }
+        if (brig > PZ_RIGID_TOL * bmax || crig > PZ_RIGID_TOL * cmax)
+            return pz_host->error(HDA_ENUMERIC, "patch %d (piezo-ad): the pair drives or senses "
+                                  "a rigid-body mode (%.3g and %.3g of its largest elastic input "
+                                  "and output): its loop vectors are not self-equilibrated",
+                                  c->p[j]->index + 1, bmax > 0 ? brig / bmax : 0,
+                                  cmax > 0 ? crig / cmax : 0);
+    }
+    return HDA_OK;
+}
+
+/* Modal frequencies and damping of the elastic modes (rigid_decoupled says
+ * why rigid ones stay out), the inputs and outputs of this plugin's loops,
+ * and their static residual, for the state-space model. */
 static int modal_data(pz_ctx *c)
 {
     const pz_rom *rom = c->rom;
     const hda_model *m = c->m;
-    const int n = rom->n, nl = c->nl;
-    c->w = malloc(((size_t)2 * n + 2 * (size_t)n * nl + (size_t)nl * nl + 1) * sizeof *c->w);
+    const int nall = rom->n, nl = c->nl;
+    int rc = rigid_decoupled(c);
+    if (rc)
+        return rc;
+    c->w = malloc(((size_t)2 * nall + 2 * (size_t)nall * nl + (size_t)nl * nl + 1) *
+                  sizeof *c->w);
     if (!c->w)
         return pz_host->error(HDA_ENOMEM, "out of memory for the modal loop data");
+    int n = 0;
+    for (int k = 0; k < nall; k++)
+        n += rom->modes->kind[k] != HDA_MODE_RIGID;
     c->zeta = c->w + n;
     c->b = c->zeta + n;
     c->c = c->b + (size_t)n * nl;
     c->D = c->c + (size_t)n * nl;
-    for (int k = 0; k < n; k++) {
-        const double w2 = rom->w2[k];
-        c->w[k] = w2 > 0 ? sqrt(w2) : 0;
+    for (int k = 0, e = 0; k < nall; k++) {
+        if (rom->modes->kind[k] == HDA_MODE_RIGID)
+            continue;
+        c->w[e] = sqrt(fmax(rom->w2[k], 0));
         /* The modal loss factor at the mode's own frequency, as an
          * equivalent viscous damping ratio eta / 2. */
         double complex lam = 0;
-        const double f = c->w[k] / (2 * M_PI);
+        const double f = c->w[e] / (2 * M_PI);
         for (int t = 0; t < m->nterm; t++) {
             double complex mod;
-            int rc = m->term[t].modulus(m->term[t].data, f > 0 ? f : rom->f_ref, m->temperature,
-                                        &mod);
-            if (rc)
+            if ((rc = m->term[t].modulus(m->term[t].data, f > 0 ? f : rom->f_ref,
+                                         m->temperature, &mod)))
                 return rc;
-            lam += mod * rom->kt[k + (size_t)t * n];
+            lam += mod * rom->kt[k + (size_t)t * nall];
         }
-        c->zeta[k] = creal(lam) > 0 ? 0.5 * cimag(lam) / creal(lam) : 0;
+        c->zeta[e] = creal(lam) > 0 ? 0.5 * cimag(lam) / creal(lam) : 0;
+        for (int j = 0; j < nl; j++) {
+            const int lj = c->loop_of[j];
+            c->b[e + (size_t)j * n] = rom->pB[k + (size_t)lj * nall];
+            c->c[j + (size_t)e * nl] = rom->pC[k + (size_t)lj * nall];
+        }
+        e++;
     }
-    for (int j = 0; j < nl; j++) {
-        const int lj = c->loop_of[j];
-        for (int k = 0; k < n; k++) {
-            c->b[k + (size_t)j * n] = rom->pB[k + (size_t)lj * n];
-            c->c[j + (size_t)k * nl] = rom->pC[k + (size_t)lj * n];
-        }
+    for (int j = 0; j < nl; j++)
         for (int i = 0; i < nl; i++)
-            c->D[i + (size_t)j * nl] = rom->RCB[c->loop_of[i] + (size_t)lj * rom->nl];
-    }
+            c->D[i + (size_t)j * nl] = rom->RCB[c->loop_of[i] + (size_t)c->loop_of[j] * rom->nl];
     c->modal = (pz_modal){n, nl, c->w, c->zeta, c->b, c->c, c->D, c->ctrl};
     return HDA_OK;
 }
@@ -75,7 +125,9 @@ static double bending_hz(const pz_rom *rom, int r)
     return w2 > 0 ? sqrt(w2) / (2 * M_PI) : 0;
 }
 
-int pz_ctx_new(const hda_model *m, const hda_method *self, pz_ctx **out)
+/* pz_ctx_new with nb bending modes in the reduced model, or, for nb <= 0,
+ * the default: six beyond the highest target or reported mode. */
+static int ctx_new_modes(const hda_model *m, const hda_method *self, int nb, pz_ctx **out)
 {
     *out = NULL;
     pz_ctx *c = calloc(1, sizeof *c);
@@ -120,7 +172,8 @@ int pz_ctx_new(const hda_model *m, const hda_method *self, pz_ctx **out)
     /* Modes beyond the targets and the band keep the reduced response close
      * to the full one; the static correction covers the rest. */
     const double f_ref = sqrt(c->band[0] * c->band[1]);
-    int nb = maxmode + 6;
+    if (nb <= 0)
+        nb = maxmode + 6;
     if (nb > m->ndof / 3 && m->ndof / 3 >= maxmode)
         nb = m->ndof / 3; /* a coarse mesh has only so many bending modes */
     int rc = pz_rom_new(m, f_ref, nb, c->F, c->r, &c->rom);
@@ -137,6 +190,11 @@ int pz_ctx_new(const hda_model *m, const hda_method *self, pz_ctx **out)
     }
     *out = c;
     return HDA_OK;
+}
+
+int pz_ctx_new(const hda_model *m, const hda_method *self, pz_ctx **out)
+{
+    return ctx_new_modes(m, self, 0, out);
 }
 
 /* Neighbourhood of bending mode r: between the geometric means with its
@@ -180,25 +238,33 @@ static double det(int n, double *a)
     return d;
 }
 
-/* det(I - G P0) with P0 = C K^-1 B the static loop matrix and
+/* Entry (q, j) of the static loop matrix P0 = C G_e B, sensor q's response
+ * to actuator j through the elastic static flexibility G_e: the kept modes
+ * plus the static residual of the ones left out. */
+static double static_compliance(const pz_ctx *c, int q, int j)
+{
+    const int nl = c->nl, n = c->modal.n;
+    double p0 = c->D[q + (size_t)j * nl];
+    for (int k = 0; k < n; k++)
+        p0 += c->c[q + (size_t)k * nl] * c->b[k + (size_t)j * n] / (c->w[k] * c->w[k]);
+    return p0;
+}
+
+/* det(I - G P0) with P0 = C G_e B the static loop matrix and
  * G = diag(s_j G_a,j g_j), controller i's gain replaced by gi.  The static
  * closed-loop stiffness K - sum_j s_j g_j G_a,j B_j C_j^T stays nonsingular
  * along the way up from zero gain exactly while this is positive. */
 static double static_det(const pz_ctx *c, int i, double gi)
 {
-    const int nl = c->nl, n = c->modal.n;
+    const int nl = c->nl;
     double a[64 * 64];
     if (nl > 64)
         return NAN;
     for (int q = 0; q < nl; q++)
         for (int j = 0; j < nl; j++) {
-            double p0 = c->D[q + (size_t)j * nl];
-            for (int k = 0; k < n; k++)
-                if (c->w[k] > 0)
-                    p0 += c->c[q + (size_t)k * nl] * c->b[k + (size_t)j * n] / (c->w[k] * c->w[k]);
             const pz_ctrl *cq = c->ctrl[q];
             const double g = (q == i ? gi : cq->g) * cq->amp.gain * cq->polarity;
-            a[q + j * nl] = (q == j) - g * p0;
+            a[q + j * nl] = (q == j) - g * static_compliance(c, q, j);
         }
     return det(nl, a);
 }
@@ -213,6 +279,9 @@ static double static_limit(const pz_ctx *c, int i)
         return 0;
     return slope < 0 ? -d0 / slope : INFINITY;
 }
+
+/* The highest gain gain_limit tries when no static limit bounds it. */
+static double gain_search_top(double g0) { return fmax(1e4 * g0, 1e4); }
 
 /* 1 stable, 0 unstable, negative -status on failure. */
 static int dyn_stable(const pz_ctx *c)
@@ -245,7 +314,7 @@ static int gain_limit(pz_ctx *c, int i, double *g_static, double *g_max)
         }
         lo = 0;
     }
-    hi = isfinite(gs) ? gs : fmax(1e4 * g0, 1e4);
+    hi = isfinite(gs) ? gs : gain_search_top(g0);
     if (s && lo == g0) {
         /* Stable just below the static limit: that is the limit. */
         ct->g = isfinite(gs) ? hi * (1 - 1e-9) : hi;
@@ -310,6 +379,32 @@ static int poles_near(pz_ctx *c, double f_open, int *stable, pz_pole *pole, int 
     return rc;
 }
 
+/* A loop adds damping when its target's loss factor exceeds the one with
+ * the loop off by PZ_MIN_ADDED (the reduced model's half-power figure is
+ * good to about 0.1 %); without that figure any loss factor does. */
+static int adds_damping(double eta, const pz_result *res)
+{
+    return eta > (1 + PZ_MIN_ADDED) * (res->has_eta_off ? res->eta_off : 0);
+}
+
+/* The target's peak and loss factor on the reduced model with loop i off
+ * and the others as set: what loop i's shift and added damping are measured
+ * against.  Alone on the beam that is the open loop; beside a tuned higher
+ * loop it is not, since a PPF filter softens the modes below its cut-off. */
+static void loop_off_figures(pz_ctx *c, pz_patch *p, int i)
+{
+    pz_ctrl *ct = (pz_ctrl *)c->ctrl[i];
+    const double g = ct->g;
+    double lo, hi;
+    neighbourhood(c, p->ctrl.mode, &lo, &hi);
+    pz_hp hp;
+    ct->g = 0;
+    p->res.has_eta_off = !pz_rom_half_power(c->rom, 1, lo, hi, &hp);
+    ct->g = g;
+    p->res.f_off = p->res.has_eta_off ? hp.f_peak : p->res.f_open;
+    p->res.eta_off = p->res.has_eta_off ? hp.eta : 0;
+}
+
 /* ---- Tuning (App. L) ---------------------------------------------------- */
 
 typedef struct tune_eval {
@@ -317,30 +412,44 @@ typedef struct tune_eval {
     double eta, f_peak, shift;
 } tune_eval;
 
+/* 1 when loop j stays stable at PZ_TUNE_MARGIN times its gain with the
+ * others as set, 0 when not, -status on failure. */
+static int keeps_margin(pz_ctx *c, int j)
+{
+    pz_ctrl *ct = (pz_ctrl *)c->ctrl[j];
+    const double g = ct->g;
+    if (!(PZ_TUNE_MARGIN * g < static_limit(c, j)))
+        return 0;
+    ct->g = PZ_TUNE_MARGIN * g;
+    const int s = dyn_stable(c);
+    ct->g = g;
+    return s;
+}
+
 /* Reduced-model loss factor of patch p's target with the settings in
- * place, and whether the controller stays out of the way: stable, one peak
- * at the target, no new peak in the band, shift within the bound. */
+ * place, and whether the controller is admissible: stable, every tuned loop
+ * (this one and those tuned before it) keeping its gain margin, one peak at
+ * the target, no new peak in the band, the shift within the bound, and more
+ * damping than the open loop. */
 static int evaluate(pz_ctx *c, const pz_patch *p, int i, tune_eval *ev)
 {
     memset(ev, 0, sizeof *ev);
     const int r = p->ctrl.mode;
-    const double f0 = p->res.f_open;
+    const double f0 = p->res.f_off;
     int stable, npole;
     pz_pole pole[2];
     int rc = poles_near(c, f0, &stable, pole, &npole);
     if (rc || !stable)
         return rc;
-    /* A candidate must keep a gain margin: stable at PZ_TUNE_MARGIN times
-     * its gain, so that the tuned point is not the edge of instability. */
-    pz_ctrl *ct = (pz_ctrl *)c->ctrl[i];
-    const double g = ct->g;
-    if (!(PZ_TUNE_MARGIN * g < static_limit(c, i)))
-        return HDA_OK;
-    ct->g = PZ_TUNE_MARGIN * g;
-    stable = dyn_stable(c);
-    ct->g = g;
-    if (stable <= 0)
-        return stable < 0 ? -stable : HDA_OK;
+    /* The tuned point must not be the edge of instability, for this loop
+     * nor for the higher ones it now shares the beam with. */
+    for (int j = 0; j < c->nl; j++) {
+        if (j != i && !(c->p[j]->tune && c->ctrl[j]->g > 0))
+            continue;
+        const int s = keeps_margin(c, j);
+        if (s <= 0)
+            return s < 0 ? -s : HDA_OK;
+    }
     double lo, hi;
     neighbourhood(c, r, &lo, &hi);
     pz_hp hp;
@@ -360,7 +469,8 @@ static int evaluate(pz_ctx *c, const pz_patch *p, int i, tune_eval *ev)
     ev->shift = fabs(hp.f_peak - f0) / f0;
     for (int k = 0; k < npole; k++)
         ev->shift = fmax(ev->shift, fabs(pole[k].f_hz - f0) / f0);
-    ev->ok = np == 1 && nb <= c->nband && ev->shift <= p->shift_bound;
+    ev->ok = np == 1 && nb <= c->nband && ev->shift <= p->shift_bound &&
+             adds_damping(ev->eta, &p->res);
     return HDA_OK;
 }
 
@@ -443,12 +553,12 @@ int pz_tune(pz_ctx *c, pz_patch *p)
     if (i < 0)
         return pz_host->error(HDA_EINPUT, "the patch to tune has no loop in the model");
     pz_ctrl *ct = &p->ctrl;
-    const double wr = 2 * M_PI * p->res.f_open;
+    loop_off_figures(c, p, i);
     /* Start values where none are given: the cut-off just above the mode
      * (the filter's pole must stay within the shift bound), the paper's
      * damping factor, and a gain well inside both stability limits. */
     if (!p->has_cutoff)
-        ct->wc = (1 + 0.5 * p->shift_bound) * wr;
+        ct->fc = (1 + 0.5 * p->shift_bound) * p->res.f_off;
     if (!p->has_damping)
         ct->zeta = 0.3;
     const double gs = static_limit(c, i);
@@ -463,7 +573,7 @@ int pz_tune(pz_ctx *c, pz_patch *p)
     const double gtop = isfinite(gs) ? 0.95 * gs : 100 * ct->g;
     tune_eval ev;
     int rc;
-    if ((rc = tune_one(c, p, i, &ct->wc, 0.9 * wr, 1.4 * wr, &ev)) ||
+    if ((rc = tune_one(c, p, i, &ct->fc, 0.9 * p->res.f_off, 1.4 * p->res.f_off, &ev)) ||
         (rc = tune_one(c, p, i, &ct->g, 0.01 * gtop, gtop, &ev)) ||
         (rc = tune_one(c, p, i, &ct->zeta, 0.05, 1.5, &ev)))
         return rc;
@@ -503,7 +613,22 @@ int pz_retune(pz_ctx *c)
 
 /* ---- Polarity, saturation, results -------------------------------------- */
 
-/* Sets each loop's polarity so that s b_r c_r > 0 for its target mode. */
+/* The least share of a loop's static authority its target mode must carry
+ * for PPF to act on it (see set_polarity). */
+#define PZ_AUTHORITY_MIN 1e-6
+
+/* Sets each loop's polarity so that s b_r c_r > 0 for its target mode.
+ *
+ * A patch whose target mode hardly bends under it cannot damp that mode,
+ * and the sign of a b_r c_r at round-off means nothing.  The measure is the
+ * mode's share of the loop's static authority, kappa_r = b_r c_r / (omega_r^2
+ * P0) with P0 = C G_e B the loop's own elastic static compliance: it depends
+ * on the patch and the mode alone, not on how many modes the reduced model
+ * keeps (a ratio to the largest b_k c_k over the kept modes grows with their
+ * number, as b_k c_k ~ omega_k^2 for a short patch).  At the static limit
+ * g s P0 = 1 the target's one-mode PPF gain (THEORY 10, stable below 1) is
+ * kappa_r, so a mode with kappa_r below PZ_AUTHORITY_MIN can gain at most
+ * about that loss factor: far below any beam's own. */
 static int set_polarity(pz_ctx *c)
 {
     const pz_rom *rom = c->rom;
@@ -517,75 +642,108 @@ static int set_polarity(pz_ctx *c)
         p->res.f_open = bending_hz(rom, r);
         p->res.b_r = rom->pB[q + (size_t)p->loop * rom->n];
         p->res.c_r = rom->pC[q + (size_t)p->loop * rom->n];
-        /* Against the largest modal product over the modes kept, so that a
-         * patch sitting on a curvature zero of its target is caught. */
-        double big = 0;
-        for (int j = 0; j < rom->n; j++)
-            big = fmax(big, fabs(rom->pB[j + (size_t)p->loop * rom->n] *
-                                 rom->pC[j + (size_t)p->loop * rom->n]));
-        const double bc = p->res.b_r * p->res.c_r;
-        if (!(fabs(bc) > 1e-6 * big))
+        const double bc = p->res.b_r * p->res.c_r, P0 = static_compliance(c, k, k);
+        p->res.authority = fabs(bc / (rom->w2[q] * P0));
+        if (!(p->res.authority >= PZ_AUTHORITY_MIN))
             return pz_host->node_error(p->node, "the patch can neither drive nor sense mode %d "
-                                       "(it sits where the mode does not bend): PPF on it "
-                                       "cannot damp it", r);
+                                       "(it sits where the mode hardly bends: the mode carries "
+                                       "%.2g of the patch's static authority, below %.0e): PPF "
+                                       "on it cannot damp it", r, p->res.authority,
+                                       PZ_AUTHORITY_MIN);
         p->ctrl.polarity = bc > 0 ? 1 : -1;
         p->res.polarity = p->ctrl.polarity;
     }
     return HDA_OK;
 }
 
-/* Tip amplitude at which controller i's actuator reaches v_max at the
- * closed-loop peak of its target, from the reduced model. */
-static int a_max_rom(pz_ctx *c, const pz_patch *p, int i, double *a)
+/* ---- Saturation ---------------------------------------------------------- */
+
+/* Drive per response amplitude: the actuator voltage |s A H C u| per metre
+ * of amplitude |r u| at the response point (analysis.response_at), at the
+ * closed-loop peak of patch p's target, for a force at analysis.force_at.
+ * The peak is the reduced model's (golden section on it costs no banded
+ * solve), the voltage and amplitude a full solve there: a_max =
+ * v_max / drive is then one function of the model and the settings in use,
+ * shared by the saturation cut and the report, so that re-reading a written
+ * layout gives the same a_max and cuts nothing further.  *drive is 0 when
+ * the loop drives nothing. */
+static int drive_per_amplitude(pz_ctx *c, const pz_patch *p, hda_frf_ws *ws, double complex *u,
+                               double *f_peak, double *drive)
 {
+    const hda_model *m = c->m;
     double lo, hi;
     neighbourhood(c, p->ctrl.mode, &lo, &hi);
     pz_hp hp;
     int rc = pz_rom_half_power(c->rom, 1, lo, hi, &hp);
     if (rc)
         return rc;
-    double complex w, v[64];
-    if (c->rom->nl > 64)
-        return pz_host->error(HDA_EINPUT, "more than 64 loops");
-    if ((rc = pz_rom_eval(c->rom, hp.f_peak, 1, &w, NULL, v)))
+    for (int k = 0; k < m->ndof; k++)
+        u[k] = c->F[k];
+    if ((rc = pz_host->frf_solve(ws, hp.f_peak, 1, u, u)))
         return rc;
-    const double vv = cabs(v[c->loop_of[i]]);
-    *a = vv > 0 ? p->ctrl.amp.v_max * cabs(w) / vv : INFINITY;
+    double complex w = 0, y = 0, g;
+    for (int k = 0; k < m->ndof; k++) {
+        w += c->r[k] * u[k];
+        y += m->loop[p->loop].C[k] * u[k];
+    }
+    pz_gain_fn((void *)&p->ctrl, 2 * M_PI * hp.f_peak, &g);
+    *f_peak = hp.f_peak;
+    *drive = cabs(w) > 0 ? cabs(g * y) / cabs(w) : 0;
     return HDA_OK;
 }
 
-/* Lowers the gain until a_max reaches the design amplitude of the target. */
-static int saturate(pz_ctx *c, pz_patch *p)
+/* a_max (m) of a drive per amplitude; INFINITY when nothing is driven. */
+static double a_max_of(const pz_patch *p, double drive)
+{
+    return drive > 0 ? p->ctrl.amp.v_max / drive : INFINITY;
+}
+
+/* Lowers the gain until a_max reaches the design amplitude A of the target:
+ * bisection in log g for the largest gain with a_max >= A (1 + PZ_SAT_TOL).
+ * A gain whose a_max falls short of A by less than PZ_SAT_TOL is kept.  The
+ * two sides of that band let a layout written with the cut gain and read
+ * back (its spans rounded) keep a_max >= A and go uncut. */
+#define PZ_SAT_TOL 1e-6
+static int saturate(pz_ctx *c, pz_patch *p, hda_frf_ws *ws, double complex *u)
 {
     const hda_config *cfg = c->m->cfg;
-    const int r = p->ctrl.mode, i = ctx_index(c, p);
+    const int r = p->ctrl.mode;
     const double A = cfg && r <= HDA_MAX_TARGETS ? cfg->design.amplitude[r] : 0;
     p->res.amplitude = A;
-    if (!(A > 0) || i < 0)
+    if (!(A > 0) || !(p->ctrl.g > 0))
         return HDA_OK;
-    double a = INFINITY;
-    int rc = a_max_rom(c, p, i, &a);
-    if (rc || a >= A)
+    double f, drive;
+    int rc = drive_per_amplitude(c, p, ws, u, &f, &drive);
+    if (rc || a_max_of(p, drive) >= A * (1 - PZ_SAT_TOL))
         return rc;
-    p->res.a_max_unsaturated = a;
+    p->res.a_max_unsaturated = a_max_of(p, drive);
     const double g0 = p->ctrl.g;
     double lo = log(1e-4 * g0), hi = log(g0);
-    for (int it = 0; it < 40; it++) {
+    for (int it = 0; it < 40 && !rc; it++) {
         p->ctrl.g = exp(0.5 * (lo + hi));
-        if ((rc = a_max_rom(c, p, i, &a))) {
-            p->ctrl.g = g0;
-            return rc;
-        }
-        if (a >= A)
+        if ((rc = drive_per_amplitude(c, p, ws, u, &f, &drive)))
+            break;
+        if (a_max_of(p, drive) >= A * (1 + PZ_SAT_TOL))
             lo = log(p->ctrl.g);
         else
             hi = log(p->ctrl.g);
     }
     p->ctrl.g = exp(lo);
+    if (!rc && !(rc = drive_per_amplitude(c, p, ws, u, &f, &drive)) &&
+        a_max_of(p, drive) < A * (1 + PZ_SAT_TOL))
+        rc = pz_host->error(HDA_ENUMERIC, "patch %d: even 1e-4 of the gain %.4g saturates the "
+                            "amplifier below the design amplitude %.3g mm of mode %d",
+                            p->index + 1, g0, 1e3 * A, r);
+    if (rc) {
+        p->ctrl.g = g0;
+        return rc;
+    }
     p->res.saturated = 1;
     p->res.g_unsaturated = g0;
     return HDA_OK;
 }
+
+/* ---- Results ------------------------------------------------------------- */
 
 /* errmsg is a later host slot: read it only if the host's table has it. */
 static const char *host_errmsg(void)
@@ -596,45 +754,64 @@ static const char *host_errmsg(void)
     return "";
 }
 
-/* Loss factor, a_max and voltages per mm from the full model. */
-static int full_figures(pz_ctx *c, pz_patch *p, hda_frf_ws *ws, double complex *u)
+/* Half-power loss factor of the target from the full model, and the
+ * reduced model's open-loop one beside it: the open loop is for comparison
+ * only, and the reduced model's figure is as good for an isolated peak. */
+static void loss_figures(pz_ctx *c, pz_patch *p)
 {
-    const hda_model *m = c->m;
     pz_result *res = &p->res;
     double lo, hi;
     neighbourhood(c, p->ctrl.mode, &lo, &hi);
     hda_half_power hp;
     res->has_eta = 0;
-    if (pz_host->loss_half_power(m, 1, c->x_in, c->x_out, lo, hi, &hp)) {
+    if (pz_host->loss_half_power(c->m, 1, c->x_in, c->x_out, lo, hi, &hp)) {
         snprintf(res->eta_note, sizeof res->eta_note, "%s", host_errmsg());
     } else {
         res->has_eta = 1;
         res->eta = hp.eta;
         res->f_peak = hp.f_peak;
     }
-    /* The open-loop figure is for comparison only: the reduced model's is
-     * as good for an isolated peak and costs no banded solves. */
-    pz_hp ho;
-    res->has_eta_open = !pz_rom_half_power(c->rom, 0, lo, hi, &ho);
-    res->eta_open = res->has_eta_open ? ho.eta : 0;
-    /* Open-circuit voltages per mm of tip amplitude in each open-loop mode
-     * (Table 10), from the mode shapes: the sensor, and the actuator patch
-     * read as a sensor. */
+}
+
+/* The open-loop loss factor of each target from the reduced model, before
+ * any tuning: the figure a loop must improve on. */
+static void open_loop_figures(pz_ctx *c)
+{
+    for (int k = 0; k < c->np; k++) {
+        pz_result *res = &c->p[k]->res;
+        double lo, hi;
+        neighbourhood(c, c->p[k]->ctrl.mode, &lo, &hi);
+        pz_hp ho;
+        res->has_eta_open = !pz_rom_half_power(c->rom, 0, lo, hi, &ho);
+        res->eta_open = res->has_eta_open ? ho.eta : 0;
+    }
+}
+
+/* Loss factor, a_max and voltages per mm of amplitude at the response point
+ * from the full model. */
+static int full_figures(pz_ctx *c, pz_patch *p, hda_frf_ws *ws, double complex *u)
+{
+    const hda_model *m = c->m;
+    pz_result *res = &p->res;
+    loss_figures(c, p);
+    /* Open-circuit voltages per mm of response amplitude in each open-loop
+     * mode (Table 10), from the mode shapes: the sensor, and the actuator
+     * patch read as a sensor. */
     const pz_rom *rom = c->rom;
     const hda_modes *md = rom->modes;
     const int nmodes = m->cfg ? m->cfg->analysis.modes : 4;
     res->nv = 0;
     for (int r = 1; r <= rom->nbend && r <= nmodes && r <= PZ_NV; r++) {
         const int q = rom->bend[r];
-        const double tip = fabs(rom->pr[q]);
+        const double amp = fabs(rom->pr[q]);
         const double *phi = md->phi + (size_t)q * m->ndof;
         double cs = 0, ca = 0;
         for (int k = 0; k < m->ndof; k++) {
             cs += m->loop[p->loop].C[k] * phi[k];
             ca += p->C_act[k] * phi[k];
         }
-        res->v_sen_mode[r - 1] = tip > 0 ? 1e-3 * fabs(cs) / tip : 0;
-        res->v_act_mode[r - 1] = tip > 0 ? 1e-3 * fabs(ca) / tip : 0;
+        res->v_sen_mode[r - 1] = amp > 0 ? 1e-3 * fabs(cs) / amp : 0;
+        res->v_act_mode[r - 1] = amp > 0 ? 1e-3 * fabs(ca) / amp : 0;
         res->nv = r;
     }
     const int r = p->ctrl.mode;
@@ -642,24 +819,62 @@ static int full_figures(pz_ctx *c, pz_patch *p, hda_frf_ws *ws, double complex *
     res->v_actuator_mm = r <= res->nv ? res->v_act_mode[r - 1] : 0;
     res->a_max = INFINITY;
     res->v_drive_mm = 0;
-    if (!res->has_eta)
+    double f, drive;
+    if (drive_per_amplitude(c, p, ws, u, &f, &drive)) {
+        /* No closed-loop peak on the reduced model: no a_max to give. */
+        snprintf(res->a_max_note, sizeof res->a_max_note, "%s", host_errmsg());
         return HDA_OK;
-    /* Drive voltage at the closed-loop peak, full solve. */
-    for (int k = 0; k < m->ndof; k++)
-        u[k] = c->F[k];
-    int rc = pz_host->frf_solve(ws, res->f_peak, 1, u, u);
-    if (rc)
-        return rc;
-    double complex w = 0, y = 0, g;
-    for (int k = 0; k < m->ndof; k++) {
-        w += c->r[k] * u[k];
-        y += m->loop[p->loop].C[k] * u[k];
     }
-    pz_gain_fn(&p->ctrl, 2 * M_PI * res->f_peak, &g);
-    const double V = cabs(g * y);
-    res->v_drive_mm = cabs(w) > 0 ? 1e-3 * V / cabs(w) : 0;
-    res->a_max = V > 0 ? p->ctrl.amp.v_max * cabs(w) / V : INFINITY;
+    res->v_drive_mm = 1e-3 * drive;
+    res->a_max = a_max_of(p, drive);
     return HDA_OK;
+}
+
+/* The verdict on patch p's loop once every figure is in: status
+ * HDA_ENUMERIC and a sentence in res.fail when it is unstable, or, for a
+ * tuned loop, when it keeps less than PZ_TUNE_MARGIN, found no admissible
+ * setting, or adds no damping.  A controller given by hand needs only to
+ * be stable; whether it adds damping is reported (res.adds_damping). */
+static void verdict(pz_patch *p)
+{
+    pz_result *res = &p->res;
+    char *msg = res->fail;
+    const size_t len = sizeof res->fail;
+    res->adds_damping = res->has_eta && adds_damping(res->eta, res);
+    if (res->others_unstable)
+        return;
+    if (!(res->margin > 1)) {
+        snprintf(msg, len, "the PPF loop on mode %d is unstable at gain %.4g: it is stable only "
+                 "below g = %.4g (gain margin %.3g)", p->ctrl.mode, p->ctrl.g, res->gain_max,
+                 res->margin);
+    } else if (!p->tune) {
+        return;
+    } else if (!res->tune_ok) {
+        snprintf(msg, len, "tuning found no PPF setting on mode %d that is stable with a gain "
+                 "margin of %g, keeps one peak within a %.0f%% shift and adds damping",
+                 p->ctrl.mode, PZ_TUNE_MARGIN, 100 * p->shift_bound);
+    } else if (res->margin < PZ_TUNE_MARGIN * (1 - 1e-6)) {
+        snprintf(msg, len, "the tuned PPF loop on mode %d keeps a gain margin of only %.3g (at "
+                 "least %g is required; unstable from g = %.4g)", p->ctrl.mode, res->margin,
+                 PZ_TUNE_MARGIN, res->gain_max);
+    } else if (!res->adds_damping) {
+        snprintf(msg, len, "the tuned PPF loop on mode %d adds no damping: loss factor %s%.4g "
+                 "against %.4g with the loop off", p->ctrl.mode, res->has_eta ? "" : "(none) ",
+                 res->has_eta ? res->eta : 0, res->eta_off);
+    } else {
+        return;
+    }
+    p->status = HDA_ENUMERIC;
+}
+
+double pz_patch_gain_margin(const pz_patch *p)
+{
+    const pz_result *r = &p->res;
+    if (!p->prepared || r->others_unstable || isnan(r->margin))
+        return 0;
+    /* No limit found up to the highest gain tried: the margin is at least
+     * that, and a finite number is what callers print. */
+    return isfinite(r->margin) ? r->margin : r->gain_top / p->ctrl.g;
 }
 
 int pz_prepare(const hda_model *m, const hda_method *self)
@@ -678,6 +893,7 @@ int pz_prepare(const hda_model *m, const hda_method *self)
         pz_ctx_free(c);
         return rc;
     }
+    open_loop_figures(c);
     /* A controller still to be tuned is off (g = 0) while those above it
      * are tuned; its filter sits at the mode so that nothing divides by 0. */
     for (int k = 0; k < c->np; k++) {
@@ -685,7 +901,7 @@ int pz_prepare(const hda_model *m, const hda_method *self)
         if (!c->p[k]->tune)
             continue;
         if (!c->p[k]->has_cutoff)
-            ct->wc = 2 * M_PI * c->p[k]->res.f_open;
+            ct->fc = c->p[k]->res.f_open;
         if (!c->p[k]->has_damping)
             ct->zeta = 0.3;
         if (!c->p[k]->has_gain)
@@ -695,14 +911,14 @@ int pz_prepare(const hda_model *m, const hda_method *self)
         pz_ctx_free(c);
         return rc;
     }
-    for (int k = 0; k < c->np && !rc; k++)
-        rc = saturate(c, c->p[k]);
     hda_frf_ws *ws = NULL;
     double complex *u = malloc((size_t)m->ndof * sizeof *u);
-    if (!rc && !u)
+    if (!u)
         rc = pz_host->error(HDA_ENOMEM, "out of memory for the closed-loop figures");
     if (!rc)
         rc = pz_host->frf_ws_new(m, &ws);
+    for (int k = 0; k < c->np && !rc; k++)
+        rc = saturate(c, c->p[k], ws, u);
     /* Unsaturated loss factor first, for the report, then the figures with
      * the gains in use. */
     for (int k = 0; k < c->np && !rc; k++) {
@@ -726,18 +942,17 @@ int pz_prepare(const hda_model *m, const hda_method *self)
             (rc = poles_near(c, p->res.f_open, &stable, p->res.pole, &p->res.npole)))
             break;
         p->res.margin = p->res.gain_max / p->ctrl.g;
+        p->res.gain_top = gain_search_top(p->ctrl.g);
+        loop_off_figures(c, p, i);
         if (p->res.gain_max == 0) {
             /* Unstable with this controller off: another loop's doing. */
             p->res.others_unstable = 1;
             p->res.margin = NAN;
-            continue;
+        } else if (p->res.margin > 1) {
+            rc = full_figures(c, p, ws, u);
+            p->res.valid = !rc;
         }
-        if (!(p->res.margin > 1)) {
-            p->status = HDA_ENUMERIC;
-            continue;
-        }
-        rc = full_figures(c, p, ws, u);
-        p->res.valid = !rc;
+        verdict(p);
     }
     /* The loop as a whole must be stable; should no single controller be to
      * blame (each stable with the others off), the first one carries it. */
@@ -746,8 +961,11 @@ int pz_prepare(const hda_model *m, const hda_method *self)
         blamed |= c->p[k]->status != HDA_OK;
     if (s < 0)
         rc = -s;
-    else if (!s && !blamed && c->np)
+    else if (!s && !blamed && c->np) {
         c->p[0]->status = HDA_ENUMERIC;
+        snprintf(c->p[0]->res.fail, sizeof c->p[0]->res.fail, "the PPF loops together are "
+                 "unstable, though each is stable with the others off");
+    }
     if (ws)
         pz_host->frf_ws_free(ws);
     free(u);

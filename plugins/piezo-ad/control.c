@@ -5,8 +5,8 @@
 
 double complex pz_ppf(const pz_ctrl *c, double w)
 {
-    const double wc2 = c->wc * c->wc;
-    return c->g * wc2 / (wc2 - w * w + 2.0 * I * c->zeta * c->wc * w);
+    const double wc = 2 * M_PI * c->fc, wc2 = wc * wc;
+    return c->g * wc2 / (wc2 - w * w + 2.0 * I * c->zeta * wc * w);
 }
 
 double complex pz_amp_response(const pz_amp *a, double w)

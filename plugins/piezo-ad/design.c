@@ -315,14 +315,14 @@ int pz_patch_describe(const pz_patch *p, char *buf, size_t len)
     snprintf(buf, len, "%s (actuator %s, sensor %s), PPF on mode %d: cut-off %.4g Hz, gain %.3g, "
                        "damping %.2f%s",
              p->tr.name, p->act_face > 0 ? "top" : "bottom", p->sen_face > 0 ? "top" : "bottom",
-             c->mode, c->wc / (2 * M_PI), c->g, c->zeta, p->res.saturated ? " (saturation)" : "");
+             c->mode, c->fc, c->g, c->zeta, p->res.saturated ? " (saturation)" : "");
     return HDA_OK;
 }
 
 double pz_patch_a_max(const pz_patch *p)
 {
-    /* Where the gain was lowered, the amplitude at which the tuned gain
-     * saturates: that is what made it drop. */
-    const double a = p->res.saturated ? p->res.a_max_unsaturated : p->res.a_max;
+    /* At the gain in use, the one a layout writes: a saturation cut leaves
+     * it at or just above the design amplitude, and verify reads the same. */
+    const double a = p->res.a_max;
     return isfinite(a) && a > 0 ? a : 0;
 }

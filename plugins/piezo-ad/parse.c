@@ -163,7 +163,7 @@ static int parse_controller(hda_node node, pz_patch *p)
     p->has_cutoff = fc > 0;
     p->has_gain = p->ctrl.g > 0;
     p->has_damping = p->ctrl.zeta > 0;
-    p->ctrl.wc = 2 * M_PI * fc;
+    p->ctrl.fc = fc;
     p->ctrl.polarity = 1;
     return HDA_OK;
 }

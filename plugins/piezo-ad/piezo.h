@@ -55,7 +55,8 @@ typedef struct pz_amp {
  * polarity * A(w) * H(w). */
 typedef struct pz_ctrl {
     int mode;        /* target bending mode, 1-based */
-    double wc;       /* cut-off, rad/s */
+    double fc;       /* cut-off, Hz: the unit of configs and layouts, so that a
+                      * written layout reads back bit for bit */
     double g;        /* dimensionless gain of H */
     double zeta;     /* damping factor of H */
     int polarity;    /* s = +1 or -1 */
@@ -82,10 +83,13 @@ typedef struct pz_result {
     int valid;
     double f_open;           /* open-loop frequency of the target mode, Hz */
     double b_r, c_r;         /* modal input and output of the target mode */
+    double authority;        /* b_r c_r / (omega_r^2 C G_e B): the target's share of the
+                              * loop's static authority */
     int polarity;
     double gain_static_max;  /* static limit of g with the other loops as set */
     double gain_max;         /* first unstable g (static or dynamic) */
     double margin;           /* gain_max / g; NAN with others_unstable */
+    double gain_top;         /* highest gain tried when gain_max is INFINITY */
     int others_unstable;     /* unstable even with this loop off */
     int npole;
     pz_pole pole[4];         /* closed-loop poles nearest the target */
@@ -93,9 +97,17 @@ typedef struct pz_result {
     double eta, f_peak;      /* closed-loop half-power loss factor and peak */
     char eta_note[160];
     int has_eta_open;
-    double eta_open;
-    double a_max;            /* m, tip amplitude where |V_act| = v_max */
-    double v_sensor_mm, v_actuator_mm, v_drive_mm; /* V per mm of tip amplitude */
+    double eta_open;         /* open loop, reduced model */
+    int has_eta_off;
+    double f_off, eta_off;   /* target's peak and eta with this loop off, the others as
+                              * set (reduced model): the reference of the shift and of
+                              * adds_damping */
+    int adds_damping;        /* eta exceeds eta_off by PZ_MIN_ADDED */
+    char fail[240];          /* why status is HDA_ENUMERIC */
+    double a_max;            /* m, amplitude at the response point where |V_act| = v_max;
+                              * INFINITY when not found (a_max_note says why) */
+    char a_max_note[160];
+    double v_sensor_mm, v_actuator_mm, v_drive_mm; /* V per mm at the response point */
     int nv;                  /* modes 1..nv in the per-mode voltages */
     double v_sen_mode[PZ_NV], v_act_mode[PZ_NV];
     /* tuning */
@@ -116,6 +128,9 @@ typedef struct pz_result {
 #define PZ_SHIFT_BOUND 0.02
 /* Gain margin a tuned controller keeps (a factor on its gain, 6 dB). */
 #define PZ_TUNE_MARGIN 2.0
+/* Relative excess over the loss factor with the loop off that a loop must
+ * reach to count as adding damping. */
+#define PZ_MIN_ADDED 0.01
 
 /* A parsed piezo-ad patch. */
 typedef struct pz_patch {
@@ -185,10 +200,11 @@ PZ_API void pz_band_solve(int n, int kd, const double *ab, double *x);
 
 /* ---- Modal state space (THEORY §5 stability) ---------------------------- */
 
-/* Modal data of a closed loop: n modes (w, zeta), nl controllers with modal
- * inputs b (n x nl, column-major: b[k + j n] = phi_k^T B_j), outputs c
- * (c[j + k nl] = C_j phi_k) and static residual D (nl x nl: the static
- * flexibility of the modes left out, D[i + j nl] = C_i R B_j). */
+/* Modal data of a closed loop: n elastic modes (w > 0, zeta), nl
+ * controllers with modal inputs b (n x nl, column-major: b[k + j n] =
+ * phi_k^T B_j), outputs c (c[j + k nl] = C_j phi_k) and static residual D
+ * (nl x nl: the static flexibility of the modes left out, D[i + j nl] =
+ * C_i R B_j).  Rigid modes do not enter (check.c, rigid_decoupled). */
 typedef struct pz_modal {
     int n, nl;
     const double *w, *zeta;
@@ -202,7 +218,7 @@ PZ_API int pz_ss_size(const pz_modal *s);
  * HDA_OK, HDA_ENOMEM or HDA_ENUMERIC. */
 PZ_API int pz_ss_poles(const pz_modal *s, double complex *lambda);
 /* Largest Re lambda / |lambda| over the N poles lam of s (|lambda| floored
- * at 1e-6 of the highest modal frequency, for rigid modes). */
+ * at 1e-6 of the highest modal frequency, for a pole at the origin). */
 PZ_API double pz_ss_worst(const pz_modal *s, const double complex *lam, int N);
 /* Stable means every pole has Re lambda <= PZ_STABLE_TOL |lambda|: modes
  * the loop cannot see keep Re lambda at round-off. */
@@ -229,8 +245,7 @@ typedef struct pz_rom {
     double lam_f;           /* the frequency lam was last set at, Hz */
     double *pF, *pr;        /* n: phi^T F, r^T phi */
     double *pB, *pC;        /* n x nl: phi^T B_j, C_j phi (column j) */
-    double RrF, *RrB, *RCF, *RCB; /* static residuals: nl, nl, nl x nl */
-    int has_static;
+    double RrF, *RrB, *RCF, *RCB; /* static residuals x^T R y: 1, nl, nl, nl x nl */
     double complex *work;   /* nl x nl + 3 nl */
 } pz_rom;
 
@@ -329,7 +344,11 @@ extern PZ_API const hda_rule_kind pz_rule_kinds[];
 PZ_API int pz_patch_retune(hda_patch *pt, const hda_model *m);
 PZ_API double pz_patch_thickness(const pz_patch *p);
 PZ_API int pz_patch_describe(const pz_patch *p, char *buf, size_t len);
-/* Tip amplitude at which the patch saturates (m), 0 when it never does. */
+/* Amplitude at the response point at which the patch's amplifier saturates
+ * (m) with the settings in use, 0 when it never does. */
 PZ_API double pz_patch_a_max(const pz_patch *p);
+/* The loop's gain margin after patch_check (see hda_method), 0 before or
+ * when another loop makes it unstable. */
+PZ_API double pz_patch_gain_margin(const pz_patch *p);
 
 #endif

@@ -141,19 +141,22 @@ static int pz_write(void *state, void *patch, FILE *out, int indent)
     fprintf(out, "%*stransducer: %s\n", w, "", p->tr.name);
     fprintf(out, "%*sactuator: %s\n", w, "", p->act_face > 0 ? "top" : "bottom");
     fprintf(out, "%*ssensor: %s\n", w, "", p->sen_face > 0 ? "top" : "bottom");
+    /* Every number in the unit it is held in and to 17 digits, so that the
+     * layout reads back to the same doubles: the same loop, a_max and
+     * margin. */
     if (p->glue != p->tr.glue)
-        fprintf(out, "%*sglue: %.9g mm\n", w, "", 1e3 * p->glue);
+        fprintf(out, "%*sglue: %.17g m\n", w, "", p->glue);
     /* The settings in use: tuned and saturation-limited values once
      * patch_check ran, so that a layout reproduces the design. */
-    fprintf(out, "%*scontroller: {law: ppf, mode: %d, cutoff: %.9g Hz, gain: %.9g, damping: %.9g",
-            w, "", c->mode, c->wc / (2 * M_PI), c->g, c->zeta);
+    fprintf(out, "%*scontroller: {law: ppf, mode: %d, cutoff: %.17g Hz, gain: %.17g, "
+            "damping: %.17g", w, "", c->mode, c->fc, c->g, c->zeta);
     if (p->shift_bound != PZ_SHIFT_BOUND)
-        fprintf(out, ", max_shift: %.9g", p->shift_bound);
+        fprintf(out, ", max_shift: %.17g", p->shift_bound);
     fputs("}\n", out);
-    fprintf(out, "%*samplifier: {gain: %.9g", w, "", c->amp.gain);
+    fprintf(out, "%*samplifier: {gain: %.17g", w, "", c->amp.gain);
     if (c->amp.bandwidth > 0)
-        fprintf(out, ", bandwidth: %.9g Hz, order: %d", c->amp.bandwidth, c->amp.order);
-    fprintf(out, ", v_max: %.9g V, delay: %.9g s}\n", c->amp.v_max, c->amp.delay);
+        fprintf(out, ", bandwidth: %.17g Hz, order: %d", c->amp.bandwidth, c->amp.order);
+    fprintf(out, ", v_max: %.17g V, delay: %.17g s}\n", c->amp.v_max, c->amp.delay);
     return ferror(out) ? pz_host->error(HDA_EINPUT, "cannot write the piezo-ad layout") : HDA_OK;
 }
 
@@ -163,14 +166,9 @@ static int pz_check(void *state, hda_patch *pt, const hda_model *m)
     int rc = HDA_OK;
     if (p->prepared != m && (rc = pz_prepare(m, pt->method)))
         return rc;
-    if (p->status) {
-        const pz_result *r = &p->res;
-        return pz_host->error(HDA_ENUMERIC, "patch %d (piezo-ad, x/L %.3f-%.3f): the PPF loop on "
-                              "mode %d is unstable at gain %.4g: it is stable only below g = "
-                              "%.4g (gain margin %.3g)",
-                              p->index + 1, pt->span[0], pt->span[1], p->ctrl.mode, p->ctrl.g,
-                              r->gain_max, r->margin);
-    }
+    if (p->status)
+        return pz_host->error(HDA_ENUMERIC, "patch %d (piezo-ad, x/L %.3f-%.3f): %s",
+                              p->index + 1, pt->span[0], pt->span[1], p->res.fail);
     return HDA_OK;
 }
 
@@ -215,12 +213,10 @@ static int pz_describe_slot(void *state, void *patch, char *buf, size_t len)
 
 static double pz_a_max_slot(void *state, void *patch) { return pz_patch_a_max(patch); }
 
-/* The loop's gain margin from the last check; 0 when it is not finite (a
- * loop whose other modes are unstable has no margin to report). */
+/* The loop's gain margin from the last check (pz_patch_gain_margin). */
 static double pz_gain_margin_slot(void *state, void *patch)
 {
-    const double gm = ((const pz_patch *)patch)->res.margin;
-    return isfinite(gm) && gm > 0 ? gm : 0;
+    return pz_patch_gain_margin(patch);
 }
 
 static const hda_method method = {

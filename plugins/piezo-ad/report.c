@@ -1,6 +1,7 @@
 /* The piezo-ad block of `hda analyze`: controller settings, stability
  * margins, closed-loop poles and loss factor, saturation amplitude and the
- * voltages per mm of tip amplitude (paper Table 10), as text or JSON. */
+ * voltages per mm of amplitude at the response point (paper Table 10, where
+ * the response point is the tip), as text or JSON. */
 #include <math.h>
 #include <stdarg.h>
 #include "piezo.h"
@@ -53,7 +54,13 @@ static void jnum(FILE *out, const char *key, double v, int *first)
 
 static const char *face(int f) { return f > 0 ? "top" : "bottom"; }
 
-static void report_json(const pz_patch *p, FILE *out)
+/* x/L of the response point a_max and the voltages refer to. */
+static double response_at(const hda_model *m)
+{
+    return m->cfg ? m->cfg->analysis.response_at : 1.0;
+}
+
+static void report_json(const pz_patch *p, const hda_model *m, FILE *out)
 {
     const pz_result *r = &p->res;
     const pz_ctrl *c = &p->ctrl;
@@ -61,13 +68,19 @@ static void report_json(const pz_patch *p, FILE *out)
     fprintf(out, "\"transducer\": \"%s\", \"actuator\": \"%s\", \"sensor\": \"%s\", ",
             p->tr.name, face(p->act_face), face(p->sen_face));
     fprintf(out, "\"controller\": {\"law\": \"ppf\", \"mode\": %d, ", c->mode);
-    jnum(out, "cutoff_hz", c->wc / (2 * M_PI), &first);
+    jnum(out, "cutoff_hz", c->fc, &first);
     jnum(out, "gain", c->g, &first);
     jnum(out, "damping", c->zeta, &first);
     fprintf(out, ", \"polarity\": %d, \"tuned\": %s", c->polarity, r->tuned ? "true" : "false");
     if (r->tuned)
         pz_print(out, ", \"max_shift\": %.6g, \"shift\": %.6g, \"admissible\": %s", r->tune_bound,
                  r->tune_shift, r->tune_ok ? "true" : "false");
+    const double margin = pz_patch_gain_margin(p);
+    if (margin > 0)
+        pz_print(out, ", \"gain_margin\": %.6g", margin);
+    pz_print(out, ", \"authority\": %.6g", r->authority);
+    if (r->has_eta)
+        fprintf(out, ", \"adds_damping\": %s", r->adds_damping ? "true" : "false");
     fputs("}, \"amplifier\": {", out);
     first = 1;
     jnum(out, "gain", c->amp.gain, &first);
@@ -93,6 +106,10 @@ static void report_json(const pz_patch *p, FILE *out)
         pz_print(out, ", \"loss_factor_half_power\": %.6g, \"peak_hz\": %.6g", r->eta, r->f_peak);
     if (r->has_eta_open)
         pz_print(out, ", \"loss_factor_open_loop\": %.6g", r->eta_open);
+    if (r->has_eta_off)
+        pz_print(out, ", \"loop_off_hz\": %.6g, \"loss_factor_loop_off\": %.6g", r->f_off,
+                 r->eta_off);
+    pz_print(out, ", \"response_at\": %.6g", response_at(m));
     if (isfinite(r->a_max) && r->a_max > 0)
         pz_print(out, ", \"a_max_m\": %.6g", r->a_max);
     pz_print(out, ", \"sensor_v_per_mm\": %.6g, \"actuator_v_per_mm\": %.6g", r->v_sensor_mm,
@@ -111,14 +128,15 @@ static void report_json(const pz_patch *p, FILE *out)
         pz_print(out, ", \"design_amplitude_m\": %.6g, \"saturated\": %s", r->amplitude,
                  r->saturated ? "true" : "false");
         if (r->saturated) {
-            pz_print(out, ", \"gain_unsaturated\": %.6g", r->g_unsaturated);
+            pz_print(out, ", \"gain_unsaturated\": %.6g, \"a_max_unsaturated_m\": %.6g",
+                     r->g_unsaturated, r->a_max_unsaturated);
             if (isfinite(r->eta_unsaturated))
                 pz_print(out, ", \"loss_factor_unsaturated\": %.6g", r->eta_unsaturated);
         }
     }
 }
 
-static void report_text(const pz_patch *p, FILE *out)
+static void report_text(const pz_patch *p, const hda_model *m, FILE *out)
 {
     const pz_result *r = &p->res;
     const pz_ctrl *c = &p->ctrl;
@@ -129,13 +147,13 @@ static void report_text(const pz_patch *p, FILE *out)
     fputc('\n', out);
     pz_print(out, "  controller   PPF on mode %d (open loop %.3f Hz): cut-off %.4g Hz, gain %.4g, "
                   "damping %.3g, polarity %+d%s\n",
-             c->mode, r->f_open, c->wc / (2 * M_PI), c->g, c->zeta, c->polarity,
+             c->mode, r->f_open, c->fc, c->g, c->zeta, c->polarity,
              r->tuned ? " (tuned)" : "");
     if (r->tuned)
         pz_print(out, "  tuning       cut-off, then gain, then damping for the largest half-power "
-                      "loss factor with one peak, no new peak and a shift of at most %.0f%% "
-                      "(got %.1f%%)%s\n",
-                 100 * r->tune_bound, 100 * r->tune_shift,
+                      "loss factor with one peak, no new peak, a gain margin of %g and a shift "
+                      "of at most %.0f%% from the %.4g Hz peak with this loop off (got %.1f%%)%s\n",
+                 PZ_TUNE_MARGIN, 100 * r->tune_bound, r->f_off, 100 * r->tune_shift,
                  r->tune_ok ? "" : "; no admissible setting found, the start values kept");
     pz_print(out, "  amplifier    gain %.4g", c->amp.gain);
     if (c->amp.bandwidth > 0)
@@ -168,20 +186,29 @@ static void report_text(const pz_patch *p, FILE *out)
     if (r->has_eta) {
         pz_print(out, "  damping      eta %.4g by half-power, peak at %.4g Hz", r->eta, r->f_peak);
         if (r->has_eta_open)
-            pz_print(out, " (open loop %.3g)", r->eta_open);
+            pz_print(out, " (open loop %.3g", r->eta_open);
+        if (r->has_eta_open && r->has_eta_off && m->nloop > 1)
+            pz_print(out, ", %.3g with this loop off", r->eta_off);
+        if (r->has_eta_open)
+            fputc(')', out);
+        if (!r->adds_damping)
+            fputs(": the loop adds no damping", out);
         fputc('\n', out);
     } else if (!p->status) {
         fprintf(out, "  damping      no half-power loss factor: %s\n",
                 r->eta_note[0] ? r->eta_note : "no clear peak");
     }
     if (isfinite(r->a_max) && r->a_max > 0)
-        pz_print(out, "  saturation   a_max %.3g mm of tip amplitude at +/-%.4g V (mode %d)\n",
-                 1e3 * r->a_max, c->amp.v_max, c->mode);
+        pz_print(out, "  saturation   a_max %.3g mm of amplitude at the response point (x/L %.3g) "
+                      "at +/-%.4g V (mode %d)\n",
+                 1e3 * r->a_max, response_at(m), c->amp.v_max, c->mode);
+    else if (r->a_max_note[0])
+        fprintf(out, "  saturation   no a_max: %s\n", r->a_max_note);
     if (r->amplitude > 0) {
         if (r->saturated) {
-            pz_print(out, "               design amplitude %.3g mm exceeds it: gain lowered from "
-                          "%.4g to %.4g",
-                     1e3 * r->amplitude, r->g_unsaturated, c->g);
+            pz_print(out, "               design amplitude %.3g mm exceeded the %.3g mm of the "
+                          "tuned gain: gain lowered from %.4g to %.4g",
+                     1e3 * r->amplitude, 1e3 * r->a_max_unsaturated, r->g_unsaturated, c->g);
             if (isfinite(r->eta_unsaturated) && r->has_eta)
                 pz_print(out, ", eta %.4g -> %.4g", r->eta_unsaturated, r->eta);
             fputc('\n', out);
@@ -190,7 +217,8 @@ static void report_text(const pz_patch *p, FILE *out)
                      1e3 * r->amplitude);
         }
     }
-    fputs("  voltages     open circuit, per mm of tip amplitude (sensor / actuator):", out);
+    fputs("  voltages     open circuit, per mm of amplitude at the response point (sensor / "
+          "actuator):", out);
     for (int k = 0; k < r->nv; k++)
         pz_print(out, "%s mode %d %.3g / %.3g V", k ? "," : "", k + 1, r->v_sen_mode[k],
                  r->v_act_mode[k]);
@@ -205,9 +233,9 @@ int pz_report(const pz_patch *p, const hda_model *m, FILE *out, int json)
 {
     report_rc = HDA_OK;
     if (json)
-        report_json(p, out);
+        report_json(p, m, out);
     else
-        report_text(p, out);
+        report_text(p, m, out);
     if (report_rc)
         return report_rc;
     return ferror(out) ? pz_host->error(HDA_EINPUT, "cannot write the piezo-ad report") : HDA_OK;

@@ -54,66 +54,140 @@ void pz_rom_free(pz_rom *rom)
     free(rom);
 }
 
-/* Static residuals x^T K^-1 y - sum_k x_k y_k / omega_k^2 of the vectors
- * F, r, B_j, C_j, from one real band factorisation of K(f_ref).  Leaves
- * has_static 0 when K is singular (a free structure). */
+/* The residual flexibility of the modes the reduced model leaves out,
+ * R = sum of phi phi^T / omega^2 over them, is what the static correction
+ * adds.  It cannot be K^-1 less the kept modes: K is singular on a free
+ * structure, and a Cholesky factor of it is either refused or, with a
+ * round-off pivot, garbage that changes with the mesh.  The rigid modes have
+ * no flexibility (omega = 0); the elastic modes left out have all of it.
+ *
+ * With A = K + sigma M (positive definite for sigma > 0) and the projector
+ * Q = I - Phi Phi^T M onto the modes left out (Phi: every kept mode, rigid
+ * ones included, phi^T M phi = 1), x = Q A^-1 Q^T (g + sigma M x) has R g as
+ * its fixed point, and each pass multiplies the error in a left-out mode by
+ * sigma / (omega^2 + sigma).  The modes left out all lie above the kept ones,
+ * so sigma a thousandth of the highest kept omega^2 gains three digits a pass.
+ * A mode the mode solve missed below them would stall the iteration: that is
+ * reported, not hidden. */
+typedef struct resid_ws {
+    const hda_model *m;
+    const hda_modes *md;
+    double sigma;
+    double *ab;          /* Cholesky factor of A, 'U' band */
+    double *t, *y, *coef; /* ndof, ndof, n */
+} resid_ws;
+
+/* g -= M Phi (Phi^T g): removes the loads the kept modes absorb. */
+static void project_load(const resid_ws *w, double *g)
+{
+    const int N = w->m->ndof, n = w->md->n;
+    memset(w->y, 0, (size_t)N * sizeof *w->y);
+    for (int k = 0; k < n; k++) {
+        const double *phi = w->md->phi + (size_t)k * N, a = dot(N, phi, g);
+        for (int i = 0; i < N; i++)
+            w->y[i] += a * phi[i];
+    }
+    band_symv(&w->m->M, w->y, w->t);
+    for (int i = 0; i < N; i++)
+        g[i] -= w->t[i];
+}
+
+/* x -= Phi (Phi^T M x): removes the kept modes from a displacement. */
+static void project_disp(const resid_ws *w, double *x)
+{
+    const int N = w->m->ndof, n = w->md->n;
+    band_symv(&w->m->M, x, w->y);
+    for (int k = 0; k < n; k++)
+        w->coef[k] = dot(N, w->md->phi + (size_t)k * N, w->y);
+    for (int k = 0; k < n; k++) {
+        const double *phi = w->md->phi + (size_t)k * N;
+        for (int i = 0; i < N; i++)
+            x[i] -= w->coef[k] * phi[i];
+    }
+}
+
+/* x = R g (ndof each, distinct); HDA_ENUMERIC when the iteration stalls. */
+static int residual_flexibility(resid_ws *w, const double *g, double *x)
+{
+    const hda_model *m = w->m;
+    const int N = m->ndof;
+    double *u = malloc(2 * (size_t)N * sizeof *u);
+    if (!u)
+        return pz_host->error(HDA_ENOMEM, "out of memory for the static correction");
+    double *Mx = u + N;
+    memset(x, 0, (size_t)N * sizeof *x);
+    for (int it = 0; it < 40; it++) {
+        band_symv(&m->M, x, Mx);
+        for (int i = 0; i < N; i++)
+            u[i] = g[i] + w->sigma * Mx[i];
+        project_load(w, u);
+        pz_band_solve(N, m->kd, w->ab, u);
+        project_disp(w, u);
+        double change = 0, size = 0;
+        for (int i = 0; i < N; i++) {
+            change = fmax(change, fabs(u[i] - x[i]));
+            size = fmax(size, fabs(u[i]));
+        }
+        memcpy(x, u, (size_t)N * sizeof *x);
+        if (change <= 1e-15 * size) {
+            free(u);
+            return HDA_OK;
+        }
+    }
+    free(u);
+    return pz_host->error(HDA_ENUMERIC, "the static correction of the reduced model did not "
+                          "converge: a mode below the %d kept ones is missing", w->md->n);
+}
+
+/* Static residuals x^T R y of the vectors F, r, B_j, C_j. */
 static int static_residuals(pz_rom *rom, const double *F, const double *r)
 {
     const hda_model *m = rom->m;
     const int N = m->ndof, kd = m->kd, nl = rom->nl, n = rom->n;
     const size_t len = (size_t)(kd + 1) * N;
-    double *ab = calloc(len, sizeof *ab);
+    double top = 0;
+    for (int k = 0; k < n; k++)
+        top = fmax(top, rom->w2[k]);
+    resid_ws w = {m, rom->modes, 1e-3 * top, calloc(len, sizeof(double)),
+                  malloc((size_t)N * sizeof(double)), malloc((size_t)N * sizeof(double)),
+                  malloc(((size_t)n + 1) * sizeof(double))};
     double *X = malloc((size_t)N * (nl + 1) * sizeof *X);
-    if (!ab || !X) {
-        free(ab);
-        free(X);
-        return pz_host->error(HDA_ENOMEM, "out of memory for the static correction");
-    }
     int rc = HDA_OK;
+    if (!w.ab || !w.t || !w.y || !w.coef || !X)
+        rc = pz_host->error(HDA_ENOMEM, "out of memory for the static correction");
+    if (!rc && !(top > 0))
+        rc = pz_host->error(HDA_ENUMERIC, "the reduced model has no elastic mode");
     for (int t = 0; t < m->nterm && !rc; t++) {
         double complex mod;
         rc = m->term[t].modulus(m->term[t].data, rom->f_ref, m->temperature, &mod);
         for (size_t k = 0; k < len && !rc; k++)
-            ab[k] += creal(mod) * m->term[t].S.ab[k];
+            w.ab[k] += creal(mod) * m->term[t].S.ab[k];
     }
-    if (rc || pz_band_ldlt(N, kd, ab)) {
-        free(ab);
-        free(X);
-        return rc;
-    }
-    memcpy(X, F, (size_t)N * sizeof *X);
-    for (int j = 0; j < nl; j++)
-        memcpy(X + (size_t)(j + 1) * N, m->loop[j].B, (size_t)N * sizeof *X);
-    for (int j = 0; j <= nl; j++)
-        pz_band_solve(N, kd, ab, X + (size_t)j * N);
-    /* Modal parts to subtract: the static response of the kept modes. */
-    double sF = 0;
-    for (int k = 0; k < n; k++)
-        if (rom->w2[k] > 0)
-            sF += rom->pr[k] * rom->pF[k] / rom->w2[k];
-    rom->RrF = dot(N, r, X) - sF;
-    for (int j = 0; j < nl; j++) {
-        const double *KB = X + (size_t)(j + 1) * N;
-        double s1 = 0, s2 = 0;
-        for (int k = 0; k < n; k++)
-            if (rom->w2[k] > 0) {
-                s1 += rom->pr[k] * rom->pB[k + (size_t)j * n] / rom->w2[k];
-                s2 += rom->pC[k + (size_t)j * n] * rom->pF[k] / rom->w2[k];
-            }
-        rom->RrB[j] = dot(N, r, KB) - s1;
-        rom->RCF[j] = dot(N, m->loop[j].C, X) - s2;
-        for (int i = 0; i < nl; i++) {
-            double s = 0;
-            for (int k = 0; k < n; k++)
-                if (rom->w2[k] > 0)
-                    s += rom->pC[k + (size_t)i * n] * rom->pB[k + (size_t)j * n] / rom->w2[k];
-            rom->RCB[i + (size_t)j * nl] = dot(N, m->loop[i].C, KB) - s;
+    for (size_t k = 0; k < len && !rc; k++)
+        w.ab[k] += w.sigma * m->M.ab[k];
+    if (!rc && pz_band_ldlt(N, kd, w.ab))
+        rc = pz_host->error(HDA_ENUMERIC, "K + sigma M is not positive definite: the stiffness "
+                            "at %.4g Hz has a negative eigenvalue", rom->f_ref);
+    if (!rc)
+        rc = residual_flexibility(&w, F, X);
+    for (int j = 0; j < nl && !rc; j++)
+        rc = residual_flexibility(&w, m->loop[j].B, X + (size_t)(j + 1) * N);
+    if (!rc) {
+        rom->RrF = dot(N, r, X);
+        for (int j = 0; j < nl; j++) {
+            const double *RB = X + (size_t)(j + 1) * N;
+            rom->RrB[j] = dot(N, r, RB);
+            rom->RCF[j] = dot(N, m->loop[j].C, X);
+            for (int i = 0; i < nl; i++)
+                rom->RCB[i + (size_t)j * nl] = dot(N, m->loop[i].C, RB);
         }
     }
-    rom->has_static = 1;
-    free(ab);
+    free(w.ab);
+    free(w.t);
+    free(w.y);
+    free(w.coef);
     free(X);
-    return HDA_OK;
+    return rc;
 }
 
 int pz_rom_new(const hda_model *m, double f_ref, int nb, const double *F, const double *r,
@@ -160,9 +234,12 @@ int pz_rom_new(const hda_model *m, double f_ref, int nb, const double *F, const 
         rom->w2[k] = md->lambda[k];
         if (md->kind[k] == HDA_MODE_BENDING)
             rom->bend[++rom->nbend] = k;
+        /* A rigid mode strains nothing: its modal stiffness is 0, not the
+         * round-off of phi^T S phi, so that it responds as the mass line
+         * -1 / omega^2 of a free body. */
         for (int t = 0; t < nt; t++) {
             band_symv(&m->term[t].S, phi, tmp);
-            rom->kt[k + (size_t)t * n] = dot(N, phi, tmp);
+            rom->kt[k + (size_t)t * n] = md->kind[k] == HDA_MODE_RIGID ? 0 : dot(N, phi, tmp);
         }
         rom->pF[k] = dot(N, phi, F);
         rom->pr[k] = dot(N, phi, r);

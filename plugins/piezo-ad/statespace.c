@@ -22,9 +22,10 @@ int pz_ss_size(const pz_modal *s)
 }
 
 /* Fills the N x N state matrix A (column-major).  Mode k has states
- * sigma_k q_k and dq_k/dt with sigma_k = omega_k (1 for a rigid mode), so
- * that the blocks are of the size of omega_k; the PPF filter has eta and
- * deta/dt / omega_c for the same reason. */
+ * sigma_k q_k and dq_k/dt with sigma_k = omega_k, so that the blocks are of
+ * the size of omega_k (sigma_k = 1 for a mode at omega = 0, which the
+ * plugin's checks keep out: see rigid_decoupled in check.c); the PPF filter
+ * has eta and deta/dt / omega_c for the same reason. */
 static int build(const pz_modal *s, int N, double *A, double *row)
 {
     const int n = s->n, nl = s->nl;
@@ -99,11 +100,12 @@ static int build(const pz_modal *s, int N, double *A, double *row)
                     row[q] += d * Vj[q];
             }
         const int p1 = off[i], p2 = p1 + 1;
-        AA(p1, p2) += c->wc;
-        AA(p2, p1) += -c->wc;
-        AA(p2, p2) += -2 * c->zeta * c->wc;
+        const double wc = 2 * M_PI * c->fc;
+        AA(p1, p2) += wc;
+        AA(p2, p1) += -wc;
+        AA(p2, p2) += -2 * c->zeta * wc;
         for (int q = 0; q < N; q++)
-            AA(p2, q) += c->wc * row[q];
+            AA(p2, q) += wc * row[q];
     }
 #undef AA
     free(V);
@@ -131,7 +133,9 @@ double pz_ss_worst(const pz_modal *s, const double complex *lam, int N)
         wmax = fmax(wmax, s->w[k]);
     for (int k = 0; k < N; k++) {
         /* Relative to the pole's size, so that undamped modes the loop
-         * cannot see (Re = round-off) count as stable. */
+         * cannot see (Re = round-off) count as stable; a real pole near the
+         * origin, where a static limit is crossed, counts against the
+         * highest modal frequency's scale. */
         const double scale = fmax(cabs(lam[k]), 1e-6 * wmax);
         w = fmax(w, creal(lam[k]) / (scale > 0 ? scale : 1.0));
     }

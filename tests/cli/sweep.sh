@@ -172,12 +172,14 @@ expect_status 2 hda sweep --param length --values 0.3 --scale transducers.none.c
 expect_stderr 'must name a number in the config'
 
 # ---- a point a method cannot evaluate -----------------------------------------------------
-# At x/L 0.8-1.0 mode 1 barely bends: the controller cannot act there.
-expect_status 0 hda sweep --csv --param position --from 0.1 --to 0.9 --points 3 --modes 1,2 $AD
-expect_stderr 'note: position 0.9 x/L: .*neither drive nor sense mode 1'
-expect_stdout '^0.9,,,,,[0-9.e-]+$'
+# At g = 60 the loop is past its static limit (g = 40.4): unstable.
+expect_status 0 hda sweep --csv --param set --key 'patches[0].controller.gain' --values 4,60 \
+    --modes 1,2 $AD
+expect_stderr 'note: patches\[0\]\.controller\.gain 60: .*unstable at gain 60'
+expect_stdout '^60,,,,,[0-9.e-]+$'
 check "no NaN in a sweep with a failed point" sh -c "! grep -qi 'nan' '$OUT'"
-expect_status 0 hda -q sweep --csv --param position --from 0.1 --to 0.9 --points 3 --modes 1 $AD
+expect_status 0 hda -q sweep --csv --param set --key 'patches[0].controller.gain' --values 4,60 \
+    --modes 1 $AD
 expect_stderr_empty
 
 # Warnings of the points' configs show with -v only (a 57 mm transducer

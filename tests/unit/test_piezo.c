@@ -116,6 +116,26 @@ static double complex tip(const hda_model *m, int closed, double f)
     return H;
 }
 
+/* The static gain limit 1 / (s C K^-1 B) of m's only loop from one direct
+ * banded solve: K must be nonsingular (a beam without rigid modes). */
+static double direct_static_limit(const hda_model *m)
+{
+    const int n = m->ndof, kd = m->kd;
+    double *ab = calloc((size_t)(kd + 1) * n, sizeof *ab), *x = malloc((size_t)n * sizeof *x);
+    hda_band K = {n, kd, ab};
+    CU_ASSERT_EQUAL(hda_model_stiffness_real(m, 20.0, &K), HDA_OK);
+    CU_ASSERT_EQUAL(pz_band_ldlt(n, kd, ab), 0);
+    memcpy(x, m->loop[0].B, (size_t)n * sizeof *x);
+    pz_band_solve(n, kd, ab, x);
+    double P0 = 0;
+    for (int i = 0; i < n; i++)
+        P0 += m->loop[0].C[i] * x[i];
+    free(ab);
+    free(x);
+    const pz_patch *p = m->patch[0].state;
+    return 1.0 / (p->ctrl.polarity * P0);
+}
+
 /* Status and message of a config that must fail. */
 static int fails(const char *yaml, const char *want, const char *where)
 {
@@ -136,11 +156,11 @@ static int fails(const char *yaml, const char *want, const char *where)
 }
 
 /* A beam of any boundary pair with one piezo-ad patch (transducer tr at x/L
- * [x0, x1], controller ctrl) or none (tr NULL); lengths in mm.  The caller
- * frees the text. */
-static char *beam_yaml(double L_mm, double b_mm, double h_mm, const char *material,
-                       const char *boundary, int elements, const char *tr, double x0, double x1,
-                       const char *ctrl)
+ * [x0, x1], controller ctrl) or none (tr NULL); lengths in mm; the force at
+ * x/L 0.02, the response at x_out.  The caller frees the text. */
+static char *beam_yaml_at(double L_mm, double b_mm, double h_mm, const char *material,
+                          const char *boundary, int elements, const char *tr, double x0,
+                          double x1, const char *ctrl, double x_out)
 {
     char *s = NULL;
     size_t n = 0;
@@ -150,9 +170,9 @@ static char *beam_yaml(double L_mm, double b_mm, double h_mm, const char *materi
                "beam: {length: %.17g mm, width: %.17g mm, thickness: %.17g mm, material: %s, "
                "boundary: %s}\n"
                "mesh: {elements: %d}\n"
-               "analysis: {modes: 4, temperature: 20 degC, force_at: 0.02, response_at: 1.0, "
+               "analysis: {modes: 4, temperature: 20 degC, force_at: 0.02, response_at: %.17g, "
                "band: [1 Hz, 100 kHz]}\n",
-            L_mm, b_mm, h_mm, material, boundary, elements);
+            L_mm, b_mm, h_mm, material, boundary, elements, x_out);
     if (tr)
         fprintf(f, "patches:\n"
                    "  - method: piezo-ad\n"
@@ -162,6 +182,14 @@ static char *beam_yaml(double L_mm, double b_mm, double h_mm, const char *materi
                 x0, x1, tr, ctrl);
     fclose(f);
     return s;
+}
+
+/* beam_yaml_at with the response at the tip (x/L 1). */
+static char *beam_yaml(double L_mm, double b_mm, double h_mm, const char *material,
+                       const char *boundary, int elements, const char *tr, double x0, double x1,
+                       const char *ctrl)
+{
+    return beam_yaml_at(L_mm, b_mm, h_mm, material, boundary, elements, tr, x0, x1, ctrl, 1.0);
 }
 
 /* The free-free bar of the independent model in issue 9: 207.9 mm, with the
@@ -215,6 +243,239 @@ static void test_free_free_modes(void)
     }
 }
 
+/* ---- Rigid modes: the static correction and the stability model -------- */
+
+/* The bar of the independent model with the paper's PPF-style filter on
+ * mode 1 through an ideal amplifier, on a mesh of ne elements. */
+static char *ff_yaml(const char *boundary, int ne, const char *ctrl)
+{
+    return beam_yaml(207.9, 40, 2, "Al-6082", boundary, ne, "PIC255-plate", 0.2805, 0.5121, ctrl);
+}
+
+static const char *ff_ctrl = "{law: ppf, mode: 1, cutoff: 260 Hz, gain: 1, damping: 0.3}";
+
+/* Issue 9: on the free-free bar the static gain limit went from 202.75 to
+ * 177.97 with the mesh and the loop was "unstable at gain 1e-09" on others:
+ * the static correction factored the singular K, and the rigid modes' Jordan
+ * blocks sat in the state space.  The limit must be the same on every mesh,
+ * equal to the clamped-free bar's from a direct solve (a clamp is an
+ * isostatic support: a self-equilibrated load strains a free bar as it
+ * strains a clamped one), and the loop stable just below it. */
+static void test_free_free_static_limit(void)
+{
+    hda_config *c0;
+    char *y = ff_yaml("clamped-free", 100, ff_ctrl);
+    hda_model *m0 = checked(y, &c0);
+    const double want = direct_static_limit(m0);
+    free(y);
+    done(m0, c0);
+    double eta40 = 0;
+    for (int q = 0; q < FF_NMESH; q++) {
+        hda_config *cfg;
+        y = ff_yaml("free-free", ff_meshes[q], ff_ctrl);
+        hda_model *m = checked(y, &cfg);
+        pz_patch *p = m->patch[0].state;
+        const pz_result *r = &p->res;
+        if (fabs(r->gain_static_max - want) > 1e-6 * want || getenv("PZ_VERBOSE"))
+            fprintf(stderr, "  %3d elements: static limit %.12g, want %.12g\n", m->ne,
+                    r->gain_static_max, want);
+        UNIT_REL(r->gain_static_max, want, 1e-6);
+        /* An ideal amplifier: collocated PPF is stable up to the static
+         * limit (THEORY 5), so the first unstable gain is that limit. */
+        UNIT_REL(r->gain_max, want, 1e-6);
+        CU_ASSERT_EQUAL(p->status, HDA_OK);
+        pz_ctx *c;
+        CU_ASSERT_EQUAL_FATAL(pz_ctx_new(m, piezo, &c), HDA_OK);
+        /* Three rigid modes in the reduced model, none in the state space. */
+        int rigid = 0;
+        for (int k = 0; k < c->rom->n; k++)
+            rigid += c->rom->modes->kind[k] == HDA_MODE_RIGID;
+        CU_ASSERT_EQUAL(rigid, 3);
+        CU_ASSERT_EQUAL(c->modal.n, c->rom->n - 3);
+        const double g0 = p->ctrl.g;
+        p->ctrl.g = want * (1 - 1e-6);
+        double worst;
+        CU_ASSERT_EQUAL(pz_ss_stable(&c->modal, &worst), 1);
+        p->ctrl.g = want * (1 + 1e-6);
+        CU_ASSERT_EQUAL(pz_ss_stable(&c->modal, &worst), 0);
+        p->ctrl.g = 1e-9;
+        CU_ASSERT_EQUAL(pz_ss_stable(&c->modal, &worst), 1);
+        p->ctrl.g = g0;
+        pz_ctx_free(c);
+        free(y);
+        done(m, cfg);
+        /* Tuned, the loop damps the free bar as it damps a clamped one, the
+         * same on every mesh. */
+        y = ff_yaml("free-free", ff_meshes[q], "{law: ppf, mode: 1, tune: true}");
+        m = checked(y, &cfg);
+        r = &((const pz_patch *)m->patch[0].state)->res;
+        CU_ASSERT(r->tune_ok && r->margin >= PZ_TUNE_MARGIN);
+        CU_ASSERT(r->eta > 0.1 && r->eta > 10 * r->eta_open);
+        if (q == 0)
+            eta40 = r->eta;
+        UNIT_REL(r->eta, eta40, 1e-4);
+        free(y);
+        done(m, cfg);
+    }
+}
+
+/* Free-sliding has two rigid modes (translation and axial slide); its elastic
+ * compliance is the free-clamped bar's, whose clamp adds just the two missing
+ * supports. */
+static void test_free_sliding_static_limit(void)
+{
+    hda_config *c0, *c1;
+    char *y0 = ff_yaml("free-clamped", 80, ff_ctrl), *y1 = ff_yaml("free-sliding", 80, ff_ctrl);
+    hda_model *m0 = checked(y0, &c0), *m1 = checked(y1, &c1);
+    const pz_result *r = &((const pz_patch *)m1->patch[0].state)->res;
+    UNIT_REL(r->gain_static_max, direct_static_limit(m0), 1e-6);
+    UNIT_REL(r->gain_max, r->gain_static_max, 1e-6);
+    pz_ctx *c;
+    CU_ASSERT_EQUAL_FATAL(pz_ctx_new(m1, piezo, &c), HDA_OK);
+    CU_ASSERT_EQUAL(c->rom->n - c->modal.n, 2);
+    pz_ctx_free(c);
+    free(y0);
+    free(y1);
+    done(m0, c0);
+    done(m1, c1);
+}
+
+/* A loop vector that is not self-equilibrated drives the rigid modes: the
+ * checks refuse it rather than leave a free body under feedback; and a
+ * static correction missing a rigid mode stalls instead of returning
+ * garbage. */
+static void test_rigid_contract(void)
+{
+    hda_config *cfg;
+    char *y = ff_yaml("free-free", 60, ff_ctrl);
+    int rc;
+    hda_model *m = model_of(y, &cfg, &rc);
+    CU_ASSERT_EQUAL_FATAL(rc, HDA_OK);
+    double *B = m->loop[0].B, bmax = 0;
+    for (int i = 0; i < m->ndof; i++)
+        bmax = fmax(bmax, fabs(B[i]));
+    const int dw = m->dof[10 * HDA_NSLOT + HDA_SLOT_W];
+    B[dw] += 1e-3 * bmax; /* a net transverse force */
+    pz_ctx *c = NULL;
+    CU_ASSERT_EQUAL(pz_ctx_new(m, piezo, &c), HDA_ENUMERIC);
+    CU_ASSERT(strstr(hda_errmsg(), "rigid-body mode") && strstr(hda_errmsg(), "patch 1"));
+    pz_ctx_free(c);
+    B[dw] -= 1e-3 * bmax;
+    /* The reduced model without its first rigid mode. */
+    const int N = m->ndof;
+    double *F = calloc(2 * (size_t)N, sizeof *F), *r = F + N;
+    hda_model_point_force(m, 0.02 * m->beam.length, F);
+    hda_model_point_output(m, m->beam.length, r);
+    pz_rom *rom;
+    CU_ASSERT_EQUAL_FATAL(pz_rom_new(m, 1000, 6, F, r, &rom), HDA_OK);
+    CU_ASSERT_EQUAL_FATAL(rom->modes->kind[0], HDA_MODE_RIGID);
+    hda_modes *md = rom->modes;
+    md->phi += N;
+    md->n--;
+    rom->w2++;
+    rom->n--;
+    CU_ASSERT_EQUAL(static_residuals(rom, F, r), HDA_ENUMERIC);
+    CU_ASSERT(strstr(hda_errmsg(), "did not converge") != NULL);
+    md->phi -= N;
+    md->n++;
+    rom->w2--;
+    rom->n++;
+    pz_rom_free(rom);
+    free(F);
+    free(y);
+    done(m, cfg);
+}
+
+/* The reduced model of a free beam against the full solve: with the rigid
+ * modes as mass lines and the elastic residual, the receptance agrees as it
+ * does on the cantilever. */
+static void test_free_free_reduced_model(void)
+{
+    hda_config *cfg;
+    char *y = ff_yaml("free-free", 80, ff_ctrl);
+    hda_model *m = checked(y, &cfg);
+    pz_ctx *c;
+    CU_ASSERT_EQUAL_FATAL(pz_ctx_new(m, piezo, &c), HDA_OK);
+    enum { NF = 120 };
+    double f[NF];
+    double complex H[NF];
+    for (int k = 0; k < NF; k++)
+        f[k] = 2.0 * pow(1500.0, (double)k / (NF - 1));
+    for (int closed = 0; closed < 2; closed++) {
+        CU_ASSERT_EQUAL(hda_frf_point(m, closed, c->x_in, c->x_out, NF, f, H), HDA_OK);
+        double worst = 0;
+        for (int k = 0; k < NF; k++) {
+            double complex w;
+            CU_ASSERT_EQUAL(pz_rom_eval(c->rom, f[k], closed, &w, NULL, NULL), HDA_OK);
+            worst = fmax(worst, cabs(w - H[k]) / cabs(H[k]));
+        }
+        if (!(worst < 1.5e-2) || getenv("PZ_VERBOSE"))
+            fprintf(stderr, "  free-free reduced model against full (%s loop): %.3g\n",
+                    closed ? "closed" : "open", worst);
+        CU_ASSERT(worst < 1.5e-2);
+    }
+    pz_ctx_free(c);
+    free(y);
+    done(m, cfg);
+}
+
+/* ---- The authority threshold ---------------------------------------------- */
+
+/* Issue 9: a cantilever patch at x/L 0.748-0.835 was refused because its
+ * b_1 c_1 fell under 1e-6 of the largest product over the 13 modes kept; the
+ * same patch passed with fewer.  Its share of the static authority is the
+ * same whatever the number kept, and it is accepted with its small real
+ * authority; a patch centred on a free bar, where mode 2 bends
+ * antisymmetrically, is refused with every number. */
+static void test_authority_independent_of_modes(void)
+{
+    static const int kept[] = {4, 8, 13, 20};
+    hda_config *cfg;
+    char *y = beam_yaml(286.8, 40, 2, "Al-6082", "clamped-free", 120, "PIC255-plate", 0.748,
+                        0.835, "{law: ppf, mode: 1, tune: true}");
+    hda_model *m = checked(y, &cfg);
+    const pz_patch *p = m->patch[0].state;
+    CU_ASSERT(p->res.tune_ok && p->res.adds_damping);
+    CU_ASSERT(p->res.eta > 2 * p->res.eta_open);
+    double kappa[4], old[4];
+    for (int k = 0; k < 4; k++) {
+        pz_ctx *c;
+        CU_ASSERT_EQUAL_FATAL(ctx_new_modes(m, piezo, kept[k], &c), HDA_OK);
+        CU_ASSERT_EQUAL(c->rom->nbend, kept[k]);
+        CU_ASSERT_EQUAL(set_polarity(c), HDA_OK);
+        kappa[k] = p->res.authority;
+        /* The old measure, against the largest product kept. */
+        double big = 0;
+        for (int j = 0; j < c->rom->n; j++)
+            big = fmax(big, fabs(c->rom->pB[j] * c->rom->pC[j]));
+        old[k] = fabs(p->res.b_r * p->res.c_r) / big;
+        pz_ctx_free(c);
+        UNIT_REL(kappa[k], kappa[0], 1e-8);
+    }
+    if (getenv("PZ_VERBOSE"))
+        fprintf(stderr, "  x/L 0.748-0.835: authority %.4g; b1c1 / max bkck %.3g .. %.3g\n",
+                kappa[0], old[0], old[3]);
+    CU_ASSERT(kappa[0] > 1e3 * PZ_AUTHORITY_MIN);
+    CU_ASSERT(old[3] < 1e-6 && old[0] > 1e-6); /* the old verdict flipped */
+    free(y);
+    done(m, cfg);
+    y = beam_yaml(207.9, 40, 2, "Al-6082", "free-free", 80, "PIC255-plate", 0.38, 0.62,
+                  "{law: ppf, mode: 2, tune: true}");
+    int rc;
+    m = model_of(y, &cfg, &rc);
+    CU_ASSERT_EQUAL_FATAL(rc, HDA_OK);
+    for (int k = 0; k < 4; k++) {
+        pz_ctx *c;
+        CU_ASSERT_EQUAL_FATAL(ctx_new_modes(m, piezo, kept[k], &c), HDA_OK);
+        CU_ASSERT_EQUAL(set_polarity(c), HDA_EINPUT);
+        CU_ASSERT(strstr(hda_errmsg(), "neither drive nor sense mode 2") != NULL);
+        CU_ASSERT(strstr(hda_errmsg(), "x.yaml:") != NULL);
+        pz_ctx_free(c);
+    }
+    free(y);
+    done(m, cfg);
+}
+
 /* ---- THEORY §10: PPF on one mode --------------------------------------- */
 
 /* xi'' + 2 zeta w xi' + w^2 xi = g w^2 eta, eta'' + 2 zeta_f w_f eta' +
@@ -223,7 +484,7 @@ static void test_free_free_modes(void)
 static int one_mode(double g, double complex lam[4])
 {
     static const double w = 1, zeta = 0.01, b = 1, c = 1;
-    pz_ctrl ctrl = {1, 1.0, g, 0.3, 1, {1, 0, 1, 100, 0}};
+    pz_ctrl ctrl = {1, 1.0 / (2 * M_PI), g, 0.3, 1, {1, 0, 1, 100, 0}}; /* w_f = 1 rad/s */
     const pz_ctrl *cp = &ctrl;
     pz_modal s = {1, 1, &w, &zeta, &b, &c, NULL, &cp};
     CU_ASSERT_EQUAL(pz_ss_size(&s), 4);
@@ -261,7 +522,7 @@ static void test_ppf_one_mode(void)
 static void test_ppf_amplifier_delay(void)
 {
     static const double w = 1, zeta = 0.01, b = 1, c = 1;
-    const pz_ctrl ctrl = {1, 1.3, 0.4, 0.25, 1, {1.7, 3.0 / (2 * M_PI), 2, 100, 0.2}};
+    const pz_ctrl ctrl = {1, 1.3 / (2 * M_PI), 0.4, 0.25, 1, {1.7, 3.0 / (2 * M_PI), 2, 100, 0.2}};
     const pz_ctrl *cp = &ctrl;
     pz_modal s = {1, 1, &w, &zeta, &b, &c, NULL, &cp};
     const int N = pz_ss_size(&s);
@@ -269,7 +530,7 @@ static void test_ppf_amplifier_delay(void)
     double complex lam[8];
     CU_ASSERT_EQUAL_FATAL(pz_ss_poles(&s, lam), HDA_OK);
     for (int k = 0; k < N; k++) {
-        const double complex z = lam[k], wc = ctrl.wc, wa = 3.0, tau = 0.2;
+        const double complex z = lam[k], wc = 2 * M_PI * ctrl.fc, wa = 3.0, tau = 0.2;
         const double complex H = ctrl.g * wc * wc / (z * z + 2 * ctrl.zeta * wc * z + wc * wc);
         const double complex pade = (1 - z * tau / 2 + z * z * tau * tau / 12) /
                                     (1 + z * tau / 2 + z * z * tau * tau / 12);
@@ -284,7 +545,7 @@ static void test_ppf_amplifier_delay(void)
     }
     /* The frequency response of the same chain: H and A at s = i w. */
     const double om = 0.77;
-    const double complex si = I * om, wc = ctrl.wc;
+    const double complex si = I * om, wc = 2 * M_PI * ctrl.fc;
     const double complex H = ctrl.g * wc * wc / (si * si + 2 * ctrl.zeta * wc * si + wc * wc);
     const double complex A = 1.7 / ((1 + si / 3.0) * (1 + si / 3.0)) * cexp(-si * 0.2);
     CU_ASSERT(cabs(pz_ctrl_gain(&ctrl, om) - A * H) < 1e-13 * cabs(A * H));
@@ -639,25 +900,13 @@ static void test_paper_cantilever(void)
     /* The paper's g = 4 is stable with a margin: the static limit is
      * 1 / (s C K^-1 B), computed here from a separate static solve. */
     CU_ASSERT(r->margin > 2);
-    const int n = m->ndof, kd = m->kd;
-    double *ab = calloc((size_t)(kd + 1) * n, sizeof *ab), *x = malloc((size_t)n * sizeof *x);
-    hda_band K = {n, kd, ab};
-    CU_ASSERT_EQUAL(hda_model_stiffness_real(m, 20.0, &K), HDA_OK);
-    CU_ASSERT_EQUAL(pz_band_ldlt(n, kd, ab), 0);
-    memcpy(x, m->loop[0].B, (size_t)n * sizeof *x);
-    pz_band_solve(n, kd, ab, x);
-    double P0 = 0;
-    for (int i = 0; i < n; i++)
-        P0 += m->loop[0].C[i] * x[i];
-    UNIT_REL(r->gain_static_max, 1.0 / (p->ctrl.polarity * P0), 1e-6);
+    UNIT_REL(r->gain_static_max, direct_static_limit(m), 1e-6);
     /* Voltages per mm of tip amplitude (Table 10's model: 9.2 V). */
     CU_ASSERT(r->v_sensor_mm > 9.2 / 2 && r->v_sensor_mm < 9.2 * 2);
     UNIT_REL(r->v_actuator_mm, r->v_sensor_mm, 1e-3);
     /* The closed loop damps: the peak drops by more than 20 times (the open
      * loop has the transducer's own loss factors only). */
     CU_ASSERT(cabs(tip(m, 1, r->f_peak)) < 5e-2 * cabs(tip(m, 0, r->f_open)));
-    free(ab);
-    free(x);
     free(y);
     done(m, cfg);
 }
@@ -724,7 +973,7 @@ static void test_tuning(void)
     CU_ASSERT(r->margin >= PZ_TUNE_MARGIN);
     CU_ASSERT(r->eta >= p0->res.eta);
     /* The cut-off near the mode, the damping factor in PPF's usual range. */
-    CU_ASSERT(p1->ctrl.wc / (2 * M_PI) > 0.9 * r->f_open && p1->ctrl.wc / (2 * M_PI) < 1.4 * r->f_open);
+    CU_ASSERT(p1->ctrl.fc > 0.9 * r->f_open && p1->ctrl.fc < 1.4 * r->f_open);
     CU_ASSERT(p1->ctrl.zeta > 0.05 && p1->ctrl.zeta < 1.5);
     /* The full model agrees with the reduced one the tuning used. */
     UNIT_REL(r->eta, r->tune_eta, 5e-3);
@@ -1009,7 +1258,7 @@ static void test_report(void)
     hda_config *cfg2;
     hda_model *m2 = checked(y2, &cfg2);
     const pz_patch *a = pt->state, *b = m2->patch[0].state;
-    UNIT_REL(b->ctrl.wc, a->ctrl.wc, 1e-8);
+    UNIT_REL(b->ctrl.fc, a->ctrl.fc, 1e-8);
     UNIT_REL(b->ctrl.g, a->ctrl.g, 1e-8);
     UNIT_REL(b->ctrl.zeta, a->ctrl.zeta, 1e-8);
     UNIT_REL(b->res.eta, a->res.eta, 1e-6);
@@ -1018,6 +1267,258 @@ static void test_report(void)
     free(y);
     done(m2, cfg2);
     done(m, cfg);
+}
+
+/* ---- Round trip, a_max, the verdict ---------------------------------------- */
+
+/* The layout text of patch 0 of m: its span at full precision, then what
+ * patch_write writes; the caller frees it. */
+static char *written_patch(const hda_model *m)
+{
+    char *buf = NULL;
+    size_t len = 0;
+    FILE *f = open_memstream(&buf, &len);
+    const hda_patch *pt = &m->patch[0];
+    fprintf(f, "patches:\n  - method: piezo-ad\n    span: [%.17g, %.17g]\n", pt->span[0],
+            pt->span[1]);
+    CU_ASSERT_EQUAL(piezo->patch_write(pt->method_state, pt->state, f, 4), HDA_OK);
+    fclose(f);
+    return buf;
+}
+
+/* Issue 9: design reported mode 2's a_max as 0.262 mm and verify, on the
+ * written layout, 0.3 mm.  Tuned (with and without a saturation cut, on a
+ * cantilever and a free bar), written and read back, the loop must be the
+ * same doubles, and a_max, gain margin and loss factor the same to 1e-12;
+ * the gain read back is not cut again. */
+static void test_round_trip(void)
+{
+    static const char *const heads[][2] = {
+        {"hda: 1\nbeam: {length: 286.8 mm, width: 40 mm, thickness: 2 mm, material: Al-6082, "
+         "boundary: clamped-free}\nmesh: {elements: 120}\nanalysis: {modes: 4, force_at: 0.02, "
+         "response_at: 1.0, band: [1 Hz, 1000 Hz]}\ndesign: {targets: [2], amplitude: {2: 0.3 mm}}\n",
+         "span: [0.38, 0.58], transducer: P-876.A12, controller: {law: ppf, mode: 2, tune: true}, "
+         "amplifier: {bandwidth: 2 kHz}"},
+        {"hda: 1\nbeam: {length: 286.8 mm, width: 40 mm, thickness: 2 mm, material: Al-6082, "
+         "boundary: clamped-free}\nmesh: {elements: 120}\nanalysis: {modes: 4, force_at: 0.02, "
+         "response_at: 1.0, band: [1 Hz, 1000 Hz]}\n",
+         "span: [0.06, 0.26], transducer: P-876.A12, glue: 0.0123 mm, "
+         "controller: {law: ppf, mode: 1, tune: true, max_shift: 0.03}, "
+         "amplifier: {bandwidth: 1.7 kHz, order: 2, v_max: 87.5 V, delay: 13 us}"},
+        {"hda: 1\nbeam: {length: 207.9 mm, width: 40 mm, thickness: 2 mm, material: Al-6082, "
+         "boundary: free-free}\nmesh: {elements: 60}\nanalysis: {modes: 4, force_at: 0.02, "
+         "response_at: 0.9, band: [1 Hz, 1000 Hz]}\ndesign: {targets: [1], amplitude: {1: 0.3 mm}}\n",
+         "span: [0.2805, 0.5121], transducer: PIC255-plate, "
+         "controller: {law: ppf, mode: 1, tune: true}"},
+    };
+    for (size_t k = 0; k < sizeof heads / sizeof *heads; k++) {
+        char y[2048];
+        snprintf(y, sizeof y, "%spatches:\n  - {method: piezo-ad, %s}\n", heads[k][0], heads[k][1]);
+        hda_config *c1, *c2;
+        hda_model *m1 = checked(y, &c1);
+        const pz_patch *a = m1->patch[0].state;
+        char *w = written_patch(m1);
+        char *y2 = malloc(strlen(heads[k][0]) + strlen(w) + 1);
+        sprintf(y2, "%s%s", heads[k][0], w);
+        hda_model *m2 = checked(y2, &c2);
+        const pz_patch *b = m2->patch[0].state;
+        CU_ASSERT(a->res.tuned && !b->res.tuned);
+        CU_ASSERT(a->ctrl.fc == b->ctrl.fc && a->ctrl.g == b->ctrl.g &&
+                  a->ctrl.zeta == b->ctrl.zeta && a->glue == b->glue);
+        CU_ASSERT(memcmp(&a->ctrl.amp, &b->ctrl.amp, sizeof a->ctrl.amp) == 0);
+        CU_ASSERT_EQUAL(a->shift_bound, b->shift_bound);
+        CU_ASSERT(!b->res.saturated);
+        CU_ASSERT(a->res.a_max > 0 && isfinite(a->res.a_max));
+        UNIT_REL(piezo->patch_a_max(NULL, (void *)b), piezo->patch_a_max(NULL, (void *)a), 1e-12);
+        UNIT_REL(piezo->patch_gain_margin(NULL, (void *)b),
+                 piezo->patch_gain_margin(NULL, (void *)a), 1e-12);
+        UNIT_REL(b->res.eta, a->res.eta, 1e-12);
+        if (k != 1) {
+            /* Cut to the design amplitude: a_max sits at it, from above. */
+            CU_ASSERT(a->res.saturated);
+            const double A = c1->design.amplitude[a->ctrl.mode];
+            CU_ASSERT(a->res.a_max >= A * (1 + 1e-6) && a->res.a_max < A * (1 + 1e-5));
+            CU_ASSERT(b->res.a_max >= A);
+            CU_ASSERT(a->res.a_max_unsaturated < A);
+        }
+        free(w);
+        free(y2);
+        done(m1, c1);
+        done(m2, c2);
+    }
+}
+
+/* a_max is the amplitude at the response point, not at a tip: moving the
+ * point scales it as the closed-loop receptance to that point does at the
+ * peak, and the report says where. */
+static void test_a_max_response_point(void)
+{
+    hda_config *c1, *c2;
+    char *y1 = ff_yaml("free-free", 60, ff_ctrl);
+    char *y2 = beam_yaml_at(207.9, 40, 2, "Al-6082", "free-free", 60, "PIC255-plate", 0.2805,
+                            0.5121, ff_ctrl, 0.7);
+    hda_model *m1 = checked(y1, &c1), *m2 = checked(y2, &c2);
+    const pz_result *r1 = &((const pz_patch *)m1->patch[0].state)->res;
+    const pz_result *r2 = &((const pz_patch *)m2->patch[0].state)->res;
+    const double L = m1->beam.length, f = r1->f_peak;
+    double complex H1, H2;
+    CU_ASSERT_EQUAL(hda_frf_point(m1, 1, 0.02 * L, L, 1, &f, &H1), HDA_OK);
+    CU_ASSERT_EQUAL(hda_frf_point(m1, 1, 0.02 * L, 0.7 * L, 1, &f, &H2), HDA_OK);
+    UNIT_REL(r2->a_max / r1->a_max, cabs(H2) / cabs(H1), 2e-3);
+    CU_ASSERT(fabs(r2->a_max / r1->a_max - 1) > 0.1);
+    char *buf = NULL;
+    size_t len = 0;
+    FILE *out = open_memstream(&buf, &len);
+    CU_ASSERT_EQUAL(pz_report(m2->patch[0].state, m2, out, 0), HDA_OK);
+    fclose(out);
+    CU_ASSERT(strstr(buf, "amplitude at the response point (x/L 0.7)") != NULL);
+    CU_ASSERT(strstr(buf, "tip") == NULL);
+    free(buf);
+    free(y1);
+    free(y2);
+    done(m1, c1);
+    done(m2, c2);
+}
+
+/* Every branch of the verdict on a loop, on results set by hand. */
+static void test_verdict(void)
+{
+    struct {
+        int tune, tune_ok;
+        double margin, eta, eta_off;
+        int status;
+        const char *says;
+    } cases[] = {
+        {0, 0, 0.5, 0.1, 0.01, HDA_ENUMERIC, "is unstable at gain"},
+        {1, 1, 0.9, 0.1, 0.01, HDA_ENUMERIC, "is unstable at gain"},
+        {1, 0, 3.0, 0.1, 0.01, HDA_ENUMERIC, "tuning found no PPF setting on mode 2"},
+        {1, 1, 1.7, 0.1, 0.01, HDA_ENUMERIC, "keeps a gain margin of only 1.7"},
+        {1, 1, 3.0, 0.0101, 0.01, HDA_ENUMERIC, "adds no damping: loss factor 0.0101 against 0.01"},
+        {1, 1, 3.0, 0.0102, 0.01, HDA_OK, ""},
+        {0, 0, 1.7, 0.0101, 0.01, HDA_OK, ""}, /* by hand: stable is enough */
+    };
+    for (size_t k = 0; k < sizeof cases / sizeof *cases; k++) {
+        pz_patch p = {0};
+        p.tune = cases[k].tune;
+        p.shift_bound = 0.02;
+        p.ctrl.mode = 2;
+        p.ctrl.g = 3;
+        p.res.tuned = p.tune;
+        p.res.tune_ok = cases[k].tune_ok;
+        p.res.margin = cases[k].margin;
+        p.res.gain_max = 3 * cases[k].margin;
+        p.res.has_eta = p.res.has_eta_off = 1;
+        p.res.eta = cases[k].eta;
+        p.res.eta_off = cases[k].eta_off;
+        verdict(&p);
+        if (p.status != cases[k].status || !strstr(p.res.fail, cases[k].says))
+            fprintf(stderr, "  verdict case %zu: status %d '%s', want %d '%s'\n", k, p.status,
+                    p.res.fail, cases[k].status, cases[k].says);
+        CU_ASSERT_EQUAL(p.status, cases[k].status);
+        CU_ASSERT(strstr(p.res.fail, cases[k].says) != NULL);
+        CU_ASSERT_EQUAL(p.res.adds_damping, cases[k].eta > 1.01 * cases[k].eta_off);
+    }
+}
+
+/* Failures a tuned or saturated loop reports: no admissible setting within
+ * a shift bound nothing meets, and a design amplitude no gain reaches. */
+static void test_tuning_failures(void)
+{
+    char *y = ad_yaml("{law: ppf, mode: 1, tune: true, max_shift: 1e-5}", amp_2k, NULL);
+    CU_ASSERT_EQUAL(fails(y, "tuning found no PPF setting on mode 1", "patch 1 (piezo-ad"),
+                    HDA_ENUMERIC);
+    free(y);
+    y = ad_yaml(table8_mode1, amp_2k, "design:\n  targets: [1]\n  amplitude: {1: 100 m}\n");
+    CU_ASSERT_EQUAL(fails(y, "even 1e-4 of the gain 4 saturates", "design amplitude 1e+05 mm"),
+                    HDA_ENUMERIC);
+    free(y);
+}
+
+/* ---- A seeded property test over generated beams ---------------------------- */
+
+static double uniform(unsigned long long *s)
+{
+    *s = *s * 6364136223846793005ULL + 1442695040888963407ULL;
+    return (double)(*s >> 11) / 9007199254740992.0;
+}
+
+/* Any boundary pair, 0.1-2 m, 0.5-10 mm, aluminium or steel, the patch
+ * anywhere on the beam, PPF on mode 1-4 tuned: the check either refuses the
+ * patch for its authority, reports that tuning adds no damping, or gives a
+ * loop that is stable with a gain margin of at least 2, a finite positive
+ * static limit, more damping than the open loop and a finite positive a_max.
+ * PZ_SEED picks another seed; the seed and case are printed on failure. */
+static void test_property_generated_beams(void)
+{
+    static const char *const ends[] = {"clamped", "pinned", "free", "sliding"};
+    const char *env = getenv("PZ_SEED");
+    const unsigned long long seed = env ? strtoull(env, NULL, 10) : 20240917ULL;
+    unsigned long long st = seed;
+    enum { NCASE = 32 };
+    int good = 0, refused = 0, no_damping = 0;
+    for (int k = 0; k < NCASE; k++) {
+        char bc[32];
+        snprintf(bc, sizeof bc, "%s-%s", ends[k % 4], ends[(k / 4) % 4]);
+        const double L = 0.1 * pow(20.0, uniform(&st)), h = 0.5 * pow(20.0, uniform(&st)); /* m, mm */
+        const char *mat = uniform(&st) < 0.5 ? "Al-6082" : "steel";
+        const int mode = 1 + (int)(4 * uniform(&st));
+        const double len = fmin(0.061 / L, 0.5), x0 = (1 - len) * uniform(&st);
+        char ctrl[64], what[256];
+        snprintf(ctrl, sizeof ctrl, "{law: ppf, mode: %d, tune: true}", mode);
+        snprintf(what, sizeof what, "seed %llu case %d: %s, L %.4g m, h %.4g mm, %s, x/L "
+                 "%.4f-%.4f, mode %d", seed, k, bc, L, h, mat, x0, x0 + len, mode);
+        /* The response away from the ends, which a support may hold still. */
+        char *y = beam_yaml_at(1e3 * L, 40, h, mat, bc, 48, "P-876.A12", x0, x0 + len, ctrl,
+                               0.9137);
+        hda_config *cfg;
+        int rc;
+        hda_model *m = model_of(y, &cfg, &rc);
+        if (rc) {
+            fprintf(stderr, "  %s: %s\n", what, hda_errmsg());
+            CU_FAIL("a generated beam did not build");
+            free(y);
+            done(m, cfg);
+            continue;
+        }
+        hda_patch *pt = &m->patch[0];
+        rc = piezo->patch_check(pt->method_state, pt, m);
+        const pz_patch *p = pt->state;
+        const pz_result *r = &p->res;
+        const char *msg = rc ? hda_errmsg() : "";
+        int ok;
+        if (rc == HDA_EINPUT && strstr(msg, "neither drive nor sense")) {
+            ok = r->authority < PZ_AUTHORITY_MIN;
+            refused++;
+        } else if (rc == HDA_ENUMERIC && (strstr(msg, "adds no damping") ||
+                                          strstr(msg, "tuning found no PPF setting"))) {
+            ok = 1;
+            no_damping++;
+        } else {
+            const double gm = piezo->patch_gain_margin(pt->method_state, pt->state);
+            const double a = piezo->patch_a_max(pt->method_state, pt->state);
+            ok = rc == HDA_OK && r->tune_ok && gm >= PZ_TUNE_MARGIN * (1 - 1e-6) &&
+                 r->gain_static_max > 0 && isfinite(r->gain_static_max) && r->has_eta &&
+                 r->has_eta_open && r->eta > r->eta_open && r->adds_damping && a > 0 &&
+                 isfinite(a);
+            if (!ok)
+                fprintf(stderr, "  %s: status %d (%s), margin %.4g, static limit %.4g, eta %.4g "
+                        "against %.4g open, a_max %.4g\n", what, rc, msg, gm,
+                        r->gain_static_max, r->eta, r->eta_open, a);
+            good++;
+        }
+        if (!ok && (rc == HDA_EINPUT || rc == HDA_ENUMERIC) && !strstr(msg, "status"))
+            fprintf(stderr, "  %s: %s\n", what, msg);
+        if (getenv("PZ_VERBOSE"))
+            fprintf(stderr, "  %s: %s%s\n", what, rc ? "" : "ok", msg);
+        CU_ASSERT(ok);
+        free(y);
+        done(m, cfg);
+    }
+    /* The properties must be met, not dodged: most cases give a loop. */
+    if (good < NCASE * 3 / 4)
+        fprintf(stderr, "  seed %llu: %d of %d cases gave a loop (%d refused, %d no damping)\n",
+                seed, good, NCASE, refused, no_damping);
+    CU_ASSERT(good >= NCASE * 3 / 4);
 }
 
 /* ---- Design slots -------------------------------------------------------- */
@@ -1120,6 +1621,11 @@ static void test_design(void)
 
 static const unit_test tests[] = {
     {"free-free modes: one bending mode beside three rigid ones", test_free_free_modes},
+    {"free-free static limit on every mesh, stable below it", test_free_free_static_limit},
+    {"free-sliding static limit: the free-clamped compliance", test_free_sliding_static_limit},
+    {"rigid modes: loop contract and a missing rigid mode", test_rigid_contract},
+    {"free-free reduced model against the full solve", test_free_free_reduced_model},
+    {"authority threshold independent of the modes kept", test_authority_independent_of_modes},
     {"PPF on one mode: poles and stability (THEORY 10)", test_ppf_one_mode},
     {"amplifier lag and delay lower the limit", test_ppf_amplifier_delay},
     {"dense eigenvalues against known ones", test_eig},
@@ -1137,6 +1643,11 @@ static const unit_test tests[] = {
     {"bad controller, amplifier and transducer blocks", test_bad_blocks},
     {"report and layout", test_report},
     {"design: budget, proposals, coverage rule, re-tuning", test_design},
+    {"round trip: written layout reads back the same loop", test_round_trip},
+    {"a_max at the response point", test_a_max_response_point},
+    {"the verdict on a loop, every branch", test_verdict},
+    {"tuning and saturation failures are reported", test_tuning_failures},
+    {"property: generated beams, any boundary pair", test_property_generated_beams},
     {NULL, NULL}};
 
 int main(void)

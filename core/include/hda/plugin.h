@@ -166,9 +166,10 @@ typedef struct hda_method {
     double (*patch_thickness)(void *state, void *patch);
     /* One line naming layers or transducer and controller settings. */
     int (*patch_describe)(void *state, void *patch, char *buf, size_t len);
-    /* Amplitude (m) at the response point (analysis.response_at) at which
-     * an active patch's amplifier saturates, 0 when passive; valid after
-     * patch_check. */
+    /* Amplitude (m) at the response point (analysis.response_at) at which an
+     * active patch's amplifier reaches its v_max, at the closed-loop peak of
+     * the patch's target with the settings in use; 0 when passive or never
+     * saturating.  Valid after patch_check. */
     double (*patch_a_max)(void *state, void *patch);
     /* Gain margin (limit gain / gain, >= 1 when stable) of an active patch's
      * loop on the model it was checked on; 0 when passive.  Valid after
