@@ -851,7 +851,7 @@ static void verdict(pz_patch *p)
         return;
     } else if (!res->tune_ok) {
         snprintf(msg, len, "tuning found no PPF setting on mode %d that is stable with a gain "
-                 "margin of %g, keeps one peak within a %.0f%% shift and adds damping",
+                 "margin of %g, keeps one peak within a %.3g%% shift and adds damping",
                  p->ctrl.mode, PZ_TUNE_MARGIN, 100 * p->shift_bound);
     } else if (res->margin < PZ_TUNE_MARGIN * (1 - 1e-6)) {
         snprintf(msg, len, "the tuned PPF loop on mode %d keeps a gain margin of only %.3g (at "

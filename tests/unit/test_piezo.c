@@ -1296,7 +1296,8 @@ static void test_round_trip(void)
     static const char *const heads[][2] = {
         {"hda: 1\nbeam: {length: 286.8 mm, width: 40 mm, thickness: 2 mm, material: Al-6082, "
          "boundary: clamped-free}\nmesh: {elements: 120}\nanalysis: {modes: 4, force_at: 0.02, "
-         "response_at: 1.0, band: [1 Hz, 1000 Hz]}\ndesign: {targets: [2], amplitude: {2: 0.3 mm}}\n",
+         "response_at: 1.0, band: [1 Hz, 1000 Hz]}\n"
+         "design: {targets: [2], amplitude: {2: 0.3 mm}}\n",
          "span: [0.38, 0.58], transducer: P-876.A12, controller: {law: ppf, mode: 2, tune: true}, "
          "amplifier: {bandwidth: 2 kHz}"},
         {"hda: 1\nbeam: {length: 286.8 mm, width: 40 mm, thickness: 2 mm, material: Al-6082, "
@@ -1307,7 +1308,8 @@ static void test_round_trip(void)
          "amplifier: {bandwidth: 1.7 kHz, order: 2, v_max: 87.5 V, delay: 13 us}"},
         {"hda: 1\nbeam: {length: 207.9 mm, width: 40 mm, thickness: 2 mm, material: Al-6082, "
          "boundary: free-free}\nmesh: {elements: 60}\nanalysis: {modes: 4, force_at: 0.02, "
-         "response_at: 0.9, band: [1 Hz, 1000 Hz]}\ndesign: {targets: [1], amplitude: {1: 0.3 mm}}\n",
+         "response_at: 0.9, band: [1 Hz, 1000 Hz]}\n"
+         "design: {targets: [1], amplitude: {1: 0.3 mm}}\n",
          "span: [0.2805, 0.5121], transducer: PIC255-plate, "
          "controller: {law: ppf, mode: 1, tune: true}"},
     };
@@ -1459,7 +1461,8 @@ static void test_property_generated_beams(void)
     for (int k = 0; k < NCASE; k++) {
         char bc[32];
         snprintf(bc, sizeof bc, "%s-%s", ends[k % 4], ends[(k / 4) % 4]);
-        const double L = 0.1 * pow(20.0, uniform(&st)), h = 0.5 * pow(20.0, uniform(&st)); /* m, mm */
+        const double L = 0.1 * pow(20.0, uniform(&st));  /* m */
+        const double h = 0.5 * pow(20.0, uniform(&st));  /* mm */
         const char *mat = uniform(&st) < 0.5 ? "Al-6082" : "steel";
         const int mode = 1 + (int)(4 * uniform(&st));
         const double len = fmin(0.061 / L, 0.5), x0 = (1 - len) * uniform(&st);
