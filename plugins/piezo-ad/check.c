@@ -867,6 +867,15 @@ static void verdict(pz_patch *p)
     p->status = HDA_ENUMERIC;
 }
 
+int pz_patch_status(const hda_patch *pt)
+{
+    const pz_patch *p = pt->state;
+    if (!p->status)
+        return HDA_OK;
+    return pz_host->error(p->status, "patch %d (piezo-ad, x/L %.3f-%.3f): %s", p->index + 1,
+                          pt->span[0], pt->span[1], p->res.fail);
+}
+
 double pz_patch_gain_margin(const pz_patch *p)
 {
     const pz_result *r = &p->res;

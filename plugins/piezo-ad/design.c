@@ -301,10 +301,10 @@ int pz_patch_retune(hda_patch *pt, const hda_model *m)
     /* Checking a model tunes every tuned controller on it, highest target
      * first; a controller given by hand is tuned from its own settings. */
     if (p->prepared == m && p->tune)
-        return p->status;
+        return pz_patch_status(pt);
     p->tune = 1;
     int rc = pz_prepare(m, pt->method);
-    return rc ? rc : p->status;
+    return rc ? rc : pz_patch_status(pt);
 }
 
 double pz_patch_thickness(const pz_patch *p) { return p->glue + p->tr.thickness; }

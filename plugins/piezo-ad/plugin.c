@@ -166,10 +166,7 @@ static int pz_check(void *state, hda_patch *pt, const hda_model *m)
     int rc = HDA_OK;
     if (p->prepared != m && (rc = pz_prepare(m, pt->method)))
         return rc;
-    if (p->status)
-        return pz_host->error(HDA_ENUMERIC, "patch %d (piezo-ad, x/L %.3f-%.3f): %s",
-                              p->index + 1, pt->span[0], pt->span[1], p->res.fail);
-    return HDA_OK;
+    return pz_patch_status(pt);
 }
 
 static int pz_report_slot(void *state, hda_patch *pt, const hda_model *m, FILE *out, int json)

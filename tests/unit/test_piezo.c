@@ -1430,6 +1430,16 @@ static void test_tuning_failures(void)
     CU_ASSERT_EQUAL(fails(y, "tuning found no PPF setting on mode 1", "patch 1 (piezo-ad"),
                     HDA_ENUMERIC);
     free(y);
+    /* Re-tuning in a design says the same, through patch_retune. */
+    hda_config *cfg;
+    y = ad_yaml("{law: ppf, mode: 1, cutoff: 23.8 Hz, gain: 4, damping: 0.3, max_shift: 1e-5}",
+                amp_2k, NULL);
+    hda_model *m = checked(y, &cfg);
+    CU_ASSERT_EQUAL(piezo->patch_retune(m->patch[0].method_state, &m->patch[0], m), HDA_ENUMERIC);
+    CU_ASSERT(strstr(hda_errmsg(), "patch 1 (piezo-ad, x/L 0.060-0.260): tuning found no PPF") !=
+              NULL);
+    free(y);
+    done(m, cfg);
     y = ad_yaml(table8_mode1, amp_2k, "design:\n  targets: [1]\n  amplitude: {1: 100 m}\n");
     CU_ASSERT_EQUAL(fails(y, "even 1e-4 of the gain 4 saturates", "design amplitude 1e+05 mm"),
                     HDA_ENUMERIC);
