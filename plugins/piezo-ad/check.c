@@ -658,36 +658,45 @@ static int set_polarity(pz_ctx *c)
 
 /* ---- Saturation ---------------------------------------------------------- */
 
+/* errmsg is a later host slot: read it only if the host's table has it. */
+static const char *host_errmsg(void)
+{
+    const hda_host *h = pz_host;
+    if (h->size >= offsetof(hda_host, errmsg) + sizeof h->errmsg && h->errmsg)
+        return h->errmsg();
+    return "";
+}
+
 /* Drive per response amplitude: the actuator voltage |s A H C u| per metre
  * of amplitude |r u| at the response point (analysis.response_at), at the
- * closed-loop peak of patch p's target, for a force at analysis.force_at.
- * The peak is the reduced model's (golden section on it costs no banded
- * solve), the voltage and amplitude a full solve there: a_max =
- * v_max / drive is then one function of the model and the settings in use,
- * shared by the saturation cut and the report, so that re-reading a written
- * layout gives the same a_max and cuts nothing further.  *drive is 0 when
- * the loop drives nothing. */
+ * closed-loop peak of patch p's target (the largest response near it, when
+ * the loop has flattened the peak), for a force at analysis.force_at.  The
+ * peak is the reduced model's (golden section on it costs no banded solve),
+ * the voltage and amplitude a full solve there: a_max = v_max / drive is
+ * then one function of the model and the settings in use, shared by the
+ * saturation cut and the report, so that re-reading a written layout gives
+ * the same a_max and cuts nothing further.  *drive is 0 when the loop
+ * drives nothing. */
 static int drive_per_amplitude(pz_ctx *c, const pz_patch *p, hda_frf_ws *ws, double complex *u,
                                double *f_peak, double *drive)
 {
     const hda_model *m = c->m;
-    double lo, hi;
+    double lo, hi, fp;
     neighbourhood(c, p->ctrl.mode, &lo, &hi);
-    pz_hp hp;
-    int rc = pz_rom_half_power(c->rom, 1, lo, hi, &hp);
+    int rc = pz_rom_largest(c->rom, 1, lo, hi, &fp);
     if (rc)
         return rc;
     for (int k = 0; k < m->ndof; k++)
         u[k] = c->F[k];
-    if ((rc = pz_host->frf_solve(ws, hp.f_peak, 1, u, u)))
+    if ((rc = pz_host->frf_solve(ws, fp, 1, u, u)))
         return rc;
     double complex w = 0, y = 0, g;
     for (int k = 0; k < m->ndof; k++) {
         w += c->r[k] * u[k];
         y += m->loop[p->loop].C[k] * u[k];
     }
-    pz_gain_fn((void *)&p->ctrl, 2 * M_PI * hp.f_peak, &g);
-    *f_peak = hp.f_peak;
+    pz_gain_fn((void *)&p->ctrl, 2 * M_PI * fp, &g);
+    *f_peak = fp;
     *drive = cabs(w) > 0 ? cabs(g * y) / cabs(w) : 0;
     return HDA_OK;
 }
@@ -702,7 +711,9 @@ static double a_max_of(const pz_patch *p, double drive)
  * bisection in log g for the largest gain with a_max >= A (1 + PZ_SAT_TOL).
  * A gain whose a_max falls short of A by less than PZ_SAT_TOL is kept.  The
  * two sides of that band let a layout written with the cut gain and read
- * back (its spans rounded) keep a_max >= A and go uncut. */
+ * back (its spans rounded) keep a_max >= A and go uncut.  Saturated even at
+ * 1e-4 of its gain, the loop keeps that gain and a_max < A, and says so in
+ * res.note. */
 #define PZ_SAT_TOL 1e-6
 static int saturate(pz_ctx *c, pz_patch *p, hda_frf_ws *ws, double complex *u)
 {
@@ -729,30 +740,22 @@ static int saturate(pz_ctx *c, pz_patch *p, hda_frf_ws *ws, double complex *u)
             hi = log(p->ctrl.g);
     }
     p->ctrl.g = exp(lo);
-    if (!rc && !(rc = drive_per_amplitude(c, p, ws, u, &f, &drive)) &&
-        a_max_of(p, drive) < A * (1 + PZ_SAT_TOL))
-        rc = pz_host->error(HDA_ENUMERIC, "patch %d: even 1e-4 of the gain %.4g saturates the "
-                            "amplifier below the design amplitude %.3g mm of mode %d",
-                            p->index + 1, g0, 1e3 * A, r);
+    if (!rc)
+        rc = drive_per_amplitude(c, p, ws, u, &f, &drive);
     if (rc) {
         p->ctrl.g = g0;
         return rc;
     }
+    if (a_max_of(p, drive) < A * (1 + PZ_SAT_TOL))
+        snprintf(p->res.note, sizeof p->res.note, "even 1e-4 of the gain %.4g saturates the "
+                 "amplifier below the design amplitude %.3g mm: the gain is cut to %.4g", g0,
+                 1e3 * A, p->ctrl.g);
     p->res.saturated = 1;
     p->res.g_unsaturated = g0;
     return HDA_OK;
 }
 
 /* ---- Results ------------------------------------------------------------- */
-
-/* errmsg is a later host slot: read it only if the host's table has it. */
-static const char *host_errmsg(void)
-{
-    const hda_host *h = pz_host;
-    if (h->size >= offsetof(hda_host, errmsg) + sizeof h->errmsg && h->errmsg)
-        return h->errmsg();
-    return "";
-}
 
 /* Half-power loss factor of the target from the full model, and the
  * reduced model's open-loop one beside it: the open loop is for comparison
@@ -830,41 +833,41 @@ static int full_figures(pz_ctx *c, pz_patch *p, hda_frf_ws *ws, double complex *
     return HDA_OK;
 }
 
-/* The verdict on patch p's loop once every figure is in: status
- * HDA_ENUMERIC and a sentence in res.fail when it is unstable, or, for a
- * tuned loop, when it keeps less than PZ_TUNE_MARGIN, found no admissible
- * setting, or adds no damping.  A controller given by hand needs only to
- * be stable; whether it adds damping is reported (res.adds_damping). */
+/* The verdict on patch p's loop once every figure is in.  An unstable loop
+ * gets status HDA_ENUMERIC and the sentence in res.fail: patch_check fails.
+ * A tuned loop that found no admissible setting, keeps a gain margin under
+ * PZ_TUNE_MARGIN, or adds no damping is flagged instead, with the sentence
+ * in res.note and the flags in the report (admissible, gain_margin,
+ * adds_damping): the design engine weighs such a loop by its loss factor
+ * and margin beside the other candidates, and a failed check would end the
+ * whole design.  A controller given by hand is only flagged when it adds no
+ * damping (res.adds_damping). */
 static void verdict(pz_patch *p)
 {
     pz_result *res = &p->res;
-    char *msg = res->fail;
-    const size_t len = sizeof res->fail;
     res->adds_damping = res->has_eta && adds_damping(res->eta, res);
     if (res->others_unstable)
         return;
     if (!(res->margin > 1)) {
-        snprintf(msg, len, "the PPF loop on mode %d is unstable at gain %.4g: it is stable only "
-                 "below g = %.4g (gain margin %.3g)", p->ctrl.mode, p->ctrl.g, res->gain_max,
-                 res->margin);
-    } else if (!p->tune) {
+        snprintf(res->fail, sizeof res->fail, "the PPF loop on mode %d is unstable at gain %.4g: "
+                 "it is stable only below g = %.4g (gain margin %.3g)", p->ctrl.mode, p->ctrl.g,
+                 res->gain_max, res->margin);
+        p->status = HDA_ENUMERIC;
+    } else if (!p->tune || res->note[0]) {
         return;
     } else if (!res->tune_ok) {
-        snprintf(msg, len, "tuning found no PPF setting on mode %d that is stable with a gain "
-                 "margin of %g, keeps one peak within a %.3g%% shift and adds damping",
-                 p->ctrl.mode, PZ_TUNE_MARGIN, 100 * p->shift_bound);
-    } else if (res->margin < PZ_TUNE_MARGIN * (1 - 1e-6)) {
-        snprintf(msg, len, "the tuned PPF loop on mode %d keeps a gain margin of only %.3g (at "
-                 "least %g is required; unstable from g = %.4g)", p->ctrl.mode, res->margin,
-                 PZ_TUNE_MARGIN, res->gain_max);
+        snprintf(res->note, sizeof res->note, "tuning found no PPF setting on mode %d that is "
+                 "stable with a gain margin of %g, keeps one peak within a %.3g%% shift and adds "
+                 "damping: the start values are kept", p->ctrl.mode, PZ_TUNE_MARGIN,
+                 100 * p->shift_bound);
+    } else if (pz_patch_gain_margin(p) < PZ_TUNE_MARGIN * (1 - 1e-6)) {
+        snprintf(res->note, sizeof res->note, "the tuned loop keeps a gain margin of only %.3g, "
+                 "under the %g tuning keeps", res->margin, PZ_TUNE_MARGIN);
     } else if (!res->adds_damping) {
-        snprintf(msg, len, "the tuned PPF loop on mode %d adds no damping: loss factor %s%.4g "
-                 "against %.4g with the loop off", p->ctrl.mode, res->has_eta ? "" : "(none) ",
+        snprintf(res->note, sizeof res->note, "the tuned loop adds no damping: loss factor "
+                 "%s%.4g against %.4g with the loop off", res->has_eta ? "" : "(none) ",
                  res->has_eta ? res->eta : 0, res->eta_off);
-    } else {
-        return;
     }
-    p->status = HDA_ENUMERIC;
 }
 
 int pz_patch_status(const hda_patch *pt)

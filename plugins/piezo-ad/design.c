@@ -299,12 +299,14 @@ int pz_patch_retune(hda_patch *pt, const hda_model *m)
 {
     pz_patch *p = pt->state;
     /* Checking a model tunes every tuned controller on it, highest target
-     * first; a controller given by hand is tuned from its own settings. */
+     * first; a controller given by hand is tuned from its own settings.  A
+     * loop that fails its verdict (unstable, no damping added, a margin
+     * under 2, saturated) is not a failure of the re-tuning: patch_check on
+     * the same model reports it, and the design engine leaves it out. */
     if (p->prepared == m && p->tune)
-        return pz_patch_status(pt);
+        return HDA_OK;
     p->tune = 1;
-    int rc = pz_prepare(m, pt->method);
-    return rc ? rc : pz_patch_status(pt);
+    return pz_prepare(m, pt->method);
 }
 
 double pz_patch_thickness(const pz_patch *p) { return p->glue + p->tr.thickness; }

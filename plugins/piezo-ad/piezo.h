@@ -103,7 +103,8 @@ typedef struct pz_result {
                               * set (reduced model): the reference of the shift and of
                               * adds_damping */
     int adds_damping;        /* eta exceeds eta_off by PZ_MIN_ADDED */
-    char fail[240];          /* why status is HDA_ENUMERIC */
+    char fail[400];          /* why status is HDA_ENUMERIC */
+    char note[400];          /* what a check that passed flags (see verdict in check.c) */
     double a_max;            /* m, amplitude at the response point where |V_act| = v_max;
                               * INFINITY when not found (a_max_note says why) */
     char a_max_note[160];
@@ -268,6 +269,10 @@ typedef struct pz_hp {
     double f_peak, f1, f2, eta, peak;
 } pz_hp;
 PZ_API int pz_rom_half_power(pz_rom *rom, int closed, double f_lo, double f_hi, pz_hp *out);
+/* The frequency of the largest |w| in [f_lo, f_hi]: the half-power peak
+ * where there is one, else the largest grid point, an end of the band when
+ * the loop has flattened the resonance. */
+PZ_API int pz_rom_largest(pz_rom *rom, int closed, double f_lo, double f_hi, double *f_max);
 /* Number of peaks of the closed-loop |w| in [f_lo, f_hi] on an npts log grid
  * (a peak must rise 0.1 % above the valleys beside it), or -status. */
 PZ_API int pz_rom_count_peaks(pz_rom *rom, double f_lo, double f_hi, int npts);
@@ -343,7 +348,8 @@ PZ_API double pz_budget_mass(pz_state *s, const hda_config *cfg);
 PZ_API int pz_propose(pz_state *s, const hda_rule_ctx *ctx, const hda_design_target *t,
                       hda_candidates *out);
 extern PZ_API const hda_rule_kind pz_rule_kinds[];
-/* Re-tunes the patch's controller on the combined layout m. */
+/* Re-tunes the patch's controller on the combined layout m; the loop's
+ * verdict is patch_check's (pz_patch_status) to report. */
 PZ_API int pz_patch_retune(hda_patch *pt, const hda_model *m);
 PZ_API double pz_patch_thickness(const pz_patch *p);
 PZ_API int pz_patch_describe(const pz_patch *p, char *buf, size_t len);

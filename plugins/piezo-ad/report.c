@@ -124,6 +124,8 @@ static void report_json(const pz_patch *p, const hda_model *m, FILE *out)
     fputs("]", out);
     if (r->v_drive_mm > 0)
         pz_print(out, ", \"drive_v_per_mm\": %.6g", r->v_drive_mm);
+    if (r->note[0])
+        fprintf(out, ", \"note\": \"%s\"", r->note);
     if (r->amplitude > 0) {
         pz_print(out, ", \"design_amplitude_m\": %.6g, \"saturated\": %s", r->amplitude,
                  r->saturated ? "true" : "false");
@@ -152,9 +154,8 @@ static void report_text(const pz_patch *p, const hda_model *m, FILE *out)
     if (r->tuned)
         pz_print(out, "  tuning       cut-off, then gain, then damping for the largest half-power "
                       "loss factor with one peak, no new peak, a gain margin of %g and a shift "
-                      "of at most %.0f%% from the %.4g Hz peak with this loop off (got %.1f%%)%s\n",
-                 PZ_TUNE_MARGIN, 100 * r->tune_bound, r->f_off, 100 * r->tune_shift,
-                 r->tune_ok ? "" : "; no admissible setting found, the start values kept");
+                      "of at most %.0f%% from the %.4g Hz peak with this loop off (got %.1f%%)\n",
+                 PZ_TUNE_MARGIN, 100 * r->tune_bound, r->f_off, 100 * r->tune_shift);
     pz_print(out, "  amplifier    gain %.4g", c->amp.gain);
     if (c->amp.bandwidth > 0)
         pz_print(out, ", low-pass %.4g Hz order %d", c->amp.bandwidth, c->amp.order);
@@ -227,6 +228,8 @@ static void report_text(const pz_patch *p, const hda_model *m, FILE *out)
         pz_print(out, "               actuator drive %.3g V per mm at the closed-loop peak of mode "
                       "%d\n",
                  r->v_drive_mm, c->mode);
+    if (r->note[0])
+        fprintf(out, "  note         %s\n", r->note);
 }
 
 int pz_report(const pz_patch *p, const hda_model *m, FILE *out, int json)

@@ -364,18 +364,50 @@ static int crossing(pz_rom *rom, int closed, double a, double b, double level, d
     return HDA_OK;
 }
 
+enum { NGRID = 64 };
+
+/* |w| on an NGRID-point log grid over [f_lo, f_hi] into f, h; *imax
+ * receives the index of the largest. */
+static int grid_max(pz_rom *rom, int closed, double f_lo, double f_hi, double *f, double *h,
+                    int *imax)
+{
+    *imax = 0;
+    for (int i = 0; i < NGRID; i++) {
+        f[i] = f_lo * pow(f_hi / f_lo, (double)i / (NGRID - 1));
+        int rc = mag(rom, closed, f[i], &h[i]);
+        if (rc)
+            return rc;
+        if (h[i] > h[*imax])
+            *imax = i;
+    }
+    return HDA_OK;
+}
+
+int pz_rom_largest(pz_rom *rom, int closed, double f_lo, double f_hi, double *f_max)
+{
+    double f[NGRID], h[NGRID];
+    int imax, rc = grid_max(rom, closed, f_lo, f_hi, f, h, &imax);
+    if (rc)
+        return rc;
+    if (imax == 0 || imax == NGRID - 1) {
+        *f_max = f[imax];
+        return HDA_OK;
+    }
+    pz_hp hp;
+    if ((rc = pz_rom_half_power(rom, closed, f_lo, f_hi, &hp)) == HDA_OK)
+        *f_max = hp.f_peak;
+    else if (rc == HDA_ENUMERIC)
+        *f_max = f[imax]; /* a peak whose half-power points lie outside */
+    return rc == HDA_ENUMERIC ? HDA_OK : rc;
+}
+
 int pz_rom_half_power(pz_rom *rom, int closed, double f_lo, double f_hi, pz_hp *out)
 {
-    enum { NG = 64 };
+    enum { NG = NGRID };
     double f[NG], h[NG];
-    int imax = 0, rc;
-    for (int i = 0; i < NG; i++) {
-        f[i] = f_lo * pow(f_hi / f_lo, (double)i / (NG - 1));
-        if ((rc = mag(rom, closed, f[i], &h[i])))
-            return rc;
-        if (h[i] > h[imax])
-            imax = i;
-    }
+    int imax, rc = grid_max(rom, closed, f_lo, f_hi, f, h, &imax);
+    if (rc)
+        return rc;
     if (imax == 0 || imax == NG - 1)
         return pz_host->error(HDA_ENUMERIC, "no resonance peak inside %.4g-%.4g Hz", f_lo, f_hi);
     /* Golden section on the bracket around the largest grid value. */

@@ -77,11 +77,18 @@ for n in 4 13 20; do
     expect_stderr 'centred'"$n"'\.yaml:11:5: patches\[0\]: the patch can neither drive nor sense mode 2'
 done
 
-# ---- failures a tuned loop reports --------------------------------------------------------
-expect_status 3 hda analyze $C/piezo-tight-shift.yaml
-expect_stderr 'patch 1 \(piezo-ad, x/L 0.060-0.260\): tuning found no PPF setting on mode 1 '
-expect_stderr 'stable with a gain margin of 2, keeps one peak within a 0.001% shift and adds damping'
-expect_stdout_empty
+# ---- what a tuned loop flags, what fails -------------------------------------------------
+# No admissible setting: flagged in the report, the start values kept.
+expect_status 0 hda analyze $C/piezo-tight-shift.yaml
+expect_stdout '^  note         tuning found no PPF setting on mode 1 that is stable with a gain margin of 2,'
+expect_stdout 'keeps one peak within a 0.001% shift and adds damping: the start values are kept$'
+expect_status 0 hda analyze --json $C/piezo-tight-shift.yaml
+check "tight shift bound: admissible false and the note in the JSON" python3 -c '
+import json, sys
+p = json.load(open(sys.argv[1]))["patches"][0]
+assert p["controller"]["tuned"] and p["controller"]["admissible"] is False, p["controller"]
+assert p["note"].startswith("tuning found no PPF setting on mode 1"), p
+' "$OUT"
 # Past the static limit by hand: unstable, in words, exit 3.
 sed 's/tune: true}/cutoff: 260 Hz, gain: 80, damping: 0.3}/' $C/piezo-free-free.yaml \
     >"$T_TMP/ff-unstable.yaml"

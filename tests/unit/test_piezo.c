@@ -321,11 +321,14 @@ static void test_free_free_static_limit(void)
 
 /* Free-sliding has two rigid modes (translation and axial slide); its elastic
  * compliance is the free-clamped bar's, whose clamp adds just the two missing
- * supports. */
+ * supports.  The response is read off the clamp. */
 static void test_free_sliding_static_limit(void)
 {
     hda_config *c0, *c1;
-    char *y0 = ff_yaml("free-clamped", 80, ff_ctrl), *y1 = ff_yaml("free-sliding", 80, ff_ctrl);
+    char *y0 = beam_yaml_at(207.9, 40, 2, "Al-6082", "free-clamped", 80, "PIC255-plate", 0.2805,
+                            0.5121, ff_ctrl, 0.9);
+    char *y1 = beam_yaml_at(207.9, 40, 2, "Al-6082", "free-sliding", 80, "PIC255-plate", 0.2805,
+                            0.5121, ff_ctrl, 0.9);
     hda_model *m0 = checked(y0, &c0), *m1 = checked(y1, &c1);
     const pz_result *r = &((const pz_patch *)m1->patch[0].state)->res;
     UNIT_REL(r->gain_static_max, direct_static_limit(m0), 1e-6);
@@ -1382,27 +1385,29 @@ static void test_a_max_response_point(void)
     done(m2, c2);
 }
 
-/* Every branch of the verdict on a loop, on results set by hand. */
+/* Every branch of the verdict on a loop, on results set by hand: only an
+ * unstable loop fails the check; a tuned loop's shortcomings are flagged. */
 static void test_verdict(void)
 {
     struct {
         int tune, tune_ok;
         double margin, eta, eta_off;
         int status;
-        const char *says;
+        const char *fail, *note;
     } cases[] = {
-        {0, 0, 0.5, 0.1, 0.01, HDA_ENUMERIC, "is unstable at gain"},
-        {1, 1, 0.9, 0.1, 0.01, HDA_ENUMERIC, "is unstable at gain"},
-        {1, 0, 3.0, 0.1, 0.01, HDA_ENUMERIC, "tuning found no PPF setting on mode 2"},
-        {1, 1, 1.7, 0.1, 0.01, HDA_ENUMERIC, "keeps a gain margin of only 1.7"},
-        {1, 1, 3.0, 0.0101, 0.01, HDA_ENUMERIC, "adds no damping: loss factor 0.0101 against 0.01"},
-        {1, 1, 3.0, 0.0102, 0.01, HDA_OK, ""},
-        {0, 0, 1.7, 0.0101, 0.01, HDA_OK, ""}, /* by hand: stable is enough */
+        {0, 0, 0.5, 0.1, 0.01, HDA_ENUMERIC, "is unstable at gain 3: it is stable only below", ""},
+        {1, 1, 0.9, 0.1, 0.01, HDA_ENUMERIC, "is unstable at gain", ""},
+        {1, 0, 3.0, 0.1, 0.01, HDA_OK, "", "tuning found no PPF setting on mode 2"},
+        {1, 1, 1.7, 0.1, 0.01, HDA_OK, "", "keeps a gain margin of only 1.7, under the 2"},
+        {1, 1, 3.0, 0.0101, 0.01, HDA_OK, "", "adds no damping: loss factor 0.0101 against 0.01"},
+        {1, 1, 3.0, 0.0102, 0.01, HDA_OK, "", ""},
+        {0, 0, 1.7, 0.0101, 0.01, HDA_OK, "", ""}, /* by hand: stable is enough */
     };
     for (size_t k = 0; k < sizeof cases / sizeof *cases; k++) {
         pz_patch p = {0};
         p.tune = cases[k].tune;
         p.shift_bound = 0.02;
+        p.prepared = (const hda_model *)&p; /* anything but NULL: checked */
         p.ctrl.mode = 2;
         p.ctrl.g = 3;
         p.res.tuned = p.tune;
@@ -1413,37 +1418,60 @@ static void test_verdict(void)
         p.res.eta = cases[k].eta;
         p.res.eta_off = cases[k].eta_off;
         verdict(&p);
-        if (p.status != cases[k].status || !strstr(p.res.fail, cases[k].says))
-            fprintf(stderr, "  verdict case %zu: status %d '%s', want %d '%s'\n", k, p.status,
-                    p.res.fail, cases[k].status, cases[k].says);
-        CU_ASSERT_EQUAL(p.status, cases[k].status);
-        CU_ASSERT(strstr(p.res.fail, cases[k].says) != NULL);
+        const int ok = p.status == cases[k].status && strstr(p.res.fail, cases[k].fail) &&
+                       strstr(p.res.note, cases[k].note) && (*cases[k].fail || !*p.res.fail) &&
+                       (*cases[k].note || !*p.res.note);
+        if (!ok)
+            fprintf(stderr, "  verdict case %zu: status %d fail '%s' note '%s', want %d '%s' '%s'\n",
+                    k, p.status, p.res.fail, p.res.note, cases[k].status, cases[k].fail,
+                    cases[k].note);
+        CU_ASSERT(ok);
         CU_ASSERT_EQUAL(p.res.adds_damping, cases[k].eta > 1.01 * cases[k].eta_off);
     }
 }
 
-/* Failures a tuned or saturated loop reports: no admissible setting within
- * a shift bound nothing meets, and a design amplitude no gain reaches. */
-static void test_tuning_failures(void)
+/* What a tuned or saturated loop flags: no admissible setting within a shift
+ * bound nothing meets, also when re-tuned for a design; a design amplitude
+ * no gain reaches.  The checks pass, the report says so. */
+static void test_tuning_flags(void)
 {
-    char *y = ad_yaml("{law: ppf, mode: 1, tune: true, max_shift: 1e-5}", amp_2k, NULL);
-    CU_ASSERT_EQUAL(fails(y, "tuning found no PPF setting on mode 1", "patch 1 (piezo-ad"),
-                    HDA_ENUMERIC);
-    free(y);
-    /* Re-tuning in a design says the same, through patch_retune. */
     hda_config *cfg;
-    y = ad_yaml("{law: ppf, mode: 1, cutoff: 23.8 Hz, gain: 4, damping: 0.3, max_shift: 1e-5}",
-                amp_2k, NULL);
+    char *y = ad_yaml("{law: ppf, mode: 1, tune: true, max_shift: 1e-5}", amp_2k, NULL);
     hda_model *m = checked(y, &cfg);
-    CU_ASSERT_EQUAL(piezo->patch_retune(m->patch[0].method_state, &m->patch[0], m), HDA_ENUMERIC);
-    CU_ASSERT(strstr(hda_errmsg(), "patch 1 (piezo-ad, x/L 0.060-0.260): tuning found no PPF") !=
-              NULL);
+    const pz_patch *p = m->patch[0].state;
+    CU_ASSERT(p->res.tuned && !p->res.tune_ok);
+    CU_ASSERT(strstr(p->res.note, "tuning found no PPF setting on mode 1") != NULL);
+    char *buf = NULL;
+    size_t len = 0;
+    FILE *out = open_memstream(&buf, &len);
+    CU_ASSERT_EQUAL(pz_report(p, m, out, 1), HDA_OK);
+    fclose(out);
+    CU_ASSERT(strstr(buf, "\"admissible\": false") && strstr(buf, "\"note\": \"tuning found"));
+    free(buf);
     free(y);
     done(m, cfg);
-    y = ad_yaml(table8_mode1, amp_2k, "design:\n  targets: [1]\n  amplitude: {1: 100 m}\n");
-    CU_ASSERT_EQUAL(fails(y, "even 1e-4 of the gain 4 saturates", "design amplitude 1e+05 mm"),
-                    HDA_ENUMERIC);
+    y = ad_yaml("{law: ppf, mode: 1, cutoff: 23.8 Hz, gain: 4, damping: 0.3, max_shift: 1e-5}",
+                amp_2k, NULL);
+    m = checked(y, &cfg);
+    hda_patch *pt = &m->patch[0];
+    CU_ASSERT_EQUAL(piezo->patch_retune(pt->method_state, pt, m), HDA_OK);
+    CU_ASSERT_EQUAL(piezo->patch_check(pt->method_state, pt, m), HDA_OK);
+    p = pt->state;
+    CU_ASSERT(p->res.tuned && !p->res.tune_ok && *p->res.note);
     free(y);
+    done(m, cfg);
+    /* At +-1 V a_max is 22 um at the paper's gain, 0.2 m at 1e-4 of it. */
+    y = ad_yaml(table8_mode1, "{gain: 1, bandwidth: 2 kHz, order: 1, v_max: 1 V}",
+                "design:\n  targets: [1]\n  amplitude: {1: 1 m}\n");
+    m = checked(y, &cfg);
+    p = m->patch[0].state;
+    CU_ASSERT(p->res.saturated);
+    UNIT_REL(p->ctrl.g, 4e-4, 1e-12);
+    CU_ASSERT(p->res.a_max < 1 && p->res.a_max > 0.1);
+    CU_ASSERT(strstr(p->res.note, "even 1e-4 of the gain 4 saturates the amplifier below the "
+                                  "design amplitude 1e+03 mm") != NULL);
+    free(y);
+    done(m, cfg);
 }
 
 /* ---- A seeded property test over generated beams ---------------------------- */
@@ -1456,9 +1484,10 @@ static double uniform(unsigned long long *s)
 
 /* Any boundary pair, 0.1-2 m, 0.5-10 mm, aluminium or steel, the patch
  * anywhere on the beam, PPF on mode 1-4 tuned: the check either refuses the
- * patch for its authority, reports that tuning adds no damping, or gives a
- * loop that is stable with a gain margin of at least 2, a finite positive
- * static limit, more damping than the open loop and a finite positive a_max.
+ * patch for its authority, flags a tuned loop that found no admissible
+ * setting, keeps less than a margin of 2 or adds no damping, or gives a loop
+ * that is stable with a gain margin of at least 2, a finite positive static
+ * limit, more damping than the open loop and a finite positive a_max.
  * PZ_SEED picks another seed; the seed and case are printed on failure. */
 static void test_property_generated_beams(void)
 {
@@ -1467,7 +1496,7 @@ static void test_property_generated_beams(void)
     const unsigned long long seed = env ? strtoull(env, NULL, 10) : 20240917ULL;
     unsigned long long st = seed;
     enum { NCASE = 32 };
-    int good = 0, refused = 0, no_damping = 0;
+    int good = 0, refused = 0, flagged = 0;
     for (int k = 0; k < NCASE; k++) {
         char bc[32];
         snprintf(bc, sizeof bc, "%s-%s", ends[k % 4], ends[(k / 4) % 4]);
@@ -1497,15 +1526,21 @@ static void test_property_generated_beams(void)
         rc = piezo->patch_check(pt->method_state, pt, m);
         const pz_patch *p = pt->state;
         const pz_result *r = &p->res;
-        const char *msg = rc ? hda_errmsg() : "";
+        const char *msg = rc ? hda_errmsg() : r->note;
         int ok;
         if (rc == HDA_EINPUT && strstr(msg, "neither drive nor sense")) {
             ok = r->authority < PZ_AUTHORITY_MIN;
             refused++;
-        } else if (rc == HDA_ENUMERIC && (strstr(msg, "adds no damping") ||
-                                          strstr(msg, "tuning found no PPF setting"))) {
-            ok = 1;
-            no_damping++;
+        } else if (rc == HDA_OK && *r->note) {
+            /* Flagged, and still a stable loop with a finite static limit. */
+            ok = (!r->tune_ok || !r->adds_damping ||
+                  piezo->patch_gain_margin(pt->method_state, pt->state) < PZ_TUNE_MARGIN) &&
+                 r->margin > 1 && r->gain_static_max > 0 && isfinite(r->gain_static_max);
+            if (!ok)
+                fprintf(stderr, "  %s: flagged '%s' but tune_ok %d, adds_damping %d, margin "
+                        "%.4g, static limit %.4g\n", what, r->note, r->tune_ok, r->adds_damping,
+                        r->margin, r->gain_static_max);
+            flagged++;
         } else {
             const double gm = piezo->patch_gain_margin(pt->method_state, pt->state);
             const double a = piezo->patch_a_max(pt->method_state, pt->state);
@@ -1529,8 +1564,8 @@ static void test_property_generated_beams(void)
     }
     /* The properties must be met, not dodged: most cases give a loop. */
     if (good < NCASE * 3 / 4)
-        fprintf(stderr, "  seed %llu: %d of %d cases gave a loop (%d refused, %d no damping)\n",
-                seed, good, NCASE, refused, no_damping);
+        fprintf(stderr, "  seed %llu: %d of %d cases gave a loop (%d refused, %d flagged)\n",
+                seed, good, NCASE, refused, flagged);
     CU_ASSERT(good >= NCASE * 3 / 4);
 }
 
@@ -1659,7 +1694,7 @@ static const unit_test tests[] = {
     {"round trip: written layout reads back the same loop", test_round_trip},
     {"a_max at the response point", test_a_max_response_point},
     {"the verdict on a loop, every branch", test_verdict},
-    {"tuning and saturation failures are reported", test_tuning_failures},
+    {"tuning and saturation shortcomings are flagged", test_tuning_flags},
     {"property: generated beams, any boundary pair", test_property_generated_beams},
     {NULL, NULL}};
 

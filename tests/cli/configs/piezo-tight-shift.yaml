@@ -1,5 +1,5 @@
 # The paper's mode-1 pair tuned within a shift bound no PPF setting meets:
-# the tuning must fail in words rather than keep its start values.
+# the report must say so rather than keep its start values silently.
 hda: 1
 name: Paper cantilever, AD on mode 1, impossible shift bound
 beam: {length: 286.8 mm, width: 40 mm, thickness: 2 mm, material: Al-6082,
