@@ -299,12 +299,14 @@ int pz_patch_retune(hda_patch *pt, const hda_model *m)
 {
     pz_patch *p = pt->state;
     /* Checking a model tunes every tuned controller on it, highest target
-     * first; a controller given by hand is tuned from its own settings. */
+     * first; a controller given by hand is tuned from its own settings.  A
+     * loop that fails its verdict (unstable, no damping added, a margin
+     * under 2, saturated) is not a failure of the re-tuning: patch_check on
+     * the same model reports it, and the design engine leaves it out. */
     if (p->prepared == m && p->tune)
-        return p->status;
+        return HDA_OK;
     p->tune = 1;
-    int rc = pz_prepare(m, pt->method);
-    return rc ? rc : p->status;
+    return pz_prepare(m, pt->method);
 }
 
 double pz_patch_thickness(const pz_patch *p) { return p->glue + p->tr.thickness; }
@@ -315,14 +317,14 @@ int pz_patch_describe(const pz_patch *p, char *buf, size_t len)
     snprintf(buf, len, "%s (actuator %s, sensor %s), PPF on mode %d: cut-off %.4g Hz, gain %.3g, "
                        "damping %.2f%s",
              p->tr.name, p->act_face > 0 ? "top" : "bottom", p->sen_face > 0 ? "top" : "bottom",
-             c->mode, c->wc / (2 * M_PI), c->g, c->zeta, p->res.saturated ? " (saturation)" : "");
+             c->mode, c->fc, c->g, c->zeta, p->res.saturated ? " (saturation)" : "");
     return HDA_OK;
 }
 
 double pz_patch_a_max(const pz_patch *p)
 {
-    /* Where the gain was lowered, the amplitude at which the tuned gain
-     * saturates: that is what made it drop. */
-    const double a = p->res.saturated ? p->res.a_max_unsaturated : p->res.a_max;
+    /* At the gain in use, the one a layout writes: a saturation cut leaves
+     * it at or just above the design amplitude, and verify reads the same. */
+    const double a = p->res.a_max;
     return isfinite(a) && a > 0 ? a : 0;
 }
