@@ -71,6 +71,16 @@ expect_stdout 'a_max [0-9.e-]+ mm at x/L 0.37'
 expect_stdout '^  pass +LOOP-STABILITY'
 expect_stdout '^  pass +ADDS-DAMPING'
 
+# ---- free-free: rigid-body modes must not spoil the loop ----------------------------------
+round_trip $C/anybeam-free-free.yaml
+check "free-free: the AD patch damps mode 1 well above the bare bar" python3 -c '
+import json, sys
+d = json.load(open(sys.argv[1]))
+e = d["layout"][0]
+assert e["method"] == "piezo-ad" and e["eta_hybrid"] > 0.05, e
+assert e["controller"]["gain_margin"] >= 2 and e["a_max_m"] < 0.05, e
+' "$T_TMP/design.json"
+
 # ---- narrower than the transducer -----------------------------------------------------------
 round_trip $C/anybeam-narrow.yaml
 check "narrow bar: a transducer that fits the 30 mm bar" python3 -c '

@@ -27,10 +27,7 @@ SIZE = int(os.environ.get("HDA_FAMILY_SIZE", DEFAULT_SIZE))
 BASE_SEED = int(os.environ.get("HDA_FAMILY_SEED", "20261215"))
 KEEP = os.environ.get("HDA_FAMILY_KEEP")
 
-# Ends with rigid-body modes (free, sliding, roller) still fail in piezo-ad's
-# stability model (issue 9, open); HDA_FAMILY_ENDS="clamped pinned roller
-# free sliding" runs the whole family.
-ENDS = os.environ.get("HDA_FAMILY_ENDS", "clamped pinned").split()
+ENDS = os.environ.get("HDA_FAMILY_ENDS", "clamped pinned roller free sliding").split()
 HOLDS_W = {"clamped", "pinned", "roller"}
 # Rules on the design's own history, which verify cannot re-derive from a
 # layout alone: the order it re-tuned in, and what each patch gave alone
