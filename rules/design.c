@@ -635,6 +635,9 @@ static int verify_written(hda_design *d, const hda_plugins *plugins, const char 
     FILE *mem = open_memstream(&text, &len);
     if (!mem)
         return hda_error(HDA_ENOMEM, "out of memory for the layout");
+    /* The text of an earlier round is stale: write d->layout afresh. */
+    free(d->layout_text);
+    d->layout_text = NULL;
     int rc = hda_design_write_layout(d, mem);
     if (fclose(mem) && !rc)
         rc = hda_error(HDA_ENOMEM, "out of memory for the layout");

@@ -92,6 +92,21 @@ expect_status 0 hda design $C/anybeam-narrow-named.yaml
 expect_stderr 'piezo-ad: no candidate for mode 2: P-876.A12 is wider than the 30 mm beam'
 expect_stdout '^  cld, x/L'
 
+# ---- a patch left out is out of the written layout too --------------------------------------
+expect_status 1 hda design --json -o "$T_TMP/dropped.yaml" $C/anybeam-dropped.yaml
+cp "$OUT" "$T_TMP/design.json"
+expect_stderr "design: mode 2's piezo-ad patch is left out: the layout shows no half-power peak of mode 2"
+check "left out: one patch in the report and in the -o file" python3 -c '
+import json, sys
+d = json.load(open(sys.argv[1]))
+assert [e["mode"] for e in d["layout"]] == [1], d["layout"]
+assert open(sys.argv[2]).read().count("- method:") == 1
+fails = {r["id"] for r in d["rules"] if r["status"] == "fail"}
+assert fails == {"ADDS-DAMPING"}, fails
+' "$T_TMP/design.json" "$T_TMP/dropped.yaml"
+expect_status 1 hda verify --json "$T_TMP/dropped.yaml"
+check "left out: verify gives the same numbers" same_numbers "$T_TMP/design.json" "$OUT"
+
 # ---- what the analysis does not cover is a located error -----------------------------------
 expect_status 2 hda design $C/anybeam-target-beyond.yaml
 expect_stderr "anybeam-target-beyond.yaml:6:19: design.targets\[2\]: mode 4 is beyond the 3 bending modes of analysis.modes"
