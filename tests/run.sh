@@ -62,9 +62,10 @@ for t in "$BUILD"/tests/test_*; do
     count_suite "$name" "$rc" "$tmp/out"
 done
 
-# Counts one CLI script from its "ok - " and "not ok - " lines; a nonzero
-# exit without any "not ok" line counts as one failure.
-for s in tests/cli/*.sh; do
+# Counts one CLI script (and the bad-input catalogue, one check per case)
+# from its "ok - " and "not ok - " lines; a nonzero exit without any
+# "not ok" line counts as one failure.
+for s in tests/cli/*.sh tests/bad-inputs/bad-inputs.sh; do
     [ -f "$s" ] || continue
     [ "$(basename "$s")" = lib.sh ] && continue
     name=$(basename "$s")

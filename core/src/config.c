@@ -13,6 +13,8 @@
 
 #define MIN_ELEMENTS 8
 #define ELEMENTS_PER_MODE 4
+#define MIN_SLENDERNESS 5.0
+#define MAX_SLENDERNESS 1e5
 
 /* Frees cfg with its library, patches and document; NULL is allowed. */
 void hda_config_free(hda_config *cfg)
@@ -259,6 +261,14 @@ static int parse_beam(hda_config *cfg, hda_node root)
         return hda_node_error(b, "missing required key 'material'");
     if ((rc = hda_library_resolve(cfg->lib, mat, 0, &cfg->beam.material)))
         return rc;
+    /* Euler-Bernoulli elements neglect shear: a beam shorter than five
+     * thicknesses is no longer one (the eigen solver fails on a 1 mm long,
+     * 1 m thick one), and beyond 1e5 its modes fall below any band. */
+    const double slenderness = cfg->beam.length / cfg->beam.thickness;
+    if (!(slenderness >= MIN_SLENDERNESS && slenderness <= MAX_SLENDERNESS))
+        return hda_node_error(hda_node_get(b, "thickness"), "the beam's length is %.4g times "
+                              "its thickness; hda models slender beams, from %g to %g times",
+                              slenderness, MIN_SLENDERNESS, MAX_SLENDERNESS);
     cfg->beam.node = b;
     check_clamp_holds(cfg);
     return HDA_OK;
@@ -425,7 +435,8 @@ static int parse_targets(hda_config *cfg, hda_node d)
     hda_node t = hda_node_get(d, "targets");
     int n = 0;
     if (!hda_node_present(t)) {
-        int m = cfg->analysis.modes < HDA_MAX_TARGETS ? cfg->analysis.modes : HDA_MAX_TARGETS;
+        int m = cfg->analysis.modes < HDA_MAX_DESIGN_TARGETS ? cfg->analysis.modes
+                                                             : HDA_MAX_DESIGN_TARGETS;
         for (int i = 0; i < m; i++)
             cfg->design.target[i] = i + 1;
         cfg->design.ntarget = m;
@@ -435,8 +446,10 @@ static int parse_targets(hda_config *cfg, hda_node d)
     int count = seq ? hda_node_len(t) : 1;
     if (hda_node_kind_of(t) == HDA_NODE_MAP || count == 0)
         return hda_node_error(t, "expected a list of mode numbers, e.g. [1, 2, 3]");
-    if (count > HDA_MAX_TARGETS)
-        return hda_node_error(t, "at most %d target modes, got %d", HDA_MAX_TARGETS, count);
+    if (count > HDA_MAX_DESIGN_TARGETS)
+        return hda_node_error(t, "at most %d target modes, got %d (hda design evaluates every "
+                              "candidate of every target on the whole mesh: about a second per "
+                              "target per 250 elements)", HDA_MAX_DESIGN_TARGETS, count);
     for (int i = 0; i < count; i++) {
         hda_node item = seq ? hda_node_at(t, i) : t;
         long v;

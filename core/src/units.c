@@ -328,8 +328,8 @@ static const unit *unit_named(const char *symbol)
 }
 
 /* Writes si, of dimension dim, as "<number> <unit>" with the largest
- * display unit not above it (the smallest for tiny values), or in SI when
- * that would need more than four digits before the point; temperatures in
+ * display unit not above it (the smallest for tiny values), or in SI with
+ * an exponent when that would need more than six digits; temperatures in
  * degrees Celsius.  Returns buf. */
 const char *hda_unit_format(double si, hda_dim dim, char *buf, size_t len)
 {
@@ -346,47 +346,54 @@ const char *hda_unit_format(double si, hda_dim dim, char *buf, size_t len)
             best = u;
     }
     if (!best || dim == HDA_DIM_NONE || si == 0) {
-        snprintf(buf, len, "%.4g%s%s", si, dim ? " " : "", hda_dim_unit(dim));
+        snprintf(buf, len, "%.6g%s%s", si, dim ? " " : "", hda_dim_unit(dim));
         return buf;
     }
     const double mantissa = si / best->scale;
-    if (fabs(mantissa) >= 1e4 || fabs(mantissa) < 1e-3)
-        snprintf(buf, len, "%.4g %s", si, hda_dim_unit(dim));
+    if (fabs(mantissa) >= 1e6 || fabs(mantissa) < 1e-3)
+        snprintf(buf, len, "%.6g %s", si, hda_dim_unit(dim));
     else
-        snprintf(buf, len, "%.4g %s", mantissa, best->symbol);
+        snprintf(buf, len, "%.6g %s", mantissa, best->symbol);
     return buf;
 }
 
-/* Whether v lies in r (by magnitude when magnitude is set). */
+/* Whether v lies in r (by magnitude when magnitude is set), with a relative
+ * slack of 1e-12 so that a bound written in another unit ("10 um" for
+ * 1e-5 m) is inside despite rounding. */
 static int in_range(double v, hda_range r, int magnitude)
 {
     const double a = magnitude ? fabs(v) : v;
-    return a >= r.lo && a <= r.hi;
+    return a >= r.lo - 1e-12 * fabs(r.lo) && a <= r.hi + 1e-12 * fabs(r.hi);
 }
 
-/* For a plain number that a unit of r.dim would bring well into r (a
- * decade inside either end, so that no hint lands on a bound): the symbol
- * whose value lies nearest the middle of r on a log scale, else NULL. */
-static const char *unit_hint(double value, hda_range r, int magnitude)
+/* For a plain number (text, value) that units of r.dim would bring well
+ * into r (a decade inside either end, so that no hint lands on a bound):
+ * "; did you mean '207 MPa' or '207 GPa'?" into buf, smallest unit first;
+ * "" when no unit does. */
+static void unit_hint(const char *text, double value, hda_range r, int magnitude, char *buf,
+                      size_t len)
 {
-    const char *best = NULL;
-    double best_distance = 0;
     const hda_range inner = {r.dim, 10 * r.lo, r.hi / 10, r.what};
-    /* The middle of the range; a range from 0 has its middle 3 decades
-     * below its top. */
-    const double mid = r.lo > 0 ? 0.5 * (log10(r.lo) + log10(r.hi)) : log10(r.hi) - 3;
+    const char *fit[NDISPLAY];
+    size_t n = 0;
     for (size_t i = 0; value != 0 && i < NDISPLAY; i++) {
         const unit *u = unit_named(display_units[i]);
-        if (!u || u->dim != r.dim || u->scale == 1 ||
-            !in_range(value * u->scale, inner, magnitude))
-            continue;
-        const double distance = fabs(log10(fabs(value * u->scale)) - mid);
-        if (!best || distance < best_distance) {
-            best = u->symbol;
-            best_distance = distance;
-        }
+        if (u && u->dim == r.dim && u->scale != 1 && in_range(value * u->scale, inner, magnitude))
+            fit[n++] = u->symbol;
     }
-    return best;
+    buf[0] = '\0';
+    while (*text == ' ' || *text == '\t')
+        text++;
+    const int digits = (int)number_span(text);
+    size_t used = 0;
+    for (size_t k = 0; k < n && used < len; k++) {
+        int w = snprintf(buf + used, len - used, "%s'%.*s %s'%s", k ? "" : "; did you mean ",
+                         digits, text, fit[k],
+                         k + 1 == n ? "?" : k + 2 == n ? " or " : ", ");
+        if (w < 0)
+            break;
+        used += (size_t)w;
+    }
 }
 
 /* Parses text as a number of r.dim that must lie in r (by magnitude with
@@ -407,22 +414,17 @@ int hda_unit_parse_in(const char *text, hda_range r, unsigned flags, double *si,
         *si = v;
         return HDA_OK;
     }
-    char lo[48], hi[48], got[96] = "", hint[96] = "";
+    char lo[48], hi[48], got[96] = "", hint[160] = "";
     hda_unit_format(r.lo, r.dim, lo, sizeof lo);
     hda_unit_format(r.hi, r.dim, hi, sizeof hi);
     const char *what = r.what ? r.what : hda_dim_name(r.dim);
-    if (plain && r.dim != HDA_DIM_NONE) {
+    if (plain && r.dim == HDA_DIM_TEMPERATURE) {
+        snprintf(got, sizeof got, ", which is %.6g K (a plain temperature is in kelvin)", v);
+    } else if (plain && r.dim != HDA_DIM_NONE) {
         char sival[48];
         snprintf(got, sizeof got, ", which is %s (a plain number is SI)",
                  hda_unit_format(v, r.dim, sival, sizeof sival));
-        const char *sym = r.dim == HDA_DIM_TEMPERATURE ? NULL : unit_hint(v, r, magnitude);
-        if (sym) {
-            const char *p = text;
-            while (*p == ' ' || *p == '\t')
-                p++;
-            snprintf(hint, sizeof hint, "; did you mean '%.*s %s'?", (int)number_span(p), p,
-                     sym);
-        }
+        unit_hint(text, v, r, magnitude, hint, sizeof hint);
     }
     return fail(why, whylen, "expected %s %s %sfrom %s to %s, got '%s'%s%s", article(what),
                 what, magnitude ? "of magnitude " : "", lo, hi, text, got, hint);

@@ -157,11 +157,12 @@ static int check_tag(hda_node n, const yaml_node_t *y)
     } else if (!strcmp(tag, y->type == YAML_SEQUENCE_NODE ? YAML_SEQ_TAG : YAML_MAP_TAG)) {
         return HDA_OK;
     }
+    /* Shown as written: !local, !!core, or verbatim !<uri>. */
     static const char core[] = "tag:yaml.org,2002:";
-    const int is_core = !strncmp(tag, core, sizeof core - 1);
-    return hda_node_error(n, "YAML tag '%s%.60s' is not allowed: a config is plain YAML "
-                          "without tags", is_core ? "!!" : "",
-                          is_core ? tag + sizeof core - 1 : tag);
+    const int is_core = !strncmp(tag, core, sizeof core - 1), local = tag[0] == '!';
+    return hda_node_error(n, "YAML tag '%s%.60s%s' is not allowed: a config is plain YAML "
+                          "without tags", is_core ? "!!" : local ? "" : "!<",
+                          is_core ? tag + sizeof core - 1 : tag, is_core || local ? "" : ">");
 }
 
 /* A mapping key's text and the index of its pair, for finding duplicates. */
@@ -288,6 +289,37 @@ static int check_pairs(hda_node n, const yaml_node_t *y, unsigned char *seen, in
     return rc;
 }
 
+/* Refuses flow collections nested deeper than MAX_DEPTH from the event
+ * stream, before the document is composed: libyaml's scanner does work in
+ * proportion to the flow depth for every token, so "[[[[..." 40,000 deep
+ * (80 kB) took 27 s to load.  Syntax errors are left to the loader.
+ * Returns HDA_OK, HDA_EINPUT or HDA_ENOMEM. */
+static int check_flow_depth(const char *text, size_t len, const char *name)
+{
+    yaml_parser_t parser;
+    if (!yaml_parser_initialize(&parser))
+        return hda_error(HDA_ENOMEM, "%s: out of memory", name);
+    yaml_parser_set_input_string(&parser, (const unsigned char *)text, len);
+    int depth = 0, rc = HDA_OK;
+    yaml_event_t ev;
+    while (!rc && yaml_parser_parse(&parser, &ev)) {
+        const yaml_event_type_t type = ev.type;
+        if (type == YAML_SEQUENCE_START_EVENT || type == YAML_MAPPING_START_EVENT) {
+            if (++depth > MAX_DEPTH)
+                rc = hda_error(HDA_EINPUT, "%s:%d:%d: nested more than %d levels deep", name,
+                               (int)ev.start_mark.line + 1, (int)ev.start_mark.column + 1,
+                               MAX_DEPTH);
+        } else if (type == YAML_SEQUENCE_END_EVENT || type == YAML_MAPPING_END_EVENT) {
+            depth--;
+        }
+        yaml_event_delete(&ev);
+        if (type == YAML_STREAM_END_EVENT)
+            break;
+    }
+    yaml_parser_delete(&parser);
+    return rc;
+}
+
 /* Parses len bytes of text into a new document named name.  Returns HDA_OK
  * and *out (freed by the caller with hda_doc_free()), or an error with
  * *out untouched. */
@@ -300,6 +332,9 @@ static int load_text(const char *text, size_t len, const char *name, hda_doc **o
         return hda_error(HDA_EINPUT, "%s:1:1: the file starts with a UTF-16 byte-order mark; "
                          "hda reads UTF-8 only: convert it, e.g. with 'iconv -f UTF-16 -t "
                          "UTF-8'", name);
+    int depth_rc = check_flow_depth(text, len, name);
+    if (depth_rc)
+        return depth_rc;
     yaml_parser_t parser;
     hda_doc *doc = calloc(1, sizeof *doc);
     if (!doc || !(doc->file = strdup(name))) {

@@ -179,6 +179,9 @@ typedef struct hda_range {
 #define HDA_MAX_MODES 20
 #define HDA_MAX_ELEMENTS 1000
 #define HDA_MAX_PATCHES 64
+/* Modes one `hda design` damps (design.targets; by default the first
+ * analysed modes up to this many). */
+#define HDA_MAX_DESIGN_TARGETS 8
 /* Entries of a config's own `materials:` or `transducers:`. */
 #define HDA_MAX_LIBRARY_ENTRIES 256
 
