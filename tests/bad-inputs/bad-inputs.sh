@@ -98,6 +98,7 @@ awk 'BEGIN { s = "hda: 1\nx: "; for (i = 0; i < 10000; i++) s = s "["; s = s "1"
     done
 } >"$T/bomb.yaml"
 cp "$EX" "$T/input.yaml"
+ln -s input.yaml "$T/input-link.yaml"
 # Plugin directories: one holding a FIFO named like a plugin, one that
 # anybody may write to.
 mkdir "$T/plugins-fifo" "$T/plugins-world"

@@ -296,7 +296,7 @@ no_temps "$A"
 
 # Interrupted while computing: SIGTERM once the temporary file exists.
 LAST="hda sweep -o, SIGTERM while computing"
-"$HDA_BIN" -q sweep --param length --from 0.05 --to 0.4 --points 5000 --modes 2 -o "$A/out.txt" \
+"$HDA_BIN" -q sweep --param length --from 0.05 --to 0.4 --points 200 --modes 2 -o "$A/out.txt" \
     "$T/sweep.yaml" >/dev/null 2>&1 &
 pid=$!
 n=0
