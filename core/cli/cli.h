@@ -27,6 +27,12 @@ int cli_load_plugins(hda_cli *cli);
 /* The search path cli_load_plugins() uses, colon-separated; caller frees. */
 char *cli_plugin_path(const hda_cli *cli);
 
+/* Shows hda_progress() reports as a bar on standard error when it is a
+ * terminal and -q is not given. */
+void cli_progress_install(const hda_cli *cli);
+/* Takes the bar off the line before a message (nothing when none is shown). */
+void cli_progress_clear(void);
+
 /* Prints "hda: <message>" for the last error and returns the exit status. */
 int cli_fail(int status);
 
@@ -58,7 +64,7 @@ int cli_end_output(int rc, cli_out *out);
 
 /* The most points of a curve hda frf and hda plot compute: one response
  * solve each, 0.1 ms at 120 elements and 0.7 ms at HDA_MAX_ELEMENTS. */
-#define CLI_MAX_CURVE_POINTS 10000
+#define CLI_MAX_CURVE_POINTS 2000
 
 /* Parses a whole number option in [lo, hi] into *out; on a bad value prints
  * "hda CMD: --OPT expects a whole number from LO to HI, got 'ARG'" and

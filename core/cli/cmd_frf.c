@@ -11,7 +11,7 @@
     "\nReceptance w(response_at) / F(force_at) in m/N on a logarithmic grid over\n"          \
     "analysis.band, with every active loop closed unless --open.  CSV columns:\n"            \
     "frequency_hz, magnitude_m_per_n, phase_deg.\n"                                          \
-    "\n  --points N   grid points (default 400, at most 10000)\n"                          \
+    "\n  --points N   grid points (default 400, at most 2000)\n"                          \
     "  --band LO HI  override analysis.band, in Hz (units allowed: '2 kHz')\n"               \
     "  --open        open loop (controllers off)\n"                                          \
     "  --json        {\"frf\": [{\"frequency_hz\", \"magnitude_m_per_n\", \"phase_deg\"}]}\n"   \
