@@ -719,10 +719,14 @@ int hda_design_run(const hda_config *cfg, const hda_plugins *plugins, const char
     /* Per target, highest first: each method's best alone; once an active
      * method wins, lower targets take it (§5.1). */
     int active_won = 0;
+    /* Progress: one step per target and method, one for the layout. */
+    const int steps = d->ntarget * d->nmethods + 1;
+    hda_progress("design", 0, steps);
     for (int t = 0; t < d->ntarget && !rc; t++) {
         hda_target_result *tr = &d->result[t];
         tr->forced_active = active_won;
         for (int k = 0; k < d->nmethods && !rc; k++) {
+            hda_progress("design", t * d->nmethods + k, steps);
             if (active_won && !is_active(d->cand_method[k]))
                 continue;
             rc = evaluate_method(d, t, k, &tr->best[tr->nmethod]);
@@ -749,6 +753,7 @@ int hda_design_run(const hda_config *cfg, const hda_plugins *plugins, const char
         if (!dropped)
             break;
     }
+    hda_progress("design", steps, steps);
     for (int t = 0; !rc && t < d->ntarget; t++)
         if (*d->result[t].dropped)
             hda_warn("design: mode %d's %s patch is %s", d->result[t].mode,

@@ -226,6 +226,7 @@ int cli_load_plugins(hda_cli *cli)
 int cli_fail(int status)
 {
     const char *msg = hda_errmsg();
+    cli_progress_clear();
     if (msg && *msg)
         fprintf(stderr, "hda: %s\n", msg);
     else

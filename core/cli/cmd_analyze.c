@@ -145,8 +145,10 @@ int cmd_analyze(hda_cli *cli, int argc, char **argv)
             mr->has_complex = 1;
         hda_error_clear();
     }
-    /* Half-power bands between geometric means of neighbouring modes. */
+    /* Half-power bands between geometric means of neighbouring modes: the
+     * slow part (frequency sweeps), so the progress bar follows it. */
     for (int r = 1; !rc && r <= nmodes; r++) {
+        hda_progress("analyze: half-power bands", r - 1, nmodes);
         mode_result *mr = &res[r - 1];
         double lo = r > 1 ? sqrt(res[r - 2].f * mr->f) : mr->f / 3;
         double hi = sqrt(mr->f * (r < nmodes ? res[r].f : f_next));
@@ -159,6 +161,7 @@ int cmd_analyze(hda_cli *cli, int argc, char **argv)
             mr->has_hp = 1;
         hda_error_clear();
     }
+    hda_progress("analyze: half-power bands", nmodes, nmodes);
     FILE *out = doc.fp;
     const int computed = !rc;
     if (rc) {

@@ -135,8 +135,6 @@ typedef struct sweep {
     double scale0;      /* its number in the config */
     char scale_unit[64];
     sweep_point *point;
-    int bar;          /* a progress bar on stderr */
-    int bar_shown;
 } sweep;
 
 static int sweep_opt(hda_cli *cli, int opt, const char *arg, void *data)
@@ -176,27 +174,12 @@ static int usage_error(const char *fmt, ...)
 
 /* ---- Progress and notes -------------------------------------------------- */
 
-#define BAR_WIDTH 30
-
-static void bar_clear(sweep *s)
+/* Reports done of the points to the progress bar (cli_progress_install). */
+static void progress(const sweep *s, int done)
 {
-    if (s->bar && s->bar_shown) {
-        fprintf(stderr, "\r%*s\r", BAR_WIDTH + 60, "");
-        s->bar_shown = 0;
-    }
-}
-
-/* Redraws the bar after done of the points. */
-static void bar_draw(sweep *s, int done)
-{
-    if (!s->bar)
-        return;
-    static const char hashes[] = "##############################";
-    const int fill = s->nvalue ? done * BAR_WIDTH / s->nvalue : BAR_WIDTH;
-    fprintf(stderr, "\rhda sweep: %s [%.*s%*s] %d/%d", param_names[s->param], fill, hashes,
-            BAR_WIDTH - fill, "", done, s->nvalue);
-    fflush(stderr);
-    s->bar_shown = 1;
+    char what[64];
+    snprintf(what, sizeof what, "sweep: %s", param_names[s->param]);
+    hda_progress(what, done, s->nvalue);
 }
 
 /* Value i as messages name it: "length 0.1 x/L", "thickness 0.5 mm",
@@ -218,7 +201,7 @@ static void note(sweep *s, int i, const char *fmt, ...)
 {
     if (s->cli->quiet)
         return;
-    bar_clear(s);
+    cli_progress_clear();
     char label[VALUE_TEXT + 64];
     value_label(s, i, label, sizeof label);
     fprintf(stderr, "hda sweep: note: %s: ", label);
@@ -776,7 +759,7 @@ static int eval_point(sweep *s, int i, const char *text)
     if (!rc)
         rc = checked;
     if (rc) {
-        bar_clear(s);
+        cli_progress_clear();
         char label[VALUE_TEXT + 64];
         value_label(s, i, label, sizeof label);
         fprintf(stderr, "hda: %s (the config with %s)\n", hda_errmsg(), label);
@@ -791,7 +774,6 @@ static int eval_point(sweep *s, int i, const char *text)
     all = calloc((size_t)top + 2, sizeof *all);
     phi = malloc((size_t)m->ndof * sizeof *phi);
     if (!all || !phi) {
-        bar_clear(s);
         rc = cli_fail(hda_error(HDA_ENOMEM, "out of memory"));
         goto done;
     }
@@ -801,7 +783,6 @@ static int eval_point(sweep *s, int i, const char *text)
             hda_error_clear();
             rc = HDA_OK;
         } else {
-            bar_clear(s);
             rc = cli_fail(rc);
         }
         goto done;
@@ -1324,17 +1305,14 @@ int cmd_sweep(hda_cli *cli, int argc, char **argv)
         for (int i = 0; !rc && i < s.nvalue; i++)
             s.point[i].cell = cells + (size_t)i * s.nmode;
     }
-    s.bar = !rc && !cli->quiet && isatty(2);
     for (int i = 0; !rc && i < s.nvalue; i++) {
-        bar_draw(&s, i);
+        progress(&s, i);
         char *text = point_text(&s, cfg, &s.value[i]);
         rc = text ? eval_point(&s, i, text) : cli_fail(hda_error(HDA_ENOMEM, "out of memory"));
         free(text);
     }
-    if (!rc) {
-        bar_draw(&s, s.nvalue);
-        bar_clear(&s);
-    }
+    if (!rc)
+        progress(&s, s.nvalue);
     if (!rc) {
         if (cli->csv)
             write_csv(&s, out);

@@ -92,6 +92,7 @@ int main(int argc, char **argv)
     if (at < 0)
         return HDA_EINPUT;
     hda_set_verbosity(cli.quiet ? -1 : cli.verbose);
+    cli_progress_install(&cli);
     int rc = HDA_OK;
     const command *cmd = NULL;
     if (at >= argc) {

@@ -3,6 +3,7 @@
 #include <stdio.h>
 #include <string.h>
 #include "hda/error.h"
+#include "hda/progress.h"
 
 static _Thread_local char last_msg[2048];
 static _Thread_local int last_status;
@@ -35,6 +36,7 @@ void hda_warn(const char *fmt, ...)
 {
     if (verbosity < 0)
         return;
+    hda_progress(NULL, 0, 0); /* a progress bar makes room for the line */
     va_list ap;
     va_start(ap, fmt);
     fputs("hda: warning: ", stderr);

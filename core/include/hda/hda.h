@@ -8,6 +8,7 @@
 #include "hda/analysis.h"
 #include "hda/plugin.h"
 #include "hda/print.h"
+#include "hda/progress.h"
 
 #define HDA_VERSION "0.1.0"
 

@@ -1,0 +1,62 @@
+#!/bin/sh
+# The progress bar of long commands (design, analyze, sweep): drawn on a
+# terminal's stderr from the first step to the last, off the line before any
+# message and before the result, never with -q or when stderr is no terminal.
+. "$(dirname "$0")/lib.sh"
+
+EX=configs/examples/paper-cantilever.yaml
+C=tests/cli/configs
+
+if ! command -v script >/dev/null 2>&1; then
+    ok "# SKIP progress bars under a pseudo-terminal: no script(1) (bsdutils)"
+    done_testing
+fi
+
+# on_tty CMD: runs hda CMD under a pseudo-terminal; the transcript (stdout
+# and stderr together, with their carriage returns) goes to $OUT.
+on_tty() {
+    LAST="hda $* (on a terminal)"
+    script -qec "$HDA_BIN $*" /dev/null >"$OUT" 2>"$ERR" </dev/null
+    STATUS=$?
+}
+# The transcript's lines, split at carriage returns as a terminal draws them.
+frames() { tr '\r' '\n' <"$OUT"; }
+
+on_tty design $EX
+check "$LAST: exit 0" test "$STATUS" -eq 0
+check "$LAST: the bar starts at 0 of 7 steps (3 targets x 2 methods + the layout)" \
+    sh -c "tr '\r' '\n' <'$OUT' | grep -q '^hda design \[ *\] 0/7'"
+check "$LAST: the bar ends full at 7/7" \
+    sh -c "tr '\r' '\n' <'$OUT' | grep -q '^hda design \[#\{30\}\] 7/7'"
+# The bar is blanked before the result: the report's first line starts a
+# line of its own, not glued behind a bar.
+check "$LAST: the result starts on a clean line" \
+    sh -c "tr '\r' '\n' <'$OUT' | grep -q '^Design Paper example cantilever: '"
+check "$LAST: no bar text is left in front of the result" \
+    sh -c "! tr '\r' '\n' <'$OUT' | grep -q '\] [0-9]*/[0-9]*.*Design Paper'"
+
+# Warnings printed while the bar is up (each point's, with -v) start lines
+# of their own: the bar is taken off first.
+on_tty -v sweep --csv --param length --values 0.2,0.4 --modes 1 -o "$T_TMP/s.csv" $C/sweep-ad.yaml
+check "$LAST: exit 0" test "$STATUS" -eq 0
+check "$LAST: the points' warnings are there" grep -q 'warning: .*piezo-ad span is' "$OUT"
+check "$LAST: each warning starts a line" \
+    sh -c "! tr '\r' '\n' <'$OUT' | grep 'warning:' | grep -v '^hda: warning:'"
+check "$LAST: the bar reaches 2/2" \
+    sh -c "tr '\r' '\n' <'$OUT' | grep -q '^hda sweep: length \[#\{30\}\] 2/2'"
+
+on_tty analyze $EX
+check "$LAST: exit 0" test "$STATUS" -eq 0
+check "$LAST: a bar over the half-power bands of 4 modes" \
+    sh -c "tr '\r' '\n' <'$OUT' | grep -q '^hda analyze: half-power bands \[#\{30\}\] 4/4'"
+
+on_tty -q design $EX
+check "$LAST: -q: no bar" sh -c "! grep -q 'hda design \[' '$OUT'"
+
+# Without a terminal there is no bar, only the result.
+expect_status 0 hda design $EX
+expect_stderr_empty
+expect_status 0 hda analyze $EX
+expect_stderr_empty
+
+done_testing
