@@ -2,8 +2,12 @@
  * error with its exact file:line:column and key path, the defaults, and the
  * complex moduli of each material model. */
 #include <complex.h>
+#include <signal.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
+#include <sys/wait.h>
+#include <time.h>
 #include <unistd.h>
 #include "hda/hda.h"
 #include "unit.h"
@@ -1113,6 +1117,496 @@ static void test_constant_and_elastic(void)
     hda_config_free(cfg);
 }
 
+/* ---- Bounded input, plausible ranges and limits (issue 10) ------------------ */
+
+/* A seeded xorshift generator, so that a failing case can be replayed:
+ * HDA_TEST_SEED overrides the seed each property test prints on failure. */
+static unsigned long long rng_state;
+static void rng_seed(unsigned long long dflt)
+{
+    const char *e = getenv("HDA_TEST_SEED");
+    rng_state = e && *e ? strtoull(e, NULL, 10) : dflt;
+    if (!rng_state)
+        rng_state = 1;
+}
+static unsigned long long rng_next(void)
+{
+    rng_state ^= rng_state << 13;
+    rng_state ^= rng_state >> 7;
+    rng_state ^= rng_state << 17;
+    return rng_state;
+}
+/* Uniform in [0, 1). */
+static double rng_unit(void) { return (double)(rng_next() >> 11) / 9007199254740992.0; }
+
+/* One range-checked key of the paper cantilever: its line in BEAM-like
+ * text, the YAML around the value, its range, and a unit to write it in. */
+typedef struct range_key {
+    const char *key;                 /* for messages */
+    const char *before, *after;      /* the config around the value */
+    int line, column;                /* where the value starts */
+    hda_range range;
+    const char *unit;                /* written after the number */
+    double unit_scale;               /* SI per unit */
+    double (*stored)(const hda_config *);
+    int slender;                     /* after: a thickness (m) of a hundredth of the value */
+} range_key;
+
+static double got_length(const hda_config *c) { return c->beam.length; }
+static double got_width(const hda_config *c) { return c->beam.width; }
+static double got_temperature(const hda_config *c) { return c->analysis.temperature; }
+static double got_band_hi(const hda_config *c) { return c->analysis.band[1]; }
+static double got_loss(const hda_config *c) { return c->beam.material->loss_factor; }
+static double got_density(const hda_config *c) { return c->beam.material->density; }
+
+/* Property: for values spread log-uniformly over 40 decades either side of
+ * each key's range, of both signs and in its unit or plain SI, the config
+ * loads exactly when the value lies in the range (to 1e-12), keeps the
+ * value to 1e-12, and otherwise fails at the value's line and column with
+ * the range in the message. */
+static void test_range_property(void)
+{
+    static const range_key keys[] = {
+        {"beam.length", "hda: 1\nbeam:\n  length: ", "\n  width: 40 mm\n  thickness: %.17g\n"
+         "  material: Al-6082\n  boundary: clamped-free\n", 3, 11, HDA_RANGE_BEAM_LENGTH, "mm",
+         1e-3, got_length, 1},
+        {"beam.width", "hda: 1\nbeam:\n  length: 286.8 mm\n  width: ", "\n  thickness: 2 mm\n"
+         "  material: Al-6082\n  boundary: clamped-free\n", 4, 10, HDA_RANGE_WIDTH, "um", 1e-6,
+         got_width, 0},
+        {"analysis.temperature", BEAM "analysis:\n  temperature: ", "\n", 9, 16,
+         HDA_RANGE_TEMPERATURE, "K", 1, got_temperature, 0},
+        {"analysis.band[1]", BEAM "analysis:\n  band: [0.001 Hz, ", "]\n", 9, 20,
+         HDA_RANGE_FREQUENCY, "kHz", 1e3, got_band_hi, 0},
+        {"materials.m.loss_factor", "hda: 1\nmaterials:\n  m: {youngs_modulus: 70 GPa, "
+         "density: 2700, loss_factor: ", "}\nbeam: {length: 1 m, width: 40 mm, thickness: 2 mm, "
+         "material: m, boundary: free-free}\n", 3, 59, HDA_RANGE_LOSS_FACTOR, "", 1, got_loss, 0},
+        {"materials.m.density", "hda: 1\nmaterials:\n  m: {youngs_modulus: 70 GPa, density: ",
+         "}\nbeam: {length: 1 m, width: 40 mm, thickness: 2 mm, material: m, "
+         "boundary: free-free}\n", 3, 40, HDA_RANGE_DENSITY, "g/cm^3", 1e3, got_density, 0},
+    };
+    const unsigned long long seed = 20261215;
+    rng_seed(seed);
+    int failures = 0;
+    for (size_t k = 0; k < sizeof keys / sizeof *keys; k++) {
+        const range_key *rk = &keys[k];
+        const hda_range r = rk->range;
+        const double lo = r.lo > 0 ? r.lo : r.hi * 1e-6;
+        for (int i = 0; i < 150 && failures < 5; i++) {
+            /* Mostly around the bounds, where a mistake would hide. */
+            const double around = rng_unit() < 0.5 ? lo : r.hi;
+            double v = around * pow(10, (rng_unit() - 0.5) * (i < 50 ? 0.2 : 80));
+            if (rng_unit() < 0.1)
+                v = -v;
+            if (!isfinite(v) || v == 0)
+                continue;
+            const int plain = rk->unit[0] == '\0' || rng_unit() < 0.3;
+            /* A plain temperature under 150 K is refused as a forgotten degC. */
+            if (plain && r.dim == HDA_DIM_TEMPERATURE && v < 150)
+                continue;
+            char text[1024], num[64], after[512];
+            snprintf(num, sizeof num, "%.17g%s%s", plain ? v : v / rk->unit_scale,
+                     plain ? "" : " ", plain ? "" : rk->unit);
+            double si;
+            if (hda_unit_parse(num, r.dim, &si, NULL, 0) != HDA_OK)
+                continue; /* out of double range once scaled: refused as such elsewhere */
+            /* A beam a hundred times as long as thick stays slender throughout. */
+            const double h = fmin(fmax(fabs(si) / 100, 1e-6), 1.0);
+            if (rk->slender)
+                snprintf(after, sizeof after, rk->after, h);
+            else
+                snprintf(after, sizeof after, "%s", rk->after);
+            snprintf(text, sizeof text, "%s%s%s", rk->before, num, after);
+            const int want_ok = si >= r.lo * (1 - 1e-12) && si <= r.hi * (1 + 1e-12) && si > 0;
+            hda_config *cfg = NULL;
+            const int rc = hda_config_load_string(text, "t.yaml", unit_datadir(), &cfg);
+            char where[64];
+            snprintf(where, sizeof where, "t.yaml:%d:%d: %s: ", rk->line, rk->column, rk->key);
+            int good;
+            if (want_ok)
+                good = rc == HDA_OK && fabs(rk->stored(cfg) - si) <= 1e-12 * fabs(si);
+            else
+                good = rc == HDA_EINPUT && !strncmp(hda_errmsg(), where, strlen(where)) &&
+                       (strstr(hda_errmsg(), "expected a") || strstr(hda_errmsg(), "expected an") ||
+                        strstr(hda_errmsg(), "must be positive") ||
+                        strstr(hda_errmsg(), "must not be negative"));
+            if (!good) {
+                fprintf(stderr, "  seed %llu (HDA_TEST_SEED), %s = '%s' (%.17g SI): status %d, "
+                        "want %s; message \"%s\"\n", seed, rk->key, num, si, rc,
+                        want_ok ? "accepted" : "refused at the value", hda_errmsg());
+                failures++;
+            }
+            hda_config_free(cfg);
+        }
+    }
+    CU_ASSERT_EQUAL(failures, 0);
+}
+
+/* Checks the exact message of hda_unit_parse_in for text in r. */
+static void range_says(const char *text, hda_range r, unsigned flags, const char *want,
+                       int line)
+{
+    double v = -1;
+    char why[400] = "";
+    int rc = hda_unit_parse_in(text, r, flags, &v, why, sizeof why);
+    if (rc != HDA_EINPUT || strcmp(why, want))
+        fprintf(stderr, "  test_config.c:%d: '%s': status %d, \"%s\"\n    want \"%s\"\n", line,
+                text, rc, why, want);
+    CU_ASSERT_EQUAL(rc, HDA_EINPUT);
+    CU_ASSERT_STRING_EQUAL(why, want);
+    CU_ASSERT_EQUAL(v, -1);
+}
+#define RANGE_SAYS(text, r, flags, want) range_says((text), (r), (flags), (want), __LINE__)
+
+static void test_range_messages(void)
+{
+    RANGE_SAYS("600", HDA_RANGE_BEAM_LENGTH, 0,
+               "expected a beam length from 1 mm to 100 m, got '600', which is 600 m (a plain "
+               "number is SI); did you mean '600 mm'?");
+    RANGE_SAYS("207", HDA_RANGE_YOUNGS_MODULUS, 0,
+               "expected a Young's modulus from 1 MPa to 10000 GPa, got '207', which is 207 Pa "
+               "(a plain number is SI); did you mean '207 MPa' or '207 GPa'?");
+    /* No hint that would land on a bound: 1e9 mg is the 1000 kg top. */
+    RANGE_SAYS("1e9", HDA_RANGE_MASS, 0,
+               "expected a mass from 1 mg to 1000 kg, got '1e9', which is 1e+09 kg (a plain "
+               "number is SI)");
+    RANGE_SAYS("1e300", HDA_RANGE_TEMPERATURE, 0,
+               "expected a temperature from -200 degC to 500 degC, got '1e300', which is "
+               "1e+300 K (a plain temperature is in kelvin)");
+    RANGE_SAYS("600 degC", HDA_RANGE_TEMPERATURE, 0,
+               "expected a temperature from -200 degC to 500 degC, got '600 degC'");
+    RANGE_SAYS("11", HDA_RANGE_LOSS_FACTOR, 0, "expected a loss factor from 0 to 10, got '11'");
+    RANGE_SAYS("0 pC/N", HDA_RANGE_D31, HDA_MAGNITUDE,
+               "expected a d31 of magnitude from 0.1 pC/N to 10000 pC/N, got '0 pC/N'");
+    RANGE_SAYS("-1e-7 C/N", HDA_RANGE_D31, HDA_MAGNITUDE,
+               "expected a d31 of magnitude from 0.1 pC/N to 10000 pC/N, got '-1e-7 C/N'");
+    /* Without HDA_MAGNITUDE a negative d31 is simply outside. */
+    RANGE_SAYS("-180 pC/N", HDA_RANGE_D31, 0,
+               "expected a d31 from 0.1 pC/N to 10000 pC/N, got '-180 pC/N'");
+    /* A unit error comes before any range. */
+    RANGE_SAYS("600 Hz", HDA_RANGE_BEAM_LENGTH, 0, "unit 'Hz' is a frequency, expected a length");
+
+    /* Bounds written in other units are inside despite rounding. */
+    const struct {
+        const char *text;
+        hda_range r;
+        unsigned flags;
+    } inside[] = {
+        {"1 mm", HDA_RANGE_BEAM_LENGTH, 0},  {"100 m", HDA_RANGE_BEAM_LENGTH, 0},
+        {"10 um", HDA_RANGE_WIDTH, 0},       {"1 um", HDA_RANGE_THICKNESS, 0},
+        {"-200 degC", HDA_RANGE_TEMPERATURE, 0}, {"500 degC", HDA_RANGE_TEMPERATURE, 0},
+        {"1 pF", HDA_RANGE_CAPACITANCE, 0},  {"1000 uF", HDA_RANGE_CAPACITANCE, 0},
+        {"10 MHz", HDA_RANGE_FREQUENCY, 0},  {"0.001", HDA_RANGE_FREQUENCY, 0},
+        {"-180 pC/N", HDA_RANGE_D31, HDA_MAGNITUDE}, {"0", HDA_RANGE_LOSS_FACTOR, 0},
+        {"0 mm", HDA_RANGE_GLUE, 0},         {"1 mg", HDA_RANGE_MASS, 0},
+    };
+    for (size_t i = 0; i < sizeof inside / sizeof *inside; i++) {
+        double v;
+        char why[400] = "";
+        int rc = hda_unit_parse_in(inside[i].text, inside[i].r, inside[i].flags, &v, why,
+                                   sizeof why);
+        if (rc)
+            fprintf(stderr, "  '%s' refused: %s\n", inside[i].text, why);
+        CU_ASSERT_EQUAL(rc, HDA_OK);
+    }
+
+    char buf[64];
+    CU_ASSERT_STRING_EQUAL(hda_unit_format(1e-3, HDA_DIM_LENGTH, buf, sizeof buf), "1 mm");
+    CU_ASSERT_STRING_EQUAL(hda_unit_format(0.2868, HDA_DIM_LENGTH, buf, sizeof buf), "286.8 mm");
+    CU_ASSERT_STRING_EQUAL(hda_unit_format(1e13, HDA_DIM_PRESSURE, buf, sizeof buf), "10000 GPa");
+    CU_ASSERT_STRING_EQUAL(hda_unit_format(1e-15, HDA_DIM_FREQUENCY, buf, sizeof buf), "1e-15 Hz");
+    CU_ASSERT_STRING_EQUAL(hda_unit_format(1e15, HDA_DIM_FREQUENCY, buf, sizeof buf), "1e+15 Hz");
+    CU_ASSERT_STRING_EQUAL(hda_unit_format(273.15, HDA_DIM_TEMPERATURE, buf, sizeof buf),
+                           "0 degC");
+    CU_ASSERT_STRING_EQUAL(hda_unit_format(0, HDA_DIM_LENGTH, buf, sizeof buf), "0 m");
+    CU_ASSERT_STRING_EQUAL(hda_unit_format(9e-8, HDA_DIM_CAPACITANCE, buf, sizeof buf), "90 nF");
+    CU_ASSERT_STRING_EQUAL(hda_unit_format(1e4, HDA_DIM_NONE, buf, sizeof buf), "10000");
+
+    /* The located forms, through a config. */
+    FAILS(BEAM_WITH("600", "40 mm", "2 mm", "Al-6082", "clamped-free"),
+          "t.yaml:3:11: beam.length: ", "did you mean '600 mm'?");
+    FAILS(BEAM_WITH("286.8 mm", "40 mm", "1 m", "Al-6082", "clamped-free"),
+          "t.yaml:5:14: beam.thickness: ", "the beam's length is 0.2868 times its thickness; "
+          "hda models slender beams, from 5 to 100000 times");
+    FAILS(BEAM_WITH("20 m", "40 mm", "0.1 mm", "Al-6082", "clamped-free"),
+          "t.yaml:5:14: beam.thickness: ", "the beam's length is 2e+05 times its thickness");
+    hda_config_free(load(BEAM_WITH("10 mm", "40 mm", "2 mm", "Al-6082", "clamped-free")));
+    hda_config_free(load(BEAM_WITH("10 m", "40 mm", "0.1 mm", "Al-6082", "clamped-free")));
+}
+
+/* A config with n patches of a method the core does not know (the core
+ * reads only method and span). */
+static char *with_patches(int n)
+{
+    const size_t len = sizeof BEAM + 64 * (size_t)n + 32;
+    char *t = malloc(len);
+    CU_ASSERT_PTR_NOT_NULL_FATAL(t);
+    size_t used = (size_t)snprintf(t, len, "%spatches:\n", BEAM);
+    for (int i = 0; i < n; i++)
+        used += (size_t)snprintf(t + used, len - used, "  - {method: x, span: [0.1, 0.2]}\n");
+    return t;
+}
+
+static void test_count_limits(void)
+{
+    char *t = with_patches(HDA_MAX_PATCHES);
+    hda_config *cfg = load(t);
+    CU_ASSERT_EQUAL(cfg->npatch, 64);
+    hda_config_free(cfg);
+    free(t);
+    t = with_patches(HDA_MAX_PATCHES + 1);
+    FAILS(t, "t.yaml:9:3: patches: ", "at most 64 patches, got 65");
+    free(t);
+
+    hda_config_free(load(BEAM "analysis: {modes: 20}\nmesh: {elements: 1000}\n"));
+    FAILS(BEAM "analysis: {modes: 21}\n", "t.yaml:8:19: analysis.modes: ",
+          "the number of modes must lie between 1 and 20, got 21 (more would take");
+    FAILS(BEAM "mesh: {elements: 1001}\n", "t.yaml:8:18: mesh.elements: ",
+          "the number of elements must lie between 1 and 1000, got 1001 (beyond that");
+    FAILS(BEAM "mesh: {elements: 0}\n", "t.yaml:8:18: mesh.elements: ",
+          "must lie between 1 and 1000, got 0");
+    /* The default targets: every analysed mode, up to the eight design takes. */
+    cfg = load(BEAM "analysis: {modes: 12}\n");
+    CU_ASSERT_EQUAL(cfg->design.ntarget, HDA_MAX_DESIGN_TARGETS);
+    hda_config_free(cfg);
+    hda_config_free(load(BEAM "design: {targets: [1, 2, 3, 4, 5, 6, 7, 8]}\n"));
+    FAILS(BEAM "design: {targets: [1, 2, 3, 4, 5, 6, 7, 8, 9]}\n", "t.yaml:8:19: design.targets: ",
+          "at most 8 target modes, got 9");
+
+    /* 256 materials of a config's own are fine, 257 are not. */
+    for (int n = HDA_MAX_LIBRARY_ENTRIES; n <= HDA_MAX_LIBRARY_ENTRIES + 1; n++) {
+        size_t len = 64 * (size_t)n + sizeof BEAM + 32, used;
+        char *m = malloc(len);
+        CU_ASSERT_PTR_NOT_NULL_FATAL(m);
+        used = (size_t)snprintf(m, len, "%smaterials:\n", BEAM);
+        for (int i = 0; i < n; i++)
+            used += (size_t)snprintf(m + used, len - used,
+                                     "  m%03d: {youngs_modulus: 70 GPa, density: 2700}\n", i);
+        if (n == HDA_MAX_LIBRARY_ENTRIES)
+            hda_config_free(load(m));
+        else
+            FAILS(m, "t.yaml:9:3: materials: ", "at most 256 material entries, got 257");
+        free(m);
+    }
+}
+
+/* Writes len bytes of text to a new temporary file named into path. */
+static void temp_file(char *path, const char *text, size_t len)
+{
+    strcpy(path, "/tmp/hda-test-input-XXXXXX");
+    int fd = mkstemp(path);
+    CU_ASSERT_FATAL(fd >= 0);
+    CU_ASSERT_EQUAL(write(fd, text, len), (ssize_t)len);
+    close(fd);
+}
+
+/* Loads a config from standard input fed by a child process that writes
+ * len bytes of text, repeated forever when endless; returns the status and
+ * leaves standard input as it was. */
+static int load_stdin(const char *text, size_t len, int endless, hda_config **cfg)
+{
+    int fds[2];
+    CU_ASSERT_FATAL(pipe(fds) == 0);
+    pid_t pid = fork();
+    CU_ASSERT_FATAL(pid >= 0);
+    if (pid == 0) {
+        close(fds[0]);
+        do {
+            for (size_t off = 0; off < len;) {
+                ssize_t w = write(fds[1], text + off, len - off);
+                if (w <= 0)
+                    _exit(0); /* the reader stopped */
+                off += (size_t)w;
+            }
+        } while (endless);
+        _exit(0);
+    }
+    close(fds[1]);
+    int saved = dup(STDIN_FILENO);
+    dup2(fds[0], STDIN_FILENO);
+    close(fds[0]);
+    int rc = hda_config_load("-", unit_datadir(), cfg);
+    dup2(saved, STDIN_FILENO);
+    close(saved);
+    kill(pid, SIGTERM);
+    waitpid(pid, NULL, 0);
+    return rc;
+}
+
+static void test_bounded_reading(void)
+{
+    /* A FIFO without a writer would block forever: the alarm fails the
+     * suite instead of hanging it. */
+    alarm(20);
+    hda_config *cfg = NULL;
+    char dir[] = "/tmp/hda-test-dir-XXXXXX";
+    CU_ASSERT_PTR_NOT_NULL_FATAL(mkdtemp(dir));
+    char fifo[sizeof dir + 16];
+    snprintf(fifo, sizeof fifo, "%s/fifo", dir);
+    CU_ASSERT_EQUAL_FATAL(mkfifo(fifo, 0600), 0);
+    char want[256];
+
+    CU_ASSERT_EQUAL(hda_config_load(dir, unit_datadir(), &cfg), HDA_EINPUT);
+    snprintf(want, sizeof want, "cannot read '%s': is a directory, expected a config file", dir);
+    CU_ASSERT_STRING_EQUAL(hda_errmsg(), want);
+    CU_ASSERT_EQUAL(hda_config_load(fifo, unit_datadir(), &cfg), HDA_EINPUT);
+    snprintf(want, sizeof want, "cannot read '%s': is a named pipe (FIFO), expected a regular "
+             "file (read a pipe as '-', standard input)", fifo);
+    CU_ASSERT_STRING_EQUAL(hda_errmsg(), want);
+    CU_ASSERT_EQUAL(hda_config_load("/dev/zero", unit_datadir(), &cfg), HDA_EINPUT);
+    CU_ASSERT_STRING_EQUAL(hda_errmsg(), "cannot read '/dev/zero': is a character device, "
+                                         "expected a regular file");
+    CU_ASSERT_PTR_NULL(cfg);
+    unlink(fifo);
+    rmdir(dir);
+
+    /* Exactly the bound loads (a comment pads the beam), one byte more does not. */
+    const size_t n = HDA_MAX_INPUT_BYTES;
+    char *big = malloc(n + 2);
+    CU_ASSERT_PTR_NOT_NULL_FATAL(big);
+    memcpy(big, BEAM, sizeof BEAM - 1);
+    memset(big + sizeof BEAM - 1, 'x', n - (sizeof BEAM - 1));
+    big[sizeof BEAM - 1] = '#';
+    big[n - 1] = '\n';
+    char path[64];
+    temp_file(path, big, n);
+    CU_ASSERT_EQUAL(hda_config_load(path, unit_datadir(), &cfg), HDA_OK);
+    hda_config_free(cfg);
+    cfg = NULL;
+    CU_ASSERT_EQUAL(load_stdin(big, n, 0, &cfg), HDA_OK);
+    if (cfg)
+        CU_ASSERT_STRING_EQUAL(hda_doc_file(cfg->doc), "<stdin>");
+    hda_config_free(cfg);
+    cfg = NULL;
+    unlink(path);
+    big[n] = '\n';
+    temp_file(path, big, n + 1);
+    CU_ASSERT_EQUAL(hda_config_load(path, unit_datadir(), &cfg), HDA_EINPUT);
+    snprintf(want, sizeof want, "cannot read '%s': it holds 0.3 MiB, more than the 256 KiB", path);
+    CU_ASSERT_PTR_NOT_NULL(strstr(hda_errmsg(), want));
+    unlink(path);
+    /* A pipe is read only up to the bound, however much the writer has. */
+    CU_ASSERT_EQUAL(load_stdin(big, n + 1, 0, &cfg), HDA_EINPUT);
+    CU_ASSERT_PTR_NOT_NULL(strstr(hda_errmsg(), "cannot read '<stdin>': it holds more than "
+                                                "256 KiB"));
+    CU_ASSERT_EQUAL(load_stdin("# endless\n", 10, 1, &cfg), HDA_EINPUT);
+    CU_ASSERT_PTR_NOT_NULL(strstr(hda_errmsg(), "cannot read '<stdin>': it holds more than"));
+    free(big);
+
+    /* A config on standard input is named <stdin> in messages. */
+    static const char bad[] = "hda: 1\nbeam: {length: 600}\n";
+    CU_ASSERT_EQUAL(load_stdin(bad, sizeof bad - 1, 0, &cfg), HDA_EINPUT);
+    CU_ASSERT_PTR_NOT_NULL(strstr(hda_errmsg(), "<stdin>:2:16: beam.length: expected a beam "
+                                                "length from 1 mm to 100 m"));
+    CU_ASSERT_EQUAL(load_stdin("", 0, 0, &cfg), HDA_EINPUT);
+    CU_ASSERT_STRING_EQUAL(hda_errmsg(), "<stdin>: the config is empty");
+    alarm(0);
+}
+
+static void test_tags_and_encodings(void)
+{
+    FAILS("hda: 1\nname: !evil x\n", "t.yaml:2:7: name: ",
+          "YAML tag '!evil' is not allowed: a config is plain YAML without tags");
+    FAILS("hda: 1\n!k name: x\n", "t.yaml:2:1: name: ", "YAML tag '!k' is not allowed");
+    FAILS("hda: 1\nname: [!!binary aGk=]\n", "t.yaml:2:8: name[0]: ",
+          "YAML tag '!!binary' is not allowed");
+    FAILS("hda: 1\nbeam: !!seq {a: 1}\n", "t.yaml:2:7: beam: ", "YAML tag '!!seq' is not allowed");
+    FAILS("hda: 1\nname: !<x:y> z\n", "t.yaml:2:7: name: ", "YAML tag '!<x:y>' is not allowed");
+    /* The core schema's own tags say nothing hda does not infer. */
+    hda_config_free(load("hda: !!int 1\nname: !!str x\nbeam:\n  length: !!float 0.2868\n"
+                         "  width: 40 mm\n  thickness: 2 mm\n  material: Al-6082\n"
+                         "  boundary: clamped-free\n"));
+    /* A UTF-8 byte-order mark is fine; UTF-16 is refused at 1:1. */
+    hda_config_free(load("\xEF\xBB\xBF" BEAM));
+    FAILS("\xFF\xFEh\0d\0a\0", "t.yaml:1:1: ", "UTF-16 byte-order mark; hda reads UTF-8 only");
+    FAILS("\xFE\xFF\0h\0d", "t.yaml:1:1: ", "UTF-16 byte-order mark");
+}
+
+/* Property: in random mappings of up to 3000 keys drawn from a small set,
+ * the first duplicate in document order is reported with its own line and
+ * its first occurrence's, as a pairwise comparison finds them. */
+static void test_duplicate_key_property(void)
+{
+    const unsigned long long seed = 1000003;
+    rng_seed(seed);
+    int failures = 0;
+    for (int round = 0; round < 25 && failures < 3; round++) {
+        const int n = 1 + (int)(rng_next() % 3000);
+        const int distinct = n + (int)(rng_next() % (2 * n + 1)); /* often no duplicate */
+        int *key = malloc((size_t)n * sizeof *key);
+        char *text = malloc(32 * (size_t)n + 64);
+        CU_ASSERT_PTR_NOT_NULL_FATAL(key);
+        CU_ASSERT_PTR_NOT_NULL_FATAL(text);
+        size_t used = (size_t)sprintf(text, "hda: 1\nmaterials:\n");
+        for (int i = 0; i < n; i++) {
+            key[i] = (int)(rng_next() % (unsigned long long)distinct);
+            used += (size_t)sprintf(text + used, "  k%d: 1\n", key[i]);
+        }
+        int dup = -1, first = -1;
+        for (int i = 0; i < n && dup < 0; i++)
+            for (int j = 0; j < i && dup < 0; j++)
+                if (key[i] == key[j]) {
+                    dup = i;
+                    first = j;
+                }
+        hda_config *cfg = NULL;
+        int rc = hda_config_load_string(text, "t.yaml", unit_datadir(), &cfg);
+        char want[128];
+        if (dup >= 0)
+            snprintf(want, sizeof want, "t.yaml:%d:3: materials.k%d: duplicate key 'k%d' (first "
+                     "given at line %d)", dup + 3, key[dup], key[dup], first + 3);
+        else
+            snprintf(want, sizeof want, "materials.k%d: expected a material entry", key[0]);
+        if (rc != HDA_EINPUT || !strstr(hda_errmsg(), want)) {
+            fprintf(stderr, "  seed %llu (HDA_TEST_SEED), round %d, %d keys: \"%s\", want "
+                    "\"%s\"\n", seed, round, n, hda_errmsg(), want);
+            failures++;
+        }
+        hda_config_free(cfg);
+        free(key);
+        free(text);
+    }
+    CU_ASSERT_EQUAL(failures, 0);
+}
+
+static void test_nesting_limit(void)
+{
+    /* 64 levels (the root mapping and 63 lists) load; 65 do not, refused at
+     * the 65th from the event stream before the document is built. */
+    char text[512];
+    for (int levels = 64; levels <= 65; levels++) {
+        int used = snprintf(text, sizeof text, "hda: 1\nx: ");
+        for (int i = 1; i < levels; i++)
+            text[used++] = '[';
+        text[used++] = '1';
+        for (int i = 1; i < levels; i++)
+            text[used++] = ']';
+        text[used++] = '\n';
+        text[used] = '\0';
+        if (levels == 64)
+            FAILS(text, "t.yaml:2:1: x: ", "unknown key 'x'");
+        else
+            FAILS(text, "t.yaml:2:67: ", "nested more than 64 levels deep");
+    }
+    /* 100,000 levels took minutes in libyaml's composer; refused at once. */
+    const int deep = 100000;
+    char *d = malloc(2 * (size_t)deep + 32);
+    CU_ASSERT_PTR_NOT_NULL_FATAL(d);
+    int used = sprintf(d, "hda: 1\nx: ");
+    memset(d + used, '[', (size_t)deep);
+    used += deep;
+    d[used++] = '1';
+    memset(d + used, ']', (size_t)deep);
+    used += deep;
+    strcpy(d + used, "\n");
+    clock_t t0 = clock();
+    FAILS(d, "t.yaml:2:67: ", "nested more than 64 levels deep");
+    double cpu = (double)(clock() - t0) / CLOCKS_PER_SEC;
+    if (!(cpu < 0.5))
+        fprintf(stderr, "  100,000 levels took %.3f s of CPU, want < 0.5 s\n", cpu);
+    CU_ASSERT(cpu < 0.5);
+    free(d);
+}
+
 int main(void)
 {
     static const unit_test tests[] = {
@@ -1140,6 +1634,13 @@ int main(void)
         {"WLF shift", test_wlf},
         {"fractional Zener", test_zener},
         {"constant and elastic", test_constant_and_elastic},
+        {"plausible ranges, property", test_range_property},
+        {"plausible ranges, messages and formats", test_range_messages},
+        {"count limits", test_count_limits},
+        {"bounded reading: special files, the size bound, standard input", test_bounded_reading},
+        {"tags and encodings", test_tags_and_encodings},
+        {"duplicate keys, property", test_duplicate_key_property},
+        {"nesting limit", test_nesting_limit},
         {NULL, NULL},
     };
     return unit_run("config", tests);
