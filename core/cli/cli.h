@@ -21,8 +21,9 @@ typedef struct hda_cli {
 int cli_exe_dir(char *buf, size_t len);
 /* Finds share/hda beside the executable, else under the install prefix. */
 int cli_find_datadir(hda_cli *cli);
-/* Loads plugins from --plugin, --plugin-dir, HDA_PLUGIN_PATH, the build
- * tree (EXE/../lib/hda/plugins) and the install directory, in that order. */
+/* Loads plugins from --plugin, --plugin-dir, HDA_PLUGIN_PATH and the tree
+ * hda runs from (EXE/../lib/hda/plugins), in that order; a broken file in a
+ * directory is a warning (see cli_plugins.c). */
 int cli_load_plugins(hda_cli *cli);
 /* The search path cli_load_plugins() uses, colon-separated; caller frees. */
 char *cli_plugin_path(const hda_cli *cli);

@@ -406,7 +406,8 @@ int hda_plugins_load_dirs(hda_plugins *set, const char *dirs)
 
 const hda_plugin_broken *hda_plugins_broken_for(const hda_plugins *set, const char *name)
 {
-    if (!set || !name)
+    /* A refused directory is kept with no method name: it matches none. */
+    if (!set || !name || !*name)
         return NULL;
     for (int i = 0; i < set->nbroken; i++)
         if (strcmp(set->broken[i].method, name) == 0)
