@@ -42,21 +42,25 @@ for h in $HARNESSES; do
             seeds="$seeds $BUILD/tests/plugins"
             max_len=65536 ;;
     esac
-    # A design input runs the piezo tuner under ASan: seconds, not milliseconds.
-    [ "$h" = model ] && timeout=30
+    # Tuning a piezo controller under ASan and coverage takes seconds (0.25 s
+    # without them), and much longer on a loaded machine: not a hang.
+    [ "$h" = model ] && timeout=60
     [ "$h" = design ] && timeout=120
     log=$BUILD/fuzz-$h.log
+    start=$(date +%s)
     # shellcheck disable=SC2086 # seeds is a list of directories
     "$bin" -max_total_time="$SECONDS_EACH" -max_len=$max_len -timeout=$timeout \
         -print_final_stats=1 -artifact_prefix="$ART/$h-" $dict "$work" $seeds >"$log" 2>&1
     rc=$?
+    # Wall time, seed corpus included (libFuzzer's own count stops at a crash).
+    time=$(($(date +%s) - start))
     execs=$(sed -n 's/^stat::number_of_executed_units: *//p' "$log" | tail -1)
     rss=$(sed -n 's/^stat::peak_rss_mb: *//p' "$log" | tail -1)
-    time=$(sed -n 's/^Done [0-9]* runs in \([0-9]*\) second.*/\1/p' "$log" | tail -1)
     crashes=$(grep -c -E '^==[0-9]+==ERROR|^SUMMARY: .*Sanitizer|deadly signal' "$log")
     timeouts=$(grep -c 'ALARM: working on the last Unit for' "$log")
-    [ -n "$time" ] && [ "$time" -gt 0 ] && rate=$((${execs:-0} / time)) || rate=?
-    echo "fuzz $h: ${execs:-?} executions in ${time:-?} s (${rate} exec/s), peak RSS ${rss:-?} MB, crashes $crashes, timeouts $timeouts, exit $rc"
+    rate=?
+    [ "$time" -gt 0 ] && rate=$((${execs:-0} / time))
+    echo "fuzz $h: ${execs:-?} executions in $time s (${rate} exec/s), peak RSS ${rss:-?} MB, crashes $crashes, timeouts $timeouts, exit $rc"
     if [ "$rc" -ne 0 ]; then
         failed=1
         echo "fuzz $h: failed; the end of $log:"
