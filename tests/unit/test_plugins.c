@@ -828,6 +828,8 @@ static void test_corruptions(void)
             wrong++;
         }
     }
+    fprintf(stderr, "  corruptions (seed %llu): %d accepted, %d refused, %d wrong\n", seed,
+            accepted, refused_n, wrong);
     CU_ASSERT_EQUAL(wrong, 0);
     /* Both verdicts occur, or the test would prove little. */
     CU_ASSERT(accepted > 0);
