@@ -214,7 +214,7 @@ def check_case(n):
             served = {e["mode"] for e in d["layout"]}
             check(served == {m["index"] for m in d["modes"]},
                   f"every target has a patch (served {sorted(served)})")
-    except (subprocess.TimeoutExpired, ValueError, KeyError, TypeError) as e:
+    except (subprocess.TimeoutExpired, OSError, ValueError, KeyError, TypeError) as e:
         check(False, f"the case runs to the end ({type(e).__name__}: {e})")
     finally:
         if KEEP:
