@@ -107,6 +107,16 @@ assert fails == {"ADDS-DAMPING"}, fails
 expect_status 1 hda verify --json "$T_TMP/dropped.yaml"
 check "left out: verify gives the same numbers" same_numbers "$T_TMP/design.json" "$OUT"
 
+# ---- a patch unstable alone: plot leaves its curve out and draws the rest --------------------
+rm -rf "$T_TMP/uplots"
+expect_status 0 hda verify $C/anybeam-unstable-alone.yaml
+expect_status 0 hda plot --dir "$T_TMP/uplots" --format svg $C/anybeam-unstable-alone.yaml
+expect_stdout 'patch 2 \(piezo-ad, mode 3, [0-9.]+.[0-9.]+ mm\) alone: unstable, not drawn'
+expect_stdout 'patch 3 \(piezo-ad, mode 2, [0-9.]+.[0-9.]+ mm\) alone, loop closed'
+expect_stderr 'plot: patch 2 \(piezo-ad, mode 3, [^)]*\) alone is not drawn: .*unstable at gain'
+check "unstable alone: every other figure is there" test -s "$T_TMP/uplots/frf.svg" -a \
+    -s "$T_TMP/uplots/layout.svg" -a -s "$T_TMP/uplots/energy-mode4.svg"
+
 # ---- what the analysis does not cover is a located error -----------------------------------
 expect_status 2 hda design $C/anybeam-target-beyond.yaml
 expect_stderr "anybeam-target-beyond.yaml:6:19: design.targets\[2\]: mode 4 is beyond the 3 bending modes of analysis.modes"
