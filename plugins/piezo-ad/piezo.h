@@ -305,8 +305,8 @@ PZ_API void pz_ctx_free(pz_ctx *c);
  * the figures of the report, stored in each patch's res; a patch whose loop
  * is unstable gets status HDA_ENUMERIC. */
 PZ_API int pz_prepare(const hda_model *m, const hda_method *self);
-/* HDA_OK, or the patch's status after pz_prepare (HDA_ENUMERIC: unstable, or
- * a tuned loop that failed) recorded with the sentence saying why. */
+/* HDA_OK, or the patch's status after pz_prepare (HDA_ENUMERIC: its loop is
+ * unstable) recorded with the sentence saying why. */
 PZ_API int pz_patch_status(const hda_patch *pt);
 /* Tunes one controller (App. L): cut-off, then gain, then damping, each
  * maximising the reduced-model half-power loss factor of its target under
