@@ -47,7 +47,7 @@
     "  --values LIST     the values, comma-separated (';'-separated when a value holds\n"     \
     "                    a comma), kept in the order given\n"                                 \
     "  --from A --to B   evenly spaced values from A to B (units allowed) ...\n"              \
-    "  --points N        ... N of them, at least 2 (default 11)\n"                            \
+    "  --points N        ... N of them, 2 to 200 (default 11; --values too: at most 200)\n"    \
     "  --modes LIST      bending modes, e.g. 1,3 or 1-3 (default 1 to analysis.modes)\n"      \
     "  --anchor END      length: keep the centre (default), the start or the end\n"           \
     "  --scale PATH      length: also scale the number at PATH (in the config) with the\n"    \
