@@ -1278,6 +1278,8 @@ int cmd_sweep(hda_cli *cli, int argc, char **argv)
         return rc;
     }
     hda_model_free(m0);
+    /* The points' messages name the config as its own did ("<stdin>" for -). */
+    s.file = hda_doc_file(cfg->doc);
     s.length = cfg->beam.length;
     FILE *out = doc.fp;
     if (cfg->npatch == 0)

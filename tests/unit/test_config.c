@@ -1607,6 +1607,39 @@ static void test_nesting_limit(void)
     free(d);
 }
 
+/* A loop gain of zero, for models that only count their loops. */
+static int zero_gain(void *data, double omega, double complex *g)
+{
+    (void)data;
+    (void)omega;
+    *g = 0;
+    return HDA_OK;
+}
+
+/* A model holds HDA_MAX_LOOPS active loops; one more is the adding
+ * plugin's fault (status 4), not a hang in every later solve. */
+static void test_loop_limit(void)
+{
+    hda_beam beam = {.length = 0.3, .width = 0.04, .thickness = 0.002, .youngs_modulus = 70e9,
+                     .density = 2700, .loss_factor = 1e-4, .bc = {HDA_BC_CLAMPED, HDA_BC_FREE}};
+    hda_model *m = NULL;
+    CU_ASSERT_EQUAL_FATAL(hda_model_new(&beam, 293.15, &m), HDA_OK);
+    CU_ASSERT_EQUAL_FATAL(hda_model_mesh(m, 10), HDA_OK);
+    double *v = calloc((size_t)m->ndof, sizeof *v);
+    CU_ASSERT_PTR_NOT_NULL_FATAL(v);
+    int rc = HDA_OK, added = 0;
+    while (rc == HDA_OK && added <= HDA_MAX_LOOPS)
+        if ((rc = hda_model_add_loop(m, -1, v, v, zero_gain, NULL)) == HDA_OK)
+            added++;
+    CU_ASSERT_EQUAL(added, HDA_MAX_LOOPS);
+    CU_ASSERT_EQUAL(m->nloop, HDA_MAX_LOOPS);
+    CU_ASSERT_EQUAL(rc, HDA_EPLUGIN);
+    CU_ASSERT_STRING_EQUAL(hda_errmsg(), "a patch adds more than the 64 active loops a model may "
+                                         "hold");
+    free(v);
+    hda_model_free(m);
+}
+
 int main(void)
 {
     static const unit_test tests[] = {
@@ -1641,6 +1674,7 @@ int main(void)
         {"tags and encodings", test_tags_and_encodings},
         {"duplicate keys, property", test_duplicate_key_property},
         {"nesting limit", test_nesting_limit},
+        {"loop limit", test_loop_limit},
         {NULL, NULL},
     };
     return unit_run("config", tests);
