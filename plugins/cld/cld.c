@@ -361,10 +361,19 @@ static int cld_patch_check(void *state, hda_patch *patch, const hda_model *m)
         hmax = fmax(hmax, m->x[e + 1] - m->x[e]);
     if (hmax > 0.25 * ls) {
         double need = ceil(4 * m->beam.length / ls);
-        h->warn("cld patch at x/L %g to %g: its elements (%.3g mm) are long against the "
-                "core's shear-lag length (%.3g mm); mesh.elements of at least %.0f gives "
-                "converged loss factors", patch->span[0], patch->span[1], hmax * 1e3, ls * 1e3,
-                need);
+        /* A thin, stiff core can ask for more elements than a config may
+         * have: then say so rather than print a count nobody can use. */
+        if (need <= HDA_MAX_ELEMENTS)
+            h->warn("cld patch at x/L %g to %g: its elements (%.3g mm) are long against the "
+                    "core's shear-lag length (%.3g mm); mesh.elements of at least %.0f gives "
+                    "converged loss factors", patch->span[0], patch->span[1], hmax * 1e3,
+                    ls * 1e3, need);
+        else
+            h->warn("cld patch at x/L %g to %g: its elements (%.3g mm) are long against the "
+                    "core's shear-lag length (%.3g mm); converged loss factors would need "
+                    "%.3g elements, more than the %d a mesh may have, so its loss factors are "
+                    "approximate", patch->span[0], patch->span[1], hmax * 1e3, ls * 1e3, need,
+                    HDA_MAX_ELEMENTS);
     }
     return HDA_OK;
 }
