@@ -51,8 +51,7 @@ mkdir "$T/dir.yaml"
 {
     cat "$EX"
     echo "patches:"
-    yes '  - {method: cld, span: [0.1, 0.2], core: {material: ISD112, thickness: 0.25 mm}}' |
-        head -n 1500000
+    yes '  - {method: cld, span: [0.1, 0.2]}' | head -n 1500000
 } >"$T/patches-1.5M.yaml"
 # Just over the 256 KiB bound, and just under it with a late duplicate key
 # among 20,000 (a pairwise comparison of the keys took seconds).
