@@ -25,7 +25,10 @@ for h in $HARNESSES; do
     # the committed corpus and the shipped files are read-only seeds.
     work=$BUILD/fuzz-corpus/$h
     mkdir -p "$work"
-    seeds="tests/fuzz/corpus/$h"
+    # A harness without a committed corpus (plugin_elf: its seeds are the
+    # built test plugins) has no such directory in a clean clone.
+    seeds=
+    [ -d "tests/fuzz/corpus/$h" ] && seeds="tests/fuzz/corpus/$h"
     max_len=8192 timeout=10 dict=
     case $h in
         config | model)
