@@ -100,10 +100,16 @@ static int fld_patch_parse(void *state, const hda_config *cfg, hda_node node, vo
                            "{youngs_modulus, density, loss_factor})");
         goto fail;
     }
-    /* want_viscoelastic = 0: an elastic material with E and its loss factor. */
+    /* want_viscoelastic = 0: an elastic material with E and its loss factor.
+     * The thickness goes through the host's range-checked getter, a slot
+     * appended later than FLD_HOST_NEEDS, so only when the host has it. */
+    const unsigned need = HDA_REQUIRED | HDA_POSITIVE;
+    const int ranged = h->size >= offsetof(hda_host, cfg_number_in) + sizeof h->cfg_number_in &&
+                       h->cfg_number_in;
     if ((rc = h->library_resolve(cfg->lib, p->mat_node, 0, &p->mat)) ||
-        (rc = h->cfg_number(node, "thickness", HDA_DIM_LENGTH, HDA_REQUIRED | HDA_POSITIVE,
-                            &p->thickness)))
+        (rc = ranged ? h->cfg_number_in(node, "thickness", HDA_RANGE_THICKNESS, need,
+                                        &p->thickness)
+                     : h->cfg_number(node, "thickness", HDA_DIM_LENGTH, need, &p->thickness)))
         goto fail;
     p->named = h->node_kind(p->mat_node) == HDA_NODE_SCALAR;
     const char *face = NULL;
