@@ -84,9 +84,12 @@ iconv -f UTF-8 -t UTF-32 "$EX" >"$T/utf32-bom.yaml"
 printf 'hda: 1\nname: caf\351\n' >"$T/latin1.yaml"
 # A NUL byte inside a value, which a string loader would cut short.
 { printf 'hda: 1\nname: "ab'; printf '\000'; printf 'cd"\n'; } >"$T/nul.yaml"
-# Nesting 10,000 deep, and an alias bomb (each level nine times the last).
-awk 'BEGIN { s = "hda: 1\nx: "; for (i = 0; i < 10000; i++) s = s "["; s = s "1";
-             for (i = 0; i < 10000; i++) s = s "]"; print s }' >"$T/deep.yaml"
+# Nesting 10,000 and 100,000 deep (libyaml's scanner took minutes for the
+# latter), and an alias bomb (each level nine times the last).
+for n in 10000 100000; do
+    awk -v n=$n 'BEGIN { s = "hda: 1\nx: "; for (i = 0; i < n; i++) s = s "["; s = s "1";
+                         for (i = 0; i < n; i++) s = s "]"; print s }' >"$T/deep-$n.yaml"
+done
 {
     echo "hda: 1"
     echo 'a: &a ["lol", "lol", "lol", "lol", "lol", "lol", "lol", "lol", "lol"]'
