@@ -642,7 +642,8 @@ static int verify_written(hda_design *d, const hda_plugins *plugins, const char 
     if (fclose(mem) && !rc)
         rc = hda_error(HDA_ENOMEM, "out of memory for the layout");
     char name[1100];
-    snprintf(name, sizeof name, "%s (designed layout)", hda_doc_file(d->cfg->doc));
+    snprintf(name, sizeof name, "%s (designed layout, as -o writes it)",
+             hda_doc_file(d->cfg->doc));
     hda_config *cfg = NULL;
     hda_design *v = NULL;
     if (!rc)

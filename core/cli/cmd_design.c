@@ -263,35 +263,11 @@ static int plot_opt(hda_cli *cli, int opt, const char *arg, void *data)
     return 0;
 }
 
-/* Plots the designed layout into dir: written as a config in memory, loaded
- * back and handed to the plot module like any config with patches. */
-static int plot_layout(hda_cli *cli, const hda_design *d, cli_outdir *dir,
-                       const char *layout_file)
+/* Plots the designed layout into dir: the config design verified, whose
+ * text is the -o file's, so plot messages give that file's lines. */
+static int plot_layout(hda_cli *cli, const hda_design *d, cli_outdir *dir)
 {
-    char *text = NULL;
-    size_t len = 0;
-    FILE *mem = open_memstream(&text, &len);
-    if (!mem)
-        return cli_fail(hda_error(HDA_ENOMEM, "out of memory for the layout"));
-    int rc = hda_design_write_layout(d, mem);
-    fclose(mem);
-    /* Messages name the -o file, whose lines these are, or say that the
-     * layout was not written. */
-    char name[1100];
-    if (layout_file)
-        snprintf(name, sizeof name, "%s", layout_file);
-    else
-        snprintf(name, sizeof name, "%s (designed layout, not written: use -o)",
-                 hda_doc_file(d->cfg->doc));
-    hda_config *lay = NULL;
-    if (!rc)
-        rc = hda_config_load_string(text, name, cli->datadir, &lay);
-    free(text);
-    if (rc)
-        return cli_fail(rc);
-    rc = cli_plot_all(cli, lay, dir);
-    hda_config_free(lay);
-    return rc;
+    return cli_plot_all(cli, d->layout_cfg, dir);
 }
 
 static int run_design(hda_cli *cli, int argc, char **argv, int kind)
@@ -416,7 +392,7 @@ static int run_design(hda_cli *cli, int argc, char **argv, int kind)
     if (hda_print_refused())
         rc = 0; /* the commit says which number and drops the documents */
     if (!rc && plot_dir && !hda_print_refused())
-        rc = plot_layout(cli, d, &plots, kind == 0 ? cli->output : NULL);
+        rc = plot_layout(cli, d, &plots);
     /* The files first, the report last: it describes them. */
     if (!rc && layout.fp)
         rc = cli_end_output(rc, &layout);
