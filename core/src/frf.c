@@ -48,20 +48,15 @@ int hda_frf_ws_new(const hda_model *m, hda_frf_ws **out)
      * constant (elastic layers, constant cores): summed once here, so a
      * frequency step re-weights only the frequency-dependent ones. */
     for (int t = 0; t < m->nterm; t++) {
-        double complex a, b, c;
-        const hda_term *tm = &m->term[t];
-        int rc = tm->modulus(tm->data, 1.0, m->temperature, &a);
-        if (!rc)
-            rc = tm->modulus(tm->data, 137.0, m->temperature, &b);
-        if (!rc)
-            rc = tm->modulus(tm->data, 1.0e4, m->temperature, &c);
-        if (rc || a != b || a != c) {
-            hda_error_clear(); /* evaluated per frequency, where a failure is reported */
+        int constant;
+        double complex a;
+        hda_term_constant(m, t, &constant, &a);
+        if (!constant) {
             ws->vary[ws->nvary++] = t;
             continue;
         }
         for (size_t k = 0; k < len; k++)
-            ws->K0[k] += a * tm->S.ab[k];
+            ws->K0[k] += a * m->term[t].S.ab[k];
     }
     *out = ws;
     return HDA_OK;

@@ -66,6 +66,10 @@ static const hda_host host = {
     .node_number_in = hda_node_number_in,
     .cfg_number_in = hda_cfg_number_in,
     .cfg_numbers_in = hda_cfg_numbers_in,
+    .peak_search = hda_peak_search,
+    .half_power_search = hda_half_power_search,
+    .maximize = hda_maximize,
+    .term_constant = hda_term_constant,
 };
 
 /* Returns the process-wide host table; owned by libhda, never freed. */

@@ -61,14 +61,10 @@ static int frequency_dependent(const hda_model *m, int *dep)
 {
     *dep = 0;
     for (int t = 0; t < m->nterm; t++) {
-        double complex a, b;
-        int rc = m->term[t].modulus(m->term[t].data, 10.0, m->temperature, &a);
-        if (!rc)
-            rc = m->term[t].modulus(m->term[t].data, 1000.0, m->temperature, &b);
-        if (rc)
-            return rc;
-        if (a != b)
-            *dep = 1;
+        int constant;
+        double complex a;
+        hda_term_constant(m, t, &constant, &a);
+        *dep |= !constant;
     }
     return HDA_OK;
 }
@@ -201,48 +197,26 @@ done:
 /* ---- Half-power bandwidth ------------------------------------------------ */
 
 typedef struct hp_ctx {
-    const hda_model *m;
     hda_frf_ws *ws;
-    int closed;
+    int n, closed;
     double *F, *r;
     double complex *u;
-    int evals;
 } hp_ctx;
 
-static int hp_mag(hp_ctx *c, double f, double *mag)
+/* |w(x_out)| for the unit force at x_in, one banded solve. */
+static int hp_mag(void *data, double f, double *mag)
 {
-    const int n = c->m->ndof;
-    for (int i = 0; i < n; i++)
+    hp_ctx *c = data;
+    for (int i = 0; i < c->n; i++)
         c->u[i] = c->F[i];
     int rc = hda_frf_solve(c->ws, f, c->closed, c->u, c->u);
     if (rc)
         return rc;
     double complex h = 0;
-    for (int i = 0; i < n; i++)
+    for (int i = 0; i < c->n; i++)
         h += c->r[i] * c->u[i];
-    c->evals++;
-    *mag = cabs(h);
-    return isfinite(*mag) ? HDA_OK : hda_error(HDA_ENUMERIC, "non-finite response at %g Hz", f);
-}
-
-/* Frequency in [a, b] where |H| crosses level, |H(a)| >= level > |H(b)| or
- * the reverse, by bisection in ln f. */
-static int hp_cross(hp_ctx *c, double a, double b, double level, double *out)
-{
-    double ma;
-    int rc = hp_mag(c, a, &ma);
-    const int above_a = ma >= level;
-    for (int it = 0; it < 60 && !rc && fabs(b - a) > 1e-12 * b; it++) {
-        double mid = sqrt(a * b), mm;
-        if ((rc = hp_mag(c, mid, &mm)))
-            break;
-        if ((mm >= level) == above_a)
-            a = mid;
-        else
-            b = mid;
-    }
-    *out = sqrt(a * b);
-    return rc;
+    *mag = sqrt(creal(h) * creal(h) + cimag(h) * cimag(h));
+    return HDA_OK;
 }
 
 int hda_loss_half_power(const hda_model *m, int closed_loop, double x_in, double x_out,
@@ -250,82 +224,17 @@ int hda_loss_half_power(const hda_model *m, int closed_loop, double x_in, double
 {
     if (!(f_lo > 0 && f_hi > f_lo))
         return hda_error(HDA_EINPUT, "half-power band [%g, %g] Hz is not increasing", f_lo, f_hi);
-    const int n = m->ndof, G = 48;
-    hp_ctx c = {m, NULL, closed_loop, malloc((size_t)n * sizeof(double)),
-                malloc((size_t)n * sizeof(double)), malloc((size_t)n * sizeof(double complex)), 0};
-    double f[48], mag[48];
+    const int n = m->ndof;
+    hp_ctx c = {NULL, n, closed_loop, malloc((size_t)n * sizeof(double)),
+                malloc((size_t)n * sizeof(double)), malloc((size_t)n * sizeof(double complex))};
     int rc = (!c.F || !c.r || !c.u) ? hda_error(HDA_ENOMEM, "out of memory for half-power") : 0;
     if (!rc)
         rc = hda_frf_ws_new(m, &c.ws);
-    if (rc)
-        goto done;
-    hda_model_point_force(m, x_in, c.F);
-    hda_model_point_output(m, x_out, c.r);
-    /* Bracket the peak on a coarse logarithmic grid. */
-    int k = 0;
-    for (int i = 0; i < G && !rc; i++) {
-        f[i] = f_lo * pow(f_hi / f_lo, (double)i / (G - 1));
-        rc = hp_mag(&c, f[i], &mag[i]);
-        if (!rc && mag[i] > mag[k])
-            k = i;
+    if (!rc) {
+        hda_model_point_force(m, x_in, c.F);
+        hda_model_point_output(m, x_out, c.r);
+        rc = hda_half_power_search(hp_mag, &c, f_lo, f_hi, 48, out);
     }
-    if (rc)
-        goto done;
-    if (k == 0 || k == G - 1) {
-        rc = hda_error(HDA_ENUMERIC, "no resonance peak inside %.4g-%.4g Hz (the response "
-                       "is largest at the band's edge)", f_lo, f_hi);
-        goto done;
-    }
-    /* Golden section on ln f inside the bracket. */
-    const double gr = 0.5 * (sqrt(5.0) - 1.0);
-    double a = log(f[k - 1]), b = log(f[k + 1]);
-    double x1 = b - gr * (b - a), x2 = a + gr * (b - a), m1, m2;
-    if ((rc = hp_mag(&c, exp(x1), &m1)) || (rc = hp_mag(&c, exp(x2), &m2)))
-        goto done;
-    while (b - a > 1e-10) {
-        if (m1 > m2) {
-            b = x2;
-            x2 = x1;
-            m2 = m1;
-            x1 = b - gr * (b - a);
-            if ((rc = hp_mag(&c, exp(x1), &m1)))
-                goto done;
-        } else {
-            a = x1;
-            x1 = x2;
-            m1 = m2;
-            x2 = a + gr * (b - a);
-            if ((rc = hp_mag(&c, exp(x2), &m2)))
-                goto done;
-        }
-    }
-    const double fp = exp(0.5 * (a + b));
-    double peak;
-    if ((rc = hp_mag(&c, fp, &peak)))
-        goto done;
-    const double level = peak / sqrt(2.0);
-    /* Walk outward on the grid to the first point below the level. */
-    int lo = k - 1, hi = k + 1;
-    while (lo >= 0 && mag[lo] >= level)
-        lo--;
-    while (hi < G && mag[hi] >= level)
-        hi++;
-    if (lo < 0 || hi >= G) {
-        rc = hda_error(HDA_ENUMERIC, "the half-power points of the peak at %.4g Hz lie outside "
-                       "%.4g-%.4g Hz (too much damping or overlapping modes)", fp, f_lo, f_hi);
-        goto done;
-    }
-    double f1, f2;
-    if ((rc = hp_cross(&c, f[lo], lo == k - 1 ? fp : f[lo + 1], level, &f1)) ||
-        (rc = hp_cross(&c, hi == k + 1 ? fp : f[hi - 1], f[hi], level, &f2)))
-        goto done;
-    out->f_peak = fp;
-    out->f1 = f1;
-    out->f2 = f2;
-    out->eta = (f2 - f1) / fp;
-    out->peak = peak;
-    out->evaluations = c.evals;
-done:
     hda_frf_ws_free(c.ws);
     free(c.F);
     free(c.r);

@@ -548,6 +548,21 @@ int hda_model_stiffness_complex(const hda_model *m, double f_hz, double complex 
     return HDA_OK;
 }
 
+void hda_term_constant(const hda_model *m, int t, int *constant, double complex *mod)
+{
+    const hda_term *tm = &m->term[t];
+    double complex a, b, c;
+    int rc = tm->modulus(tm->data, 1.0, m->temperature, &a);
+    if (!rc)
+        rc = tm->modulus(tm->data, 137.0, m->temperature, &b);
+    if (!rc)
+        rc = tm->modulus(tm->data, 1.0e4, m->temperature, &c);
+    if (rc)
+        hda_error_clear();
+    *constant = !rc && a == b && a == c;
+    *mod = rc ? 0 : a;
+}
+
 /* Hermite shape functions of w at xi on an element of length l. */
 static void hermite(double xi, double l, double N[4])
 {

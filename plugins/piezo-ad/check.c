@@ -327,8 +327,10 @@ static int gain_limit(pz_ctx *c, int i, double *g_static, double *g_max)
     } else {
         hi = g0;
     }
-    for (int it = 0; it < 60 && hi - lo > 1e-7 * hi; it++) {
-        ct->g = 0.5 * (lo + hi);
+    /* Bisection to 1e-6 of the limit, in ln g once the bracket is clear of
+     * zero: a bracket of four decades then takes about 24 steps, not 37. */
+    for (int it = 0; it < 80 && hi - lo > 1e-6 * hi; it++) {
+        ct->g = lo > 0 && hi > 2 * lo ? sqrt(lo * hi) : 0.5 * (lo + hi);
         if ((s = dyn_stable(c)) < 0)
             goto done;
         if (s)
@@ -397,7 +399,7 @@ static void loop_off_figures(pz_ctx *c, pz_patch *p, int i)
     const double g = ct->g;
     double lo, hi;
     neighbourhood(c, p->ctrl.mode, &lo, &hi);
-    pz_hp hp;
+    hda_half_power hp;
     ct->g = 0;
     p->res.has_eta_off = !pz_rom_half_power(c->rom, 1, lo, hi, &hp);
     ct->g = g;
@@ -430,12 +432,24 @@ static int keeps_margin(pz_ctx *c, int j)
  * place, and whether the controller is admissible: stable, every tuned loop
  * (this one and those tuned before it) keeping its gain margin, one peak at
  * the target, no new peak in the band, the shift within the bound, and more
- * damping than the open loop. */
-static int evaluate(pz_ctx *c, const pz_patch *p, int i, tune_eval *ev)
+ * damping than the open loop.  The loss factor comes first: below floor,
+ * the best admissible one so far, the setting cannot win, and the pole and
+ * peak checks (most of a trial's cost) are skipped; ev->eta still says how
+ * good it was, for the search. */
+static int evaluate(pz_ctx *c, const pz_patch *p, int i, double floor, tune_eval *ev)
 {
     memset(ev, 0, sizeof *ev);
     const int r = p->ctrl.mode;
     const double f0 = p->res.f_off;
+    double lo, hi;
+    neighbourhood(c, r, &lo, &hi);
+    hda_half_power hp;
+    if (pz_rom_half_power(c->rom, 1, lo, hi, &hp))
+        return HDA_OK; /* no clear peak: not a candidate */
+    ev->eta = hp.eta;
+    ev->f_peak = hp.f_peak;
+    if (hp.eta < floor)
+        return HDA_OK;
     int stable, npole;
     pz_pole pole[2];
     int rc = poles_near(c, f0, &stable, pole, &npole);
@@ -450,19 +464,12 @@ static int evaluate(pz_ctx *c, const pz_patch *p, int i, tune_eval *ev)
         if (s <= 0)
             return s < 0 ? -s : HDA_OK;
     }
-    double lo, hi;
-    neighbourhood(c, r, &lo, &hi);
-    pz_hp hp;
-    if (pz_rom_half_power(c->rom, 1, lo, hi, &hp))
-        return HDA_OK; /* no clear peak: not a candidate */
     int np = pz_rom_count_peaks(c->rom, lo, hi, 200);
     if (np < 0)
         return -np;
     int nb = pz_rom_count_peaks(c->rom, c->band[0], c->band[1], 240);
     if (nb < 0)
         return -nb;
-    ev->eta = hp.eta;
-    ev->f_peak = hp.f_peak;
     /* The shift of the response peak and of the coupled pole pair: once
      * the PPF filter pulls its pole and the mode's apart, the controller
      * dominates the local dynamics (App. L, Fig. 27). */
@@ -475,16 +482,19 @@ static int evaluate(pz_ctx *c, const pz_patch *p, int i, tune_eval *ev)
 }
 
 /* One trial of tune_one: sets *x = value, evaluates, keeps the best
- * admissible point in best / *bx; *f is the objective (-1 if inadmissible). */
+ * admissible point in best / *bx; *f is the objective: the loss factor of
+ * an admissible point, or of one that is worse than the best anyway, -1 for
+ * the rest. */
 static int trial(pz_ctx *c, pz_patch *p, int i, double *x, double value, double *f,
                  tune_eval *best, double *bx)
 {
     tune_eval ev;
     *x = value;
-    int rc = evaluate(c, p, i, &ev);
+    const double floor = best->ok ? best->eta : -INFINITY;
+    int rc = evaluate(c, p, i, floor, &ev);
     if (rc)
         return rc;
-    *f = ev.ok ? ev.eta : -1;
+    *f = ev.ok || (ev.eta > 0 && ev.eta < floor) ? ev.eta : -1;
     if (ev.ok && (!best->ok || ev.eta > best->eta)) {
         *best = ev;
         *bx = value;
@@ -492,48 +502,50 @@ static int trial(pz_ctx *c, pz_patch *p, int i, double *x, double value, double 
     return HDA_OK;
 }
 
+/* What one trial of tune_one needs: the setting it varies and the best
+ * admissible point so far. */
+typedef struct tune_run {
+    pz_ctx *c;
+    pz_patch *p;
+    int i;
+    double *x;
+    tune_eval *best;
+    double *bx;
+} tune_run;
+
+/* The objective in u = ln x, for the core's maximiser. */
+static int tune_objective(void *data, double u, double *f)
+{
+    tune_run *t = data;
+    return trial(t->c, t->p, t->i, t->x, exp(u), f, t->best, t->bx);
+}
+
 /* Maximises the loss factor over one setting *x in [lo, hi]: a log grid,
- * then golden section around the best admissible grid point.  *x keeps its
- * value when no admissible point exists. */
+ * then Brent's method (hda_maximize) on the grid cells beside the best
+ * admissible grid point, to 1e-4 in ln x.  *x keeps its value when no
+ * admissible point exists. */
 static int tune_one(pz_ctx *c, pz_patch *p, int i, double *x, double lo, double hi,
                     tune_eval *best)
 {
     enum { NG = 13 };
     const double x0 = *x;
-    double grid[NG], bx = x0, f;
+    double grid[NG], val[NG], bx = x0, f;
     memset(best, 0, sizeof *best);
     int rc = trial(c, p, i, x, x0, &f, best, &bx);
     int ib = -1;
     for (int k = 0; k < NG && !rc; k++) {
         grid[k] = lo * pow(hi / lo, (double)k / (NG - 1));
         const double before = best->ok ? best->eta : -2;
-        rc = trial(c, p, i, x, grid[k], &f, best, &bx);
+        rc = trial(c, p, i, x, grid[k], &val[k], best, &bx);
         if (!rc && best->ok && best->eta > before)
             ib = k;
     }
     if (!rc && ib >= 0) {
-        /* Golden section in log x on the grid cell pair around the best. */
-        const double gr = 0.5 * (sqrt(5.0) - 1);
-        double a = log(grid[ib > 0 ? ib - 1 : 0]), b = log(grid[ib < NG - 1 ? ib + 1 : NG - 1]);
-        double u = b - gr * (b - a), v = a + gr * (b - a), fu = -1, fv = -1;
-        rc = trial(c, p, i, x, exp(u), &fu, best, &bx);
-        if (!rc)
-            rc = trial(c, p, i, x, exp(v), &fv, best, &bx);
-        for (int it = 0; it < 14 && !rc; it++) {
-            if (fu > fv) {
-                b = v;
-                v = u;
-                fv = fu;
-                u = b - gr * (b - a);
-                rc = trial(c, p, i, x, exp(u), &fu, best, &bx);
-            } else {
-                a = u;
-                u = v;
-                fu = fv;
-                v = a + gr * (b - a);
-                rc = trial(c, p, i, x, exp(v), &fv, best, &bx);
-            }
-        }
+        tune_run t = {c, p, i, x, best, &bx};
+        double u, fu;
+        rc = pz_host->maximize(tune_objective, &t, log(grid[ib > 0 ? ib - 1 : 0]),
+                               log(grid[ib < NG - 1 ? ib + 1 : NG - 1]), log(grid[ib]), val[ib],
+                               1e-5, &u, &fu);
     }
     *x = best->ok ? bx : x0;
     return rc;
@@ -784,7 +796,7 @@ static void open_loop_figures(pz_ctx *c)
         pz_result *res = &c->p[k]->res;
         double lo, hi;
         neighbourhood(c, c->p[k]->ctrl.mode, &lo, &hi);
-        pz_hp ho;
+        hda_half_power ho;
         res->has_eta_open = !pz_rom_half_power(c->rom, 0, lo, hi, &ho);
         res->eta_open = res->has_eta_open ? ho.eta : 0;
     }

@@ -1,6 +1,6 @@
 /* The plugin's small linear algebra, through LAPACKE: eigenvalues of the
- * closed-loop state matrix, the m x m loop system, and the banded Cholesky of
- * the static correction. */
+ * closed-loop state matrix, the m x m loop system (inline when small), and
+ * the banded Cholesky of the static correction. */
 #include <lapacke.h>
 #include <math.h>
 #include <stdlib.h>
@@ -28,9 +28,59 @@ int pz_eig(int n, double *A, double complex *lambda)
                 : HDA_OK;
 }
 
+/* Up to this size the loop system is solved inline: the reduced model
+ * solves it at every frequency of every tuning trial (about half a million
+ * times a design), where LAPACK's call, workspace and blocking cost far more
+ * than the arithmetic. */
+enum { ZSOLVE_INLINE = 8 };
+
+static double abs2(double complex z) { return creal(z) * creal(z) + cimag(z) * cimag(z); }
+
+/* Gaussian elimination with partial pivoting, as zgesv does it unblocked. */
+static int zsolve_small(int n, double complex *A, double complex *b)
+{
+    for (int k = 0; k < n; k++) {
+        int p = k;
+        for (int i = k + 1; i < n; i++)
+            if (abs2(A[i + k * n]) > abs2(A[p + k * n]))
+                p = i;
+        if (!(abs2(A[p + k * n]) > 0))
+            return -1;
+        if (p != k) {
+            for (int j = k; j < n; j++) {
+                const double complex t = A[k + j * n];
+                A[k + j * n] = A[p + j * n];
+                A[p + j * n] = t;
+            }
+            const double complex t = b[k];
+            b[k] = b[p];
+            b[p] = t;
+        }
+        const double complex inv = 1.0 / A[k + k * n];
+        for (int i = k + 1; i < n; i++) {
+            const double complex l = A[i + k * n] * inv;
+            for (int j = k + 1; j < n; j++)
+                A[i + j * n] -= l * A[k + j * n];
+            b[i] -= l * b[k];
+        }
+    }
+    for (int k = n - 1; k >= 0; k--) {
+        double complex s = b[k];
+        for (int j = k + 1; j < n; j++)
+            s -= A[k + j * n] * b[j];
+        b[k] = s / A[k + k * n];
+    }
+    for (int k = 0; k < n; k++)
+        if (!isfinite(creal(b[k])) || !isfinite(cimag(b[k])))
+            return -1;
+    return 0;
+}
+
 int pz_zsolve(int n, double complex *A, double complex *b)
 {
-    int *piv = malloc((size_t)(n > 0 ? n : 1) * sizeof *piv);
+    if (n <= ZSOLVE_INLINE)
+        return n > 0 ? zsolve_small(n, A, b) : 0;
+    int *piv = malloc((size_t)n * sizeof *piv);
     if (!piv)
         return -1;
     int info = LAPACKE_zgesv_work(LAPACK_COL_MAJOR, n, 1, (lapack_complex_double *)A, n, piv,

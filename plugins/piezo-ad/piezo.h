@@ -191,7 +191,8 @@ PZ_API void pz_stretch_vector(const hda_model *m, int e0, int e1, double z, doub
  * dgeev.  Returns HDA_OK, or HDA_ENUMERIC when QR does not converge. */
 PZ_API int pz_eig(int n, double *A, double complex *lambda);
 /* Solves the complex n x n system A x = b in place (A column-major,
- * destroyed), LAPACK's zgesv; -1 if singular. */
+ * destroyed): inline elimination with partial pivoting up to 8 x 8,
+ * LAPACK's zgesv beyond; -1 if singular. */
 PZ_API int pz_zsolve(int n, double complex *A, double complex *b);
 /* Banded Cholesky (dpbtrf) in the core's 'U' layout, in place; returns 0,
  * or the 1-based index of the first pivot that is not positive.
@@ -243,6 +244,8 @@ typedef struct pz_rom {
     double *w2;             /* n: omega_k^2 at f_ref */
     double *kt;             /* n x nterm: phi_k^T S_t phi_k */
     double complex *lam;    /* n: modal stiffness at the frequency last set */
+    double complex *lam0;   /* n: the part of it from terms whose modulus is constant */
+    int *vary, nvary;       /* the terms whose modulus changes with frequency */
     double lam_f;           /* the frequency lam was last set at, Hz */
     double *pF, *pr;        /* n: phi^T F, r^T phi */
     double *pB, *pC;        /* n x nl: phi^T B_j, C_j phi (column j) */
@@ -261,17 +264,15 @@ PZ_API void pz_rom_free(pz_rom *rom);
 PZ_API int pz_rom_eval(pz_rom *rom, double f_hz, int closed, double complex *w,
                        double complex *y, double complex *v);
 
-/* Half-power loss factor of |w(f)| of the reduced model in [f_lo, f_hi]:
- * bracket on a grid, golden section for the peak, bisection for the points.
- * Returns HDA_OK, or HDA_ENUMERIC when the band holds no peak or a
- * half-power point lies outside it. */
-typedef struct pz_hp {
-    double f_peak, f1, f2, eta, peak;
-} pz_hp;
-PZ_API int pz_rom_half_power(pz_rom *rom, int closed, double f_lo, double f_hi, pz_hp *out);
-/* The frequency of the largest |w| in [f_lo, f_hi]: the half-power peak
- * where there is one, else the largest grid point, an end of the band when
- * the loop has flattened the resonance. */
+/* Half-power loss factor of |w(f)| of the reduced model in [f_lo, f_hi], by
+ * the core's search (hda_half_power_search) on a 64-point grid.  Returns
+ * HDA_OK, or HDA_ENUMERIC when the band holds no peak or a half-power point
+ * lies outside it. */
+PZ_API int pz_rom_half_power(pz_rom *rom, int closed, double f_lo, double f_hi,
+                             hda_half_power *out);
+/* The frequency of the largest |w| in [f_lo, f_hi]: the refined peak where
+ * there is one, an end of the band when the loop has flattened the
+ * resonance. */
 PZ_API int pz_rom_largest(pz_rom *rom, int closed, double f_lo, double f_hi, double *f_max);
 /* Number of peaks of the closed-loop |w| in [f_lo, f_hi] on an npts log grid
  * (a peak must rise 0.1 % above the valleys beside it), or -status. */

@@ -10,10 +10,10 @@ const hda_host *pz_host;
 
 static int pz_init(const hda_host *host, void **state)
 {
-    /* Every slot up to the range-checked getters is called; errmsg is read
-     * only after a size check. */
+    /* Every slot up to term_constant is called; errmsg is read only
+     * after a size check. */
     if (!host || host->abi != HDA_ABI_VERSION ||
-        host->size < offsetof(hda_host, cfg_numbers_in) + sizeof host->cfg_numbers_in)
+        host->size < offsetof(hda_host, term_constant) + sizeof host->term_constant)
         return HDA_EPLUGIN;
     pz_host = host;
     pz_state *s;

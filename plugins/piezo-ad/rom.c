@@ -43,6 +43,8 @@ void pz_rom_free(pz_rom *rom)
     free(rom->w2);
     free(rom->kt);
     free(rom->lam);
+    free(rom->lam0);
+    free(rom->vary);
     free(rom->pF);
     free(rom->pr);
     free(rom->pB);
@@ -214,6 +216,8 @@ int pz_rom_new(const hda_model *m, double f_ref, int nb, const double *F, const 
     rom->w2 = malloc((size_t)n * sizeof *rom->w2);
     rom->kt = malloc((size_t)n * nt * sizeof *rom->kt);
     rom->lam = malloc((size_t)n * sizeof *rom->lam);
+    rom->lam0 = calloc((size_t)n + 1, sizeof *rom->lam0);
+    rom->vary = malloc(((size_t)nt + 1) * sizeof *rom->vary);
     rom->pF = malloc((size_t)n * sizeof *rom->pF);
     rom->pr = malloc((size_t)n * sizeof *rom->pr);
     rom->pB = malloc((size_t)n * (nl + 1) * sizeof *rom->pB);
@@ -224,7 +228,8 @@ int pz_rom_new(const hda_model *m, double f_ref, int nb, const double *F, const 
     rom->work = malloc(((size_t)nl * nl + 3 * (size_t)nl + 1) * sizeof *rom->work);
     double *tmp = malloc((size_t)N * sizeof *tmp);
     if (!rom->bend || !rom->w2 || !rom->kt || !rom->lam || !rom->pF || !rom->pr || !rom->pB ||
-        !rom->pC || !rom->RrB || !rom->RCF || !rom->RCB || !rom->work || !tmp) {
+        !rom->pC || !rom->RrB || !rom->RCF || !rom->RCB || !rom->work || !rom->lam0 ||
+        !rom->vary || !tmp) {
         free(tmp);
         pz_rom_free(rom);
         return pz_host->error(HDA_ENOMEM, "out of memory for the reduced model");
@@ -249,6 +254,19 @@ int pz_rom_new(const hda_model *m, double f_ref, int nb, const double *F, const 
         }
     }
     free(tmp);
+    /* Constant terms are summed into lam0 once; a frequency step re-weights
+     * only the others (the reduced model runs at thousands of them). */
+    for (int t = 0; t < nt; t++) {
+        int constant;
+        double complex mod;
+        pz_host->term_constant(m, t, &constant, &mod);
+        if (!constant) {
+            rom->vary[rom->nvary++] = t;
+            continue;
+        }
+        for (int k = 0; k < n; k++)
+            rom->lam0[k] += mod * rom->kt[k + (size_t)t * n];
+    }
     if ((rc = static_residuals(rom, F, r))) {
         pz_rom_free(rom);
         return rc;
@@ -265,8 +283,9 @@ static int modal_stiffness(pz_rom *rom, double f_hz)
     const hda_model *m = rom->m;
     const int n = rom->n;
     for (int k = 0; k < n; k++)
-        rom->lam[k] = 0;
-    for (int t = 0; t < rom->nterm; t++) {
+        rom->lam[k] = rom->lam0[k];
+    for (int v = 0; v < rom->nvary; v++) {
+        const int t = rom->vary[v];
         double complex mod;
         int rc = m->term[t].modulus(m->term[t].data, f_hz, m->temperature, &mod);
         if (rc)
@@ -343,124 +362,38 @@ static int mag(pz_rom *rom, int closed, double f, double *out)
 {
     double complex w;
     int rc = pz_rom_eval(rom, f, closed, &w, NULL, NULL);
-    *out = rc ? 0 : cabs(w);
+    *out = rc ? 0 : sqrt(creal(w) * creal(w) + cimag(w) * cimag(w));
     return rc;
 }
 
-/* Bisection for |w(f)| = level between a (below level) and b (above). */
-static int crossing(pz_rom *rom, int closed, double a, double b, double level, double *f)
+typedef struct rom_response {
+    pz_rom *rom;
+    int closed;
+} rom_response;
+
+static int response_mag(void *data, double f, double *out)
 {
-    for (int it = 0; it < 60 && fabs(b - a) > 1e-12 * b; it++) {
-        double c = 0.5 * (a + b), h;
-        int rc = mag(rom, closed, c, &h);
-        if (rc)
-            return rc;
-        if (h < level)
-            a = c;
-        else
-            b = c;
-    }
-    *f = 0.5 * (a + b);
-    return HDA_OK;
+    const rom_response *r = data;
+    return mag(r->rom, r->closed, f, out);
 }
 
 enum { NGRID = 64 };
 
-/* |w| on an NGRID-point log grid over [f_lo, f_hi] into f, h; *imax
- * receives the index of the largest. */
-static int grid_max(pz_rom *rom, int closed, double f_lo, double f_hi, double *f, double *h,
-                    int *imax)
-{
-    *imax = 0;
-    for (int i = 0; i < NGRID; i++) {
-        f[i] = f_lo * pow(f_hi / f_lo, (double)i / (NGRID - 1));
-        int rc = mag(rom, closed, f[i], &h[i]);
-        if (rc)
-            return rc;
-        if (h[i] > h[*imax])
-            *imax = i;
-    }
-    return HDA_OK;
-}
-
 int pz_rom_largest(pz_rom *rom, int closed, double f_lo, double f_hi, double *f_max)
 {
-    double f[NGRID], h[NGRID];
-    int imax, rc = grid_max(rom, closed, f_lo, f_hi, f, h, &imax);
-    if (rc)
+    rom_response r = {rom, closed};
+    hda_half_power hp;
+    const int rc = pz_host->peak_search(response_mag, &r, f_lo, f_hi, NGRID, &hp);
+    if (rc && rc != HDA_ENUMERIC)
         return rc;
-    if (imax == 0 || imax == NGRID - 1) {
-        *f_max = f[imax];
-        return HDA_OK;
-    }
-    pz_hp hp;
-    if ((rc = pz_rom_half_power(rom, closed, f_lo, f_hi, &hp)) == HDA_OK)
-        *f_max = hp.f_peak;
-    else if (rc == HDA_ENUMERIC)
-        *f_max = f[imax]; /* a peak whose half-power points lie outside */
-    return rc == HDA_ENUMERIC ? HDA_OK : rc;
+    *f_max = hp.f_peak;
+    return HDA_OK;
 }
 
-int pz_rom_half_power(pz_rom *rom, int closed, double f_lo, double f_hi, pz_hp *out)
+int pz_rom_half_power(pz_rom *rom, int closed, double f_lo, double f_hi, hda_half_power *out)
 {
-    enum { NG = NGRID };
-    double f[NG], h[NG];
-    int imax, rc = grid_max(rom, closed, f_lo, f_hi, f, h, &imax);
-    if (rc)
-        return rc;
-    if (imax == 0 || imax == NG - 1)
-        return pz_host->error(HDA_ENUMERIC, "no resonance peak inside %.4g-%.4g Hz", f_lo, f_hi);
-    /* Golden section on the bracket around the largest grid value. */
-    const double gr = 0.5 * (sqrt(5.0) - 1);
-    double a = f[imax - 1], b = f[imax + 1];
-    double c = b - gr * (b - a), d = a + gr * (b - a), hc, hd;
-    if ((rc = mag(rom, closed, c, &hc)) || (rc = mag(rom, closed, d, &hd)))
-        return rc;
-    while (b - a > 1e-11 * b) {
-        if (hc > hd) {
-            b = d;
-            d = c;
-            hd = hc;
-            c = b - gr * (b - a);
-            if ((rc = mag(rom, closed, c, &hc)))
-                return rc;
-        } else {
-            a = c;
-            c = d;
-            hc = hd;
-            d = a + gr * (b - a);
-            if ((rc = mag(rom, closed, d, &hd)))
-                return rc;
-        }
-    }
-    out->f_peak = 0.5 * (a + b);
-    if ((rc = mag(rom, closed, out->f_peak, &out->peak)))
-        return rc;
-    const double level = out->peak / sqrt(2.0);
-    /* The grid points beside the peak, then outwards to the first one below
-     * the half-power level; a sharp peak may leave even the grid's largest
-     * value below it, so the inner end of each bracket is the peak itself
-     * unless a grid point between qualifies. */
-    int il = imax, ir = imax;
-    while (il >= 0 && f[il] >= out->f_peak)
-        il--;
-    while (ir < NG && f[ir] <= out->f_peak)
-        ir++;
-    int jl = il, jr = ir;
-    while (jl >= 0 && h[jl] >= level)
-        jl--;
-    while (jr < NG && h[jr] >= level)
-        jr++;
-    if (jl < 0 || jr >= NG)
-        return pz_host->error(HDA_ENUMERIC, "a half-power point of the %.4g Hz peak lies "
-                              "outside %.4g-%.4g Hz", out->f_peak, f_lo, f_hi);
-    const double fl = jl < il ? f[jl + 1] : out->f_peak;
-    const double fr = jr > ir ? f[jr - 1] : out->f_peak;
-    if ((rc = crossing(rom, closed, f[jl], fl, level, &out->f1)) ||
-        (rc = crossing(rom, closed, f[jr], fr, level, &out->f2)))
-        return rc;
-    out->eta = (out->f2 - out->f1) / out->f_peak;
-    return HDA_OK;
+    rom_response r = {rom, closed};
+    return pz_host->half_power_search(response_mag, &r, f_lo, f_hi, NGRID, out);
 }
 
 int pz_rom_count_peaks(pz_rom *rom, double f_lo, double f_hi, int npts)
@@ -468,8 +401,10 @@ int pz_rom_count_peaks(pz_rom *rom, double f_lo, double f_hi, int npts)
     double *h = malloc((size_t)npts * sizeof *h);
     if (!h)
         return -pz_host->error(HDA_ENOMEM, "out of memory counting peaks");
-    for (int i = 0; i < npts; i++) {
-        int rc = mag(rom, 1, f_lo * pow(f_hi / f_lo, (double)i / (npts - 1)), &h[i]);
+    const double ratio = pow(f_hi / f_lo, 1.0 / (npts - 1));
+    double f = f_lo;
+    for (int i = 0; i < npts; i++, f *= ratio) {
+        int rc = mag(rom, 1, i == npts - 1 ? f_hi : f, &h[i]);
         if (rc) {
             free(h);
             return -rc;

@@ -941,7 +941,7 @@ static void test_reduced_model(void)
         fprintf(stderr, "  reduced model against full: %.3g\n", worst);
     CU_ASSERT(worst < 1.5e-2);
     /* Its half-power loss factor is the full model's. */
-    pz_hp hp;
+    hda_half_power hp;
     double lo, hi;
     neighbourhood(c, 1, &lo, &hi);
     CU_ASSERT_EQUAL(pz_rom_half_power(c->rom, 1, lo, hi, &hp), HDA_OK);

@@ -35,15 +35,45 @@ int hda_mode_at_own_frequency(const hda_model *m, int r, double f_guess, double 
 int hda_loss_complex(const hda_model *m, double f0, const double *phi0, double *f_hz,
                      double *eta, double complex *phi_out);
 
-/* Half-power loss factor of the receptance w(x_out)/F(x_in) (x in m) around
- * the peak inside [f_lo, f_hi]: the peak is bracketed on a coarse grid and
- * refined by golden section, the two half-power points by bisection;
- * eta = (f2 - f1) / f_peak.  HDA_ENUMERIC when the band holds no clear peak
- * or a half-power point cannot be found in it. */
+/* Half-power figures of a resonance peak: eta = (f2 - f1) / f_peak, with
+ * |H(f1)| = |H(f2)| = peak / sqrt(2). */
 typedef struct hda_half_power {
-    double f_peak, f1, f2, eta, peak; /* peak = |H| at f_peak, m/N */
-    int evaluations;                  /* FRF solves used */
+    double f_peak, f1, f2, eta, peak; /* peak = |H| at f_peak, in the response's unit */
+    int evaluations;                  /* magnitude evaluations (FRF solves) used */
 } hda_half_power;
+
+/* A function of one variable to maximise, into *value; HDA_OK or a status. */
+typedef int (*hda_objective_fn)(void *data, double x, double *value);
+
+/* Brent's method: a local maximum of fn on [a, b], from x in [a, b] whose
+ * value fx is known, to about tol in x; *x_best and *f_best.  fn's failure
+ * status is returned as is.  Golden-section steps keep it safe on a value
+ * that jumps (an inadmissible setting scored low), parabolic ones make it
+ * fast where the curve is smooth: about 6 to 10 evaluations on a peak. */
+int hda_maximize(hda_objective_fn fn, void *data, double a, double b, double x, double fx,
+                 double tol, double *x_best, double *f_best);
+
+/* |H| of a response at f_hz into *mag; HDA_OK or a status (with hda_error). */
+typedef int (*hda_magnitude_fn)(void *data, double f_hz, double *mag);
+
+/* The largest |H| in [f_lo, f_hi]: bracketed on a grid of `grid` points
+ * (at least 8) even in ln f, refined by Brent's method to 1e-8 in ln f;
+ * out->f_peak and out->peak.  HDA_ENUMERIC when the largest grid value lies
+ * at an edge of the band ("no resonance peak"); out then holds that edge. */
+int hda_peak_search(hda_magnitude_fn mag, void *data, double f_lo, double f_hi, int grid,
+                    hda_half_power *out);
+
+/* hda_peak_search, then the two half-power points by the Illinois method in
+ * ln f, each to 1e-12 in ln|H|; every field of out.  HDA_ENUMERIC when the
+ * band holds no clear peak or a half-power point lies outside it (out then
+ * holds the peak).  A grid of 48 points and about 25 more evaluations is
+ * typical. */
+int hda_half_power_search(hda_magnitude_fn mag, void *data, double f_lo, double f_hi, int grid,
+                          hda_half_power *out);
+
+/* Half-power loss factor of the receptance w(x_out)/F(x_in) (x in m, |H| in
+ * m/N) around the peak inside [f_lo, f_hi], by hda_half_power_search on a
+ * 48-point grid of full-model solves. */
 int hda_loss_half_power(const hda_model *m, int closed_loop, double x_in, double x_out,
                         double f_lo, double f_hi, hda_half_power *out);
 

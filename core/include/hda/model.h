@@ -178,6 +178,13 @@ int hda_model_element_at(const hda_model *m, double x, double *xi);
 int hda_model_stiffness_real(const hda_model *m, double f_hz, hda_band *out);
 int hda_model_stiffness_complex(const hda_model *m, double f_hz, double complex *ab);
 
+/* Whether term t's modulus is the same at 1 Hz, 137 Hz and 10 kHz (an
+ * elastic layer, a constant core), into *constant: such a term can be
+ * summed once instead of at every frequency.  *mod receives its value at
+ * 1 Hz.  A modulus that fails counts as varying, with the error cleared:
+ * it is reported where it is evaluated per frequency. */
+void hda_term_constant(const hda_model *m, int t, int *constant, double complex *mod);
+
 /* Consistent load vector of a unit transverse force at x (m). */
 void hda_model_point_force(const hda_model *m, double x, double *F);
 /* Vector r with w(x) = r . u. */

@@ -119,6 +119,17 @@ typedef struct hda_host {
                          double *out);
     int (*cfg_numbers_in)(hda_node map, const char *key, hda_range r, unsigned flags,
                           double *out, int max, int *n);
+    /* Added for one search everywhere (ABI 1, appended): the core's peak and
+     * half-power search (analysis.h) over a plugin's own response, e.g. a
+     * reduced model's, its Brent maximiser, e.g. for tuning, and the test
+     * for a term whose modulus is constant (model.h). */
+    int (*peak_search)(hda_magnitude_fn mag, void *data, double f_lo, double f_hi, int grid,
+                       hda_half_power *out);
+    int (*half_power_search)(hda_magnitude_fn mag, void *data, double f_lo, double f_hi,
+                             int grid, hda_half_power *out);
+    int (*maximize)(hda_objective_fn fn, void *data, double a, double b, double x, double fx,
+                    double tol, double *x_best, double *f_best);
+    void (*term_constant)(const hda_model *m, int t, int *constant, double complex *mod);
 } hda_host;
 
 /* A damping method.  Every slot after `summary` may be NULL. */

@@ -1,0 +1,247 @@
+/* The one-dimensional searches of hda: Brent's maximisation, and on it the
+ * peak and half-power search of any response magnitude (a log grid brackets
+ * the peak, Brent refines it, the Illinois variant of regula falsi finds each
+ * half-power point, all in ln f). */
+#include <math.h>
+#include <stdlib.h>
+#include "internal.h"
+
+/* How far the peak is located in ln f.  Near a maximum |H| is flat to second
+ * order, so function values cannot place it much closer than the square
+ * root of the machine epsilon; 1e-8 is as close as is meaningful and far
+ * below what any loss factor prints. */
+#define PEAK_TOL 1e-8
+/* A half-power point is done when ln|H| is this close to the level, or when
+ * its bracket in ln f is this fraction of its distance from the peak: eta
+ * is then good to about that fraction, whatever its size, far below the
+ * digits printed.  (A relative bracket also stops the search where the
+ * response's round-off, near a lightly damped peak, makes ln|H| noisy.) */
+#define CROSS_TOL 1e-12
+#define CROSS_REL 1e-7
+
+typedef struct search {
+    hda_magnitude_fn mag;
+    void *data;
+    int n, evals;
+    double *u, *h; /* grid: ln f and |H| */
+} search;
+
+static int eval(search *s, double u, double *h)
+{
+    const double f = exp(u);
+    int rc = s->mag(s->data, f, h);
+    s->evals++;
+    if (!rc && !(isfinite(*h) && *h >= 0))
+        rc = hda_error(HDA_ENUMERIC, "non-finite response at %g Hz", f);
+    return rc;
+}
+
+int hda_maximize(hda_objective_fn fn, void *data, double a, double b, double x, double fx,
+                 double tol, double *x_best, double *f_best)
+{
+    /* Brent's method, written for a maximum: parabolic steps through the
+     * three best points where they fall well inside the bracket and shrink
+     * fast enough, golden-section steps where they would not. */
+    const double cg = 0.5 * (3.0 - sqrt(5.0));
+    double w = x, v = x, fw = fx, fv = fx, d = 0, e = 0;
+    for (int it = 0; it < 200; it++) {
+        const double mid = 0.5 * (a + b), tol2 = 2 * tol;
+        if (fabs(x - mid) <= tol2 - 0.5 * (b - a))
+            break;
+        int golden = 1;
+        if (fabs(e) > tol) {
+            /* Minimising -f: the parabola through (x, -fx), (w, -fw), (v, -fv). */
+            double r = (x - w) * (fv - fx), q = (x - v) * (fw - fx), p = (x - v) * q - (x - w) * r;
+            q = 2 * (q - r);
+            if (q > 0)
+                p = -p;
+            else
+                q = -q;
+            const double e_old = e;
+            e = d;
+            if (fabs(p) < fabs(0.5 * q * e_old) && p > q * (a - x) && p < q * (b - x)) {
+                d = p / q;
+                const double u = x + d;
+                if (u - a < tol2 || b - u < tol2)
+                    d = mid > x ? tol : -tol;
+                golden = 0;
+            }
+        }
+        if (golden) {
+            e = (x >= mid ? a : b) - x;
+            d = cg * e;
+        }
+        const double u = x + (fabs(d) >= tol ? d : (d > 0 ? tol : -tol));
+        double fu;
+        int rc = fn(data, u, &fu);
+        if (rc)
+            return rc;
+        if (fu >= fx) {
+            if (u < x)
+                b = x;
+            else
+                a = x;
+            v = w, fv = fw, w = x, fw = fx, x = u, fx = fu;
+        } else {
+            if (u < x)
+                a = u;
+            else
+                b = u;
+            if (fu >= fw || w == x) {
+                v = w, fv = fw, w = u, fw = fu;
+            } else if (fu >= fv || v == x || v == w) {
+                v = u, fv = fu;
+            }
+        }
+    }
+    *x_best = x;
+    *f_best = fx;
+    return HDA_OK;
+}
+
+/* ln|H(e^u)|, the objective the peak search maximises. */
+static int log_mag(void *data, double u, double *value)
+{
+    search *s = data;
+    double h;
+    int rc = eval(s, u, &h);
+    *value = h > 0 ? log(h) : -INFINITY;
+    return rc;
+}
+
+/* The ln f in [ua, ub] where ln|H| crosses ln level, given ga and gb, the
+ * signed distances ln|H| - ln level at the ends, of opposite signs.  The
+ * Illinois step halves the stale end's value whenever the same end moves
+ * twice, which keeps regula falsi superlinear on a convex flank. */
+static int cross(search *s, double ua, double ga, double ub, double gb, double level,
+                 double u_peak, double *out)
+{
+    const double ll = log(level);
+    int side = 0;
+    double c = 0.5 * (ua + ub);
+    for (int it = 0; it < 200; it++) {
+        c = isfinite(ga) && isfinite(gb) && gb != ga ? (ua * gb - ub * ga) / (gb - ga)
+                                                     : 0.5 * (ua + ub);
+        if (!(c > fmin(ua, ub) && c < fmax(ua, ub)))
+            c = 0.5 * (ua + ub);
+        double h;
+        int rc = eval(s, c, &h);
+        if (rc)
+            return rc;
+        const double gc = h > 0 ? log(h) - ll : -INFINITY;
+        if (fabs(gc) <= CROSS_TOL || fabs(ub - ua) <= CROSS_REL * fabs(c - u_peak))
+            break;
+        if ((gc > 0) == (gb > 0)) {
+            ub = c, gb = gc;
+            if (side == -1)
+                ga *= 0.5;
+            side = -1;
+        } else {
+            ua = c, ga = gc;
+            if (side == 1)
+                gb *= 0.5;
+            side = 1;
+        }
+    }
+    *out = exp(c);
+    return HDA_OK;
+}
+
+/* The grid and the refined peak; *k the grid's largest point.  On
+ * HDA_ENUMERIC (largest at an edge) out holds that edge point. */
+static int find_peak(search *s, double f_lo, double f_hi, hda_half_power *out, int *k)
+{
+    if (!(f_lo > 0 && f_hi > f_lo))
+        return hda_error(HDA_EINPUT, "half-power band [%g, %g] Hz is not increasing", f_lo, f_hi);
+    const double a = log(f_lo), b = log(f_hi);
+    *k = 0;
+    for (int i = 0; i < s->n; i++) {
+        s->u[i] = i == s->n - 1 ? b : a + (b - a) * i / (s->n - 1);
+        int rc = eval(s, s->u[i], &s->h[i]);
+        if (rc)
+            return rc;
+        if (s->h[i] > s->h[*k])
+            *k = i;
+    }
+    out->f_peak = exp(s->u[*k]);
+    out->peak = s->h[*k];
+    if (*k == 0 || *k == s->n - 1)
+        return hda_error(HDA_ENUMERIC, "no resonance peak inside %.4g-%.4g Hz (the response "
+                         "is largest at the band's edge)", f_lo, f_hi);
+    double u, lh;
+    int rc = hda_maximize(log_mag, s, s->u[*k - 1], s->u[*k + 1], s->u[*k], log(s->h[*k]),
+                          PEAK_TOL, &u, &lh);
+    if (!rc) {
+        out->f_peak = exp(u);
+        out->peak = exp(lh);
+    }
+    return rc;
+}
+
+static int search_new(hda_magnitude_fn mag, void *data, int grid, search *s)
+{
+    *s = (search){mag, data, grid < 8 ? 8 : grid, 0, NULL, NULL};
+    s->u = malloc(2 * (size_t)s->n * sizeof *s->u);
+    if (!s->u)
+        return hda_error(HDA_ENOMEM, "out of memory for the half-power search");
+    s->h = s->u + s->n;
+    return HDA_OK;
+}
+
+int hda_peak_search(hda_magnitude_fn mag, void *data, double f_lo, double f_hi, int grid,
+                    hda_half_power *out)
+{
+    search s;
+    int k, rc = search_new(mag, data, grid, &s);
+    *out = (hda_half_power){0};
+    if (!rc)
+        rc = find_peak(&s, f_lo, f_hi, out, &k);
+    out->evaluations = s.evals;
+    free(s.u);
+    return rc;
+}
+
+int hda_half_power_search(hda_magnitude_fn mag, void *data, double f_lo, double f_hi, int grid,
+                          hda_half_power *out)
+{
+    search s;
+    int k, rc = search_new(mag, data, grid, &s);
+    *out = (hda_half_power){0};
+    if (!rc)
+        rc = find_peak(&s, f_lo, f_hi, out, &k);
+    if (rc)
+        goto done;
+    const double up = log(out->f_peak), level = out->peak / sqrt(2.0);
+    /* Outward from the peak to the first grid point below the level on each
+     * side; the inner end of each bracket is the last grid point above it,
+     * or the peak itself when a sharp peak leaves every grid point below. */
+    int il = k, ir = k;
+    while (il >= 0 && s.u[il] >= up)
+        il--;
+    while (ir < s.n && s.u[ir] <= up)
+        ir++;
+    int jl = il, jr = ir;
+    while (jl >= 0 && s.h[jl] >= level)
+        jl--;
+    while (jr < s.n && s.h[jr] >= level)
+        jr++;
+    if (jl < 0 || jr >= s.n) {
+        rc = hda_error(HDA_ENUMERIC, "the half-power points of the peak at %.4g Hz lie outside "
+                       "%.4g-%.4g Hz (too much damping or overlapping modes)", out->f_peak,
+                       f_lo, f_hi);
+        goto done;
+    }
+    const double ll = log(level), gp = log(out->peak) - ll;
+    const double ul = jl < il ? s.u[jl + 1] : up, ur = jr > ir ? s.u[jr - 1] : up;
+    const double gl = jl < il ? log(s.h[jl + 1]) - ll : gp, gr = jr > ir ? log(s.h[jr - 1]) - ll : gp;
+    if ((rc = cross(&s, s.u[jl], s.h[jl] > 0 ? log(s.h[jl]) - ll : -INFINITY, ul, gl, level, up,
+                    &out->f1)) ||
+        (rc = cross(&s, ur, gr, s.u[jr], s.h[jr] > 0 ? log(s.h[jr]) - ll : -INFINITY, level,
+                    up, &out->f2)))
+        goto done;
+    out->eta = (out->f2 - out->f1) / out->f_peak;
+done:
+    out->evaluations = s.evals;
+    free(s.u);
+    return rc;
+}
