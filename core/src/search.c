@@ -11,7 +11,7 @@
  * root of the machine epsilon; 1e-8 is as close as is meaningful and far
  * below what any loss factor prints. */
 #define PEAK_TOL 1e-8
-/* A half-power point is done when ln|H| is this close to the level, or when
+/* A half-power point is done when |H|^2 is this close to the level's, or when
  * its bracket in ln f is this fraction of its distance from the peak: eta
  * is then good to about that fraction, whatever its size, far below the
  * digits printed.  (A relative bracket also stops the search where the
@@ -99,51 +99,79 @@ int hda_maximize(hda_objective_fn fn, void *data, double a, double b, double x, 
     return HDA_OK;
 }
 
-/* ln|H(e^u)|, the objective the peak search maximises. */
-static int log_mag(void *data, double u, double *value)
+/* The search works on psi = 1 / |H|^2: near a resonance it is close to a
+ * parabola in ln f far beyond the half-power band (for one mode with loss
+ * factor eta, psi ~ k^2 ((1 - f^2/f0^2)^2 + eta^2)), so parabolic steps and
+ * secants converge from brackets of the grid's coarse spacing, where ln|H|
+ * would be a narrow spike. */
+static double psi_of(double h) { return h > 0 ? 1 / (h * h) : INFINITY; }
+
+/* -psi(e^u), the objective the peak search maximises. */
+static int neg_psi(void *data, double u, double *value)
 {
     search *s = data;
     double h;
     int rc = eval(s, u, &h);
-    *value = h > 0 ? log(h) : -INFINITY;
+    *value = -psi_of(h);
     return rc;
 }
 
-/* The ln f in [ua, ub] where ln|H| crosses ln level, given ga and gb, the
- * signed distances ln|H| - ln level at the ends, of opposite signs.  The
- * Illinois step halves the stale end's value whenever the same end moves
- * twice, which keeps regula falsi superlinear on a convex flank. */
-static int cross(search *s, double ua, double ga, double ub, double gb, double level,
+/* Distance from the half-power level of a magnitude h: (level / h)^2 - 1,
+ * negative above the level, positive below. */
+static double below(double h, double level)
+{
+    return h > 0 ? (level / h) * (level / h) - 1 : INFINITY;
+}
+
+/* Where g, a parabola with its vertex (v, gv <= 0) through (x, gx), is 0. */
+static double vertex_root(double v, double gv, double x, double gx)
+{
+    return gx > gv ? v + (x - v) * sqrt(-gv / (gx - gv)) : NAN;
+}
+
+/* The ln f between u_in (at or above the level: g_in <= 0) and u_out (below
+ * it: g_out > 0) where |H| crosses level.  The first steps take g as a
+ * parabola with its vertex at u_in, right when u_in is the peak; then
+ * secants through the last two points.  A step that would leave the bracket
+ * is replaced by regula falsi on it, Illinois-style (the stale end's value
+ * halved when the same end moves twice), so that it always closes in. */
+static int cross(search *s, double u_in, double g_in, double u_out, double g_out, double level,
                  double u_peak, double *out)
 {
-    const double ll = log(level);
+    const double v = u_in, gv = g_in;
     int side = 0;
-    double c = 0.5 * (ua + ub);
+    double c = vertex_root(v, gv, u_out, g_out), p = NAN, gp = NAN, last = u_in;
     for (int it = 0; it < 200; it++) {
-        c = isfinite(ga) && isfinite(gb) && gb != ga ? (ua * gb - ub * ga) / (gb - ga)
-                                                     : 0.5 * (ua + ub);
-        if (!(c > fmin(ua, ub) && c < fmax(ua, ub)))
-            c = 0.5 * (ua + ub);
+        if (!(c > fmin(u_in, u_out) && c < fmax(u_in, u_out)))
+            c = isfinite(g_out) && g_out != g_in
+                    ? (u_in * g_out - u_out * g_in) / (g_out - g_in)
+                    : 0.5 * (u_in + u_out);
+        if (!(c > fmin(u_in, u_out) && c < fmax(u_in, u_out)))
+            c = 0.5 * (u_in + u_out);
         double h;
         int rc = eval(s, c, &h);
         if (rc)
             return rc;
-        const double gc = h > 0 ? log(h) - ll : -INFINITY;
-        if (fabs(gc) <= CROSS_TOL || fabs(ub - ua) <= CROSS_REL * fabs(c - u_peak))
+        const double gc = below(h, level);
+        last = c;
+        if (fabs(gc) <= CROSS_TOL || fabs(u_out - u_in) <= CROSS_REL * fabs(c - u_peak))
             break;
-        if ((gc > 0) == (gb > 0)) {
-            ub = c, gb = gc;
+        if (gc > 0) {
+            u_out = c, g_out = gc;
             if (side == -1)
-                ga *= 0.5;
+                g_in *= 0.5;
             side = -1;
         } else {
-            ua = c, ga = gc;
+            u_in = c, g_in = gc;
             if (side == 1)
-                gb *= 0.5;
+                g_out *= 0.5;
             side = 1;
         }
+        const double next = isnan(p) ? vertex_root(v, gv, c, gc)
+                            : gc != gp ? c - gc * (c - p) / (gc - gp) : NAN;
+        p = c, gp = gc, c = next;
     }
-    *out = exp(c);
+    *out = exp(last);
     return HDA_OK;
 }
 
@@ -168,12 +196,12 @@ static int find_peak(search *s, double f_lo, double f_hi, hda_half_power *out, i
     if (*k == 0 || *k == s->n - 1)
         return hda_error(HDA_ENUMERIC, "no resonance peak inside %.4g-%.4g Hz (the response "
                          "is largest at the band's edge)", f_lo, f_hi);
-    double u, lh;
-    int rc = hda_maximize(log_mag, s, s->u[*k - 1], s->u[*k + 1], s->u[*k], log(s->h[*k]),
-                          PEAK_TOL, &u, &lh);
+    double u, p;
+    int rc = hda_maximize(neg_psi, s, s->u[*k - 1], s->u[*k + 1], s->u[*k], -psi_of(s->h[*k]),
+                          PEAK_TOL, &u, &p);
     if (!rc) {
         out->f_peak = exp(u);
-        out->peak = exp(lh);
+        out->peak = 1 / sqrt(-p);
     }
     return rc;
 }
@@ -231,13 +259,12 @@ int hda_half_power_search(hda_magnitude_fn mag, void *data, double f_lo, double 
                        f_lo, f_hi);
         goto done;
     }
-    const double ll = log(level), gp = log(out->peak) - ll;
+    const double gp = below(out->peak, level);
     const double ul = jl < il ? s.u[jl + 1] : up, ur = jr > ir ? s.u[jr - 1] : up;
-    const double gl = jl < il ? log(s.h[jl + 1]) - ll : gp, gr = jr > ir ? log(s.h[jr - 1]) - ll : gp;
-    if ((rc = cross(&s, s.u[jl], s.h[jl] > 0 ? log(s.h[jl]) - ll : -INFINITY, ul, gl, level, up,
-                    &out->f1)) ||
-        (rc = cross(&s, ur, gr, s.u[jr], s.h[jr] > 0 ? log(s.h[jr]) - ll : -INFINITY, level,
-                    up, &out->f2)))
+    const double gl = jl < il ? below(s.h[jl + 1], level) : gp;
+    const double gr = jr > ir ? below(s.h[jr - 1], level) : gp;
+    if ((rc = cross(&s, ul, gl, s.u[jl], below(s.h[jl], level), level, up, &out->f1)) ||
+        (rc = cross(&s, ur, gr, s.u[jr], below(s.h[jr], level), level, up, &out->f2)))
         goto done;
     out->eta = (out->f2 - out->f1) / out->f_peak;
 done:
