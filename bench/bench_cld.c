@@ -115,18 +115,19 @@ void bench_cld(void)
     snprintf(datadir, sizeof datadir, "%s", env_data ? env_data : "");
     if (!env_data)
         snprintf(datadir, sizeof datadir, "%s/share/hda", build);
-    hda_plugins set = {0, NULL};
+    hda_plugins set = {0};
     if (hda_plugins_load_file(&set, file))
         bench_cld_fail("plugin");
 
-    const int sizes[] = {100, 200, 400, 800, 1600};
+    /* Doublings up to the 1000 elements a config may have. */
+    const int sizes[] = {62, 125, 250, 500, 1000};
     const int ns = sizeof sizes / sizeof *sizes;
     cld_times t[5];
     printf("\nCLD: cantilever with one patch (ISD112 0.254 mm / Al 0.5 mm at x/L 0.38-0.64)\n");
     printf("%8s %6s %4s %22s %8s %20s %8s\n", "elements", "DOFs", "kd", "model+4 modes+MSE [ms]",
            "ratio", "complex eta x4 [ms]", "ratio");
     for (int k = 0; k < ns; k++) {
-        t[k] = bench_cld_case(&set, datadir, sizes[k], "ISD112", 0, sizes[k] <= 400 ? 31 : 9);
+        t[k] = bench_cld_case(&set, datadir, sizes[k], "ISD112", 0, sizes[k] <= 250 ? 31 : 9);
         char r1[16] = "", r2[16] = "";
         if (k) {
             snprintf(r1, sizeof r1, "%.2f", t[k].modes_mse / t[k - 1].modes_mse);
@@ -135,12 +136,13 @@ void bench_cld(void)
         printf("%8d %6d %4d %22.3f %8s %20.3f %8s\n", sizes[k], t[k].ndof, t[k].kd,
                1e3 * t[k].modes_mse, r1, 1e3 * t[k].cplx, r2);
     }
+    cld_times t100 = bench_cld_case(&set, datadir, 100, "ISD112", 0, 31);
     printf("N = 100: %.3f ms (target <= 0.7 ms), complex eta of 4 modes %.3f ms (target <= "
-           "5 ms); growth per doubling 100 -> 1600: %.2fx and %.2fx\n", 1e3 * t[0].modes_mse,
-           1e3 * t[0].cplx, pow(t[ns - 1].modes_mse / t[0].modes_mse, 1.0 / (ns - 1)),
+           "5 ms); growth per doubling %d -> %d: %.2fx and %.2fx\n", 1e3 * t100.modes_mse,
+           1e3 * t100.cplx, sizes[0], sizes[ns - 1], pow(t[ns - 1].modes_mse / t[0].modes_mse, 1.0 / (ns - 1)),
            pow(t[ns - 1].cplx / t[0].cplx, 1.0 / (ns - 1)));
-    printf("  complex eta, modes 1-4: %.4f %.4f %.4f %.4f\n", t[0].eta[0], t[0].eta[1],
-           t[0].eta[2], t[0].eta[3]);
+    printf("  complex eta, modes 1-4: %.4f %.4f %.4f %.4f\n", t100.eta[0], t100.eta[1],
+           t100.eta[2], t100.eta[3]);
     /* A frequency-dependent core: every mode iterates to its own frequency. */
     cld_times mc = bench_cld_case(&set, datadir, 100, "ISD112-master", 1, 31);
     printf("N = 100, ISD112 master curve (modes at their own frequencies): %.3f ms, complex "

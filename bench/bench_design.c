@@ -12,7 +12,7 @@ void bench_design(void)
     char dir[1024], data[1024];
     snprintf(dir, sizeof dir, "%s/lib/hda/plugins", build);
     snprintf(data, sizeof data, "%s/share/hda", build);
-    hda_plugins plugins = {0, NULL};
+    hda_plugins plugins = {0};
     hda_config *cfg;
     if (hda_plugins_load_dirs(&plugins, dir) || hda_config_load(file, data, &cfg)) {
         fprintf(stderr, "bench: %s\n", hda_errmsg());
