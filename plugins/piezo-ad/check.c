@@ -464,10 +464,10 @@ static int evaluate(pz_ctx *c, const pz_patch *p, int i, double floor, tune_eval
         if (s <= 0)
             return s < 0 ? -s : HDA_OK;
     }
-    int np = pz_rom_count_peaks(c->rom, lo, hi, 200);
+    int np = pz_rom_count_peaks(c->rom, lo, hi, 100);
     if (np < 0)
         return -np;
-    int nb = pz_rom_count_peaks(c->rom, c->band[0], c->band[1], 240);
+    int nb = pz_rom_count_peaks(c->rom, c->band[0], c->band[1], 160);
     if (nb < 0)
         return -nb;
     /* The shift of the response peak and of the coupled pole pair: once

@@ -377,7 +377,7 @@ static int response_mag(void *data, double f, double *out)
     return mag(r->rom, r->closed, f, out);
 }
 
-enum { NGRID = 64 };
+enum { NGRID = 40 };
 
 int pz_rom_largest(pz_rom *rom, int closed, double f_lo, double f_hi, double *f_max)
 {
