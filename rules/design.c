@@ -529,6 +529,42 @@ static int verify_targets(hda_design *d)
     return rc;
 }
 
+/* Each served target's loss factor with its patch alone on the bare beam, as
+ * the layout gives it (controller settings included): what VERIFY-COMBINED
+ * measures the combination against, the same in design (which reports this
+ * verification) and in verify.  A patch that cannot be evaluated alone (no
+ * peak, unstable) leaves eta_alone at 0, and the rule does without it. */
+static int alone_targets(hda_design *d, const hda_plugins *plugins)
+{
+    if (d->layout->npatch < 2)
+        return HDA_OK; /* alone is the layout itself: set in design_finish */
+    for (int t = 0; t < d->ntarget; t++) {
+        hda_target_result *tr = &d->result[t];
+        tr->eta_alone = 0;
+        if (tr->patch < 0)
+            continue;
+        hda_model *m;
+        int rc = hda_model_from_config_subset(d->cfg, plugins, 1ull << tr->patch, 1, &m);
+        hda_modes *md = NULL;
+        if (!rc)
+            rc = hda_modes_solve(m, 100.0, tr->mode + 1, &md);
+        if (!rc) {
+            hda_design_target probe = d->target[t];
+            hda_target_band(md, tr->mode, probe.band);
+            hda_half_power hp;
+            if (!(rc = target_eta(d->cfg, m, &probe, &hp)))
+                tr->eta_alone = hp.eta;
+        }
+        hda_modes_free(md);
+        hda_model_free(m);
+        if (rc == HDA_ENUMERIC)
+            hda_error_clear();
+        else if (rc)
+            return rc;
+    }
+    return HDA_OK;
+}
+
 /* Common end of design and verify: each target's damping on the layout, then
  * every rule; hands d to *out, or frees it when anything failed (rc).  A
  * design's numbers already come from the verification of its written layout. */
@@ -536,6 +572,10 @@ static int design_finish(hda_design *d, const hda_plugins *plugins, int rc, hda_
 {
     if (!rc && !d->verified)
         rc = verify_targets(d);
+    if (!rc && d->kind == 1 && d->layout->npatch == 1)
+        for (int t = 0; t < d->ntarget; t++)
+            if (d->result[t].patch >= 0 && d->result[t].has_hybrid)
+                d->result[t].eta_alone = d->result[t].eta_hybrid;
     if (!rc) {
         hda_rule_ctx ctx = ctx_of(d);
         rc = hda_rules_apply(d, plugins, &ctx);
@@ -674,6 +714,7 @@ static int verify_written(hda_design *d, const hda_plugins *plugins, const char 
             tr->has_hybrid = vr->has_hybrid;
             tr->a_max = vr->a_max;
             tr->gain_margin = vr->gain_margin;
+            tr->eta_alone = vr->eta_alone;
         }
     }
     memcpy(d->patch_target, v->patch_target, sizeof d->patch_target);
@@ -807,6 +848,8 @@ int hda_verify_run(const hda_config *cfg, const hda_plugins *plugins, const char
             d->result[best].chosen = -1;
         }
     }
+    if (!rc)
+        rc = alone_targets(d, plugins);
     return design_finish(d, plugins, rc, out);
 }
 

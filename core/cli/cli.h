@@ -42,13 +42,6 @@ int cli_fail(int status);
  * *cfg and *model (hda_model_free, hda_config_free). */
 int cli_load_model(hda_cli *cli, const char *file, hda_config **cfg, hda_model **model);
 
-/* The config's beam with only the patches whose bit is set in keep_mask
- * (bit p for cfg->patch[p]; patches from the 65th on are kept only when
- * every bit is set), each parsed afresh by its plugin, then meshed,
- * assembled and checked (patch_check) as cli_load_model() does.  Returns an
- * hda status, not an exit status; on success the caller frees *model. */
-int cli_model_subset(const hda_config *cfg, const hda_plugins *plugins,
-                     unsigned long long keep_mask, hda_model **model);
 
 /* The files a command reading config (may be NULL) must not write over:
  * config, every file of the data directory and the loaded plugins. */

@@ -137,11 +137,11 @@ static void print_design_text(FILE *out, const hda_design *d, double seconds)
                       p->span[0], p->span[1], 1e3 * L * p->span[0], 1e3 * L * p->span[1],
                       1e3 * p->mass, *desc ? ": " : "", desc);
             fputs("  eta", out);
-            if (d->kind == 0)
+            if (tr->eta_alone > 0)
                 hda_print(out, " alone %.4f,", tr->eta_alone);
             if (tr->has_hybrid)
                 hda_print(out, " %s%.4f (bare beam %.4g); f %.2f Hz (%+.2f Hz), peak %.2f Hz",
-                          d->kind == 0 ? "in the layout " : "", tr->eta_hybrid, tr->eta_bare,
+                          tr->eta_alone > 0 ? "in the layout " : "", tr->eta_hybrid, tr->eta_bare,
                           tr->f_layout, tr->f_layout - tr->f_bare, tr->f_hybrid);
             else
                 hda_print(out, " (no half-power peak found); f %.2f Hz (%+.2f Hz)", tr->f_layout,
@@ -210,7 +210,7 @@ static void print_design_json(FILE *out, const hda_design *d, double seconds)
         cli_json_string(out, p->method->name);
         hda_print(out, ", \"span\": [%.6g, %.6g], \"span_mm\": [%.6g, %.6g], \"mass_kg\": %.6g",
                   p->span[0], p->span[1], 1e3 * L * p->span[0], 1e3 * L * p->span[1], p->mass);
-        if (d->kind == 0)
+        if (tr->eta_alone > 0)
             hda_print(out, ", \"eta_alone\": %.6g", tr->eta_alone);
         hda_print(out, ", \"frequency_hz\": %.9g, \"delta_f_hz\": %.6g", tr->f_layout,
                   tr->f_layout - tr->f_bare);
@@ -292,7 +292,7 @@ static int run_design(hda_cli *cli, int argc, char **argv, int kind)
          * validated exactly as analyze does, so a config design accepts is
          * one every command accepts. */
         hda_model *given = NULL;
-        if ((rc = cli_model_subset(cfg, &cli->plugins, ~0ull, &given))) {
+        if ((rc = hda_model_from_config_subset(cfg, &cli->plugins, ~0ull, 1, &given))) {
             hda_config_free(cfg);
             return cli_fail(rc);
         }

@@ -320,7 +320,7 @@ static int plot_frf(hda_cli *cli, const hda_config *cfg, plot_job *j)
         hda_model *m = NULL;
         int n = 0;
         plot_curve *c = &p->curve[v];
-        rc = cli_model_subset(cfg, &cli->plugins, keep, &m);
+        rc = hda_model_from_config_subset(cfg, &cli->plugins, keep, 1, &m);
         if (rc == HDA_ENUMERIC && v > 0 && v < nvar - 1) {
             /* A patch whose loop is unstable without the others has no
              * curve of its own; the legend says why and the rest is drawn. */
@@ -467,8 +467,8 @@ static int plot_energy(hda_cli *cli, const hda_config *cfg, plot_job *j)
     hda_model *m = NULL, *bare = NULL;
     hda_modes *bm = NULL;
     int rc;
-    if ((rc = cli_model_subset(cfg, &cli->plugins, ~0ull, &m)) ||
-        (rc = cli_model_subset(cfg, &cli->plugins, 0, &bare)) ||
+    if ((rc = hda_model_from_config_subset(cfg, &cli->plugins, ~0ull, 1, &m)) ||
+        (rc = hda_model_from_config_subset(cfg, &cli->plugins, 0, 1, &bare)) ||
         (rc = hda_modes_solve(bare, 100.0, nmodes, &bm))) {
         hda_model_free(m);
         hda_model_free(bare);

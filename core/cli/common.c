@@ -139,63 +139,6 @@ int cli_load_model(hda_cli *cli, const char *file, hda_config **cfg, hda_model *
     return HDA_OK;
 }
 
-/* Whether patch p is kept by keep_mask (see cli_model_subset()). */
-static int subset_keeps(unsigned long long keep_mask, int p)
-{
-    return p < 64 ? (int)((keep_mask >> p) & 1u) : keep_mask == ~0ull;
-}
-
-int cli_model_subset(const hda_config *cfg, const hda_plugins *plugins,
-                     unsigned long long keep_mask, hda_model **model)
-{
-    *model = NULL;
-    hda_beam bm = hda_beam_of_config(cfg);
-    hda_model *m = NULL;
-    int rc = hda_model_new(&bm, cfg->analysis.temperature, &m);
-    if (rc)
-        return rc;
-    m->cfg = cfg;
-    /* Each kept patch gets a state of its own from its plugin, so that the
-     * model owns and frees it like any other; the config is only read. */
-    for (int p = 0; p < cfg->npatch && !rc; p++) {
-        if (!subset_keeps(keep_mask, p))
-            continue;
-        const hda_patch_cfg *pc = &cfg->patch[p];
-        const hda_method *method = hda_plugins_find(plugins, pc->method);
-        if (!method) {
-            rc = hda_plugins_missing(plugins, pc->method, hda_node_get(pc->node, "method"));
-            break;
-        }
-        void *mstate = NULL;
-        for (int k = 0; k < plugins->n; k++)
-            if (plugins->plugin[k].method == method)
-                mstate = plugins->plugin[k].state;
-        void *state = NULL;
-        if (method->patch_parse && (rc = method->patch_parse(mstate, cfg, pc->node, &state)))
-            break;
-        unsigned fields = method->patch_fields ? method->patch_fields(mstate, state) : 0;
-        if ((rc = hda_model_add_patch(m, method, mstate, state, pc->span, fields))) {
-            if (method->patch_free && state)
-                method->patch_free(mstate, state);
-        } else {
-            m->patch[m->npatch - 1].target = pc->target;
-        }
-    }
-    if (!rc && !(rc = hda_model_mesh(m, cfg->mesh.elements)))
-        rc = hda_model_assemble(m);
-    for (int p = 0; !rc && p < m->npatch; p++) {
-        hda_patch *pt = &m->patch[p];
-        if (pt->method->patch_check)
-            rc = pt->method->patch_check(pt->method_state, pt, m);
-    }
-    if (rc) {
-        hda_model_free(m);
-        return rc;
-    }
-    *model = m;
-    return HDA_OK;
-}
-
 int cli_inputs_of(const hda_cli *cli, const char *config, cli_inputs *in)
 {
     int rc = cli_inputs_add(in, config);

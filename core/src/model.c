@@ -617,8 +617,14 @@ int hda_model_bare(const hda_config *cfg, hda_model **out)
     return HDA_OK;
 }
 
-int hda_model_from_config(const hda_config *cfg, const struct hda_plugins *plugins,
-                          hda_model **out)
+/* Whether patch p is kept by keep_mask (see hda_model_from_config_subset()). */
+static int subset_keeps(unsigned long long keep_mask, int p)
+{
+    return p < 64 ? (int)((keep_mask >> p) & 1u) : keep_mask == ~0ull;
+}
+
+int hda_model_from_config_subset(const hda_config *cfg, const struct hda_plugins *plugins,
+                                 unsigned long long keep_mask, int check, hda_model **out)
 {
     *out = NULL;
     hda_beam bm = hda_beam_of_config(cfg);
@@ -627,36 +633,49 @@ int hda_model_from_config(const hda_config *cfg, const struct hda_plugins *plugi
     if (rc)
         return rc;
     m->cfg = cfg;
-    for (int p = 0; p < cfg->npatch; p++) {
+    /* Each kept patch gets a state of its own from its plugin, so that the
+     * model owns and frees it like any other; the config is only read. */
+    for (int p = 0; p < cfg->npatch && !rc; p++) {
+        if (!subset_keeps(keep_mask, p))
+            continue;
         const hda_patch_cfg *pc = &cfg->patch[p];
         const hda_method *method = plugins ? hda_plugins_find(plugins, pc->method) : NULL;
         if (!method) {
             rc = hda_plugins_missing(plugins, pc->method, hda_node_get(pc->node, "method"));
-            hda_model_free(m);
-            return rc;
+            break;
         }
         void *mstate = NULL;
         for (int k = 0; k < plugins->n; k++)
             if (plugins->plugin[k].method == method)
                 mstate = plugins->plugin[k].state;
         void *state = NULL;
-        if (method->patch_parse && (rc = method->patch_parse(mstate, cfg, pc->node, &state))) {
-            hda_model_free(m);
-            return rc;
-        }
+        if (method->patch_parse && (rc = method->patch_parse(mstate, cfg, pc->node, &state)))
+            break;
         unsigned fields = method->patch_fields ? method->patch_fields(mstate, state) : 0;
         if ((rc = hda_model_add_patch(m, method, mstate, state, pc->span, fields))) {
             if (method->patch_free && state)
                 method->patch_free(mstate, state);
-            hda_model_free(m);
-            return rc;
+        } else {
+            m->patch[m->npatch - 1].target = pc->target;
         }
-        m->patch[m->npatch - 1].target = pc->target;
     }
-    if ((rc = hda_model_mesh(m, cfg->mesh.elements)) || (rc = hda_model_assemble(m))) {
+    if (!rc && !(rc = hda_model_mesh(m, cfg->mesh.elements)))
+        rc = hda_model_assemble(m);
+    for (int p = 0; check && !rc && p < m->npatch; p++) {
+        hda_patch *pt = &m->patch[p];
+        if (pt->method->patch_check)
+            rc = pt->method->patch_check(pt->method_state, pt, m);
+    }
+    if (rc) {
         hda_model_free(m);
         return rc;
     }
     *out = m;
     return HDA_OK;
+}
+
+int hda_model_from_config(const hda_config *cfg, const struct hda_plugins *plugins,
+                          hda_model **out)
+{
+    return hda_model_from_config_subset(cfg, plugins, ~0ull, 0, out);
 }

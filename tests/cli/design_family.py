@@ -29,10 +29,10 @@ KEEP = os.environ.get("HDA_FAMILY_KEEP")
 
 ENDS = os.environ.get("HDA_FAMILY_ENDS", "clamped pinned roller free sliding").split()
 HOLDS_W = {"clamped", "pinned", "roller"}
-# Rules on the design's own history, which verify cannot re-derive from a
-# layout alone: the order it re-tuned in, and what each patch gave alone
-# before the combination (docs/user-guide.md, "design and verify").
-PROCESS_RULES = {"RETUNE-ORDER", "VERIFY-COMBINED"}
+# The one rule on the design's own history, which verify cannot re-derive
+# from a layout alone: the order it re-tuned in (docs/user-guide.md, "design
+# and verify"); verify reports it n/a, which is checked below.
+PROCESS_RULES = {"RETUNE-ORDER"}
 REL = 1e-6
 
 
@@ -158,8 +158,8 @@ def check_case(n):
                   f"against {sorted(dl)})")
             for mode in set(dl) & set(vl):
                 a, b = dl[mode], vl[mode]
-                for key in ("span", "frequency_hz", "delta_f_hz", "eta_hybrid", "peak_hz",
-                            "a_max_m", "mass_kg"):
+                for key in ("span", "frequency_hz", "delta_f_hz", "eta_hybrid", "eta_alone",
+                            "peak_hz", "a_max_m", "mass_kg"):
                     x, y = a.get(key), b.get(key)
                     same = (x == y if not isinstance(x, (int, float, list)) or x is None
                             or y is None else
@@ -174,6 +174,8 @@ def check_case(n):
             vs = {(r["id"], r.get("patch")): r["status"] for r in v["rules"]}
             for key in ds:
                 if key[0] in PROCESS_RULES:
+                    check(vs.get(key) in ("n/a", None), f"rule {key[0]}: verify reports it "
+                          f"n/a, got {vs.get(key)}")
                     continue
                 check(ds[key] == vs.get(key), f"rule {key[0]} patch {key[1]}: {ds[key]} in "
                       f"design, {vs.get(key)} in verify")

@@ -162,6 +162,12 @@ int hda_model_assemble(hda_model *m);
 struct hda_plugins;
 int hda_model_from_config(const hda_config *cfg, const struct hda_plugins *plugins,
                           hda_model **out);
+/* The same with only the config's patches whose bit is set in keep_mask
+ * (bit p for patch p; ~0 keeps all, 0 gives the bare beam), each with a
+ * state of its own; with check set, each patch's patch_check runs too
+ * (tuning, stability), as analyze and verify need. */
+int hda_model_from_config_subset(const hda_config *cfg, const struct hda_plugins *plugins,
+                                 unsigned long long keep_mask, int check, hda_model **out);
 
 /* Global DOF indices (-1 where fixed) of element e's local vector for a field
  * mask, in the ordering of hda_local_size(); returns the local size. */
