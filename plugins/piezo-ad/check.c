@@ -522,30 +522,56 @@ static int tune_objective(void *data, double u, double *f)
 
 /* Maximises the loss factor over one setting *x in [lo, hi]: a log grid,
  * then Brent's method (hda_maximize) on the grid cells beside the best
- * admissible grid point, to 1e-4 in ln x.  *x keeps its value when no
- * admissible point exists. */
+ * admissible grid point, to 1e-5 in ln x.  The grid's best admissible point
+ * is found by scoring every point on the reduced model first (cheap), then
+ * checking them fully in falling order of loss factor until one is
+ * admissible: the point the grid in order would have found, with the pole
+ * and peak checks of the points it dominates skipped.  *x keeps its value
+ * when no admissible point exists. */
 static int tune_one(pz_ctx *c, pz_patch *p, int i, double *x, double lo, double hi,
                     tune_eval *best)
 {
     enum { NG = 13 };
     const double x0 = *x;
-    double grid[NG], val[NG], bx = x0, f;
+    /* Point 0 is the start value, 1..NG the grid. */
+    double v[NG + 1], eta[NG + 1], bx = x0;
+    int order[NG + 1];
     memset(best, 0, sizeof *best);
-    int rc = trial(c, p, i, x, x0, &f, best, &bx);
+    v[0] = x0;
+    for (int k = 0; k < NG; k++)
+        v[k + 1] = lo * pow(hi / lo, (double)k / (NG - 1));
+    int rc = HDA_OK;
+    for (int k = 0; k <= NG && !rc; k++) {
+        tune_eval ev;
+        *x = v[k];
+        rc = evaluate(c, p, i, INFINITY, &ev); /* the loss factor alone */
+        eta[k] = ev.eta > 0 ? ev.eta : -INFINITY;
+        order[k] = k;
+    }
+    /* Falling loss factor; among equals the earlier point, as in order. */
+    for (int a = 1; a <= NG; a++)
+        for (int b = a; b > 0 && eta[order[b]] > eta[order[b - 1]]; b--) {
+            const int t = order[b];
+            order[b] = order[b - 1];
+            order[b - 1] = t;
+        }
     int ib = -1;
-    for (int k = 0; k < NG && !rc; k++) {
-        grid[k] = lo * pow(hi / lo, (double)k / (NG - 1));
-        const double before = best->ok ? best->eta : -2;
-        rc = trial(c, p, i, x, grid[k], &val[k], best, &bx);
-        if (!rc && best->ok && best->eta > before)
-            ib = k;
+    for (int a = 0; a <= NG && !rc && eta[order[a]] > -INFINITY; a++) {
+        tune_eval ev;
+        *x = v[order[a]];
+        if ((rc = evaluate(c, p, i, -INFINITY, &ev)) || !ev.ok)
+            continue;
+        *best = ev;
+        bx = v[order[a]];
+        ib = order[a] - 1; /* -1 when the start value wins */
+        break;
     }
     if (!rc && ib >= 0) {
         tune_run t = {c, p, i, x, best, &bx};
         double u, fu;
-        rc = pz_host->maximize(tune_objective, &t, log(grid[ib > 0 ? ib - 1 : 0]),
-                               log(grid[ib < NG - 1 ? ib + 1 : NG - 1]), log(grid[ib]), val[ib],
-                               1e-5, &u, &fu);
+        rc = pz_host->maximize(tune_objective, &t, log(v[1 + (ib > 0 ? ib - 1 : 0)]),
+                               log(v[1 + (ib < NG - 1 ? ib + 1 : NG - 1)]), log(v[1 + ib]),
+                               best->eta, 1e-5, &u, &fu);
     }
     *x = best->ok ? bx : x0;
     return rc;
