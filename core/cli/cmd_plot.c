@@ -43,7 +43,14 @@ typedef struct plot_job {
     FILE *list;    /* NULL: write silently */
     int json;
     int listed;    /* files listed so far (JSON commas) */
+    int step, steps; /* the progress bar: models computed of all */
 } plot_job;
+
+/* One more model of the job computed, on the progress bar. */
+static void plot_step(plot_job *j)
+{
+    hda_progress("plot", ++j->step, j->steps);
+}
 
 /* ---- Option parsing ------------------------------------------------------ */
 
@@ -331,6 +338,7 @@ static int plot_frf(hda_cli *cli, const hda_config *cfg, plot_job *j)
             c->color = (v - 1) % PLOT_NCOLOR_CYCLE;
             hda_error_clear();
             rc = HDA_OK;
+            plot_step(j);
             continue;
         }
         if (rc || (rc = frf_curve(cfg, m, j->points, &f[v], &mag[v], &n))) {
@@ -362,6 +370,7 @@ static int plot_frf(hda_cli *cli, const hda_config *cfg, plot_job *j)
             c->color = (v - 1) % PLOT_NCOLOR_CYCLE;
         }
         hda_model_free(m);
+        plot_step(j);
     }
     if (!rc) {
         p->ncurve = nvar;
@@ -588,6 +597,8 @@ static int plot_energy(hda_cli *cli, const hda_config *cfg, plot_job *j)
         char stem[32];
         snprintf(stem, sizeof stem, "energy-mode%d", r);
         rc = emit_line(j, stem, "energy", p);
+        if (!rc)
+            plot_step(j);
     }
     free(p);
     free(phi);
@@ -677,12 +688,22 @@ static int plot_layout_file(const hda_config *cfg, plot_job *j)
 static int plot_config(hda_cli *cli, const hda_config *cfg, plot_job *j)
 {
     int rc = HDA_OK;
+    /* Steps: each FRF variant's model and curve, each mode's energies, the
+     * layout drawing. */
+    const int np = cfg->npatch;
+    j->step = 0;
+    j->steps = (j->want & WANT_FRF ? 1 + (np > 1 ? np : 0) + (np > 0) : 0) +
+               (j->want & WANT_ENERGY ? (j->modes ? j->modes : cfg->analysis.modes) : 0) +
+               (j->want & WANT_LAYOUT ? 1 : 0);
+    hda_progress("plot", 0, j->steps);
     if (j->want & WANT_FRF)
         rc = plot_frf(cli, cfg, j);
     if (!rc && (j->want & WANT_ENERGY))
         rc = plot_energy(cli, cfg, j);
-    if (!rc && (j->want & WANT_LAYOUT))
-        rc = plot_layout_file(cfg, j);
+    if (!rc && (j->want & WANT_LAYOUT) && !(rc = plot_layout_file(cfg, j)))
+        plot_step(j);
+    if (rc)
+        hda_progress(NULL, 0, 0);
     plot_cleanup();
     return rc;
 }

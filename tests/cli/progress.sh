@@ -1,5 +1,5 @@
 #!/bin/sh
-# The progress bar of long commands (design, analyze, sweep): drawn on a
+# The progress bar of long commands (design, analyze, sweep, plot): drawn on a
 # terminal's stderr from the first step to the last, off the line before any
 # message and before the result, never with -q or when stderr is no terminal.
 . "$(dirname "$0")/lib.sh"
@@ -49,6 +49,20 @@ on_tty analyze $EX
 check "$LAST: exit 0" test "$STATUS" -eq 0
 check "$LAST: a bar over the half-power bands of 4 modes" \
     sh -c "tr '\r' '\n' <'$OUT' | grep -q '^hda analyze: half-power bands \[#\{30\}\] 4/4'"
+
+# plot: one step per model it computes (the bare beam, each patch alone,
+# all patches; each mode's energies) and the layout drawing: 1 + 3 + 1 + 4 + 1
+# for the designed cantilever.
+expect_status 0 hda design -o "$T_TMP/pc.yaml" $EX
+on_tty plot --dir "$T_TMP/plots" "$T_TMP/pc.yaml"
+check "$LAST: exit 0" test "$STATUS" -eq 0
+check "$LAST: the bar starts at 0/10" \
+    sh -c "tr '\r' '\n' <'$OUT' | grep -q '^hda plot \[ *\] 0/10'"
+check "$LAST: the bar ends full at 10/10" \
+    sh -c "tr '\r' '\n' <'$OUT' | grep -q '^hda plot \[#\{30\}\] 10/10'"
+check "$LAST: the file list starts on a clean line" \
+    sh -c "tr '\r' '\n' <'$OUT' | grep -q '^$T_TMP/plots/frf.svg: frf, 5 curves'"
+check "$LAST: every file is there" test -s "$T_TMP/plots/layout.svg"
 
 on_tty -q design $EX
 check "$LAST: -q: no bar" sh -c "! grep -q 'hda design \[' '$OUT'"
