@@ -534,15 +534,18 @@ static int verify_targets(hda_design *d)
  * measures the combination against, the same in design (which reports this
  * verification) and in verify.  A patch that cannot be evaluated alone (no
  * peak, unstable) leaves eta_alone at 0, and the rule does without it. */
-static int alone_targets(hda_design *d, const hda_plugins *plugins)
+static int alone_targets(hda_design *d, const hda_plugins *plugins, int steps)
 {
-    if (d->layout->npatch < 2)
+    const int np = d->layout->npatch;
+    if (np < 2)
         return HDA_OK; /* alone is the layout itself: set in design_finish */
-    for (int t = 0; t < d->ntarget; t++) {
+    for (int t = 0, done = 0; t < d->ntarget; t++) {
         hda_target_result *tr = &d->result[t];
         tr->eta_alone = 0;
         if (tr->patch < 0)
             continue;
+        if (steps)
+            hda_progress("verify", np + done++, steps);
         hda_model *m;
         int rc = hda_model_from_config_subset(d->cfg, plugins, 1ull << tr->patch, 1, &m);
         hda_modes *md = NULL;
@@ -664,6 +667,9 @@ static int combine(hda_design *d, int *dropped)
     return rc;
 }
 
+static int verify_run(const hda_config *cfg, const hda_plugins *plugins, const char *datadir,
+                      int progress, hda_design **out);
+
 /* Writes the combined layout as hda design -o does, loads it back and runs
  * hda verify on it; the design then reports that verification's numbers, so
  * that design, its -o file and verify agree by construction, and a layout the
@@ -689,7 +695,7 @@ static int verify_written(hda_design *d, const hda_plugins *plugins, const char 
     if (!rc)
         rc = hda_config_load_string(text, name, datadir, &cfg);
     if (!rc)
-        rc = hda_verify_run(cfg, plugins, datadir, &v);
+        rc = verify_run(cfg, plugins, datadir, 0, &v);
     if (rc) {
         /* The engine wrote a layout its own model refuses: a defect of the
          * engine or a plugin, not of the user's input. */
@@ -806,8 +812,11 @@ int hda_design_run(const hda_config *cfg, const hda_plugins *plugins, const char
     return design_finish(d, plugins, rc, out);
 }
 
-int hda_verify_run(const hda_config *cfg, const hda_plugins *plugins, const char *datadir,
-                   hda_design **out)
+/* hda_verify_run, with a progress bar when progress is set (not when design
+ * verifies its own layout under its own bar).  Steps: each patch's check,
+ * each patch alone (with two or more), the targets and rules. */
+static int verify_run(const hda_config *cfg, const hda_plugins *plugins, const char *datadir,
+                      int progress, hda_design **out)
 {
     hda_design *d;
     int rc = design_begin(cfg, plugins, datadir, 1, &d);
@@ -817,11 +826,16 @@ int hda_verify_run(const hda_config *cfg, const hda_plugins *plugins, const char
         hda_design_free(d);
         return hda_error(HDA_EINPUT, "at most 64 patches can be verified");
     }
+    const int steps = cfg->npatch + (cfg->npatch > 1 ? cfg->npatch : 0) + 1;
+    if (progress)
+        hda_progress("verify", 0, steps);
     rc = hda_model_from_config(cfg, plugins, &d->layout);
     for (int p = 0; !rc && p < d->layout->npatch; p++) {
         hda_patch *pt = &d->layout->patch[p];
         if (pt->method->patch_check)
             rc = pt->method->patch_check(pt->method_state, pt, d->layout);
+        if (progress)
+            hda_progress("verify", p + 1, steps);
     }
     /* Each patch serves its `target:`; without one, the target whose peak
      * it overlaps most. */
@@ -849,8 +863,17 @@ int hda_verify_run(const hda_config *cfg, const hda_plugins *plugins, const char
         }
     }
     if (!rc)
-        rc = alone_targets(d, plugins);
-    return design_finish(d, plugins, rc, out);
+        rc = alone_targets(d, plugins, progress ? steps : 0);
+    rc = design_finish(d, plugins, rc, out);
+    if (progress)
+        hda_progress(rc ? NULL : "verify", steps, steps);
+    return rc;
+}
+
+int hda_verify_run(const hda_config *cfg, const hda_plugins *plugins, const char *datadir,
+                   hda_design **out)
+{
+    return verify_run(cfg, plugins, datadir, 1, out);
 }
 
 int hda_recommend_run(const hda_config *cfg, const hda_plugins *plugins, const char *datadir,

@@ -1,5 +1,5 @@
 #!/bin/sh
-# The progress bar of long commands (design, analyze, sweep, plot): drawn on a
+# The progress bar of long commands (design, verify, analyze, sweep, plot): drawn on a
 # terminal's stderr from the first step to the last, off the line before any
 # message and before the result, never with -q or when stderr is no terminal.
 . "$(dirname "$0")/lib.sh"
@@ -63,6 +63,16 @@ check "$LAST: the bar ends full at 10/10" \
 check "$LAST: the file list starts on a clean line" \
     sh -c "tr '\r' '\n' <'$OUT' | grep -q '^$T_TMP/plots/frf.svg: frf, 5 curves'"
 check "$LAST: every file is there" test -s "$T_TMP/plots/layout.svg"
+
+# verify: each patch's check, each patch alone, then the targets and rules.
+on_tty verify "$T_TMP/pc.yaml"
+check "$LAST: exit 0" test "$STATUS" -eq 0
+check "$LAST: the bar runs from 0/7 to 7/7 (3 checks, 3 patches alone, the rules)" \
+    sh -c "tr '\r' '\n' <'$OUT' | grep -q '^hda verify \[ *\] 0/7' &&
+           tr '\r' '\n' <'$OUT' | grep -q '^hda verify \[#\{30\}\] 7/7'"
+# design verifies its own layout under its own bar: no verify bar shows.
+on_tty design $EX
+check "$LAST: no verify bar inside design" sh -c "! grep -q 'hda verify' '$OUT'"
 
 on_tty -q design $EX
 check "$LAST: -q: no bar" sh -c "! grep -q 'hda design \[' '$OUT'"
