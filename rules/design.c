@@ -416,7 +416,9 @@ static int evaluate_method(hda_design *d, int t, int k, hda_method_best *best)
     int rc = m->propose(d->cand_state[k], &ctx, tg, list);
     if (rc)
         return rc;
-    if (list->n == 0)
+    if (list->n == 0 && *list->why)
+        snprintf(best->why, sizeof best->why, "no candidate: %s", list->why);
+    else if (list->n == 0)
         snprintf(best->why, sizeof best->why, "%s proposed no candidate within the rules",
                  m->name);
     for (int i = 0; i < list->n; i++) {

@@ -137,7 +137,7 @@ static int k_hardware(void *state, const hda_rule_ctx *ctx, const hda_rule *rule
                       hda_rule_result *out)
 {
     const hda_design *d = design_of(ctx);
-    char msg[400] = "";
+    char msg[1024] = "";
     hda_rule_status st = HDA_RULE_PASS;
     for (int t = 0; d && t < ctx->ntarget; t++) {
         const hda_design_target *tg = &ctx->target[t];
@@ -190,7 +190,7 @@ static int k_verify(void *state, const hda_rule_ctx *ctx, const hda_rule *rule, 
     const hda_design *d = design_of(ctx);
     const double shift = hda_rule_number(rule, "max_frequency_shift", 0.25);
     const double keep = hda_rule_number(rule, "min_retained", 0.5);
-    char msg[400] = "";
+    char msg[1024] = "";
     hda_rule_status st = HDA_RULE_PASS;
     for (int t = 0; d && t < ctx->ntarget; t++) {
         const hda_target_result *tr = &d->result[t];
@@ -228,7 +228,7 @@ static int k_adds_damping(void *state, const hda_rule_ctx *ctx, const hda_rule *
 {
     const hda_design *d = design_of(ctx);
     const double ratio = hda_rule_number(rule, "min_ratio", 1.5);
-    char msg[400] = "";
+    char msg[1024] = "";
     hda_rule_status st = HDA_RULE_PASS;
     for (int t = 0; d && t < ctx->ntarget; t++) {
         const hda_target_result *tr = &d->result[t];
@@ -239,9 +239,19 @@ static int k_adds_damping(void *state, const hda_rule_ctx *ctx, const hda_rule *
             if (*tr->dropped)
                 snprintf(msg + len, sizeof msg - len, "%smode %d: no patch (its %s patch was %s)",
                          sep, tr->mode, tr->best[tr->chosen].method->name, tr->dropped);
-            else if (d->kind == 0 && tr->nmethod > 0)
-                snprintf(msg + len, sizeof msg - len, "%smode %d: no method could damp it (%s: %s)",
-                         sep, tr->mode, tr->best[0].method->name, tr->best[0].why);
+            else if (d->kind == 0 && tr->nmethod > 0) {
+                /* Every method's reason: the one that came closest is not
+                 * always the first. */
+                snprintf(msg + len, sizeof msg - len, "%smode %d: no method could damp it (", sep,
+                         tr->mode);
+                for (int k = 0; k < tr->nmethod; k++) {
+                    len = strlen(msg);
+                    snprintf(msg + len, sizeof msg - len, "%s%s: %s", k ? "; " : "",
+                             tr->best[k].method->name, tr->best[k].why);
+                }
+                len = strlen(msg);
+                snprintf(msg + len, sizeof msg - len, ")");
+            }
             else
                 snprintf(msg + len, sizeof msg - len, "%smode %d: no patch serves it", sep, tr->mode);
             continue;

@@ -704,13 +704,15 @@ int cld_design_propose(void *state, const hda_rule_ctx *ctx, const hda_design_ta
     }
     if (!rc && out->n == before) {
         if (nreq == 0)
-            h->warn("cld: no span for mode %d passes the coverage rule", tg->mode);
+            snprintf(out->why, sizeof out->why, "no span for mode %d passes the coverage rule",
+                     tg->mode);
         else
-            h->warn("cld: no candidate for mode %d: of %d layer combinations on %d span%s, %d "
-                    "have h_v < h_c, %d exceed the %.3g g budget and %d break the shear-modulus "
-                    "order with a higher target's patch", tg->mode, sum.considered, nreq,
-                    nreq == 1 ? "" : "s", sum.rejected_thickness, sum.rejected_mass,
-                    1e3 * tg->budget_kg, sum.rejected_shear);
+            snprintf(out->why, sizeof out->why, "of %d layer combinations on %d span%s, %d have "
+                     "h_v < h_c, %d exceed the %.3g g budget and %d break the shear-modulus "
+                     "order with a higher target's patch", sum.considered, nreq,
+                     nreq == 1 ? "" : "s", sum.rejected_thickness, sum.rejected_mass,
+                     1e3 * tg->budget_kg, sum.rejected_shear);
+        h->warn("cld: no candidate for mode %d: %s", tg->mode, out->why);
     }
 done:
     free(core);

@@ -246,11 +246,12 @@ int pz_propose(pz_state *s, const hda_rule_ctx *ctx, const hda_design_target *t,
                 return rc;
         }
     }
-    if (!fits && nnames > 0)
-        pz_host->warn("piezo-ad: no candidate for mode %d: %s %s wider than the %g mm beam "
-                      "(name one that fits under design.methods.piezo-ad.transducers)", t->mode,
-                      nnames == 1 ? names[0] : "every transducer tried",
-                      nnames == 1 ? "is" : "is", 1e3 * cfg->beam.width);
+    if (!fits && nnames > 0) {
+        snprintf(out->why, sizeof out->why, "%s %s wider than the %g mm beam (name one that "
+                 "fits under design.methods.piezo-ad.transducers)",
+                 nnames == 1 ? names[0] : "every transducer tried", "is", 1e3 * cfg->beam.width);
+        pz_host->warn("piezo-ad: no candidate for mode %d: %s", t->mode, out->why);
+    }
     return HDA_OK;
 }
 

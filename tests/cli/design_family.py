@@ -93,6 +93,23 @@ def make_case(seed):
     return "\n".join(text) + "\n", what
 
 
+# What keeps a target from being damped, by the words of the failing rule.
+REASONS = [
+    ("wider than", "no transducer as narrow as the beam"),
+    ("h_v < h_c", "no CLD within the budget with h_v >= h_c"),
+    ("no resonance peak", "no resonance peak at response_at (near a node of the mode)"),
+    ("no free room", "no free room beside the higher targets' patches"),
+    ("left out", "a patch left out: no half-power peak or no damping in the layout"),
+    ("lie outside", "a half-power point outside the mode's band"),
+    ("gain margin", "a loop's gain margin under 2"),
+]
+
+
+def reasons_of(message):
+    found = [label for key, label in REASONS if key in message]
+    return found or ["other: " + message[:80]]
+
+
 def finite_json(text):
     def refuse(name):
         raise ValueError(f"non-finite number {name} in JSON")
@@ -132,20 +149,23 @@ def check_case(n):
             f.write(text)
         rc, out, err = run(["design", "--json", "-o", "layout.yaml", "beam.yaml"], tmp)
         if not check(rc in (0, 1), f"design exits 0 or 1 (got {rc}; stderr: {err.strip()[-300:]})"):
-            return results, ("error", (err.strip().splitlines() or [""])[-1])
+            return results, ("error", (err.strip().splitlines() or [""])[-1], [])
         try:
             d = finite_json(out)
         except ValueError as e:
             check(False, f"design --json is valid JSON with finite numbers ({e})")
-            return results, ("error", str(e))
+            return results, ("error", str(e), [])
         fails = [r for r in d["rules"] if r["status"] == "fail"]
         if rc == 1:
             check(fails and all(r["message"] for r in fails),
                   "exit 1 comes with a failing rule that says why")
-            outcome = ("exit 1", sorted({r["id"] for r in fails}))
+            check(not any("proposed no candidate within the rules" in r["message"]
+                          for r in fails), "a method that proposes nothing says why")
+            outcome = ("exit 1", sorted({r["id"] for r in fails}),
+                       sorted({why for r in fails for why in reasons_of(r["message"])}))
         else:
             check(not fails, "exit 0 has no failing rule")
-            outcome = ("exit 0", "")
+            outcome = ("exit 0", "", [])
 
         # 1. verify on the written layout: the same status and numbers.
         vrc, vout, verr = run(["verify", "--json", "layout.yaml"], tmp)
@@ -242,17 +262,22 @@ def main():
             if not bad:
                 print(f"ok - {results[0][1].split(':')[0]}: {len(results)} properties hold"
                       if results else "ok - empty case")
-            kind, why = outcome or ("error", "")
-            outcomes.setdefault(kind, []).append(why)
+            kind, why, whys = outcome or ("error", "", [])
+            outcomes.setdefault(kind, []).append((why, whys))
     print(f"# family of {SIZE} cases from seed {BASE_SEED}: " +
           ", ".join(f"{len(v)} {k}" for k, v in sorted(outcomes.items())))
-    reasons = {}
-    for ids in outcomes.get("exit 1", []):
+    rules, reasons = {}, {}
+    for ids, whys in outcomes.get("exit 1", []):
         for rule in ids:
-            reasons[rule] = reasons.get(rule, 0) + 1
-    if reasons:
+            rules[rule] = rules.get(rule, 0) + 1
+        for why in whys:
+            reasons[why] = reasons.get(why, 0) + 1
+    if rules:
         print("# exit-1 failing rules: " + ", ".join(f"{k} {v}" for k, v in
-                                                     sorted(reasons.items())))
+                                                     sorted(rules.items())))
+        print("# exit-1 cases by reason (a case may have several):")
+        for why, count in sorted(reasons.items(), key=lambda kv: -kv[1]):
+            print(f"#   {count:4d}  {why}")
     return 1 if failed else 0
 
 

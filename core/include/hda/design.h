@@ -93,7 +93,7 @@ typedef struct hda_rule_ctx {
 
 typedef struct hda_rule_result {
     hda_rule_status status;
-    char message[400];
+    char message[1024];
 } hda_rule_result;
 
 /* A kind of rule a method (or the core) knows how to check.  per_patch
@@ -118,6 +118,11 @@ typedef struct hda_candidate {
 typedef struct hda_candidates {
     int n, cap;
     hda_candidate *c;
+    /* Why the method proposed none, when it proposed none: the design's
+     * report and its ADDS-DAMPING rule quote it.  Added at the end (ABI 1):
+     * the host clears it, and a plugin that leaves it empty gets a generic
+     * sentence. */
+    char why[400];
 } hda_candidates;
 
 /* Appends a candidate; the list owns patch from then on (also on failure,
@@ -136,7 +141,7 @@ typedef struct hda_rule_outcome {
     const hda_rule *rule;
     int patch;
     hda_rule_status status;
-    char message[400];
+    char message[1024];
 } hda_rule_outcome;
 
 /* The best candidate of one method for one target. */
@@ -150,7 +155,7 @@ typedef struct hda_method_best {
     double a_max;         /* m at the response point, active methods */
     double gain_margin;   /* of an active patch's loop alone on the beam; 0 passive */
     char summary[200];
-    char why[300];        /* why nothing was chosen, when !ok */
+    char why[480];        /* why nothing was chosen, when !ok */
     char placed[200];     /* how the span was fitted beside earlier patches, "" if not moved */
     int candidate;        /* index into the method's candidate list */
 } hda_method_best;
