@@ -157,6 +157,8 @@ void bench_piezo(void)
         t_check[r] = bench_now() - t0;
         p = m->patch[0].state;
         if (r == REPS - 1)
+            pz_patch_figures(p, m);
+        if (r == REPS - 1)
             printf("\npiezo-ad: one PPF tuning (mode 1 with mode 2's loop closed, N = 100):\n"
                    "  tuned cut-off %.2f Hz, gain %.3g, damping %.3g: eta %.3f (shift %.1f%%, "
                    "bound %.0f%%)\n",

@@ -795,17 +795,15 @@ static int saturate(pz_ctx *c, pz_patch *p, hda_frf_ws *ws, double complex *u)
 
 /* ---- Results ------------------------------------------------------------- */
 
-/* Half-power loss factor of the target from the full model, and the
- * reduced model's open-loop one beside it: the open loop is for comparison
- * only, and the reduced model's figure is as good for an isolated peak. */
-static void loss_figures(pz_ctx *c, pz_patch *p)
+/* Half-power loss factor of the target from the full model in the band and
+ * between the points pz_prepare recorded. */
+static void loss_figures(pz_patch *p, const hda_model *m)
 {
     pz_result *res = &p->res;
-    double lo, hi;
-    neighbourhood(c, p->ctrl.mode, &lo, &hi);
     hda_half_power hp;
     res->has_eta = 0;
-    if (pz_host->loss_half_power(c->m, 1, c->x_in, c->x_out, lo, hi, &hp)) {
+    if (pz_host->loss_half_power(m, 1, res->x_in, res->x_out, res->eta_band[0], res->eta_band[1],
+                                 &hp)) {
         snprintf(res->eta_note, sizeof res->eta_note, "%s", host_errmsg());
     } else {
         res->has_eta = 1;
@@ -834,7 +832,9 @@ static int full_figures(pz_ctx *c, pz_patch *p, hda_frf_ws *ws, double complex *
 {
     const hda_model *m = c->m;
     pz_result *res = &p->res;
-    loss_figures(c, p);
+    neighbourhood(c, p->ctrl.mode, &res->eta_band[0], &res->eta_band[1]);
+    res->x_in = c->x_in;
+    res->x_out = c->x_out;
     /* Open-circuit voltages per mm of response amplitude in each open-loop
      * mode (Table 10), from the mode shapes: the sensor, and the actuator
      * patch read as a sensor. */
@@ -883,7 +883,6 @@ static int full_figures(pz_ctx *c, pz_patch *p, hda_frf_ws *ws, double complex *
 static void verdict(pz_patch *p)
 {
     pz_result *res = &p->res;
-    res->adds_damping = res->has_eta && adds_damping(res->eta, res);
     if (res->others_unstable)
         return;
     if (!(res->margin > 1)) {
@@ -901,11 +900,45 @@ static void verdict(pz_patch *p)
     } else if (pz_patch_gain_margin(p) < PZ_TUNE_MARGIN * (1 - 1e-6)) {
         snprintf(res->note, sizeof res->note, "the tuned loop keeps a gain margin of only %.3g, "
                  "under the %g tuning keeps", res->margin, PZ_TUNE_MARGIN);
-    } else if (!res->adds_damping) {
+    }
+    /* Whether it adds damping needs the full model's loss factor: it is
+     * judged with the report's figures (pz_patch_figures). */
+}
+
+/* The rest of verdict, once the full model's loss factor is in: whether the
+ * loop adds damping, and the note of a tuned loop that does not (unless an
+ * earlier note or failure says more). */
+static void damping_verdict(pz_patch *p)
+{
+    pz_result *res = &p->res;
+    res->adds_damping = res->has_eta && adds_damping(res->eta, res);
+    if (p->status == HDA_OK && !res->others_unstable && res->margin > 1 && p->tune &&
+        !res->note[0] && !res->adds_damping)
         snprintf(res->note, sizeof res->note, "the tuned loop adds no damping: loss factor "
                  "%s%.4g against %.4g with the loop off", res->has_eta ? "" : "(none) ",
                  res->has_eta ? res->eta : 0, res->eta_off);
+}
+
+void pz_patch_figures(pz_patch *p, const hda_model *m)
+{
+    pz_result *res = &p->res;
+    if (res->figures_done || p->prepared != m)
+        return;
+    res->figures_done = 1;
+    if (!res->valid)
+        return;
+    loss_figures(p, m);
+    if (res->saturated) {
+        /* The loss factor the gain before the cut would have given. */
+        const double g = p->ctrl.g;
+        hda_half_power hp;
+        p->ctrl.g = res->g_unsaturated;
+        res->eta_unsaturated = pz_host->loss_half_power(m, 1, res->x_in, res->x_out,
+                                                        res->eta_band[0], res->eta_band[1], &hp)
+                                   ? NAN : hp.eta;
+        p->ctrl.g = g;
     }
+    damping_verdict(p);
 }
 
 int pz_patch_status(const hda_patch *pt)
@@ -969,21 +1002,6 @@ int pz_prepare(const hda_model *m, const hda_method *self)
         rc = pz_host->frf_ws_new(m, &ws);
     for (int k = 0; k < c->np && !rc; k++)
         rc = saturate(c, c->p[k], ws, u);
-    /* Unsaturated loss factor first, for the report, then the figures with
-     * the gains in use. */
-    for (int k = 0; k < c->np && !rc; k++) {
-        pz_patch *p = c->p[k];
-        if (!p->res.saturated)
-            continue;
-        const double g = p->ctrl.g;
-        p->ctrl.g = p->res.g_unsaturated;
-        double lo, hi;
-        neighbourhood(c, p->ctrl.mode, &lo, &hi);
-        hda_half_power hp;
-        p->res.eta_unsaturated =
-            pz_host->loss_half_power(m, 1, c->x_in, c->x_out, lo, hi, &hp) ? NAN : hp.eta;
-        p->ctrl.g = g;
-    }
     for (int k = 0; k < c->np && !rc; k++) {
         pz_patch *p = c->p[k];
         const int i = ctx_index(c, p);

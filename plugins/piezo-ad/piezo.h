@@ -93,6 +93,11 @@ typedef struct pz_result {
     int others_unstable;     /* unstable even with this loop off */
     int npole;
     pz_pole pole[4];         /* closed-loop poles nearest the target */
+    /* The full model's half-power figures, which only the report prints:
+     * computed on demand by pz_patch_figures (a design checks every
+     * candidate and never reads them). */
+    int figures_done;
+    double eta_band[2], x_in, x_out; /* where they are taken: the target's neighbourhood */
     int has_eta;
     double eta, f_peak;      /* closed-loop half-power loss factor and peak */
     char eta_note[160];
@@ -279,6 +284,11 @@ PZ_API int pz_rom_largest(pz_rom *rom, int closed, double f_lo, double f_hi, dou
 PZ_API int pz_rom_count_peaks(pz_rom *rom, double f_lo, double f_hi, int npts);
 
 /* ---- Checks, tuning, saturation, report --------------------------------- */
+
+/* The full-model half-power loss factor of p's target on m (res.eta, and
+ * res.eta_unsaturated for a saturated loop) and the "adds no damping" note,
+ * once per prepare: the report's figures.  p must be prepared on m. */
+PZ_API void pz_patch_figures(pz_patch *p, const hda_model *m);
 
 /* What the checks share: this plugin's patches and loops in m, the force
  * and output vectors, the reduced model and its modal loop data. */

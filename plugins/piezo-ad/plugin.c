@@ -175,6 +175,7 @@ static int pz_report_slot(void *state, hda_patch *pt, const hda_model *m, FILE *
     int rc = HDA_OK;
     if (p->prepared != m && (rc = pz_prepare(m, pt->method)))
         return rc;
+    pz_patch_figures(p, m);
     return pz_report(p, m, out, json);
 }
 

@@ -98,6 +98,10 @@ static hda_model *checked(const char *yaml, hda_config **cfg)
     if (rc)
         fprintf(stderr, "  unexpected failure: %s\n", hda_errmsg());
     CU_ASSERT_EQUAL_FATAL(rc, HDA_OK);
+    /* The report's figures (res.eta and the like), as the report slot has them. */
+    for (int p = 0; p < m->npatch; p++)
+        if (!strcmp(m->patch[p].method->name, "piezo-ad"))
+            pz_patch_figures(m->patch[p].state, m);
     return m;
 }
 
@@ -1418,6 +1422,7 @@ static void test_verdict(void)
         p.res.eta = cases[k].eta;
         p.res.eta_off = cases[k].eta_off;
         verdict(&p);
+        damping_verdict(&p);
         const int ok = p.status == cases[k].status && strstr(p.res.fail, cases[k].fail) &&
                        strstr(p.res.note, cases[k].note) && (*cases[k].fail || !*p.res.fail) &&
                        (*cases[k].note || !*p.res.note);
@@ -1524,6 +1529,8 @@ static void test_property_generated_beams(void)
         }
         hda_patch *pt = &m->patch[0];
         rc = piezo->patch_check(pt->method_state, pt, m);
+        if (!rc)
+            pz_patch_figures(pt->state, m);
         const pz_patch *p = pt->state;
         const pz_result *r = &p->res;
         const char *msg = rc ? hda_errmsg() : r->note;
@@ -1651,6 +1658,7 @@ static void test_design(void)
     CU_ASSERT(!p->res.tuned);
     CU_ASSERT_EQUAL(piezo->patch_retune(m->patch[0].method_state, &m->patch[0], m), HDA_OK);
     CU_ASSERT(p->res.tuned && p->res.tune_ok);
+    pz_patch_figures((pz_patch *)p, m);
     CU_ASSERT(p->res.eta > 0.1);
     /* A bad design block. */
     char *bad = ad_yaml(table8_mode1, amp_2k,
