@@ -22,7 +22,7 @@ import tempfile
 BUILD = os.environ.get("BUILD", "build")
 HDA = os.path.join(BUILD, "bin", "hda")
 # The sanitizer build is several times slower: a smaller family there.
-DEFAULT_SIZE = 16 if "asan" in BUILD else 120
+DEFAULT_SIZE = 16 if "asan" in BUILD else 240
 SIZE = int(os.environ.get("HDA_FAMILY_SIZE", DEFAULT_SIZE))
 BASE_SEED = int(os.environ.get("HDA_FAMILY_SEED", "20261215"))
 KEEP = os.environ.get("HDA_FAMILY_KEEP")
