@@ -99,6 +99,17 @@ static const unit units[] = {
 
     {"A", HDA_DIM_CURRENT, 1, 0},
     {"mA", HDA_DIM_CURRENT, 1e-3, 0},
+
+    {"N/m", HDA_DIM_STIFFNESS, 1, 0},
+    {"N/mm", HDA_DIM_STIFFNESS, 1e3, 0},
+    {"kN/m", HDA_DIM_STIFFNESS, 1e3, 0},
+    {"kN/mm", HDA_DIM_STIFFNESS, 1e6, 0},
+    {"MN/m", HDA_DIM_STIFFNESS, 1e6, 0},
+
+    {"N*s/m", HDA_DIM_DAMPING, 1, 0},
+    {"Ns/m", HDA_DIM_DAMPING, 1, 0},
+    {"N\u00B7s/m", HDA_DIM_DAMPING, 1, 0},
+    {"kg/s", HDA_DIM_DAMPING, 1, 0},
 };
 #define NUNITS (sizeof units / sizeof units[0])
 
@@ -123,6 +134,8 @@ static const struct {
     [HDA_DIM_FIELD_PER_STRESS] = {"V*m/N", "field per stress"},
     [HDA_DIM_AREAL_DENSITY] = {"kg/m^2", "areal density"},
     [HDA_DIM_CURRENT] = {"A", "current"},
+    [HDA_DIM_STIFFNESS] = {"N/m", "stiffness"},
+    [HDA_DIM_DAMPING] = {"N*s/m", "damping coefficient"},
 };
 
 /* Returns the SI unit symbol of dim ("" for a plain number, "?" for an
@@ -314,6 +327,7 @@ static const char *const display_units[] = {
     "nm", "um", "mm", "m", "Pa", "kPa", "MPa", "GPa", "kg/m^3", "Hz", "kHz", "MHz",
     "pF", "nF", "uF", "F", "mg", "g", "kg", "mV", "V", "kV", "ns", "us", "ms", "s",
     "pC/N", "C/N", "m^2/N", "mV*m/N", "V*m/N", "g/m^2", "kg/m^2", "mA", "A",
+    "N/m", "kN/m", "MN/m", "N*s/m",
 };
 #define NDISPLAY (sizeof display_units / sizeof display_units[0])
 

@@ -110,6 +110,16 @@ static void test_electrical(void)
     PARSES("100 V", HDA_DIM_VOLTAGE, 100);
     PARSES("1.5 kV", HDA_DIM_VOLTAGE, 1500);
     PARSES("250 mV", HDA_DIM_VOLTAGE, 0.25);
+    PARSES("23.7 N/m", HDA_DIM_STIFFNESS, 23.7);
+    PARSES("2.5 N/mm", HDA_DIM_STIFFNESS, 2500);
+    PARSES("1.2 kN/m", HDA_DIM_STIFFNESS, 1200);
+    PARSES("3 kN/mm", HDA_DIM_STIFFNESS, 3e6);
+    PARSES("0.4 N*s/m", HDA_DIM_DAMPING, 0.4);
+    PARSES("0.4 Ns/m", HDA_DIM_DAMPING, 0.4);
+    PARSES("0.4 N\u00B7s/m", HDA_DIM_DAMPING, 0.4);
+    PARSES("0.4 kg/s", HDA_DIM_DAMPING, 0.4);
+    REFUSES("23.7 N/m", HDA_DIM_DAMPING, "damping coefficient");
+    REFUSES("0.4 N*s/m", HDA_DIM_STIFFNESS, "stiffness");
     PARSES("50 mA", HDA_DIM_CURRENT, 0.05);
     PARSES("1.1 A", HDA_DIM_CURRENT, 1.1);
 }

@@ -30,6 +30,8 @@ typedef enum hda_dim {
     HDA_DIM_FIELD_PER_STRESS, /* V m/N: g31 */
     HDA_DIM_AREAL_DENSITY, /* kg/m^2 */
     HDA_DIM_CURRENT,     /* A */
+    HDA_DIM_STIFFNESS,   /* N/m: a spring, e.g. of a point absorber */
+    HDA_DIM_DAMPING,     /* N*s/m: a dashpot */
     HDA_DIM_COUNT_
 } hda_dim;
 
