@@ -54,7 +54,7 @@ static void bench_modes(void)
         printf("%8d %8d %12.3f %8s %14.2e\n", sizes[k], 3 * sizes[k], 1e3 * med[k], ratio,
                (f1 - exact_f1()) / exact_f1());
     }
-    printf("mean growth per doubling 100 -> 3200: %.2fx (target <= 2.5x)\n",
+    printf("mean growth per doubling 100 -> 3200: %.2fx (target <= 2.1x)\n",
            pow(med[ns - 1] / med[0], 1.0 / (ns - 1)));
 }
 

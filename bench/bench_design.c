@@ -37,7 +37,7 @@ void bench_design(void)
         hda_design_free(d);
     }
     printf("\nhda design %s (load excluded):\n  median %.0f ms over %d runs, %d candidate models "
-           "evaluated, %d of %d targets active (target <= 1000 ms)\n", file,
+           "evaluated, %d of %d targets active (target <= 80 ms)\n", file,
            1e3 * bench_median(t, REPS), REPS, evaluated, ad, cfg->design.ntarget);
     hda_config_free(cfg);
     hda_plugins_unload(&plugins);
