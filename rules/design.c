@@ -86,11 +86,9 @@ static hda_node target_node(const hda_config *cfg, int k)
 
 void hda_target_band(const hda_modes *md, int r, double band[2])
 {
-    const double f = md->freq_hz[hda_modes_bending(md, r)];
-    const double below = r > 1 ? md->freq_hz[hda_modes_bending(md, r - 1)] : f / 9;
-    const double above = md->freq_hz[hda_modes_bending(md, r + 1)];
-    band[0] = sqrt(below * f);
-    band[1] = sqrt(f * above);
+    hda_mode_band(r > 1 ? md->freq_hz[hda_modes_bending(md, r - 1)] : 0,
+                  md->freq_hz[hda_modes_bending(md, r)], md->freq_hz[hda_modes_bending(md, r + 1)],
+                  band);
 }
 
 /* Common start of design, verify and recommend: the rulebook, the bare beam,

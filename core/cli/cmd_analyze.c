@@ -150,10 +150,10 @@ int cmd_analyze(hda_cli *cli, int argc, char **argv)
     for (int r = 1; !rc && r <= nmodes; r++) {
         hda_progress("analyze: half-power bands", r - 1, nmodes);
         mode_result *mr = &res[r - 1];
-        double lo = r > 1 ? sqrt(res[r - 2].f * mr->f) : mr->f / 3;
-        double hi = sqrt(mr->f * (r < nmodes ? res[r].f : f_next));
+        double band[2];
+        hda_mode_band(r > 1 ? res[r - 2].f : 0, mr->f, r < nmodes ? res[r].f : f_next, band);
         if (hda_loss_half_power(m, 1, cfg->analysis.force_at * L, cfg->analysis.response_at * L,
-                                lo, hi, &mr->hp) != HDA_OK)
+                                band[0], band[1], &mr->hp) != HDA_OK)
             snprintf(mr->hp_note, sizeof mr->hp_note, "%s", hda_errmsg());
         else if (!isfinite(mr->hp.eta) || !isfinite(mr->hp.f_peak))
             snprintf(mr->hp_note, sizeof mr->hp_note, "the loss factor is not finite");

@@ -809,11 +809,12 @@ static int eval_point(sweep *s, int i, const char *text)
             continue;
         }
         const double L = cfg->beam.length;
-        const double lo = r > 1 && all[r - 1].has_f ? sqrt(all[r - 1].f * c->f) : c->f / 3;
-        const double hi = all[r + 1].has_f ? sqrt(c->f * all[r + 1].f) : 3 * c->f;
+        double band[2];
+        hda_mode_band(r > 1 && all[r - 1].has_f ? all[r - 1].f : 0, c->f,
+                      all[r + 1].has_f ? all[r + 1].f : 0, band);
         hda_half_power hp;
         if (hda_loss_half_power(m, 1, cfg->analysis.force_at * L, cfg->analysis.response_at * L,
-                                lo, hi, &hp) == HDA_OK && isfinite(hp.eta)) {
+                                band[0], band[1], &hp) == HDA_OK && isfinite(hp.eta)) {
             c->hp = hp.eta;
             c->has_hp = 1;
         } else {

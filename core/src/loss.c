@@ -196,6 +196,12 @@ done:
 
 /* ---- Half-power bandwidth ------------------------------------------------ */
 
+void hda_mode_band(double f_below, double f, double f_above, double band[2])
+{
+    band[0] = f_below > 0 ? sqrt(f_below * f) : f / 3;
+    band[1] = f_above > 0 ? sqrt(f * f_above) : 3 * f;
+}
+
 typedef struct hp_ctx {
     hda_frf_ws *ws;
     int n, closed;

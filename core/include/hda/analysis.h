@@ -71,6 +71,12 @@ int hda_peak_search(hda_magnitude_fn mag, void *data, double f_lo, double f_hi, 
 int hda_half_power_search(hda_magnitude_fn mag, void *data, double f_lo, double f_hi, int grid,
                           hda_half_power *out);
 
+/* The band a mode at f is taken in, between its neighbours: from the
+ * geometric mean with the mode below (f / 3 when f_below <= 0: none) to that
+ * with the mode above (3 f when f_above <= 0).  The one band rule of analyze,
+ * sweep, design and verify. */
+void hda_mode_band(double f_below, double f, double f_above, double band[2]);
+
 /* Half-power loss factor of the receptance w(x_out)/F(x_in) (x in m, |H| in
  * m/N) around the peak inside [f_lo, f_hi], by hda_half_power_search on a
  * 48-point grid of full-model solves. */
