@@ -13,7 +13,7 @@ CPPFLAGS += -Icore/include -DHDA_PREFIX='"$(PREFIX)"' -D_GNU_SOURCE
 # default inf/NaN-safe library calls cost a third of a complex band solve.
 COMPLEX_RANGE ?= -fcx-limited-range
 ALLCFLAGS = -std=c11 -fPIC $(COMPLEX_RANGE) $(WARN) $(CFLAGS) $(SANITIZE)
-LDLIBS_CORE = -lyaml -llapacke -llapack -lblas -larpack -ldl -lm
+LDLIBS_CORE = -lyaml -llapacke -llapack -lblas -larpack -ldl -lm -pthread
 LDFLAGS += $(SANITIZE)
 # cairo draws the plots of the hda command only; libhda does not link it.
 # fontconfig (a dependency of cairo's) is named so that the plots can free its caches.

@@ -393,19 +393,95 @@ static int place_span(const hda_design *d, int t, const double want[2], double o
     return 0;
 }
 
+/* What evaluating one candidate alone on the beam gave. */
+typedef struct cand_eval {
+    int todo;             /* within the budget and fitted: its model is built */
+    int built;            /* a model was built (it counts as evaluated) */
+    int ok;               /* it passed every check; the numbers below hold */
+    double eta, gain_margin, mass_kg, a_max;
+    char placed[200];     /* how its span was fitted, "" if not moved */
+    char summary[200];
+    char why[300];        /* why it was rejected, when !ok */
+} cand_eval;
+
+/* The candidates of method k for target t, one task of the pool each. */
+typedef struct method_eval {
+    const hda_design *d;
+    int t, k;
+    double min_gm, min_ratio;
+    cand_eval *ev;
+} method_eval;
+
+/* Builds candidate i's model alone on the beam and judges it: a loop whose
+ * gain margin is too small, or a patch that does not raise the mode's loss
+ * factor over the bare beam's by the rulebook's ratio, is rejected with the
+ * reason.  Writes only ev[i] and the candidate's own patch state, so that
+ * the candidates of one method can run at once (hda_parallel_for).
+ * Returns HDA_OK, or the status of a failure that is not a rejection. */
+static int evaluate_candidate(void *data, int i)
+{
+    const method_eval *me = data;
+    cand_eval *e = &me->ev[i];
+    if (!e->todo)
+        return HDA_OK;
+    const hda_design *d = me->d;
+    const hda_method *m = d->cand_method[me->k];
+    void *mstate = d->cand_state[me->k];
+    hda_candidate *c = &d->cand[me->t][me->k].c[i];
+    const hda_design_target *tg = &d->target[me->t];
+    const int target = tg->mode;
+    hda_model *model;
+    int rc = build_layout(d->cfg, 1, &m, &mstate, &c->patch, (const double(*)[2])c->span, &target,
+                          &model);
+    e->built = 1;
+    if (rc == HDA_ENUMERIC) { /* unstable or not converged: rejected */
+        snprintf(e->why, sizeof e->why, "%s", hda_errmsg());
+        hda_error_clear();
+        return HDA_OK;
+    }
+    if (rc)
+        return rc;
+    const double gm = m->patch_gain_margin ? m->patch_gain_margin(mstate, c->patch) : 0;
+    hda_half_power hp;
+    if (is_active(m) && m->patch_gain_margin && !(gm >= me->min_gm)) {
+        snprintf(e->why, sizeof e->why, "its loop keeps a gain margin of %.3g, below %.3g", gm,
+                 me->min_gm);
+    } else if ((rc = target_eta(d->cfg, model, tg, &hp)) == HDA_ENUMERIC) {
+        snprintf(e->why, sizeof e->why, "%s", hda_errmsg());
+        hda_error_clear();
+        rc = HDA_OK;
+    } else if (!rc && !(hp.eta >= me->min_ratio * d->result[me->t].eta_bare)) {
+        snprintf(e->why, sizeof e->why, "adds no damping: eta %.4g at x/L %.3f-%.3f is below "
+                 "%.3g x the bare beam's %.4g", hp.eta, c->span[0], c->span[1], me->min_ratio,
+                 d->result[me->t].eta_bare);
+    } else if (!rc) {
+        e->ok = 1;
+        e->eta = hp.eta;
+        e->gain_margin = gm;
+        e->mass_kg = model->patch[0].mass;
+        e->a_max = m->patch_a_max ? m->patch_a_max(mstate, c->patch) : 0;
+        if (m->patch_describe)
+            m->patch_describe(mstate, c->patch, e->summary, sizeof e->summary);
+        else
+            snprintf(e->summary, sizeof e->summary, "%s", c->summary);
+    }
+    hda_model_free(model);
+    return rc;
+}
+
 /* Evaluates every candidate of method k for target t alone on the beam, each
  * fitted beside the patches chosen for higher targets, and keeps the best by
- * half-power eta within the budget.  A candidate whose loop keeps too small a
- * gain margin, or that does not raise the mode's loss factor over the bare
- * beam's by the rulebook's ratio, is rejected, and the reason kept. */
+ * half-power eta within the budget; why holds the last rejection's reason.
+ * The budget and the fitting depend only on the higher targets and run
+ * first, in order; the models are then built on d->jobs threads when the
+ * method allows it (HDA_METHOD_CONCURRENT), and the choice is made in
+ * candidate order afterwards, so that the result is the same for any
+ * number of threads. */
 static int evaluate_method(hda_design *d, int t, int k, hda_method_best *best)
 {
     const hda_method *m = d->cand_method[k];
     hda_candidates *list = &d->cand[t][k];
     const hda_design_target *tg = &d->target[t];
-    const hda_target_result *tr = &d->result[t];
-    const double min_gm = hda_design_min_gain_margin(d);
-    const double min_ratio = hda_design_min_damping_ratio(d);
     hda_rule_ctx ctx = ctx_of(d);
     ctx.layout = NULL;
     memset(best, 0, sizeof *best);
@@ -414,84 +490,60 @@ static int evaluate_method(hda_design *d, int t, int k, hda_method_best *best)
     int rc = m->propose(d->cand_state[k], &ctx, tg, list);
     if (rc)
         return rc;
-    if (list->n == 0 && *list->why)
-        snprintf(best->why, sizeof best->why, "no candidate: %s", list->why);
-    else if (list->n == 0)
-        snprintf(best->why, sizeof best->why, "%s proposed no candidate within the rules",
-                 m->name);
+    if (list->n == 0) {
+        if (*list->why)
+            snprintf(best->why, sizeof best->why, "no candidate: %s", list->why);
+        else
+            snprintf(best->why, sizeof best->why, "%s proposed no candidate within the rules",
+                     m->name);
+        return HDA_OK;
+    }
+    cand_eval *ev = calloc((size_t)list->n, sizeof *ev);
+    if (!ev)
+        return hda_error(HDA_ENOMEM, "out of memory evaluating the %s candidates", m->name);
     for (int i = 0; i < list->n; i++) {
         hda_candidate *c = &list->c[i];
+        cand_eval *e = &ev[i];
         if (d->budget_kg > 0 && !is_active(m) && c->mass_kg > d->budget_kg * 1.02) {
-            snprintf(best->why, sizeof best->why, "candidate %.2f g over the %.2f g budget",
+            snprintf(e->why, sizeof e->why, "candidate %.2f g over the %.2f g budget",
                      1e3 * c->mass_kg, 1e3 * d->budget_kg);
             continue;
         }
-        char placed[200];
         double span[2];
-        if (!place_span(d, t, c->span, span, placed, sizeof placed)) {
-            snprintf(best->why, sizeof best->why, "%s", placed);
+        if (!place_span(d, t, c->span, span, e->placed, sizeof e->placed)) {
+            snprintf(e->why, sizeof e->why, "%s", e->placed);
             continue;
         }
         c->span[0] = span[0];
         c->span[1] = span[1];
-        hda_model *model;
-        void *mstate = d->cand_state[k];
-        const int target = tg->mode;
-        rc = build_layout(d->cfg, 1, &m, &mstate, &c->patch, (const double(*)[2])c->span, &target,
-                          &model);
-        d->evaluated++;
-        best->evaluated++;
-        if (rc == HDA_ENUMERIC) { /* unstable or not converged: rejected */
-            snprintf(best->why, sizeof best->why, "%s", hda_errmsg());
-            hda_error_clear();
-            continue;
-        }
-        if (rc)
-            return rc;
-        const double gm = m->patch_gain_margin ? m->patch_gain_margin(mstate, c->patch) : 0;
-        if (is_active(m) && m->patch_gain_margin && !(gm >= min_gm)) {
-            snprintf(best->why, sizeof best->why, "its loop keeps a gain margin of %.3g, below "
-                     "%.3g", gm, min_gm);
-            hda_model_free(model);
-            continue;
-        }
-        hda_half_power hp;
-        rc = target_eta(d->cfg, model, tg, &hp);
-        if (rc == HDA_ENUMERIC) {
-            snprintf(best->why, sizeof best->why, "%s", hda_errmsg());
-            hda_error_clear();
-            hda_model_free(model);
-            continue;
-        }
-        if (rc) {
-            hda_model_free(model);
-            return rc;
-        }
-        if (!(hp.eta >= min_ratio * tr->eta_bare)) {
-            snprintf(best->why, sizeof best->why, "adds no damping: eta %.4g at x/L %.3f-%.3f "
-                     "is below %.3g x the bare beam's %.4g", hp.eta, span[0], span[1], min_ratio,
-                     tr->eta_bare);
-            hda_model_free(model);
-            continue;
-        }
-        if (!best->ok || hp.eta > best->eta) {
-            best->ok = 1;
-            best->eta = hp.eta;
-            best->span[0] = c->span[0];
-            best->span[1] = c->span[1];
-            best->mass_kg = model->patch[0].mass;
-            best->a_max = m->patch_a_max ? m->patch_a_max(mstate, c->patch) : 0;
-            best->gain_margin = gm;
-            best->candidate = i;
-            snprintf(best->placed, sizeof best->placed, "%s", placed);
-            if (m->patch_describe)
-                m->patch_describe(mstate, c->patch, best->summary, sizeof best->summary);
-            else
-                snprintf(best->summary, sizeof best->summary, "%s", c->summary);
-        }
-        hda_model_free(model);
+        e->todo = 1;
     }
-    return HDA_OK;
+    method_eval me = {d, t, k, hda_design_min_gain_margin(d), hda_design_min_damping_ratio(d), ev};
+    rc = hda_parallel_for(list->n, m->flags & HDA_METHOD_CONCURRENT ? d->jobs : 1,
+                          evaluate_candidate, &me);
+    for (int i = 0; !rc && i < list->n; i++) {
+        const cand_eval *e = &ev[i];
+        d->evaluated += e->built;
+        best->evaluated += e->built;
+        if (!e->ok) {
+            snprintf(best->why, sizeof best->why, "%s", e->why);
+            continue;
+        }
+        if (!best->ok || e->eta > best->eta) {
+            best->ok = 1;
+            best->eta = e->eta;
+            best->span[0] = list->c[i].span[0];
+            best->span[1] = list->c[i].span[1];
+            best->mass_kg = e->mass_kg;
+            best->a_max = e->a_max;
+            best->gain_margin = e->gain_margin;
+            best->candidate = i;
+            snprintf(best->placed, sizeof best->placed, "%s", e->placed);
+            snprintf(best->summary, sizeof best->summary, "%s", e->summary);
+        }
+    }
+    free(ev);
+    return rc;
 }
 
 /* Frequencies and half-power damping of every target on the layout. */
@@ -755,10 +807,17 @@ static int falls_short(const hda_design *d, hda_target_result *tr)
 int hda_design_run(const hda_config *cfg, const hda_plugins *plugins, const char *datadir,
                    hda_design **out)
 {
+    return hda_design_run_jobs(cfg, plugins, datadir, 1, out);
+}
+
+int hda_design_run_jobs(const hda_config *cfg, const hda_plugins *plugins, const char *datadir,
+                        int jobs, hda_design **out)
+{
     hda_design *d;
     int rc = design_begin(cfg, plugins, datadir, 0, &d);
     if (rc)
         return rc;
+    d->jobs = hda_parallel_jobs(jobs);
     if (d->nmethods == 0) {
         hda_design_free(d);
         return hda_error(HDA_EINPUT, "no loaded method can propose patches");

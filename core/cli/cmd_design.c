@@ -8,7 +8,7 @@
 #include "cli.h"
 
 #define DESIGN_USAGE                                                                           \
-    "Usage: hda design [--json] [-o layout.yaml] [--plot DIR] beam.yaml\n"                                  \
+    "Usage: hda design [--json] [-o layout.yaml] [--plot DIR] [-j N] beam.yaml\n"                           \
     "\nRuns the paper's flowchart (§5.1): for each of design.targets from the highest mode\n"  \
     "down, each method's rule-bounded candidates are evaluated with the FE model and the\n"   \
     "best half-power loss factor within the mass budget wins; once an active method wins,\n"  \
@@ -17,7 +17,10 @@
     "rule of design.rulebook.  Exit status 1 when a rule fails.\n"                            \
     "\n  -o FILE    write the layout as a config (the input of hda verify)\n"                   \
     "  --plot DIR also write the plots of `hda plot` for the layout (SVG and PNG) into DIR\n" \
-    "  --json     machine output\n"
+    "  --json     machine output\n"                                                             \
+    "  -j N, --jobs N\n"                                                                       \
+    "             evaluate each method's candidates on N threads, 1 to 256 (default: the\n"   \
+    "             number of processors); the design and its report are the same for any N\n"
 
 #define VERIFY_USAGE                                                                          \
     "Usage: hda verify [--json] [-o FILE] layout.yaml\n"                                                \
@@ -255,12 +258,22 @@ static void print_design_json(FILE *out, const hda_design *d, double seconds)
     fputs("}\n", out);
 }
 
-static int plot_opt(hda_cli *cli, int opt, const char *arg, void *data)
+/* The options of design beyond the shared ones. */
+typedef struct design_opts {
+    const char *plot_dir; /* --plot DIR, or NULL */
+    long jobs;            /* -j N; 0: one per processor */
+} design_opts;
+
+static int design_opt(hda_cli *cli, int opt, const char *arg, void *data)
 {
-    if (opt != 'p')
-        return -1;
-    *(const char **)data = arg;
-    return 0;
+    design_opts *o = data;
+    if (opt == 'p') {
+        o->plot_dir = arg;
+        return 0;
+    }
+    if (opt == 'j')
+        return cli_int_option("design", "-j/--jobs", arg, 1, HDA_MAX_JOBS, &o->jobs);
+    return -1;
 }
 
 /* Plots the designed layout into dir: the config design verified, whose
@@ -273,13 +286,15 @@ static int plot_layout(hda_cli *cli, const hda_design *d, cli_outdir *dir)
 static int run_design(hda_cli *cli, int argc, char **argv, int kind)
 {
     const char *usage = kind == 0 ? DESIGN_USAGE : kind == 1 ? VERIFY_USAGE : RECOMMEND_USAGE;
-    const char *plot_dir = NULL;
+    design_opts opts = {NULL, 0};
     static const struct option extra[] = {{"plot", required_argument, NULL, 'p'},
+                                          {"jobs", required_argument, NULL, 'j'},
                                           {NULL, 0, NULL, 0}};
-    int first = cli_parse_file(cli, argc, argv, usage, kind == 0 ? extra : NULL, "",
-                               kind == 0 ? plot_opt : NULL, &plot_dir);
+    int first = cli_parse_file(cli, argc, argv, usage, kind == 0 ? extra : NULL,
+                               kind == 0 ? "j:" : "", kind == 0 ? design_opt : NULL, &opts);
     if (first < 0)
         return cli->status;
+    const char *plot_dir = opts.plot_dir;
     /* For design, -o is the layout; the report goes to stdout.  Every
      * output is opened before the design runs, so that an unwritable one
      * fails at once. */
@@ -318,7 +333,7 @@ static int run_design(hda_cli *cli, int argc, char **argv, int kind)
     }
     hda_design *d = NULL;
     const double t0 = now();
-    rc = kind == 0   ? hda_design_run(cfg, &cli->plugins, cli->datadir, &d)
+    rc = kind == 0   ? hda_design_run_jobs(cfg, &cli->plugins, cli->datadir, (int)opts.jobs, &d)
          : kind == 1 ? hda_verify_run(cfg, &cli->plugins, cli->datadir, &d)
                      : hda_recommend_run(cfg, &cli->plugins, cli->datadir, &d);
     const double seconds = now() - t0;

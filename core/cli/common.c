@@ -7,8 +7,9 @@
 #include <string.h>
 #include "cli.h"
 
-/* Codes of the global long options, above every short option's character. */
-enum { OPT_PLUGIN_DIR = 0x100, OPT_PLUGIN };
+/* Codes of the long options without a short form, above every short
+ * option's character (so that a command may take -j or -c for itself). */
+enum { OPT_PLUGIN_DIR = 0x100, OPT_PLUGIN, OPT_JSON, OPT_CSV };
 
 /* Parses the options into cli and the handler; returns the first operand's
  * index or -1 with cli->status set.  No data or plugins are looked up yet,
@@ -19,8 +20,8 @@ static int parse_options(hda_cli *cli, int argc, char **argv, const char *usage,
 {
     struct option opts[40];
     int n = 0;
-    opts[n++] = (struct option){"json", no_argument, NULL, 'j'};
-    opts[n++] = (struct option){"csv", no_argument, NULL, 'c'};
+    opts[n++] = (struct option){"json", no_argument, NULL, OPT_JSON};
+    opts[n++] = (struct option){"csv", no_argument, NULL, OPT_CSV};
     opts[n++] = (struct option){"output", required_argument, NULL, 'o'};
     opts[n++] = (struct option){"help", no_argument, NULL, 'h'};
     opts[n++] = (struct option){"quiet", no_argument, NULL, 'q'};
@@ -40,8 +41,8 @@ static int parse_options(hda_cli *cli, int argc, char **argv, const char *usage,
     int c;
     while ((c = getopt_long(argc, argv, shorts, opts, NULL)) != -1) {
         switch (c) {
-        case 'j': cli->json = 1; break;
-        case 'c': cli->csv = 1; break;
+        case OPT_JSON: cli->json = 1; break;
+        case OPT_CSV: cli->csv = 1; break;
         case 'o': cli->output = optarg; break;
         case 'q': cli->quiet = 1; break;
         case 'v': cli->verbose = 1; break;

@@ -4,9 +4,19 @@
 #include <float.h>
 #include <lapacke.h>
 #include <math.h>
+#include <pthread.h>
 #include <stdlib.h>
 #include <string.h>
 #include "hda/hda.h"
+
+/* ARPACK is not reentrant: dsaupd and the routines under it (dsaup2,
+ * dsaitr, dgetv0) keep a reverse-communication run's state in SAVE
+ * variables and time themselves into a COMMON block (libarpack.so.2 has
+ * 2.2 kB of .bss and the debug_/timing_ blocks), so two runs at once on
+ * different threads (hda design -j) corrupt each other.  One run at a time,
+ * process-wide; the Lanczos runs take 1.2 % of a design's time (perf on
+ * the paper cantilever), so the workers seldom wait here. */
+static pthread_mutex_t arpack_lock = PTHREAD_MUTEX_INITIALIZER;
 
 const char *hda_mode_kind_name(hda_mode_kind k)
 {
@@ -136,6 +146,7 @@ static int lanczos(const hda_band *K, const hda_band *M, double sigma, int nev, 
     iparam[6] = 3;    /* shift-invert mode */
     int ido = 0;
     info = 1;
+    pthread_mutex_lock(&arpack_lock);
     for (;;) {
         dsaupd_c(&ido, "G", n, "LM", nev, 0.0, resid, ncv, v, n, iparam, ipntr, workd, workl,
                  lworkl, &info);
@@ -153,6 +164,7 @@ static int lanczos(const hda_band *K, const hda_band *M, double sigma, int nev, 
         }
     }
     if (info < 0 || (info != 0 && info != 1)) {
+        pthread_mutex_unlock(&arpack_lock);
         rc = hda_error(HDA_ENUMERIC, "ARPACK dsaupd failed (info %d)", info);
         goto done;
     }
@@ -160,11 +172,13 @@ static int lanczos(const hda_band *K, const hda_band *M, double sigma, int nev, 
         /* A multiple eigenvalue with more copies than Ritz vectors (the
          * three rigid modes of a free-free beam against nev = 2) defeats
          * single-vector Lanczos; more vectors resolve the cluster. */
+        pthread_mutex_unlock(&arpack_lock);
         *converged = 0;
         goto done;
     }
     dseupd_c(1, "A", select, d, vec, n, sigma, "G", n, "LM", nev, 0.0, resid, ncv, v, n, iparam,
              ipntr, workd, workl, lworkl, &info);
+    pthread_mutex_unlock(&arpack_lock);
     if (info) {
         rc = hda_error(HDA_ENUMERIC, "ARPACK dseupd failed (info %d)", info);
         goto done;

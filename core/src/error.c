@@ -1,13 +1,18 @@
 /* The single error path of libhda: every failure records its sentence here. */
 #include <stdarg.h>
 #include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
 #include "hda/error.h"
 #include "hda/progress.h"
+#include "internal.h"
 
 static _Thread_local char last_msg[2048];
 static _Thread_local int last_status;
+/* Set before any worker thread exists and only read by them. */
 static int verbosity;
+/* Where this thread's warnings go instead of stderr (a task of the pool). */
+static _Thread_local hda_warn_buf *warn_sink;
 
 int hda_error(int status, const char *fmt, ...)
 {
@@ -32,17 +37,69 @@ void hda_error_clear(void)
     last_status = HDA_OK;
 }
 
+#define WARN_PREFIX "hda: warning: "
+
+/* Appends the line hda_warn() would print to buf; marks it lost when out
+ * of memory. */
+static void warn_append(hda_warn_buf *buf, const char *fmt, va_list ap)
+{
+    va_list aq;
+    va_copy(aq, ap);
+    const int n = vsnprintf(NULL, 0, fmt, aq);
+    va_end(aq);
+    const size_t pre = sizeof WARN_PREFIX - 1;
+    if (n < 0) {
+        buf->lost = 1;
+        return;
+    }
+    const size_t need = buf->len + pre + (size_t)n + 2; /* newline and NUL */
+    if (need > buf->cap) {
+        size_t cap = buf->cap ? 2 * buf->cap : 256;
+        while (cap < need)
+            cap *= 2;
+        char *t = realloc(buf->text, cap);
+        if (!t) {
+            buf->lost = 1;
+            return;
+        }
+        buf->text = t;
+        buf->cap = cap;
+    }
+    memcpy(buf->text + buf->len, WARN_PREFIX, pre);
+    vsnprintf(buf->text + buf->len + pre, (size_t)n + 1, fmt, ap);
+    buf->len += pre + (size_t)n;
+    buf->text[buf->len++] = '\n';
+    buf->text[buf->len] = '\0';
+}
+
 void hda_warn(const char *fmt, ...)
 {
     if (verbosity < 0)
         return;
-    hda_progress(NULL, 0, 0); /* a progress bar makes room for the line */
     va_list ap;
     va_start(ap, fmt);
-    fputs("hda: warning: ", stderr);
+    if (warn_sink) {
+        warn_append(warn_sink, fmt, ap);
+        va_end(ap);
+        return;
+    }
+    hda_progress(NULL, 0, 0); /* a progress bar makes room for the line */
+    fputs(WARN_PREFIX, stderr);
     vfprintf(stderr, fmt, ap);
     fputc('\n', stderr);
     va_end(ap);
+}
+
+void hda_warn_capture(hda_warn_buf *buf) { warn_sink = buf; }
+
+void hda_warn_replay(hda_warn_buf *buf)
+{
+    if (buf->len) {
+        hda_progress(NULL, 0, 0);
+        fwrite(buf->text, 1, buf->len, stderr);
+    }
+    free(buf->text);
+    *buf = (hda_warn_buf){0};
 }
 
 void hda_set_verbosity(int level) { verbosity = level; }

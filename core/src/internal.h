@@ -20,4 +20,19 @@ int hda_energy_terms(const hda_model *m, double f_hz, const double *u, double *U
 int hda_stiffness_form(const hda_model *m, double f_hz, const double complex *x,
                        double complex *out);
 
+/* The warnings of one task of the worker pool, as hda_warn() would have
+ * printed them; lost is set when one could not be kept (out of memory). */
+typedef struct hda_warn_buf {
+    char *text;
+    size_t len, cap;
+    int lost;
+} hda_warn_buf;
+
+/* While buf is set (NULL: none), hda_warn() on the calling thread appends
+ * its line to buf instead of printing it (parallel.c). */
+void hda_warn_capture(hda_warn_buf *buf);
+/* Prints what buf holds on stderr, as hda_warn() would have (the progress
+ * bar taken off the line first), and empties and frees it. */
+void hda_warn_replay(hda_warn_buf *buf);
+
 #endif

@@ -213,6 +213,7 @@ typedef struct hda_design {
     hda_config *layout_cfg;
     struct hda_design *verified;
     char *layout_text;         /* the layout as written and verified */
+    int jobs;                  /* threads evaluating candidates (hda_design_run_jobs) */
 } hda_design;
 
 /* Runs the §5.1 flowchart on a config's beam: targets from the highest down,
@@ -221,6 +222,12 @@ typedef struct hda_design {
  * and every rule of the rulebook.  Free with hda_design_free(). */
 int hda_design_run(const hda_config *cfg, const struct hda_plugins *plugins, const char *datadir,
                    hda_design **out);
+/* hda_design_run() with the candidates of each target and method evaluated
+ * on jobs threads (hda_parallel_jobs(): <= 0 is every online processor) when
+ * the method sets HDA_METHOD_CONCURRENT; hda_design_run() is jobs = 1.  The
+ * design, its messages and its warnings are the same for every jobs. */
+int hda_design_run_jobs(const hda_config *cfg, const struct hda_plugins *plugins,
+                        const char *datadir, int jobs, hda_design **out);
 /* Checks the layout given in cfg's patches against the rules and the model. */
 int hda_verify_run(const hda_config *cfg, const struct hda_plugins *plugins, const char *datadir,
                    hda_design **out);

@@ -9,6 +9,7 @@
 #include "hda/plugin.h"
 #include "hda/print.h"
 #include "hda/progress.h"
+#include "hda/parallel.h"
 
 #define HDA_VERSION "0.1.0"
 

@@ -189,6 +189,17 @@ typedef struct hda_method {
 } hda_method;
 
 #define HDA_METHOD_ACTIVE 1u
+/* hda design -j evaluates the candidates of a method with this flag on
+ * several threads at once: patch_fields, patch_assemble (and the modulus and
+ * gain functions it installs), patch_check, patch_gain_margin, patch_a_max
+ * and patch_describe then run concurrently on different patches.  Set it
+ * when those slots write only to the patch they are given (never to the
+ * method's state or to static data) and call only the host's services, all
+ * of which are safe there but library_resolve (it may add to the library):
+ * errors are per thread, warn is kept per candidate and printed in order,
+ * modes_solve serialises ARPACK itself.  Without the flag the method's
+ * candidates are evaluated one at a time. */
+#define HDA_METHOD_CONCURRENT 2u
 
 /* The one symbol a plugin exports. */
 typedef const hda_method *(*hda_plugin_entry_fn)(void);
