@@ -90,7 +90,7 @@ $(BUILD)/tests/plugins/truncated.so: $(BUILD)/tests/plugins/good.so
 # Suites may compile a plugin's pure functions in, so they depend on its sources.
 $(BUILD)/tests/%: tests/unit/%.c tests/unit/unit.h $(LIBHDA) $(wildcard plugins/*/*.c plugins/*/*.h)
 	@mkdir -p $(dir $@)
-	$(CC) $(CPPFLAGS) $(ALLCFLAGS) $< -o $@ -L$(BUILD)/lib -lhda -Wl,-rpath,'$$ORIGIN/../lib' -lcunit -llapacke -lm
+	$(CC) $(CPPFLAGS) $(ALLCFLAGS) $< -o $@ -L$(BUILD)/lib -lhda -Wl,-rpath,'$$ORIGIN/../lib' -lcunit -llapacke -lm -pthread
 
 check: all $(UNIT_BIN) $(TPLUG_SO)
 	@sh tests/run.sh $(BUILD)

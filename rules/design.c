@@ -804,6 +804,9 @@ static int falls_short(const hda_design *d, hda_target_result *tr)
     return 1;
 }
 
+static int design_run(const hda_config *cfg, const hda_plugins *plugins, const char *datadir,
+                      int jobs, hda_design **out);
+
 int hda_design_run(const hda_config *cfg, const hda_plugins *plugins, const char *datadir,
                    hda_design **out)
 {
@@ -813,11 +816,22 @@ int hda_design_run(const hda_config *cfg, const hda_plugins *plugins, const char
 int hda_design_run_jobs(const hda_config *cfg, const hda_plugins *plugins, const char *datadir,
                         int jobs, hda_design **out)
 {
+    /* The same bits for every jobs: OpenBLAS's own split held fixed. */
+    hda_blas_serial_begin();
+    int rc = design_run(cfg, plugins, datadir, hda_parallel_jobs(jobs), out);
+    hda_blas_serial_end();
+    return rc;
+}
+
+/* hda_design_run_jobs() with jobs resolved and OpenBLAS held. */
+static int design_run(const hda_config *cfg, const hda_plugins *plugins, const char *datadir,
+                      int jobs, hda_design **out)
+{
     hda_design *d;
     int rc = design_begin(cfg, plugins, datadir, 0, &d);
     if (rc)
         return rc;
-    d->jobs = hda_parallel_jobs(jobs);
+    d->jobs = jobs;
     if (d->nmethods == 0) {
         hda_design_free(d);
         return hda_error(HDA_EINPUT, "no loaded method can propose patches");

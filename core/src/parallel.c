@@ -22,16 +22,19 @@ int hda_parallel_jobs(int jobs)
  * OpenBLAS's pthread build runs a call on its server threads once the
  * operands are large enough, and calls from several application threads
  * then queue for that one server (its FAQ: a multithreaded program should
- * set OpenBLAS to one thread).  hda's dense problems are small, so one
- * OpenBLAS thread per worker is both correct and fastest.  The symbols are
- * looked up at run time: with the reference BLAS, or any other, they are
- * absent and nothing is done.  The setting is process-wide, so concurrent
- * pools share one saved value: the first pool in sets it, the last out
- * restores it. */
+ * set OpenBLAS to one thread).  The split also changes the rounding: on a
+ * 280-element cantilever the modes differ in the 13th digit between one and
+ * two OpenBLAS threads (test_parallel), so a design's bits would depend on
+ * -j.  hda's dense problems are small, and one thread was no slower (paper
+ * cantilever design: 2.8 s against 2.9 s with two).  The symbols are looked
+ * up at run time: with the reference BLAS, or any other, they are absent
+ * and nothing is done.  The setting is process-wide, so holders share one
+ * saved value: the first one in sets it, the last one out restores it. */
 
 static pthread_mutex_t blas_lock = PTHREAD_MUTEX_INITIALIZER;
-static int blas_users, blas_saved;
+static int blas_holders, blas_saved;
 
+/* Holds (enter) or releases OpenBLAS at one thread. */
 static void blas_single(int enter)
 {
     void (*set)(int) = NULL;
@@ -45,14 +48,17 @@ static void blas_single(int enter)
     memcpy(&set, &s, sizeof set);
     memcpy(&get, &g, sizeof get);
     pthread_mutex_lock(&blas_lock);
-    if (enter && blas_users++ == 0) {
+    if (enter && blas_holders++ == 0) {
         blas_saved = get();
         set(1);
-    } else if (!enter && --blas_users == 0) {
+    } else if (!enter && blas_holders > 0 && --blas_holders == 0) {
         set(blas_saved);
     }
     pthread_mutex_unlock(&blas_lock);
 }
+
+void hda_blas_serial_begin(void) { blas_single(1); }
+void hda_blas_serial_end(void) { blas_single(0); }
 
 /* ---- The pool ------------------------------------------------------------ */
 

@@ -38,10 +38,9 @@ typedef int (*hda_task_fn)(void *data, int i);
  * thread can be created the calling thread does every task.  On success the
  * calling thread's hda_errmsg() is whatever the tasks left; do not rely on it.
  *
- * While more than one thread runs, OpenBLAS (when it is the BLAS loaded) is
- * held at one thread of its own: each task's small LAPACK calls then run on
- * the task's thread instead of queueing for OpenBLAS's shared server
- * threads; the previous setting is restored afterwards.
+ * While more than one thread runs, OpenBLAS is held at one thread of its
+ * own (hda_blas_serial_begin): each task's small LAPACK calls then run on
+ * the task's thread instead of queueing for OpenBLAS's shared server.
  *
  * A task may: read anything the caller will not change until the call
  * returns; write only to its own item (its own slot of an array, its own
@@ -55,6 +54,16 @@ typedef int (*hda_task_fn)(void *data, int i);
  * progress hook or the loaded plugins; depend on the order in which tasks
  * run or on which thread runs them. */
 int hda_parallel_for(int n, int jobs, hda_task_fn fn, void *data);
+
+/* Holds OpenBLAS, when it is the BLAS loaded, at one thread of its own
+ * until the matching hda_blas_serial_end(), which restores the setting
+ * found (calls nest; the setting is process-wide).  How OpenBLAS splits a
+ * call among its threads changes the rounding, so a result computed with
+ * it held is the same bits whatever the number of hda's own threads;
+ * hda_design_run_jobs() holds it, and so does the hda command throughout.
+ * Nothing happens with another BLAS. */
+void hda_blas_serial_begin(void);
+void hda_blas_serial_end(void);
 
 #ifdef __cplusplus
 }
