@@ -22,10 +22,10 @@ int hda_parallel_jobs(int jobs)
  * OpenBLAS's pthread build runs a call on its server threads once the
  * operands are large enough, and calls from several application threads
  * then queue for that one server (its FAQ: a multithreaded program should
- * set OpenBLAS to one thread).  The split also changes the rounding: on a
- * 280-element cantilever the modes differ in the 13th digit between one and
- * two OpenBLAS threads (test_parallel), so a design's bits would depend on
- * -j.  hda's dense problems are small, and one thread was no slower (paper
+ * set OpenBLAS to one thread).  The split also changes the rounding: the
+ * modes of a 280-element cantilever differ in the 13th digit between one
+ * and two OpenBLAS threads (measured with test_parallel's solves), so a
+ * design's bits could depend on -j.  hda's dense problems are small, and one thread was no slower (paper
  * cantilever design: 2.8 s against 2.9 s with two).  The symbols are looked
  * up at run time: with the reference BLAS, or any other, they are absent
  * and nothing is done.  The setting is process-wide, so holders share one

@@ -408,13 +408,34 @@ static char *run_design(const hda_config *cfg, int jobs)
     return text;
 }
 
-static void test_design_jobs(void)
+/* design_file's text with its 120-element mesh made 300, where OpenBLAS
+ * left at two threads splits calls and changes the modes' last digits (see
+ * parallel.c), and mode 2 its one target (12 candidates, 0.6 s). */
+static hda_config *design_config(void)
 {
+    FILE *f = fopen(design_file, "r");
+    CU_ASSERT_PTR_NOT_NULL_FATAL(f);
+    static char text[8192];
+    size_t len = fread(text, 1, sizeof text - 1, f);
+    fclose(f);
+    text[len] = '\0';
+    char *mesh = strstr(text, "elements: 120"), *targets = strstr(text, "targets: [1, 2, 3]");
+    CU_ASSERT_PTR_NOT_NULL_FATAL(mesh);
+    CU_ASSERT_PTR_NOT_NULL_FATAL(targets);
+    memcpy(mesh, "elements: 300", 13);
+    memcpy(targets, "targets: [2]      ", 18);
     hda_config *cfg = NULL;
-    int rc = hda_config_load(design_file, unit_datadir(), &cfg);
+    int rc = hda_config_load_string(text, design_file, unit_datadir(), &cfg);
     if (rc)
         fprintf(stderr, "  %s\n", hda_errmsg());
     CU_ASSERT_EQUAL_FATAL(rc, HDA_OK);
+    CU_ASSERT_EQUAL(cfg->mesh.elements, 300);
+    return cfg;
+}
+
+static void test_design_jobs(void)
+{
+    hda_config *cfg = design_config();
     hda_method *cld = NULL;
     for (int i = 0; i < plugins.n; i++)
         if (!strcmp(plugins.plugin[i].method->name, "cld"))
