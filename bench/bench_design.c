@@ -1,6 +1,7 @@
-/* The design benchmark: hda_design_run on the paper cantilever with the
- * shipped plugins, as `hda design configs/examples/paper-cantilever.yaml`
- * does it, median wall time and the candidates the model evaluated. */
+/* The design benchmark: hda_design_run_jobs on the paper cantilever with the
+ * shipped plugins, as `hda design -j N configs/examples/paper-cantilever.yaml`
+ * does it: median wall time on one thread and on every processor, their
+ * ratio, and the candidates the model evaluated. */
 #include <stdio.h>
 #include "hda/hda.h"
 #include "bench.h"
@@ -20,25 +21,34 @@ void bench_design(void)
         return;
     }
     enum { REPS = 7 };
-    double t[REPS];
+    const int cores = hda_parallel_jobs(0), jobs[2] = {1, cores};
+    double med[2] = {0, 0};
     int evaluated = 0, ad = 0;
-    for (int r = 0; r < REPS; r++) {
-        hda_design *d;
-        double t0 = bench_now();
-        if (hda_design_run(cfg, &plugins, data, &d)) {
-            fprintf(stderr, "bench: %s\n", hda_errmsg());
-            break;
+    for (int j = 0; j < 2; j++) {
+        double t[REPS];
+        int r = 0;
+        for (; r < REPS; r++) {
+            hda_design *d;
+            double t0 = bench_now();
+            if (hda_design_run_jobs(cfg, &plugins, data, jobs[j], &d)) {
+                fprintf(stderr, "bench: %s\n", hda_errmsg());
+                break;
+            }
+            t[r] = bench_now() - t0;
+            evaluated = d->evaluated;
+            ad = 0;
+            for (int p = 0; p < d->layout->npatch; p++)
+                ad += (d->layout->patch[p].method->flags & HDA_METHOD_ACTIVE) != 0;
+            hda_design_free(d);
         }
-        t[r] = bench_now() - t0;
-        evaluated = d->evaluated;
-        ad = 0;
-        for (int p = 0; p < d->layout->npatch; p++)
-            ad += (d->layout->patch[p].method->flags & HDA_METHOD_ACTIVE) != 0;
-        hda_design_free(d);
+        if (r < REPS)
+            break;
+        med[j] = bench_median(t, REPS);
     }
-    printf("\nhda design %s (load excluded):\n  median %.0f ms over %d runs, %d candidate models "
-           "evaluated, %d of %d targets active (target <= 80 ms)\n", file,
-           1e3 * bench_median(t, REPS), REPS, evaluated, ad, cfg->design.ntarget);
+    printf("\nhda design %s (load excluded), median of %d runs:\n  -j 1: %.0f ms; -j %d: %.0f ms, "
+           "%.2fx faster; %d candidate models evaluated, %d of %d targets active "
+           "(target <= 80 ms)\n", file, REPS, 1e3 * med[0], cores, 1e3 * med[1],
+           med[1] > 0 ? med[0] / med[1] : 0, evaluated, ad, cfg->design.ntarget);
     hda_config_free(cfg);
     hda_plugins_unload(&plugins);
 }
