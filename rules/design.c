@@ -393,6 +393,33 @@ static int place_span(const hda_design *d, int t, const double want[2], double o
     return 0;
 }
 
+/* Thread safety of a candidate evaluation (build_layout, the gain margin,
+ * target_eta, a_max and the description), audited for design -j:
+ *   libhda: the error message and status and hda_print's latch are
+ *     _Thread_local; the verbosity and the progress hook are set before any
+ *     worker exists and only read (workers never call hda_progress: their
+ *     hda_warn lines are kept per task by the pool); models, FRF workspaces,
+ *     band factorisations, energies, lobes and loss-factor searches live in
+ *     objects of their own; config nodes and the material library are only
+ *     read (the library's inline cache grows in hda_library_resolve, which
+ *     runs while parsing and proposing, on the calling thread).
+ *   cld: its state (host table, design options) is written by init and
+ *     design_parse only; assembly writes the patch's layer indices, check
+ *     only reads and warns; the modulus functions read the patch's material.
+ *   piezo-ad: pz_host is set once by init; pz_state by design_parse only;
+ *     assembly, pz_prepare (tuning, saturation, margins), the gain function
+ *     and a_max/describe read and write only their own patch and the
+ *     model; report.c's static report_rc serves patch_report, which
+ *     design never calls on a worker.
+ *   LAPACK 3.11 (through OpenBLAS) keeps no SAVE state and LAPACKE
+ *     allocates its work per call; OpenBLAS's pthread build is thread-safe
+ *     and is held at one thread of its own (hda_blas_serial_begin); libm is
+ *     reentrant.  ARPACK is not (SAVE variables): hda_modes_solve serialises
+ *     it; without that, concurrent solves corrupted the heap (test_parallel).
+ *   ThreadSanitizer (gcc -fsanitize=thread) on design -j 2 and -j 4 and on
+ *     test_parallel, and helgrind on design -j 2, report nothing in hda or
+ *     its plugins; helgrind flags dsaup2_ when the ARPACK lock is removed. */
+
 /* What evaluating one candidate alone on the beam gave. */
 typedef struct cand_eval {
     int todo;             /* within the budget and fitted: its model is built */

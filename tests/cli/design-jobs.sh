@@ -27,10 +27,10 @@ PY
 
 CONFIGS="$(distinct_examples) $C/anybeam-cc-steel.yaml $C/anybeam-free-free.yaml \
 $C/anybeam-unstable-alone.yaml"
-# The sanitizer build is several times slower: one config with warnings
-# from the workers, one with AD candidates.
+# The sanitizer build is several times slower: one config, with cld and
+# piezo-ad candidates and warnings from the workers.
 case $BUILD in
-*asan*) CONFIGS="$C/anybeam-unstable-alone.yaml configs/examples/paper-cantilever.yaml" ;;
+*asan*) CONFIGS="$C/anybeam-unstable-alone.yaml" ;;
 esac
 
 # design_as TAG OPTS... CONFIG: the --json -o run into
