@@ -408,11 +408,11 @@ static int place_span(const hda_design *d, int t, const double want[2], double o
  *     only reads and warns; the modulus functions read the patch's material.
  *   piezo-ad: pz_host is set once by init; pz_state by design_parse only;
  *     assembly, pz_prepare (tuning, saturation, margins), the gain function
- *     and a_max/describe read and write only their own patch and the
- *     model; report.c's static report_rc serves patch_report, which
- *     design never calls on a worker.
- *   LAPACK 3.11 (through OpenBLAS) keeps no SAVE state and LAPACKE
- *     allocates its work per call; OpenBLAS's pthread build is thread-safe
+ *     and a_max/describe read the model and write only their own patch;
+ *     report.c's static report_rc serves patch_report, which design never
+ *     calls on a worker.
+ *   LAPACK (reference LAPACK, as OpenBLAS ships it) keeps no SAVE state and
+ *     LAPACKE allocates its work per call; OpenBLAS's pthread build is thread-safe
  *     and is held at one thread of its own (hda_blas_serial_begin); libm is
  *     reentrant.  ARPACK is not (SAVE variables): hda_modes_solve serialises
  *     it; without that, concurrent solves corrupted the heap (test_parallel).
