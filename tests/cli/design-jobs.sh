@@ -107,6 +107,25 @@ done
 # The designs actually produced layouts (not only matching refusals).
 check "the last config designed a layout" test -s "$T_TMP/j1.yaml"
 
+# ---- SIGTERM while the workers compute: killed, nothing left behind ---------------
+K=$T_TMP/killed
+mkdir -p "$K"
+LAST="hda design -j 4 -o, SIGTERM while evaluating candidates"
+"$HDA_BIN" -q design -j 4 -o "$K/layout.yaml" configs/examples/paper-cantilever.yaml \
+    >/dev/null 2>&1 &
+pid=$!
+n=0
+while [ -z "$(find "$K" -name '.hda-layout.yaml.*')" ] && [ $n -lt 100 ]; do
+    sleep 0.1
+    n=$((n + 1))
+done
+sleep 0.3 # past the bare beam's modes, into the first target's candidates
+kill -TERM $pid
+wait $pid
+STATUS=$?
+if [ "$STATUS" -eq 143 ]; then ok "$LAST: exit 143 (SIGTERM)"; else not_ok "$LAST: exit $STATUS"; fi
+check "$LAST: no layout and no temporary file" test -z "$(ls -A "$K")"
+
 # ---- bad -j values: usage errors ---------------------------------------------------
 EX=configs/examples/paper-cantilever.yaml
 for v in 0 -1 257 x 2.5 "" 1e2; do
