@@ -25,11 +25,13 @@ int hda_parallel_jobs(int jobs)
  * set OpenBLAS to one thread).  The split also changes the rounding: the
  * modes of a 280-element cantilever differ in the 13th digit between one
  * and two OpenBLAS threads (measured with test_parallel's solves), so a
- * design's bits could depend on -j.  hda's dense problems are small, and one thread was no slower (paper
- * cantilever design: 2.8 s against 2.9 s with two).  The symbols are looked
- * up at run time: with the reference BLAS, or any other, they are absent
- * and nothing is done.  The setting is process-wide, so holders share one
- * saved value: the first one in sets it, the last one out restores it. */
+ * design's bits could depend on -j.  hda's dense problems are small, and
+ * one thread was no slower (paper cantilever design, medians of 5: 0.92 s
+ * with one OpenBLAS thread, 0.90 s with two, on a loaded two-core machine).
+ * The symbols are looked up at run time: with the reference BLAS, or any
+ * other, they are absent and nothing is done.  The setting is process-wide,
+ * so holders share one saved value: the first one in sets it, the last one
+ * out restores it. */
 
 static pthread_mutex_t blas_lock = PTHREAD_MUTEX_INITIALIZER;
 static int blas_holders, blas_saved;
