@@ -411,11 +411,12 @@ static int place_span(const hda_design *d, int t, const double want[2], double o
  *     and a_max/describe read the model and write only their own patch;
  *     report.c's static report_rc serves patch_report, which design never
  *     calls on a worker.
- *   LAPACK (reference LAPACK, as OpenBLAS ships it) keeps no SAVE state and
- *     LAPACKE allocates its work per call; OpenBLAS's pthread build is thread-safe
- *     and is held at one thread of its own (hda_blas_serial_begin); libm is
- *     reentrant.  ARPACK is not (SAVE variables): hda_modes_solve serialises
- *     it; without that, concurrent solves corrupted the heap (test_parallel).
+ *   LAPACK (reference LAPACK, as OpenBLAS ships it) keeps no SAVE state
+ *     and LAPACKE allocates its work per call; OpenBLAS's pthread build is
+ *     thread-safe and is held at one thread of its own
+ *     (hda_blas_serial_begin); libm is reentrant.  ARPACK is not (SAVE
+ *     variables): hda_modes_solve serialises it; without that, concurrent
+ *     solves corrupted the heap (test_parallel).
  *   ThreadSanitizer (gcc -fsanitize=thread) on design -j 2 and -j 4 and on
  *     test_parallel, and helgrind on design -j 2, report nothing in hda or
  *     its plugins; helgrind flags dsaup2_ when the ARPACK lock is removed. */

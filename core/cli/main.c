@@ -115,10 +115,10 @@ int main(int argc, char **argv)
         }
     }
     /* The command finds the data and loads the plugins once it has read its
-     * options (cli_parse), so that --help needs neither. */
-    /* OpenBLAS at one thread for every command: design holds it (its bits
-     * must not depend on -j), and verify, analyze and the rest then compute
-     * with the same rounding, so that their numbers agree with design's. */
+     * options (cli_parse), so that --help needs neither.  OpenBLAS stays at
+     * one thread for every command: design holds it (its bits must not
+     * depend on -j), and verify, analyze and the rest then compute with the
+     * same rounding, so that their numbers agree with design's. */
     hda_blas_serial_begin();
     if (cmd)
         rc = cmd->run(&cli, argc - at, argv + at);

@@ -583,7 +583,8 @@ static const hda_method cld_method = {
     .patch_write = cld_patch_write,
     .patch_check = cld_patch_check,
     .patch_report = cld_patch_report,
-    .flags = HDA_METHOD_CONCURRENT, /* candidate slots touch only their own patch */
+    /* Its candidate slots write only their own patch (audit: rules/design.c). */
+    .flags = HDA_METHOD_CONCURRENT,
     .design_parse = cld_design_parse,
     .budget_mass = NULL,
     .propose = cld_design_propose,

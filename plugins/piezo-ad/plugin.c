@@ -233,7 +233,8 @@ static const hda_method method = {
     .patch_write = pz_write,
     .patch_check = pz_check,
     .patch_report = pz_report_slot,
-    .flags = HDA_METHOD_ACTIVE | HDA_METHOD_CONCURRENT, /* see check.c: per-patch state only */
+    /* Its candidate slots write only their own patch (audit: rules/design.c). */
+    .flags = HDA_METHOD_ACTIVE | HDA_METHOD_CONCURRENT,
     .design_parse = pz_design_parse_slot,
     .budget_mass = pz_budget_slot,
     .propose = pz_propose_slot,
