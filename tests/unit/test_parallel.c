@@ -38,7 +38,6 @@ static unsigned next_rand(unsigned *s)
 #define MAXN 64
 
 typedef struct record {
-    int n;
     int fail_status[MAXN]; /* 0: the task succeeds */
     int sleep_us[MAXN];
     int warnings[MAXN];    /* warnings the task prints */
@@ -66,13 +65,10 @@ static int record_task(void *data, int i)
     return HDA_OK;
 }
 
-static void record_reset(record *r, int n)
-{
-    memset(r, 0, sizeof *r);
-    r->n = n;
-}
+static void record_reset(record *r) { memset(r, 0, sizeof *r); }
 
-/* Standard error into a file while f runs, its text into buf. */
+/* Runs the pool with standard error into a temporary file; keeps the
+ * status and the text written there. */
 typedef struct captured {
     char text[65536];
     int rc;
@@ -114,7 +110,7 @@ static void test_no_tasks(void)
     static record r;
     const int jobs[] = {1, 2, 8, 0};
     for (int k = 0; k < 4; k++) {
-        record_reset(&r, 0);
+        record_reset(&r);
         hda_error(HDA_EINPUT, "left from before");
         CU_ASSERT_EQUAL(hda_parallel_for(0, jobs[k], record_task, &r), HDA_OK);
         CU_ASSERT_EQUAL(atomic_load(&r.order), 0);
@@ -128,7 +124,7 @@ static void test_no_tasks(void)
 static void test_inline(void)
 {
     static record r;
-    record_reset(&r, 10);
+    record_reset(&r);
     r.fail_status[6] = HDA_ENUMERIC;
     r.fail_status[8] = HDA_EINPUT;
     const int before = thread_count();
@@ -146,7 +142,7 @@ static void test_inline(void)
         CU_ASSERT_EQUAL(r.threads_seen[i], before);
     }
     /* n = 1 runs inline whatever jobs says */
-    record_reset(&r, 1);
+    record_reset(&r);
     CU_ASSERT_EQUAL(hda_parallel_for(1, 8, record_task, &r), HDA_OK);
     CU_ASSERT(pthread_equal(r.thread[0], pthread_self()));
     CU_ASSERT_EQUAL(r.threads_seen[0], before);
@@ -156,7 +152,7 @@ static void test_inline(void)
 static void test_more_jobs_than_tasks(void)
 {
     static record r;
-    record_reset(&r, 3);
+    record_reset(&r);
     for (int i = 0; i < 3; i++)
         r.sleep_us[i] = 20000;
     const int before = thread_count();
@@ -184,7 +180,7 @@ static void test_lowest_failure_wins(void)
         unsigned s = seed * 2654435761u;
         const int n = 1 + (int)(next_rand(&s) % MAXN);
         const int jobs = 2 + (int)(next_rand(&s) % 7);
-        record_reset(&r, n);
+        record_reset(&r);
         for (int i = 0; i < n; i++) {
             /* about one task in eight fails, with any status 1-5 */
             r.fail_status[i] = next_rand(&s) % 8 == 0 ? 1 + (int)(next_rand(&s) % 5) : 0;
@@ -226,7 +222,7 @@ static void test_warnings_in_order(void)
 {
     static record r;
     static captured c;
-    record_reset(&r, 6);
+    record_reset(&r);
     /* task 0 ends last: its warnings still come first */
     const int us[6] = {60000, 0, 30000, 0, 10000, 0};
     for (int i = 0; i < 6; i++) {
@@ -245,7 +241,7 @@ static void test_warnings_in_order(void)
     if (strcmp(c.text, want))
         fprintf(stderr, "  got:\n%s  want:\n%s", c.text, want);
     CU_ASSERT_STRING_EQUAL(c.text, want);
-    record_reset(&r, 6);
+    record_reset(&r);
     for (int i = 0; i < 6; i++)
         r.warnings[i] = 1;
     hda_set_verbosity(-1);
@@ -254,39 +250,30 @@ static void test_warnings_in_order(void)
     CU_ASSERT_STRING_EQUAL(c.text, "");
 }
 
-/* A pool inside a task runs inline on that task's thread. */
-typedef struct nested {
-    pthread_t outer[4];
-    int inner_same[4][3];
-    int inner_rc[4];
-} nested;
-
+/* A pool inside a task runs inline on that task's thread: each inner task
+ * fails unless it runs on the thread of the outer task that started it. */
 static _Thread_local pthread_t current_outer;
 
 static int inner_task(void *data, int i)
 {
-    nested *z = data;
-    (void)z;
     return pthread_equal(pthread_self(), current_outer) ? HDA_OK : HDA_ENUMERIC;
 }
 
 static int outer_task(void *data, int i)
 {
-    nested *z = data;
+    int *inner_rc = data;
     current_outer = pthread_self();
-    z->outer[i] = current_outer;
     usleep(5000);
-    z->inner_rc[i] = hda_parallel_for(3, 4, inner_task, z);
+    inner_rc[i] = hda_parallel_for(3, 4, inner_task, NULL);
     return HDA_OK;
 }
 
 static void test_nested(void)
 {
-    nested z;
-    memset(&z, 0, sizeof z);
-    CU_ASSERT_EQUAL(hda_parallel_for(4, 4, outer_task, &z), HDA_OK);
+    int inner_rc[4] = {-1, -1, -1, -1};
+    CU_ASSERT_EQUAL(hda_parallel_for(4, 4, outer_task, inner_rc), HDA_OK);
     for (int i = 0; i < 4; i++)
-        CU_ASSERT_EQUAL(z.inner_rc[i], HDA_OK);
+        CU_ASSERT_EQUAL(inner_rc[i], HDA_OK);
 }
 
 /* ---- ARPACK under the pool -------------------------------------------------- */
