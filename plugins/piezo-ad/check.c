@@ -450,13 +450,10 @@ static int evaluate(pz_ctx *c, const pz_patch *p, int i, double floor, tune_eval
     ev->f_peak = hp.f_peak;
     if (hp.eta < floor)
         return HDA_OK;
-    int stable, npole;
-    pz_pole pole[2];
-    int rc = poles_near(c, f0, &stable, pole, &npole);
-    if (rc || !stable)
-        return rc;
     /* The tuned point must not be the edge of instability, for this loop
-     * nor for the higher ones it now shares the beam with. */
+     * nor for the higher ones it now shares the beam with.  Checked before
+     * the poles at the setting itself: near the best setting it is the
+     * check that fails, and then the poles are not needed. */
     for (int j = 0; j < c->nl; j++) {
         if (j != i && !(c->p[j]->tune && c->ctrl[j]->g > 0))
             continue;
@@ -464,6 +461,11 @@ static int evaluate(pz_ctx *c, const pz_patch *p, int i, double floor, tune_eval
         if (s <= 0)
             return s < 0 ? -s : HDA_OK;
     }
+    int stable, npole;
+    pz_pole pole[2];
+    int rc = poles_near(c, f0, &stable, pole, &npole);
+    if (rc || !stable)
+        return rc;
     int np = pz_rom_count_peaks(c->rom, lo, hi, 100);
     if (np < 0)
         return -np;

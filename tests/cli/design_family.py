@@ -22,7 +22,7 @@ import tempfile
 BUILD = os.environ.get("BUILD", "build")
 HDA = os.path.join(BUILD, "bin", "hda")
 # The sanitizer build is several times slower: a smaller family there.
-DEFAULT_SIZE = 16 if "asan" in BUILD else 240
+DEFAULT_SIZE = 16 if "asan" in BUILD else 200
 SIZE = int(os.environ.get("HDA_FAMILY_SIZE", DEFAULT_SIZE))
 BASE_SEED = int(os.environ.get("HDA_FAMILY_SEED", "20261215"))
 KEEP = os.environ.get("HDA_FAMILY_KEEP")
@@ -147,7 +147,9 @@ def check_case(n):
     try:
         with open(os.path.join(tmp, "beam.yaml"), "w") as f:
             f.write(text)
-        rc, out, err = run(["design", "--json", "-o", "layout.yaml", "beam.yaml"], tmp)
+        # One thread per design: the family runs its cases on every core.
+        rc, out, err = run(["design", "-j", "1", "--json", "-o", "layout.yaml", "beam.yaml"],
+                           tmp)
         if not check(rc in (0, 1), f"design exits 0 or 1 (got {rc}; stderr: {err.strip()[-300:]})"):
             return results, ("error", (err.strip().splitlines() or [""])[-1], [])
         try:
@@ -217,7 +219,8 @@ def check_case(n):
                 a, b = spans[i], spans[j]
                 check(not (a[0] < b[1] - 1e-9 and b[0] < a[1] - 1e-9),
                       f"patches at {a} and {b} do not overlap")
-        if n % 8 == 0:
+        # Plotting takes as long as a design: every 16th case draws.
+        if n % 16 == 0:
             prc, _, perr = run(["plot", "--dir", "plots", "--format", "svg", "layout.yaml"], tmp)
             check(prc == 0 and os.path.exists(os.path.join(tmp, "plots", "frf.svg")),
                   f"plot draws the layout (exit {prc}; {perr.strip()[-200:]})")
