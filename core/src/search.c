@@ -216,59 +216,63 @@ static int search_new(hda_magnitude_fn mag, void *data, int grid, search *s)
     return HDA_OK;
 }
 
-int hda_peak_search(hda_magnitude_fn mag, void *data, double f_lo, double f_hi, int grid,
-                    hda_half_power *out)
+/* The two half-power points around the peak find_peak left in out. */
+static int crossings(search *s, int k, double f_lo, double f_hi, hda_half_power *out)
 {
-    search s;
-    int k, rc = search_new(mag, data, grid, &s);
-    *out = (hda_half_power){0};
-    if (!rc)
-        rc = find_peak(&s, f_lo, f_hi, out, &k);
-    out->evaluations = s.evals;
-    free(s.u);
-    return rc;
-}
-
-int hda_half_power_search(hda_magnitude_fn mag, void *data, double f_lo, double f_hi, int grid,
-                          hda_half_power *out)
-{
-    search s;
-    int k, rc = search_new(mag, data, grid, &s);
-    *out = (hda_half_power){0};
-    if (!rc)
-        rc = find_peak(&s, f_lo, f_hi, out, &k);
-    if (rc)
-        goto done;
     const double up = log(out->f_peak), level = out->peak / sqrt(2.0);
     /* Outward from the peak to the first grid point below the level on each
      * side; the inner end of each bracket is the last grid point above it,
      * or the peak itself when a sharp peak leaves every grid point below. */
     int il = k, ir = k;
-    while (il >= 0 && s.u[il] >= up)
+    while (il >= 0 && s->u[il] >= up)
         il--;
-    while (ir < s.n && s.u[ir] <= up)
+    while (ir < s->n && s->u[ir] <= up)
         ir++;
     int jl = il, jr = ir;
-    while (jl >= 0 && s.h[jl] >= level)
+    while (jl >= 0 && s->h[jl] >= level)
         jl--;
-    while (jr < s.n && s.h[jr] >= level)
+    while (jr < s->n && s->h[jr] >= level)
         jr++;
-    if (jl < 0 || jr >= s.n) {
-        rc = hda_error(HDA_ENUMERIC, "the half-power points of the peak at %.4g Hz lie outside "
-                       "%.4g-%.4g Hz (too much damping or overlapping modes)", out->f_peak,
-                       f_lo, f_hi);
-        goto done;
-    }
+    if (jl < 0 || jr >= s->n)
+        return hda_error(HDA_ENUMERIC, "the half-power points of the peak at %.4g Hz lie "
+                         "outside %.4g-%.4g Hz (too much damping or overlapping modes)",
+                         out->f_peak, f_lo, f_hi);
     const double gp = below(out->peak, level);
-    const double ul = jl < il ? s.u[jl + 1] : up, ur = jr > ir ? s.u[jr - 1] : up;
-    const double gl = jl < il ? below(s.h[jl + 1], level) : gp;
-    const double gr = jr > ir ? below(s.h[jr - 1], level) : gp;
-    if ((rc = cross(&s, ul, gl, s.u[jl], below(s.h[jl], level), level, up, &out->f1)) ||
-        (rc = cross(&s, ur, gr, s.u[jr], below(s.h[jr], level), level, up, &out->f2)))
-        goto done;
-    out->eta = (out->f2 - out->f1) / out->f_peak;
-done:
+    const double ul = jl < il ? s->u[jl + 1] : up, ur = jr > ir ? s->u[jr - 1] : up;
+    const double gl = jl < il ? below(s->h[jl + 1], level) : gp;
+    const double gr = jr > ir ? below(s->h[jr - 1], level) : gp;
+    int rc = cross(s, ul, gl, s->u[jl], below(s->h[jl], level), level, up, &out->f1);
+    if (!rc)
+        rc = cross(s, ur, gr, s->u[jr], below(s->h[jr], level), level, up, &out->f2);
+    if (!rc)
+        out->eta = (out->f2 - out->f1) / out->f_peak;
+    return rc;
+}
+
+/* The grid, the peak and, with half_power set, the half-power points. */
+static int search_run(hda_magnitude_fn mag, void *data, double f_lo, double f_hi, int grid,
+                      int half_power, hda_half_power *out)
+{
+    search s;
+    int k = 0, rc = search_new(mag, data, grid, &s);
+    *out = (hda_half_power){0};
+    if (!rc)
+        rc = find_peak(&s, f_lo, f_hi, out, &k);
+    if (!rc && half_power)
+        rc = crossings(&s, k, f_lo, f_hi, out);
     out->evaluations = s.evals;
     free(s.u);
     return rc;
+}
+
+int hda_peak_search(hda_magnitude_fn mag, void *data, double f_lo, double f_hi, int grid,
+                    hda_half_power *out)
+{
+    return search_run(mag, data, f_lo, f_hi, grid, 0, out);
+}
+
+int hda_half_power_search(hda_magnitude_fn mag, void *data, double f_lo, double f_hi, int grid,
+                          hda_half_power *out)
+{
+    return search_run(mag, data, f_lo, f_hi, grid, 1, out);
 }
