@@ -57,24 +57,23 @@ int hda_energy_ratio(const hda_model *m, double f_hz, const double *phi, double 
 
 /* Whether any term's modulus changes with frequency (then modes must be
  * re-evaluated at their own frequency). */
-static int frequency_dependent(const hda_model *m, int *dep)
+static int frequency_dependent(const hda_model *m)
 {
-    *dep = 0;
     for (int t = 0; t < m->nterm; t++) {
         int constant;
         double complex a;
         hda_term_constant(m, t, &constant, &a);
-        *dep |= !constant;
+        if (!constant)
+            return 1;
     }
-    return HDA_OK;
+    return 0;
 }
 
 int hda_mode_at_own_frequency(const hda_model *m, int r, double f_guess, double *f_hz,
                               double *phi)
 {
-    int dep, rc = frequency_dependent(m, &dep);
-    if (rc)
-        return rc;
+    const int dep = frequency_dependent(m);
+    int rc;
     double f = f_guess > 0 ? f_guess : 100.0;
     for (int it = 0; it < 40; it++) {
         hda_modes *md;
@@ -228,8 +227,6 @@ static int hp_mag(void *data, double f, double *mag)
 int hda_loss_half_power(const hda_model *m, int closed_loop, double x_in, double x_out,
                         double f_lo, double f_hi, hda_half_power *out)
 {
-    if (!(f_lo > 0 && f_hi > f_lo))
-        return hda_error(HDA_EINPUT, "half-power band [%g, %g] Hz is not increasing", f_lo, f_hi);
     const int n = m->ndof;
     hp_ctx c = {NULL, n, closed_loop, malloc((size_t)n * sizeof(double)),
                 malloc((size_t)n * sizeof(double)), malloc((size_t)n * sizeof(double complex))};

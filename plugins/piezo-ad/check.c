@@ -436,16 +436,24 @@ static int keeps_margin(pz_ctx *c, int j)
  * the best admissible one so far, the setting cannot win, and the pole and
  * peak checks (most of a trial's cost) are skipped; ev->eta still says how
  * good it was, for the search. */
-static int evaluate(pz_ctx *c, const pz_patch *p, int i, double floor, tune_eval *ev)
+static int evaluate(pz_ctx *c, const pz_patch *p, int i, double floor, const tune_eval *known,
+                    tune_eval *ev)
 {
     memset(ev, 0, sizeof *ev);
     const int r = p->ctrl.mode;
     const double f0 = p->res.f_off;
     double lo, hi;
     neighbourhood(c, r, &lo, &hi);
-    hda_half_power hp;
-    if (pz_rom_half_power(c->rom, 1, lo, hi, &hp))
+    hda_half_power hp = {0};
+    if (known) {
+        /* The loss factor of these very settings, already scored. */
+        if (!(known->eta > 0))
+            return HDA_OK;
+        hp.eta = known->eta;
+        hp.f_peak = known->f_peak;
+    } else if (pz_rom_half_power(c->rom, 1, lo, hi, &hp)) {
         return HDA_OK; /* no clear peak: not a candidate */
+    }
     ev->eta = hp.eta;
     ev->f_peak = hp.f_peak;
     if (hp.eta < floor)
@@ -493,7 +501,7 @@ static int trial(pz_ctx *c, pz_patch *p, int i, double *x, double value, double 
     tune_eval ev;
     *x = value;
     const double floor = best->ok ? best->eta : -INFINITY;
-    int rc = evaluate(c, p, i, floor, &ev);
+    int rc = evaluate(c, p, i, floor, NULL, &ev);
     if (rc)
         return rc;
     *f = ev.ok || (ev.eta > 0 && ev.eta < floor) ? ev.eta : -1;
@@ -537,6 +545,7 @@ static int tune_one(pz_ctx *c, pz_patch *p, int i, double *x, double lo, double 
     const double x0 = *x;
     /* Point 0 is the start value, 1..NG the grid. */
     double v[NG + 1], eta[NG + 1], bx = x0;
+    tune_eval scored[NG + 1];
     int order[NG + 1];
     memset(best, 0, sizeof *best);
     v[0] = x0;
@@ -544,10 +553,9 @@ static int tune_one(pz_ctx *c, pz_patch *p, int i, double *x, double lo, double 
         v[k + 1] = lo * pow(hi / lo, (double)k / (NG - 1));
     int rc = HDA_OK;
     for (int k = 0; k <= NG && !rc; k++) {
-        tune_eval ev;
         *x = v[k];
-        rc = evaluate(c, p, i, INFINITY, &ev); /* the loss factor alone */
-        eta[k] = ev.eta > 0 ? ev.eta : -INFINITY;
+        rc = evaluate(c, p, i, INFINITY, NULL, &scored[k]); /* the loss factor alone */
+        eta[k] = scored[k].eta > 0 ? scored[k].eta : -INFINITY;
         order[k] = k;
     }
     /* Falling loss factor; among equals the earlier point, as in order. */
@@ -561,7 +569,7 @@ static int tune_one(pz_ctx *c, pz_patch *p, int i, double *x, double lo, double 
     for (int a = 0; a <= NG && !rc && eta[order[a]] > -INFINITY; a++) {
         tune_eval ev;
         *x = v[order[a]];
-        if ((rc = evaluate(c, p, i, -INFINITY, &ev)) || !ev.ok)
+        if ((rc = evaluate(c, p, i, -INFINITY, &scored[order[a]], &ev)) || !ev.ok)
             continue;
         *best = ev;
         bx = v[order[a]];
