@@ -238,6 +238,7 @@ static int build_layout(const hda_config *cfg, int n, const hda_method *const *m
         if (!rc) {
             m->patch[m->npatch - 1].borrowed = 1;
             m->patch[m->npatch - 1].target = target[i];
+            rc = hda_model_patch_dofs_of_method(m);
         }
     }
     if (m)
@@ -626,8 +627,14 @@ static int alone_targets(hda_design *d, const hda_plugins *plugins, int steps)
             continue;
         if (steps)
             hda_progress("verify", np + done++, steps);
-        hda_model *m;
-        int rc = hda_model_from_config_subset(d->cfg, plugins, 1ull << tr->patch, 1, &m);
+        hda_model *m = NULL;
+        unsigned char *keep = calloc((size_t)d->cfg->npatch + 1, 1);
+        int rc = keep ? HDA_OK : hda_error(HDA_ENOMEM, "out of memory verifying");
+        if (keep) {
+            keep[tr->patch] = 1;
+            rc = hda_model_from_config_subset(d->cfg, plugins, keep, 1, &m);
+            free(keep);
+        }
         hda_modes *md = NULL;
         if (!rc)
             rc = hda_modes_solve(m, 100.0, tr->mode + 1, &md);

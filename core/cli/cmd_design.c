@@ -307,7 +307,7 @@ static int run_design(hda_cli *cli, int argc, char **argv, int kind)
          * validated exactly as analyze does, so a config design accepts is
          * one every command accepts. */
         hda_model *given = NULL;
-        if ((rc = hda_model_from_config_subset(cfg, &cli->plugins, ~0ull, 1, &given))) {
+        if ((rc = hda_model_from_config_subset(cfg, &cli->plugins, NULL, 1, &given))) {
             hda_config_free(cfg);
             return cli_fail(rc);
         }

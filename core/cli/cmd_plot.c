@@ -323,11 +323,13 @@ static int plot_frf(hda_cli *cli, const hda_config *cfg, plot_job *j)
     for (int v = 0; v < nvar && !rc; v++) {
         /* Variant 0 is the bare beam, the last one every patch, the ones
          * between a single patch each. */
-        unsigned long long keep = v == 0 ? 0 : v == nvar - 1 ? ~0ull : 1ull << (v - 1);
+        unsigned char keep[PLOT_MAX_CURVES] = {0};
+        if (v > 0 && v < nvar - 1)
+            keep[v - 1] = 1;
         hda_model *m = NULL;
         int n = 0;
         plot_curve *c = &p->curve[v];
-        rc = hda_model_from_config_subset(cfg, &cli->plugins, keep, 1, &m);
+        rc = hda_model_from_config_subset(cfg, &cli->plugins, v == nvar - 1 ? NULL : keep, 1, &m);
         if (rc == HDA_ENUMERIC && v > 0 && v < nvar - 1) {
             /* A patch whose loop is unstable without the others has no
              * curve of its own; the legend says why and the rest is drawn. */
@@ -476,8 +478,8 @@ static int plot_energy(hda_cli *cli, const hda_config *cfg, plot_job *j)
     hda_model *m = NULL, *bare = NULL;
     hda_modes *bm = NULL;
     int rc;
-    if ((rc = hda_model_from_config_subset(cfg, &cli->plugins, ~0ull, 1, &m)) ||
-        (rc = hda_model_from_config_subset(cfg, &cli->plugins, 0, 1, &bare)) ||
+    if ((rc = hda_model_from_config_subset(cfg, &cli->plugins, NULL, 1, &m)) ||
+        (rc = hda_model_bare(cfg, &bare)) ||
         (rc = hda_modes_solve(bare, 100.0, nmodes, &bm))) {
         hda_model_free(m);
         hda_model_free(bare);

@@ -232,22 +232,40 @@ static double rigid_threshold(const hda_model *m, const hda_band *K, double lref
     return fmin(fmax(100 * DBL_EPSILON * q, 1e-7 * lref), 1e-3 * lref);
 }
 
-/* Kinetic energy of the (w, theta) part against the axial part decides the
- * kind, below rigid an eigenvalue is a rigid mode; the sign makes the
- * largest transverse displacement positive. */
-static hda_mode_kind classify(const hda_model *m, double *phi, double lambda, double rigid,
-                              double *scratch)
+/* What each global DOF moves, into kind_of[ndof]: w and theta are
+ * transverse, a field's DOFs are of its kind, a patch's own DOFs of theirs. */
+static void dof_kinds(const hda_model *m, hda_field_kind *kind_of)
 {
-    const int n = m->ndof;
-    double *pw = scratch, *y = scratch + n;
-    memset(pw, 0, (size_t)n * sizeof *pw);
-    double wmax = 0.0;
-    for (int i = 0; i <= m->ne; i++) {
-        for (int s = 0; s < 2; s++) {
+    for (int d = 0; d < m->ndof; d++)
+        kind_of[d] = HDA_FIELD_INTERNAL;
+    for (int i = 0; i <= m->ne; i++)
+        for (int s = 0; s < HDA_NSLOT; s++) {
             int d = m->dof[i * HDA_NSLOT + s];
             if (d >= 0)
-                pw[d] = phi[d];
+                kind_of[d] = s <= HDA_SLOT_THETA ? HDA_FIELD_TRANSVERSE : hda_field_kind_of(s - 1);
         }
+    for (int p = 0; p < m->npatch; p++)
+        for (int k = 0; k < m->patch[p].nown; k++)
+            if (m->patch[p].own0 >= 0)
+                kind_of[m->patch[p].own0 + k] = m->patch[p].own_kind[k];
+}
+
+/* Kinetic energy of the transverse DOFs (w, theta, fields and own DOFs
+ * declared transverse) against that of the transverse and axial ones
+ * together decides the kind (internal DOFs count for neither); below rigid
+ * an eigenvalue is a rigid mode; the sign makes the largest transverse
+ * displacement positive.  scratch holds 3 ndof values. */
+static hda_mode_kind classify(const hda_model *m, const hda_field_kind *kind_of, double *phi,
+                              double lambda, double rigid, double *scratch)
+{
+    const int n = m->ndof;
+    double *pw = scratch, *pm = scratch + n, *y = scratch + 2 * n;
+    double wmax = 0.0;
+    for (int d = 0; d < n; d++) {
+        pw[d] = kind_of[d] == HDA_FIELD_TRANSVERSE ? phi[d] : 0.0;
+        pm[d] = kind_of[d] == HDA_FIELD_INTERNAL ? 0.0 : phi[d];
+    }
+    for (int i = 0; i <= m->ne; i++) {
         int dw = m->dof[i * HDA_NSLOT + HDA_SLOT_W];
         if (dw >= 0 && fabs(phi[dw]) > fabs(wmax))
             wmax = phi[dw];
@@ -256,9 +274,9 @@ static hda_mode_kind classify(const hda_model *m, double *phi, double lambda, do
     double tb = 0.0, tt = 0.0;
     for (int i = 0; i < n; i++)
         tb += pw[i] * y[i];
-    hda_band_symv(&m->M, phi, y);
+    hda_band_symv(&m->M, pm, y);
     for (int i = 0; i < n; i++)
-        tt += phi[i] * y[i];
+        tt += pm[i] * y[i];
     if (wmax < 0)
         for (int i = 0; i < n; i++)
             phi[i] = -phi[i];
@@ -309,11 +327,13 @@ int hda_modes_solve(const hda_model *m, double f_ref, int nbending, hda_modes **
     hda_modes *md = calloc(1, sizeof *md);
     double *lambda = NULL, *vec = NULL, *scratch = malloc(3 * (size_t)n * sizeof *scratch);
     double *U = malloc((size_t)m->ne * m->nlayer * sizeof *U);
+    hda_field_kind *kind_of = malloc((size_t)n * sizeof *kind_of);
     hda_mode_kind *kind = NULL;
-    if (!md || !scratch || !U) {
+    if (!md || !scratch || !U || !kind_of) {
         rc = hda_error(HDA_ENOMEM, "out of memory for the modes");
         goto fail;
     }
+    dof_kinds(m, kind_of);
     /* One spare mode; when rigid or axial modes crowd the wanted bending ones
      * out, or Lanczos does not converge on them all, ask for twice as many
      * until enough elastic bending modes are in (at worst the dense solve). */
@@ -346,7 +366,7 @@ int hda_modes_solve(const hda_model *m, double f_ref, int nbending, hda_modes **
             double *phi = vec + (size_t)i * n;
             if ((rc = rayleigh(m, f_ref, phi, U, scratch + 2 * (size_t)n, &lambda[i])))
                 goto fail;
-            kind[i] = classify(m, phi, lambda[i], rigid, scratch);
+            kind[i] = classify(m, kind_of, phi, lambda[i], rigid, scratch);
             if (kind[i] == HDA_MODE_RIGID)
                 lambda[i] = 0.0;
             if (kind[i] == HDA_MODE_BENDING && ++got == nbending && last < 0)
@@ -377,12 +397,14 @@ int hda_modes_solve(const hda_model *m, double f_ref, int nbending, hda_modes **
     free(K.ab);
     free(scratch);
     free(U);
+    free(kind_of);
     *out = md;
     return HDA_OK;
 fail:
     free(K.ab);
     free(scratch);
     free(U);
+    free(kind_of);
     free(lambda);
     free(vec);
     free(kind);

@@ -70,6 +70,12 @@ static const hda_host host = {
     .half_power_search = hda_half_power_search,
     .maximize = hda_maximize,
     .term_constant = hda_term_constant,
+
+    .field_reserve = hda_field_reserve,
+    .build_add_dofs = hda_build_add_dofs,
+    .build_own_dof = hda_build_own_dof,
+    .build_node = hda_build_node,
+    .node_dof = hda_model_node_dof,
 };
 
 /* Returns the process-wide host table; owned by libhda, never freed. */

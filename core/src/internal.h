@@ -6,11 +6,14 @@
 
 /* Assembly services of model.c, exported to plugins through the host table. */
 const hda_model *hda_build_model(const hda_build *b);
-int hda_build_layer(hda_build *b, const char *name, int damping);
-int hda_build_term(hda_build *b, int layer, hda_modulus_fn modulus, void *data);
+int hda_build_layer(hda_build *b, const char *name, int damping, int *layer);
+int hda_build_term(hda_build *b, int layer, hda_modulus_fn modulus, void *data, int *term);
 int hda_build_add(hda_build *b, int term, int element, unsigned fields, const double *local);
+int hda_build_add_dofs(hda_build *b, int term, int n, const int *dofs, const double *local);
+int hda_build_own_dof(const hda_build *b, int i, int *dof);
+int hda_build_node(const hda_build *b, int *node);
 int hda_build_loop(hda_build *b, const double *B, const double *C, hda_gain_fn gain, void *data);
-void hda_build_mass(hda_build *b, double kg);
+int hda_build_mass(hda_build *b, double kg);
 
 /* Strain energy 1/2 Re(m_t) u^T S_t u of each stiffness term (nterm). */
 int hda_energy_terms(const hda_model *m, double f_hz, const double *u, double *Ut);

@@ -10,11 +10,12 @@ struct hda_build {
     int patch;
 };
 
-/* Order of the slots within a node: w, theta, u_c, u_b (paper eq. 10), then
- * plugin fields. */
+/* Order of the slots within a node: w, theta, the first reserved field (a
+ * constraining layer's u_c), u_b (paper eq. 10), then the other fields. */
 static const int slot_order[HDA_NSLOT] = {
-    HDA_SLOT_W, HDA_SLOT_THETA, HDA_SLOT(HDA_F_UC), HDA_SLOT(HDA_F_UB),
-    HDA_SLOT(3), HDA_SLOT(4), HDA_SLOT(5), HDA_SLOT(6), HDA_SLOT(7)};
+    HDA_SLOT_W, HDA_SLOT_THETA, HDA_SLOT(2),  HDA_SLOT(HDA_F_UB), HDA_SLOT(3),  HDA_SLOT(4),
+    HDA_SLOT(5), HDA_SLOT(6),   HDA_SLOT(7),  HDA_SLOT(8),        HDA_SLOT(9),  HDA_SLOT(10),
+    HDA_SLOT(11), HDA_SLOT(12), HDA_SLOT(13), HDA_SLOT(14),       HDA_SLOT(15)};
 
 int hda_local_size(unsigned fields)
 {
@@ -65,11 +66,15 @@ void hda_model_free(hda_model *m)
         hda_patch *pt = &m->patch[p];
         if (pt->method && pt->method->patch_free && pt->state && !pt->borrowed)
             pt->method->patch_free(pt->method_state, pt->state);
+        free(pt->own_kind);
     }
     for (int t = 0; t < m->nterm; t++) {
         free(m->term[t].S.ab);
         for (int r = 0; r < m->term[t].nrec; r++)
+            {
             free(m->term[t].rec[r].local);
+            free(m->term[t].rec[r].dofs);
+        }
         free(m->term[t].rec);
     }
     for (int l = 0; l < m->nloop; l++) {
@@ -90,9 +95,15 @@ void hda_model_free(hda_model *m)
 int hda_model_add_patch(hda_model *m, const struct hda_method *method, void *method_state,
                         void *patch_state, const double span[2], unsigned fields)
 {
-    if (!(span[0] >= 0 && span[1] <= 1 && span[0] < span[1]))
+    /* span[0] == span[1]: a point patch, for a device attached at one x. */
+    if (!(span[0] >= 0 && span[1] <= 1 && span[0] <= span[1]))
         return hda_error(HDA_EINPUT, "patch span [%g, %g] must be increasing inside [0, 1]",
                          span[0], span[1]);
+    for (int f = 0; f < HDA_NFIELD; f++)
+        if ((fields & HDA_FIELD_BIT(f)) && !hda_field_reserved(f))
+            return hda_error(HDA_EPLUGIN, "%s: a patch uses node field %d, which no plugin "
+                             "reserved (host->field_reserve)",
+                             method && method->name ? method->name : "a method", f);
     hda_patch *p = realloc(m->patch, (size_t)(m->npatch + 1) * sizeof *p);
     if (!p)
         return hda_error(HDA_ENOMEM, "out of memory adding a patch");
@@ -105,7 +116,48 @@ int hda_model_add_patch(hda_model *m, const struct hda_method *method, void *met
     pt->span[0] = span[0];
     pt->span[1] = span[1];
     pt->fields = fields | HDA_FIELD_BIT(HDA_F_W) | HDA_FIELD_BIT(HDA_F_UB);
+    pt->own0 = pt->node = -1;
     return HDA_OK;
+}
+
+int hda_model_patch_own_dofs(hda_model *m, int nown, const hda_field_kind *kinds)
+{
+    if (m->npatch < 1 || nown < 0 || (nown > 0 && !kinds))
+        return hda_error(HDA_EINPUT, "own DOFs need a patch, a count >= 0 and their kinds");
+    hda_patch *pt = &m->patch[m->npatch - 1];
+    for (int i = 0; i < nown; i++)
+        if (kinds[i] != HDA_FIELD_TRANSVERSE && kinds[i] != HDA_FIELD_AXIAL &&
+            kinds[i] != HDA_FIELD_INTERNAL)
+            return hda_error(HDA_EPLUGIN, "%s: own DOF %d has an unknown kind %d",
+                             pt->method && pt->method->name ? pt->method->name : "a method", i,
+                             (int)kinds[i]);
+    hda_field_kind *k = nown ? malloc((size_t)nown * sizeof *k) : NULL;
+    if (nown && !k)
+        return hda_error(HDA_ENOMEM, "out of memory for own DOFs");
+    if (nown)
+        memcpy(k, kinds, (size_t)nown * sizeof *k);
+    free(pt->own_kind);
+    pt->own_kind = k;
+    pt->nown = nown;
+    return HDA_OK;
+}
+
+int hda_model_patch_dofs_of_method(hda_model *m)
+{
+    if (m->npatch < 1)
+        return hda_error(HDA_EINPUT, "own DOFs need a patch");
+    const hda_patch *pt = &m->patch[m->npatch - 1];
+    if (!pt->method || !pt->method->patch_dofs)
+        return HDA_OK;
+    int n = 0;
+    const hda_field_kind *kinds = NULL;
+    int rc = pt->method->patch_dofs(pt->method_state, pt->state, &n, &kinds);
+    if (rc)
+        return rc;
+    if (n < 0 || n > HDA_LOCAL_MAX)
+        return hda_error(HDA_EPLUGIN, "%s: a patch asks for %d DOFs of its own (0 to %d)",
+                         pt->method->name, n, HDA_LOCAL_MAX);
+    return hda_model_patch_own_dofs(m, n, kinds);
 }
 
 static int cmp_double(const void *a, const void *b)
@@ -139,8 +191,16 @@ static int number_dofs(hda_model *m)
             int present = (node_fields[i] & HDA_FIELD_BIT(field)) != 0;
             dof[i * HDA_NSLOT + s] = (present && !(fixed & (1u << s))) ? next++ : -1;
         }
+        /* A patch's own DOFs come right after its node's, so that what ties
+         * them to the node stays inside the band. */
+        for (int p = 0; p < m->npatch; p++)
+            if (m->patch[p].nown > 0 && m->patch[p].node == i) {
+                m->patch[p].own0 = next;
+                next += m->patch[p].nown;
+            }
     }
     free(node_fields);
+    /* The band holds every element's DOFs and the own DOFs of its two nodes. */
     int kd = 0;
     for (int e = 0; e < m->ne; e++) {
         int lo = next, hi = -1;
@@ -149,6 +209,13 @@ static int number_dofs(hda_model *m)
             if (d >= 0) {
                 lo = d < lo ? d : lo;
                 hi = d > hi ? d : hi;
+            }
+        }
+        for (int p = 0; p < m->npatch; p++) {
+            const hda_patch *pt = &m->patch[p];
+            if (pt->nown > 0 && (pt->node == e || pt->node == e + 1)) {
+                lo = pt->own0 < lo ? pt->own0 : lo;
+                hi = pt->own0 + pt->nown - 1 > hi ? pt->own0 + pt->nown - 1 : hi;
             }
         }
         if (hi - lo > kd)
@@ -223,6 +290,11 @@ int hda_model_mesh(hda_model *m, int min_elements)
         m->elem_fields[i] = HDA_FIELD_BIT(HDA_F_W) | HDA_FIELD_BIT(HDA_F_UB);
     for (int p = 0; p < m->npatch; p++) {
         hda_patch *pt = &m->patch[p];
+        pt->node = pt->nown > 0 ? hda_model_node_at(m, pt->span[0] * L) : -1;
+        if (pt->span[1] - pt->span[0] <= 1e-9) { /* a point patch covers no element */
+            pt->e0 = pt->e1 = hda_model_element_at(m, pt->span[0] * L, NULL);
+            continue;
+        }
         pt->e0 = hda_model_element_at(m, pt->span[0] * L + 1e-12 * L, NULL);
         pt->e1 = hda_model_element_at(m, pt->span[1] * L - 1e-12 * L, NULL) + 1;
         for (int i = pt->e0; i < pt->e1; i++)
@@ -259,6 +331,19 @@ int hda_model_element_at(const hda_model *m, double x, double *xi)
         *xi = t < 0 ? 0 : t > 1 ? 1 : t;
     }
     return lo;
+}
+
+int hda_model_node_at(const hda_model *m, double x)
+{
+    int e = hda_model_element_at(m, x, NULL);
+    return fabs(m->x[e + 1] - x) < fabs(x - m->x[e]) ? e + 1 : e;
+}
+
+int hda_model_node_dof(const hda_model *m, int i, int s)
+{
+    if (!m->dof || i < 0 || i > m->ne || s < 0 || s >= HDA_NSLOT)
+        return -1;
+    return m->dof[i * HDA_NSLOT + s];
 }
 
 /* Global DOF indices of element e's local vector for a field mask. */
@@ -325,29 +410,34 @@ void hda_band_symv(const hda_band *A, const double *x, double *y)
 
 const hda_model *hda_build_model(const hda_build *b) { return b->m; }
 
-int hda_build_layer(hda_build *b, const char *name, int damping)
+int hda_build_layer(hda_build *b, const char *name, int damping, int *layer)
 {
     hda_model *m = b->m;
+    *layer = -1;
+    if (!name || !*name)
+        return hda_error(HDA_EPLUGIN, "a layer needs a name");
     hda_layer *l = realloc(m->layer, (size_t)(m->nlayer + 1) * sizeof *l);
     if (!l)
-        return -hda_error(HDA_ENOMEM, "out of memory adding a layer");
+        return hda_error(HDA_ENOMEM, "out of memory adding a layer");
     m->layer = l;
     hda_layer *ly = &l[m->nlayer];
     memset(ly, 0, sizeof *ly);
     snprintf(ly->name, sizeof ly->name, "%s", name);
     ly->patch = b->patch;
     ly->damping = damping;
-    return m->nlayer++;
+    *layer = m->nlayer++;
+    return HDA_OK;
 }
 
-int hda_build_term(hda_build *b, int layer, hda_modulus_fn modulus, void *data)
+int hda_build_term(hda_build *b, int layer, hda_modulus_fn modulus, void *data, int *term)
 {
     hda_model *m = b->m;
+    *term = -1;
     if (layer < 0 || layer >= m->nlayer || !modulus)
-        return -hda_error(HDA_EINPUT, "a stiffness term needs an existing layer and a modulus");
+        return hda_error(HDA_EPLUGIN, "a stiffness term needs an existing layer and a modulus");
     hda_term *t = realloc(m->term, (size_t)(m->nterm + 1) * sizeof *t);
     if (!t)
-        return -hda_error(HDA_ENOMEM, "out of memory adding a stiffness term");
+        return hda_error(HDA_ENOMEM, "out of memory adding a stiffness term");
     m->term = t;
     hda_term *tm = &t[m->nterm];
     memset(tm, 0, sizeof *tm);
@@ -355,39 +445,155 @@ int hda_build_term(hda_build *b, int layer, hda_modulus_fn modulus, void *data)
     tm->modulus = modulus;
     tm->data = data;
     if (band_alloc(&tm->S, m->ndof, m->kd))
-        return -HDA_ENOMEM;
-    return m->nterm++;
+        return HDA_ENOMEM;
+    *term = m->nterm++;
+    return HDA_OK;
+}
+
+/* Whether an element matrix strains nothing under a rigid transverse shift
+ * (every transverse DOF of the element moved by one): its rows summed over
+ * those DOFs vanish to round-off.  Only such a matrix lets the energies take
+ * w1 out first (energy.c). */
+static int shift_free(const double *local, int n, const int *transverse)
+{
+    double big = 0.0, worst = 0.0;
+    for (int i = 0; i < n * n; i++)
+        big = fmax(big, fabs(local[i]));
+    for (int i = 0; i < n; i++) {
+        double r = 0.0;
+        for (int j = 0; j < n; j++)
+            r += transverse[j] ? local[i * n + j] : 0.0;
+        worst = fmax(worst, fabs(r));
+    }
+    return worst <= 1e-9 * big;
+}
+
+/* Adds local (n x n over map) to the mass or term's band and keeps a copy for
+ * the energies; dofs is the record's own copy of an explicit map, or NULL. */
+static int add_matrix(hda_build *b, int term, int element, unsigned fields, const int *map,
+                      int n, int *dofs, const double *local, int shift)
+{
+    hda_model *m = b->m;
+    if (term < 0) {
+        band_scatter(&m->M, map, n, local);
+        free(dofs);
+        return HDA_OK;
+    }
+    hda_term *t = &m->term[term];
+    if (t->nrec == t->caprec) {
+        int cap = t->caprec ? 2 * t->caprec : 64;
+        hda_term_rec *r = realloc(t->rec, (size_t)cap * sizeof *r);
+        if (!r) {
+            free(dofs);
+            return hda_error(HDA_ENOMEM, "out of memory recording element matrices");
+        }
+        t->rec = r;
+        t->caprec = cap;
+    }
+    double *copy = malloc((size_t)n * n * sizeof *copy);
+    if (!copy) {
+        free(dofs);
+        return hda_error(HDA_ENOMEM, "out of memory recording element matrices");
+    }
+    memcpy(copy, local, (size_t)n * n * sizeof *copy);
+    band_scatter(&t->S, map, n, local);
+    t->rec[t->nrec++] = (hda_term_rec){element, fields, copy, dofs ? n : 0, dofs, shift};
+    return HDA_OK;
+}
+
+/* Whether every value of local is finite. */
+static int all_finite(const double *local, int n)
+{
+    for (int i = 0; i < n * n; i++)
+        if (!isfinite(local[i]))
+            return 0;
+    return 1;
 }
 
 int hda_build_add(hda_build *b, int term, int element, unsigned fields, const double *local)
 {
     hda_model *m = b->m;
-    if (element < 0 || element >= m->ne || term < -1 || term >= m->nterm)
-        return hda_error(HDA_EINPUT, "element %d or term %d out of range", element, term);
+    if (element < 0 || element >= m->ne || term < -1 || term >= m->nterm || !local)
+        return hda_error(HDA_EPLUGIN, "element %d or term %d out of range", element, term);
     if ((fields & ~m->elem_fields[element]) != 0)
-        return hda_error(HDA_EINPUT, "element %d does not carry the fields a matrix asks for",
+        return hda_error(HDA_EPLUGIN, "element %d does not carry the fields a matrix asks for",
                          element);
-    int map[4 + 2 * HDA_NFIELD];
+    int map[HDA_LOCAL_MAX], transverse[HDA_LOCAL_MAX] = {0};
     int n = hda_model_element_dofs(m, element, fields, map);
-    if (term < 0) {
-        band_scatter(&m->M, map, n, local);
-        return HDA_OK;
+    if (!all_finite(local, n))
+        return hda_error(HDA_EPLUGIN, "a matrix of element %d holds a value that is not finite",
+                         element);
+    int k = 0;
+    if (fields & HDA_FIELD_BIT(HDA_F_W)) {
+        transverse[0] = transverse[2] = 1;
+        k = 4;
     }
-    hda_term *t = &m->term[term];
-    band_scatter(&t->S, map, n, local);
-    if (t->nrec == t->caprec) {
-        int cap = t->caprec ? 2 * t->caprec : 64;
-        hda_term_rec *r = realloc(t->rec, (size_t)cap * sizeof *r);
-        if (!r)
-            return hda_error(HDA_ENOMEM, "out of memory recording element matrices");
-        t->rec = r;
-        t->caprec = cap;
+    for (int f = 1; f < HDA_NFIELD; f++)
+        if (fields & HDA_FIELD_BIT(f)) {
+            transverse[k] = transverse[k + 1] = hda_field_kind_of(f) == HDA_FIELD_TRANSVERSE;
+            k += 2;
+        }
+    return add_matrix(b, term, element, fields, map, n, NULL, local,
+                      term >= 0 && shift_free(local, n, transverse));
+}
+
+int hda_build_add_dofs(hda_build *b, int term, int n, const int *dofs, const double *local)
+{
+    hda_model *m = b->m;
+    if (term < -1 || term >= m->nterm || n < 1 || n > HDA_LOCAL_MAX || !dofs || !local)
+        return hda_error(HDA_EPLUGIN, "a matrix on explicit DOFs needs a term (or -1 for the "
+                         "mass), 1 to %d DOFs and the matrix", HDA_LOCAL_MAX);
+    int lo = m->ndof, hi = -1;
+    for (int i = 0; i < n; i++) {
+        if (dofs[i] < -1 || dofs[i] >= m->ndof)
+            return hda_error(HDA_EPLUGIN, "DOF %d is not in the model (0 to %d, or -1)",
+                             dofs[i], m->ndof - 1);
+        if (dofs[i] >= 0) {
+            lo = dofs[i] < lo ? dofs[i] : lo;
+            hi = dofs[i] > hi ? dofs[i] : hi;
+        }
     }
-    double *copy = malloc((size_t)n * n * sizeof *copy);
+    if (hi - lo > m->kd)
+        return hda_error(HDA_EPLUGIN, "a matrix couples DOFs %d and %d, farther apart than the "
+                         "band's %d: couple own DOFs to their node's DOFs", lo, hi, m->kd);
+    if (!all_finite(local, n))
+        return hda_error(HDA_EPLUGIN, "a matrix on explicit DOFs holds a value that is not "
+                         "finite");
+    int *copy = malloc((size_t)n * sizeof *copy);
     if (!copy)
-        return hda_error(HDA_ENOMEM, "out of memory recording element matrices");
-    memcpy(copy, local, (size_t)n * n * sizeof *copy);
-    t->rec[t->nrec++] = (hda_term_rec){element, fields, copy};
+        return hda_error(HDA_ENOMEM, "out of memory recording a matrix");
+    memcpy(copy, dofs, (size_t)n * sizeof *copy);
+    /* Its energy counts towards the element of the patch's node (the one to
+     * its right; the last element at the beam's end). */
+    int element = 0;
+    if (b->patch >= 0 && m->patch[b->patch].node >= 0)
+        element = m->patch[b->patch].node < m->ne ? m->patch[b->patch].node : m->ne - 1;
+    else if (hi >= 0)
+        for (int e = 0; e < m->ne; e++)
+            if (m->dof[e * HDA_NSLOT] <= hi)
+                element = e;
+    return add_matrix(b, term, element, 0, copy, n, copy, local, 0);
+}
+
+int hda_build_own_dof(const hda_build *b, int i, int *dof)
+{
+    const hda_model *m = b->m;
+    *dof = -1;
+    if (b->patch < 0 || i < 0 || i >= m->patch[b->patch].nown)
+        return hda_error(HDA_EPLUGIN, "own DOF %d: the patch has %d", i,
+                         b->patch < 0 ? 0 : m->patch[b->patch].nown);
+    *dof = m->patch[b->patch].own0 + i;
+    return HDA_OK;
+}
+
+int hda_build_node(const hda_build *b, int *node)
+{
+    const hda_model *m = b->m;
+    *node = -1;
+    if (b->patch < 0)
+        return hda_error(HDA_EPLUGIN, "only a patch has a node");
+    const hda_patch *pt = &m->patch[b->patch];
+    *node = pt->node >= 0 ? pt->node : hda_model_node_at(m, pt->span[0] * m->beam.length);
     return HDA_OK;
 }
 
@@ -429,10 +635,13 @@ int hda_model_add_loop(hda_model *m, int patch, const double *B, const double *C
     return HDA_OK;
 }
 
-void hda_build_mass(hda_build *b, double kg)
+int hda_build_mass(hda_build *b, double kg)
 {
+    if (!(isfinite(kg) && kg >= 0))
+        return hda_error(HDA_EPLUGIN, "a patch's mass must be finite and >= 0, got %g kg", kg);
     if (b->patch >= 0)
         b->m->patch[b->patch].mass += kg;
+    return HDA_OK;
 }
 
 /* ---- The bare Euler-Bernoulli element (THEORY §2) ----------------------- */
@@ -481,17 +690,14 @@ int hda_model_assemble(hda_model *m)
     if (band_alloc(&m->M, m->ndof, m->kd))
         return HDA_ENOMEM;
     hda_build b = {m, -1};
-    int layer = hda_build_layer(&b, "base", 0);
-    if (layer < 0)
-        return -layer;
-    int term = hda_build_term(&b, layer, beam_modulus, &m->beam);
-    if (term < 0)
-        return -term;
+    int layer, term, rc = hda_build_layer(&b, "base", 0, &layer);
+    if (rc || (rc = hda_build_term(&b, layer, beam_modulus, &m->beam, &term)))
+        return rc;
     const unsigned bare = HDA_FIELD_BIT(HDA_F_W) | HDA_FIELD_BIT(HDA_F_UB);
     double K[36], M[36];
     for (int e = 0; e < m->ne; e++) {
         bare_element(&m->beam, m->x[e + 1] - m->x[e], K, M);
-        int rc = hda_build_add(&b, term, e, bare, K);
+        rc = hda_build_add(&b, term, e, bare, K);
         if (!rc)
             rc = hda_build_add(&b, -1, e, bare, M);
         if (rc)
@@ -503,7 +709,7 @@ int hda_model_assemble(hda_model *m)
         b.patch = p;
         pt->mass = 0.0;
         if (pt->method && pt->method->patch_assemble) {
-            int rc = pt->method->patch_assemble(pt->method_state, pt, &b);
+            rc = pt->method->patch_assemble(pt->method_state, pt, &b);
             if (rc)
                 return rc;
         }
@@ -578,7 +784,7 @@ void hda_model_point_force(const hda_model *m, double x, double *F)
     double xi, N[4];
     int e = hda_model_element_at(m, x, &xi);
     hermite(xi, m->x[e + 1] - m->x[e], N);
-    int map[4 + 2 * HDA_NFIELD];
+    int map[HDA_LOCAL_MAX];
     hda_model_element_dofs(m, e, HDA_FIELD_BIT(HDA_F_W), map);
     for (int k = 0; k < 4; k++)
         if (map[k] >= 0)
@@ -617,14 +823,8 @@ int hda_model_bare(const hda_config *cfg, hda_model **out)
     return HDA_OK;
 }
 
-/* Whether patch p is kept by keep_mask (see hda_model_from_config_subset()). */
-static int subset_keeps(unsigned long long keep_mask, int p)
-{
-    return p < 64 ? (int)((keep_mask >> p) & 1u) : keep_mask == ~0ull;
-}
-
 int hda_model_from_config_subset(const hda_config *cfg, const struct hda_plugins *plugins,
-                                 unsigned long long keep_mask, int check, hda_model **out)
+                                 const unsigned char *keep, int check, hda_model **out)
 {
     *out = NULL;
     hda_beam bm = hda_beam_of_config(cfg);
@@ -636,7 +836,7 @@ int hda_model_from_config_subset(const hda_config *cfg, const struct hda_plugins
     /* Each kept patch gets a state of its own from its plugin, so that the
      * model owns and frees it like any other; the config is only read. */
     for (int p = 0; p < cfg->npatch && !rc; p++) {
-        if (!subset_keeps(keep_mask, p))
+        if (keep && !keep[p])
             continue;
         const hda_patch_cfg *pc = &cfg->patch[p];
         const hda_method *method = plugins ? hda_plugins_find(plugins, pc->method) : NULL;
@@ -655,9 +855,10 @@ int hda_model_from_config_subset(const hda_config *cfg, const struct hda_plugins
         if ((rc = hda_model_add_patch(m, method, mstate, state, pc->span, fields))) {
             if (method->patch_free && state)
                 method->patch_free(mstate, state);
-        } else {
-            m->patch[m->npatch - 1].target = pc->target;
+            break;
         }
+        m->patch[m->npatch - 1].target = pc->target;
+        rc = hda_model_patch_dofs_of_method(m);
     }
     if (!rc && !(rc = hda_model_mesh(m, cfg->mesh.elements)))
         rc = hda_model_assemble(m);
@@ -677,5 +878,5 @@ int hda_model_from_config_subset(const hda_config *cfg, const struct hda_plugins
 int hda_model_from_config(const hda_config *cfg, const struct hda_plugins *plugins,
                           hda_model **out)
 {
-    return hda_model_from_config_subset(cfg, plugins, ~0ull, 0, out);
+    return hda_model_from_config_subset(cfg, plugins, NULL, 0, out);
 }

@@ -21,9 +21,9 @@
 static int cld_init(const hda_host *host, void **state)
 {
     *state = NULL;
-    /* The range-checked getters are the last slots the plugin calls. */
+    /* field_reserve is the last slot the plugin calls. */
     if (!host || host->abi != HDA_ABI_VERSION ||
-        host->size < offsetof(hda_host, cfg_numbers_in) + sizeof host->cfg_numbers_in)
+        host->size < offsetof(hda_host, field_reserve) + sizeof host->field_reserve)
         return host && host->error ? host->error(HDA_EPLUGIN, "cld: the host's service table "
                                                  "is older than this plugin (ABI %u)",
                                                  HDA_ABI_VERSION)
@@ -32,6 +32,15 @@ static int cld_init(const hda_host *host, void **state)
     if (!s)
         return host->error(HDA_ENOMEM, "cld: out of memory at initialisation");
     s->host = host;
+    static const char *const uc_name[CLD_NUC] = {"uc_top", "uc_top_alt", "uc_bottom",
+                                                 "uc_bottom_alt"};
+    for (int k = 0; k < CLD_NUC; k++) {
+        int rc = host->field_reserve("cld", uc_name[k], HDA_FIELD_AXIAL, &s->uc_field[k]);
+        if (rc) {
+            free(s);
+            return rc;
+        }
+    }
     *state = s;
     return HDA_OK;
 }
@@ -144,11 +153,12 @@ static int face_of(const hda_host *h, hda_node patch, const char **text)
  * at a node alternate between two fields, and overlapping ones are refused
  * (stacked layers are not modelled).  Returns HDA_OK with p->field set, or
  * HDA_EINPUT naming both patches. */
-static int choose_field(const hda_host *h, const hda_config *cfg, hda_node node, int face,
+static int choose_field(const cld_state *st, const hda_config *cfg, hda_node node, int face,
                         cld_patch *p)
 {
-    const int base = face > 0 ? CLD_F_UC_TOP : CLD_F_UC_BOTTOM;
-    const int alt = face > 0 ? CLD_F_UC_TOP_ALT : CLD_F_UC_BOTTOM_ALT;
+    const hda_host *h = st->host;
+    const int base = st->uc_field[face > 0 ? CLD_UC_TOP : CLD_UC_BOTTOM];
+    const int alt = st->uc_field[face > 0 ? CLD_UC_TOP_ALT : CLD_UC_BOTTOM_ALT];
     p->field = base;
     int self = -1;
     for (int k = 0; k < cfg->npatch; k++)
@@ -268,7 +278,7 @@ static int cld_patch_parse(void *state, const hda_config *cfg, hda_node node, vo
                            f, T - 273.15);
         goto fail;
     }
-    if ((rc = choose_field(h, cfg, node, p->face, p)))
+    if ((rc = choose_field(state, cfg, node, p->face, p)))
         goto fail;
     *out = p;
     return HDA_OK;
@@ -283,7 +293,7 @@ void cld_patch_free(void *state, void *patch) { free(patch); }
 static unsigned cld_patch_fields(void *state, void *patch)
 {
     const cld_patch *p = patch;
-    return HDA_FIELD_BIT(p ? p->field : CLD_F_UC_TOP);
+    return HDA_FIELD_BIT(p ? p->field : ((const cld_state *)state)->uc_field[CLD_UC_TOP]);
 }
 
 /* ---- Assembly ------------------------------------------------------------- */
@@ -306,18 +316,12 @@ static int cld_patch_assemble(void *state, hda_patch *patch, hda_build *b)
     cld_patch *p = patch->state;
     const hda_model *m = h->build_model(b);
     const cld_section s = section_of(p, m);
-    int lv = h->build_layer(b, "viscoelastic", 1);
-    if (lv < 0)
-        return -lv;
-    int lc = h->build_layer(b, "constraining", 0);
-    if (lc < 0)
-        return -lc;
-    int tv = h->build_term(b, lv, cld_modulus_fn, &p->core_mod);
-    if (tv < 0)
-        return -tv;
-    int tc = h->build_term(b, lc, cld_modulus_fn, &p->cons_mod);
-    if (tc < 0)
-        return -tc;
+    int lv, lc, tv, tc, rc;
+    if ((rc = h->build_layer(b, "viscoelastic", 1, &lv)) ||
+        (rc = h->build_layer(b, "constraining", 0, &lc)) ||
+        (rc = h->build_term(b, lv, cld_modulus_fn, &p->core_mod, &tv)) ||
+        (rc = h->build_term(b, lc, cld_modulus_fn, &p->cons_mod, &tc)))
+        return rc;
     p->layer_v = lv;
     p->layer_c = lc;
     const unsigned fields =
@@ -325,13 +329,12 @@ static int cld_patch_assemble(void *state, hda_patch *patch, hda_build *b)
     double Sv[CLD_NLOCAL * CLD_NLOCAL], Sc[CLD_NLOCAL * CLD_NLOCAL], M[CLD_NLOCAL * CLD_NLOCAL];
     for (int e = patch->e0; e < patch->e1; e++) {
         cld_element(&s, m->x[e + 1] - m->x[e], Sv, Sc, M);
-        int rc;
         if ((rc = h->build_add(b, tv, e, fields, Sv)) || (rc = h->build_add(b, tc, e, fields, Sc)) ||
             (rc = h->build_add(b, -1, e, fields, M)))
             return rc;
     }
-    h->build_mass(b, cld_section_mass_per_length(&s) * (m->x[patch->e1] - m->x[patch->e0]));
-    return HDA_OK;
+    return h->build_mass(b, cld_section_mass_per_length(&s) *
+                                (m->x[patch->e1] - m->x[patch->e0]));
 }
 
 /* ---- Checks on the assembled model --------------------------------------- */

@@ -10,15 +10,13 @@
  * shared object (the host looks up hda_plugin_entry only). */
 #define CLD_INTERNAL __attribute__((visibility("hidden")))
 
-/* Fields that carry the constraining layer's axial displacement.  A patch on
- * the top face uses HDA_F_UC; a second top patch that touches the first at a
- * node takes CLD_F_UC_TOP_ALT so that the two layers are not joined at the
+/* The node fields that carry the constraining layer's axial displacement,
+ * reserved through the host at init (cld_state.uc_field).  A patch on the
+ * top face uses CLD_UC_TOP; a second top patch that touches the first at a
+ * node takes CLD_UC_TOP_ALT so that the two layers are not joined at the
  * shared node; the bottom face has its own pair, so a top and a bottom patch
  * over the same elements stay independent. */
-#define CLD_F_UC_TOP HDA_F_UC
-#define CLD_F_UC_TOP_ALT (HDA_F_X0 + 0)
-#define CLD_F_UC_BOTTOM (HDA_F_X0 + 1)
-#define CLD_F_UC_BOTTOM_ALT (HDA_F_X0 + 2)
+enum { CLD_UC_TOP = 0, CLD_UC_TOP_ALT, CLD_UC_BOTTOM, CLD_UC_BOTTOM_ALT, CLD_NUC };
 
 /* Local element size of the CLD element: w1 theta1 w2 theta2, u_b1 u_b2,
  * u_c1 u_c2 (the ordering of hda_local_size(), whichever field holds u_c,
@@ -108,6 +106,7 @@ typedef struct cld_design_opts {
 typedef struct cld_state {
     const hda_host *host;
     cld_design_opts design;
+    int uc_field[CLD_NUC]; /* the fields of the CLD_UC_* roles */
 } cld_state;
 
 /* From cld.c: the modulus callback of a layer's stiffness term, the patch

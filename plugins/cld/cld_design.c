@@ -369,10 +369,11 @@ static int chosen_above(const hda_host *h, const hda_rule_ctx *ctx,
  * the higher targets' chosen patches on its face (the nearer one's when the
  * two differ); patch_parse's alternation gives the same topology when the
  * written layout is read back. */
-static int design_field(int face, const double span[2], const chosen_cld *ch, int nch)
+static int design_field(const cld_state *st, int face, const double span[2],
+                        const chosen_cld *ch, int nch)
 {
-    const int base = face > 0 ? CLD_F_UC_TOP : CLD_F_UC_BOTTOM;
-    const int alt = face > 0 ? CLD_F_UC_TOP_ALT : CLD_F_UC_BOTTOM_ALT;
+    const int base = st->uc_field[face > 0 ? CLD_UC_TOP : CLD_UC_BOTTOM];
+    const int alt = st->uc_field[face > 0 ? CLD_UC_TOP_ALT : CLD_UC_BOTTOM_ALT];
     const double mid = 0.5 * (span[0] + span[1]);
     int pred = -1, succ = -1;
     double gp = 0, gs = 0;
@@ -688,7 +689,7 @@ int cld_design_propose(void *state, const hda_rule_ctx *ctx, const hda_design_ta
             const cld_candidate *c = &cand[i];
             const cld_choice *cc = &o->core[core_of[c->core]], *kc = &o->cons[c->constraining];
             cld_patch *p = candidate_patch(st, cc, kc, c->hv, c->hc,
-                                           design_field(o->face, c->span, chosen, nchosen));
+                                           design_field(st, o->face, c->span, chosen, nchosen));
             if (!p) {
                 rc = h->error(HDA_ENOMEM, "cld: out of memory proposing patches");
                 break;

@@ -78,7 +78,7 @@ void pz_stretch_vector(const hda_model *m, int e0, int e1, double z, double a, d
 {
     /* Local DOFs of an element on W|UB: w1 theta1 w2 theta2 ub1 ub2. */
     const unsigned fields = HDA_FIELD_BIT(HDA_F_W) | HDA_FIELD_BIT(HDA_F_UB);
-    int map[4 + 2 * HDA_NFIELD];
+    int map[HDA_LOCAL_MAX];
     pz_host->element_dofs(m, e0, fields, map);
     if (map[1] >= 0)
         v[map[1]] += a * z; /* -(-z theta1) */

@@ -80,25 +80,24 @@ static int pz_assemble(void *state, hda_patch *pt, hda_build *b)
     pz_stack_build(&p->tr, p->sen_face, hb, p->glue, &p->sen);
     p->E_ceramic = (1.0 + I * p->tr.loss_factor) / p->tr.s11;
     p->E_cover = p->tr.cover_modulus * (1.0 + I * p->tr.cover_loss);
-    int la = pz_host->build_layer(b, "piezo-actuator", 0);
-    int ls = pz_host->build_layer(b, "piezo-sensor", 0);
-    int lc = p->tr.cover_thickness > 0 ? pz_host->build_layer(b, "cover", 0) : 0;
-    if (la < 0 || ls < 0 || lc < 0)
-        return -(la < 0 ? la : ls < 0 ? ls : lc);
-    int ta = pz_host->build_term(b, la, modulus_const, &p->E_ceramic);
-    int ts = pz_host->build_term(b, ls, modulus_const, &p->E_ceramic);
-    int tc = p->tr.cover_thickness > 0 ? pz_host->build_term(b, lc, modulus_const, &p->E_cover)
-                                       : 0;
-    if (ta < 0 || ts < 0 || tc < 0)
-        return -(ta < 0 ? ta : ts < 0 ? ts : tc);
+    int la, ls, lc = -1, ta, ts, tc = -1, rc;
+    const int cover = p->tr.cover_thickness > 0;
+    if ((rc = pz_host->build_layer(b, "piezo-actuator", 0, &la)) ||
+        (rc = pz_host->build_layer(b, "piezo-sensor", 0, &ls)) ||
+        (cover && (rc = pz_host->build_layer(b, "cover", 0, &lc))) ||
+        (rc = pz_host->build_term(b, la, modulus_const, &p->E_ceramic, &ta)) ||
+        (rc = pz_host->build_term(b, ls, modulus_const, &p->E_ceramic, &ts)) ||
+        (cover && (rc = pz_host->build_term(b, lc, modulus_const, &p->E_cover, &tc))))
+        return rc;
     double ma, ms;
-    int rc = add_stack(b, pt, &p->act, ta, tc, &ma);
+    rc = add_stack(b, pt, &p->act, ta, tc, &ma);
     if (!rc)
         rc = add_stack(b, pt, &p->sen, ts, tc, &ms);
     if (rc)
         return rc;
     const double len = m->x[pt->e1] - m->x[pt->e0];
-    pz_host->build_mass(b, (ma + ms) * len);
+    if ((rc = pz_host->build_mass(b, (ma + ms) * len)))
+        return rc;
     /* Actuator: f = B V with B = E_p d31 b_p [N_p(x2) - N_p(x1)]^T; sensor:
      * V_s = C u with C = E_p d31 b_p / C_p [N_p(x2) - N_p(x1)] (THEORY §5). */
     const double Ebd = p->tr.d31 * p->tr.c_width / p->tr.s11;

@@ -11,7 +11,7 @@ static const hda_method method = {
     .size = sizeof method,
     .name = "test-abi-new",
     .version = "2.0",
-    .summary = "Built for plugin ABI 2",
+    .summary = "Built for the plugin ABI after this one",
 };
 
 TEST_NOTE(HDA_ABI_VERSION + 1, "test-abi-new");

@@ -1,5 +1,5 @@
 /* A plugin built against a header that knew only the table's mandatory head:
- * the smallest table ABI 1 accepts, with every optional slot absent. */
+ * the smallest table the ABI accepts, with every optional slot absent. */
 #include "hda/plugin.h"
 
 const hda_method *hda_plugin_entry(void);

@@ -1,4 +1,4 @@
-/* A plugin whose table size stops before `summary`, shorter than ABI 1 allows. */
+/* A plugin whose table size stops before `summary`, shorter than the ABI allows. */
 #include <stddef.h>
 #include "hda/plugin.h"
 

@@ -8,7 +8,7 @@ static const hda_method method = {
     .size = sizeof method,
     .name = "test-table-abi-new",
     .version = "2.0",
-    .summary = "Table built for plugin ABI 2",
+    .summary = "Table built for the plugin ABI after this one",
 };
 
 HDA_PLUGIN_DECLARE("test-table-abi-new");

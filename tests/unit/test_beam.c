@@ -416,7 +416,9 @@ static void test_mesh_snaps_patch_ends(void)
     hda_model *m = NULL;
     CU_ASSERT_FATAL(hda_model_new(&alu, 293.15, &m) == HDA_OK);
     const double span[2] = {0.0613, 0.2587};
-    CU_ASSERT(hda_model_add_patch(m, NULL, NULL, NULL, span, HDA_FIELD_BIT(HDA_F_UC)) == HDA_OK);
+    int uc;
+    CU_ASSERT_FATAL(hda_field_reserve("test", "u_c", HDA_FIELD_AXIAL, &uc) == HDA_OK);
+    CU_ASSERT(hda_model_add_patch(m, NULL, NULL, NULL, span, HDA_FIELD_BIT(uc)) == HDA_OK);
     const double bad[2] = {0.5, 0.4};
     CU_ASSERT(hda_model_add_patch(m, NULL, NULL, NULL, bad, 0) == HDA_EINPUT);
     CU_ASSERT(hda_model_mesh(m, 50) == HDA_OK);
@@ -427,7 +429,7 @@ static void test_mesh_snaps_patch_ends(void)
     /* u_c only at nodes touching the patch */
     int with_uc = 0;
     for (int i = 0; i <= m->ne; i++)
-        with_uc += m->dof[i * HDA_NSLOT + HDA_SLOT(HDA_F_UC)] >= 0;
+        with_uc += m->dof[i * HDA_NSLOT + HDA_SLOT(uc)] >= 0;
     CU_ASSERT_EQUAL(with_uc, p->e1 - p->e0 + 1);
     CU_ASSERT_EQUAL(m->ndof, 3 * m->ne + 3 - 3 + with_uc); /* clamped root: 3 fixed */
     CU_ASSERT_EQUAL(m->kd, 7);

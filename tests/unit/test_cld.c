@@ -12,6 +12,9 @@
 #include "../../plugins/cld/cld_element.c"
 #include "../../plugins/cld/cld_rules.c"
 
+/* The node field the cld plugin reserved for role r (CLD_UC_*). */
+#define UC(m, r) (((const cld_state *)(m)->patch[0].method_state)->uc_field[r])
+
 static hda_plugins plugins;
 
 /* ---- Helpers ---------------------------------------------------------- */
@@ -436,8 +439,8 @@ static void test_mass(void)
     UNIT_REL(xmx(m, x), beam + p0 + p1, 1e-12);
     /* the top and the bottom patch carry u_c in fields of their own */
     const cld_patch *a = m->patch[0].state, *b = m->patch[1].state;
-    CU_ASSERT_EQUAL(a->field, CLD_F_UC_TOP);
-    CU_ASSERT_EQUAL(b->field, CLD_F_UC_BOTTOM);
+    CU_ASSERT_EQUAL(a->field, UC(m, CLD_UC_TOP));
+    CU_ASSERT_EQUAL(b->field, UC(m, CLD_UC_BOTTOM));
     CU_ASSERT_EQUAL(m->nlayer, 5);
     free(x);
     hda_model_free(m);
@@ -646,19 +649,19 @@ static void test_patch_fields(void)
     for (int p = 0; p < 4; p++)
         f[p] = ((const cld_patch *)m->patch[p].state)->field;
     /* order along the top: [0.1, 0.38] [0.38, 0.64] [0.64, 0.9] */
-    CU_ASSERT_EQUAL(f[2], CLD_F_UC_TOP);
-    CU_ASSERT_EQUAL(f[0], CLD_F_UC_TOP_ALT);
-    CU_ASSERT_EQUAL(f[1], CLD_F_UC_TOP);
-    CU_ASSERT_EQUAL(f[3], CLD_F_UC_BOTTOM);
+    CU_ASSERT_EQUAL(f[2], UC(m, CLD_UC_TOP));
+    CU_ASSERT_EQUAL(f[0], UC(m, CLD_UC_TOP_ALT));
+    CU_ASSERT_EQUAL(f[1], UC(m, CLD_UC_TOP));
+    CU_ASSERT_EQUAL(f[3], UC(m, CLD_UC_BOTTOM));
     /* the node at x/L 0.38 holds both top fields */
     int node = -1;
     for (int i = 0; i <= m->ne; i++)
         if (fabs(m->x[i] - 0.38 * m->beam.length) < 1e-9)
             node = i;
     CU_ASSERT_FATAL(node >= 0);
-    CU_ASSERT(m->dof[node * HDA_NSLOT + HDA_SLOT(CLD_F_UC_TOP)] >= 0);
-    CU_ASSERT(m->dof[node * HDA_NSLOT + HDA_SLOT(CLD_F_UC_TOP_ALT)] >= 0);
-    CU_ASSERT(m->dof[node * HDA_NSLOT + HDA_SLOT(CLD_F_UC_BOTTOM)] >= 0);
+    CU_ASSERT(m->dof[node * HDA_NSLOT + HDA_SLOT(UC(m, CLD_UC_TOP))] >= 0);
+    CU_ASSERT(m->dof[node * HDA_NSLOT + HDA_SLOT(UC(m, CLD_UC_TOP_ALT))] >= 0);
+    CU_ASSERT(m->dof[node * HDA_NSLOT + HDA_SLOT(UC(m, CLD_UC_BOTTOM))] >= 0);
     hda_model_free(m);
     hda_config_free(cfg);
 }

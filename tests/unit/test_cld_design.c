@@ -271,7 +271,9 @@ static void test_design_options(void)
     for (int i = 0; i < c->n; i++) {
         const cld_patch *p = c->c[i].patch;
         CU_ASSERT_EQUAL(p->face, -1);
-        CU_ASSERT(p->field == CLD_F_UC_BOTTOM || p->field == CLD_F_UC_BOTTOM_ALT);
+        const cld_state *st = d->cand_state[cld_index(d)];
+        CU_ASSERT(p->field == st->uc_field[CLD_UC_BOTTOM] ||
+                  p->field == st->uc_field[CLD_UC_BOTTOM_ALT]);
         UNIT_REL(p->width, 0.030, 1e-12);
         CU_ASSERT(p->width_given);
         CU_ASSERT(fabs(p->core.thickness - 0.5e-3) < 1e-15 ||

@@ -127,13 +127,13 @@ static void test_marker_works(void)
 
 static void test_abi_old(void)
 {
-    refused_unrun("abi-old.so", "declares hda plugin ABI 0, this hda speaks ABI 1",
+    refused_unrun("abi-old.so", "declares hda plugin ABI 0, this hda speaks ABI 2",
                   "rebuild it against this hda's hda/plugin.h", NULL);
 }
 
 static void test_abi_new(void)
 {
-    refused_unrun("abi-new.so", "declares hda plugin ABI 2, this hda speaks ABI 1",
+    refused_unrun("abi-new.so", "declares hda plugin ABI 3, this hda speaks ABI 2",
                   "upgrade hda or rebuild", NULL);
 }
 
@@ -167,12 +167,12 @@ static void test_name_mismatch(void)
 /* The table is checked too: a note and a table that disagree. */
 static void test_table_abi_old(void)
 {
-    refused("table-abi-old.so", "was built for hda plugin ABI 0, this hda speaks ABI 1", NULL);
+    refused("table-abi-old.so", "was built for hda plugin ABI 0, this hda speaks ABI 2", NULL);
 }
 
 static void test_table_abi_new(void)
 {
-    refused("table-abi-new.so", "ABI 2", "newer than ABI 1", NULL);
+    refused("table-abi-new.so", "ABI 3", "newer than ABI 2", NULL);
 }
 
 static void test_short_table(void)
@@ -856,9 +856,9 @@ static void test_broken_kept(void)
     CU_ASSERT_EQUAL_FATAL(set.nbroken, 1);
     const hda_plugin_broken *b = hda_plugins_broken_for(&set, "test-abi-new");
     CU_ASSERT_PTR_NOT_NULL_FATAL(b);
-    CU_ASSERT_EQUAL(b->abi, 2);
+    CU_ASSERT_EQUAL(b->abi, HDA_ABI_VERSION + 1);
     CU_ASSERT(strstr(b->file, "/one/x.so") != NULL);
-    CU_ASSERT(strstr(b->reason, "declares hda plugin ABI 2") != NULL);
+    CU_ASSERT(strstr(b->reason, "declares hda plugin ABI 3") != NULL);
     CU_ASSERT_PTR_NULL(hda_plugins_broken_for(&set, "test-good"));
 
     hda_doc *doc;
@@ -873,7 +873,7 @@ static void test_broken_kept(void)
     CU_ASSERT_EQUAL(hda_errstatus(), HDA_EPLUGIN);
     CU_ASSERT(says("beam.yaml:2:13: patches[0].method: method 'test-abi-new' is unavailable: "
                    "plugin "));
-    CU_ASSERT(says("declares hda plugin ABI 2"));
+    CU_ASSERT(says("declares hda plugin ABI 3"));
     CU_ASSERT_EQUAL(hda_plugins_missing(&set, "magnets", m1), HDA_EINPUT);
     CU_ASSERT(says("beam.yaml:3:13: patches[1].method: unknown method 'magnets'; loaded "
                    "methods: test-min"));

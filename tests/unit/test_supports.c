@@ -299,7 +299,7 @@ static void test_cantilever_clamp_holds(void)
     CU_ASSERT_EQUAL(all->fixed[0], HDA_SLOTS_ALL);
     CU_ASSERT_EQUAL(all->fixed[1], 0u);
     int uc0 = 0;
-    for (int s = HDA_SLOT(HDA_F_UC); s < HDA_NSLOT; s++)
+    for (int s = HDA_SLOT(HDA_F_UB + 1); s < HDA_NSLOT; s++)
         uc0 |= all->dof[s] >= 0;
     CU_ASSERT_EQUAL(uc0, 0);
     double f_b, eta_b, f_a, eta_a;

@@ -10,25 +10,50 @@
 extern "C" {
 #endif
 
-/* Node fields.  HDA_F_W is the Hermite pair (w, theta); the others are axial
- * displacements interpolated linearly.  Plugins may use HDA_F_X0.. for fields
- * of their own. */
+/* Node fields.  HDA_F_W is the Hermite pair (w, theta) and HDA_F_UB the base
+ * beam's axial displacement; every other field is reserved by a plugin
+ * through the host's field_reserve (fields.c), which gives it a number of its
+ * own and records its kind.  Fields other than w are interpolated linearly. */
 enum {
     HDA_F_W = 0,
     HDA_F_UB = 1,
-    HDA_F_UC = 2,
-    HDA_F_X0 = 3,
-    HDA_NFIELD = 8
+    HDA_NFIELD = 16
 };
 #define HDA_FIELD_BIT(f) (1u << (f))
 
-/* DOF slots per node: w, theta, then one per axial field. */
+/* What a field or a DOF of a plugin's own moves: the mode classification
+ * counts the kinetic energy of transverse DOFs against that of axial ones
+ * (a mode is bending when transverse motion holds at least half); internal
+ * DOFs (electrical, or a device's inner state) count for neither. */
+typedef enum hda_field_kind {
+    HDA_FIELD_TRANSVERSE = 0,
+    HDA_FIELD_AXIAL,
+    HDA_FIELD_INTERNAL
+} hda_field_kind;
+
+/* Reserves a node field for owner (a method name) called name, of the given
+ * kind, into *field.  Reserving the same owner and name again gives the same
+ * field (plugins are loaded and initialised more than once in a process);
+ * HDA_EPLUGIN when the same name was reserved with another kind or every
+ * field is taken.  Thread-safe. */
+int hda_field_reserve(const char *owner, const char *name, hda_field_kind kind, int *field);
+/* The kind of a field, and whether it is reserved (w and u_b always are). */
+hda_field_kind hda_field_kind_of(int field);
+int hda_field_reserved(int field);
+/* "owner.name" of a field, for messages. */
+const char *hda_field_name(int field);
+
+/* DOF slots per node: w, theta, then one per further field. */
 #define HDA_SLOT_W 0
 #define HDA_SLOT_THETA 1
 #define HDA_SLOT(field) ((field) + 1)
 #define HDA_NSLOT (HDA_NFIELD + 1)
 /* Every slot of a node: the fixed mask of an end that holds all layers. */
 #define HDA_SLOTS_ALL ((1u << HDA_NSLOT) - 1u)
+
+/* The largest local vector of an element: 4 Hermite DOFs and two per
+ * further field. */
+#define HDA_LOCAL_MAX (4 + 2 * (HDA_NFIELD - 1))
 
 /* Size of an element's local vector for a field mask: 4 Hermite DOFs
  * (w1, theta1, w2, theta2) when HDA_F_W is set, then (node1, node2) for each
@@ -53,11 +78,17 @@ typedef struct hda_layer {
     int damping;     /* 1: counts as damping layer in phi_system */
 } hda_layer;
 
-/* One element matrix of a term, kept for per-element energies. */
+/* One matrix of a term, kept for per-element energies: an element matrix on
+ * element's DOFs for a field mask, or (dofs set) a matrix on explicit global
+ * DOFs, whose energy counts towards `element`. */
 typedef struct hda_term_rec {
     int element;
     unsigned fields;
-    double *local; /* hda_local_size(fields)^2, row-major */
+    double *local; /* n^2, row-major: n = hda_local_size(fields), or ndofs */
+    int ndofs;     /* with dofs: their count */
+    int *dofs;     /* NULL for an element matrix; else global DOFs (-1: fixed) */
+    int shift;     /* 1: unchanged by a rigid transverse shift (checked when
+                    * recorded), so energies may take w1 out first */
 } hda_term_rec;
 
 /* K(f) = sum over terms of modulus_t(f, T) * S_t. */
@@ -93,6 +124,12 @@ typedef struct hda_patch {
     unsigned fields;    /* fields the patch's elements use */
     int borrowed;       /* 1: state belongs to someone else; the model won't free it */
     int target;         /* mode the patch damps (1-based), 0 when not said */
+    /* DOFs of the patch's own (method->patch_dofs), numbered right after the
+     * DOFs of the node at x/L span[0]: own0 .. own0 + nown - 1. */
+    int nown;
+    int own0;           /* first own DOF, -1 without */
+    int node;           /* the node they attach to, -1 without */
+    hda_field_kind *own_kind; /* nown kinds, the model's copy */
 } hda_patch;
 
 /* Beam data the model needs; filled from a config or by hand in tests. */
@@ -142,6 +179,19 @@ int hda_model_new(const hda_beam *beam, double temp_k, hda_model **out);
 void hda_model_free(hda_model *m);
 int hda_model_add_patch(hda_model *m, const struct hda_method *method, void *method_state,
                         void *patch_state, const double span[2], unsigned fields);
+/* Gives the last added patch nown DOFs of its own with the given kinds (the
+ * array is copied), attached to the node at x/L span[0]; the method's
+ * patch_dofs does it for patches built from a config. */
+int hda_model_patch_own_dofs(hda_model *m, int nown, const hda_field_kind *kinds);
+/* The same from the last added patch's method (its patch_dofs slot; none
+ * without it): every builder of a model from patches calls it after
+ * hda_model_add_patch(). */
+int hda_model_patch_dofs_of_method(hda_model *m);
+/* The node nearest x (m). */
+int hda_model_node_at(const hda_model *m, double x);
+/* Global DOF of slot s (HDA_SLOT_W, HDA_SLOT_THETA, HDA_SLOT(field)) at
+ * node i, -1 when fixed or absent (also for i or s out of range). */
+int hda_model_node_dof(const hda_model *m, int i, int s);
 /* Meshes with at least min_elements elements, every patch end on a node;
  * numbers the DOFs node by node.  fixed[] may be changed between this and
  * hda_model_assemble() only through hda_model_fix(). */
@@ -162,12 +212,12 @@ int hda_model_assemble(hda_model *m);
 struct hda_plugins;
 int hda_model_from_config(const hda_config *cfg, const struct hda_plugins *plugins,
                           hda_model **out);
-/* The same with only the config's patches whose bit is set in keep_mask
- * (bit p for patch p; ~0 keeps all, 0 gives the bare beam), each with a
- * state of its own; with check set, each patch's patch_check runs too
- * (tuning, stability), as analyze and verify need. */
+/* The same with only the config's patches p whose keep[p] is set (keep has
+ * cfg->npatch entries; NULL keeps all), each with a state of its own; with
+ * check set, each patch's patch_check runs too (tuning, stability), as
+ * analyze and verify need. */
 int hda_model_from_config_subset(const hda_config *cfg, const struct hda_plugins *plugins,
-                                 unsigned long long keep_mask, int check, hda_model **out);
+                                 const unsigned char *keep, int check, hda_model **out);
 
 /* Global DOF indices (-1 where fixed) of element e's local vector for a field
  * mask, in the ordering of hda_local_size(); returns the local size. */

@@ -17,16 +17,28 @@
 extern "C" {
 #endif
 
-/* Raised whenever hda_method or hda_host changes incompatibly.  Tables only
- * grow at the end; the host reads a slot only if the plugin's size covers it. */
-#define HDA_ABI_VERSION 1
+/* Raised whenever hda_method, hda_host or a struct they hand over changes
+ * incompatibly: tests/abi/check.py compares every public struct with
+ * tests/abi/layout.txt and fails when one changed under the same number.
+ * Tables only grow at the end; the host reads a slot only if the plugin's
+ * size covers it.  ABI 2: fields reserved through the host, DOFs of a
+ * patch's own, one return convention, a method's figure of merit. */
+#define HDA_ABI_VERSION 2
 #define HDA_PLUGIN_ENTRY "hda_plugin_entry"
 
 /* Assembly context handed to a patch (opaque; use the host's build_* calls). */
 typedef struct hda_build hda_build;
 
 /* Services the host provides to plugins.  Plugins call the host only through
- * this table, so they never link against the executable. */
+ * this table, so they never link against the executable.
+ *
+ * Return convention, for every call: a call that can fail returns HDA_OK (0)
+ * or an HDA_E* status (error.h, always positive) with its message recorded
+ * for errmsg(), and gives its results through pointers, which it sets to a
+ * neutral value (-1, NULL) on failure.  Calls that cannot fail (node and
+ * library lookups, element_at, element_dofs, rule parameters, errmsg,
+ * term_constant, point_force) return their value directly, as documented at
+ * each: a lookup that finds nothing returns NULL or -1. */
 typedef struct hda_host {
     unsigned abi;
     size_t size;
@@ -56,15 +68,23 @@ typedef struct hda_host {
                             double complex *out);
     /* assembly */
     const hda_model *(*build_model)(const hda_build *b);
-    int (*build_layer)(hda_build *b, const char *name, int damping);
-    int (*build_term)(hda_build *b, int layer, hda_modulus_fn modulus, void *data);
+    /* A layer of the patch named name (its energy column in analyze) into
+     * *layer; damping 1 counts it in phi_system. */
+    int (*build_layer)(hda_build *b, const char *name, int damping, int *layer);
+    /* A stiffness term of layer whose modulus is modulus(data, f, T), into
+     * *term: its matrices are multiplied by that modulus. */
+    int (*build_term)(hda_build *b, int layer, hda_modulus_fn modulus, void *data, int *term);
     /* Adds a local element matrix (ordering of hda_local_size) to a term, or
-     * to the mass matrix when term is -1. */
+     * to the mass matrix when term is -1.  Any matrix is allowed: the host
+     * checks whether it strains nothing under a rigid transverse shift (the
+     * Euler-Bernoulli and sandwich elements do not) and computes its
+     * element energies exactly either way (energy.c). */
     int (*build_add)(hda_build *b, int term, int element, unsigned fields, const double *local);
     /* Adds an active loop with full-length vectors B and C (copied). */
     int (*build_loop)(hda_build *b, const double *B, const double *C, hda_gain_fn gain,
                       void *data);
-    void (*build_mass)(hda_build *b, double kg);
+    /* Counts kg (finite, >= 0) towards the patch's mass in reports. */
+    int (*build_mass)(hda_build *b, double kg);
     /* solvers, for plugins that tune or analyse */
     int (*modes_solve)(const hda_model *m, double f_ref, int nbending, hda_modes **out);
     void (*modes_free)(hda_modes *modes);
@@ -130,6 +150,28 @@ typedef struct hda_host {
     int (*maximize)(hda_objective_fn fn, void *data, double a, double b, double x, double fx,
                     double tol, double *x_best, double *f_best);
     void (*term_constant)(const hda_model *m, int t, int *constant, double complex *mod);
+
+    /* ---- ABI 2 ---------------------------------------------------------- */
+    /* Reserves a node field of the given kind for the method owner under
+     * name (model.h, hda_field_reserve): call it in init and keep the number;
+     * the same owner and name give the same field again.  Fields are never
+     * shared between plugins, and a patch whose patch_fields names a field
+     * nobody reserved is refused. */
+    int (*field_reserve)(const char *owner, const char *name, hda_field_kind kind, int *field);
+    /* Adds an n x n matrix on explicit global DOFs (-1: a fixed DOF, skipped)
+     * to a term or, with term -1, to the mass; for what ties a patch's own
+     * DOFs (build_own_dof) to the beam's DOFs at its node (node_dof).  Its
+     * energy counts towards the element right of the patch's node.  The
+     * DOFs must lie within the model's band (m->kd): own DOFs are numbered
+     * next to their node's. */
+    int (*build_add_dofs)(hda_build *b, int term, int n, const int *dofs, const double *local);
+    /* The global index of the patch's i-th own DOF (patch_dofs), into *dof. */
+    int (*build_own_dof)(const hda_build *b, int i, int *dof);
+    /* The node of the patch's x/L span[0], into *node. */
+    int (*build_node)(const hda_build *b, int *node);
+    /* The global DOF of slot s (HDA_SLOT_W, HDA_SLOT_THETA, HDA_SLOT(field))
+     * at node i; -1 when fixed or absent (cannot fail). */
+    int (*node_dof)(const hda_model *m, int i, int s);
 } hda_host;
 
 /* A damping method.  Every slot after `summary` may be NULL. */
@@ -186,9 +228,32 @@ typedef struct hda_method {
      * loop on the model it was checked on; 0 when passive.  Valid after
      * patch_check. (ABI 1, appended) */
     double (*patch_gain_margin)(void *state, void *patch);
+
+    /* ---- ABI 2 ------------------------------------------------------------ */
+    /* DOFs of the patch's own: their number into *n and their kinds into
+     * *kinds (an array the patch keeps, read at once).  They attach to the
+     * node at x/L span[0], which the mesh puts there, and are numbered right
+     * after its DOFs; build_own_dof gives their indices at assembly.  NULL:
+     * none.  Returns HDA_OK or a status. */
+    int (*patch_dofs)(void *state, void *patch, int *n, const hda_field_kind **kinds);
+    /* The figure of merit design ranks this method's candidates by (larger
+     * is better, dimensionless and comparable with a loss factor: the other
+     * methods are ranked by their half-power eta), for target on the model
+     * m that holds the patch alone, after patch_check; into *merit.  NULL:
+     * the half-power loss factor of the target's resonance peak.  Returns
+     * HDA_OK, HDA_ENUMERIC to reject the candidate (the message says why) or
+     * another status. */
+    int (*figure_of_merit)(void *state, hda_patch *patch, const hda_model *m,
+                           const hda_design_target *target, double *merit);
+    /* What figure_of_merit gives, for reports ("peak-equivalent loss
+     * factor"); NULL with figure_of_merit NULL. */
+    const char *merit_name;
 } hda_method;
 
 #define HDA_METHOD_ACTIVE 1u
+/* The method's patches may be points: `at: x/L` in the config instead of
+ * `span:` (a device attached at one x, with DOFs of its own). */
+#define HDA_METHOD_POINT 4u
 /* hda design -j evaluates the candidates of a method with this flag on
  * several threads at once: patch_fields, patch_assemble (and the modulus and
  * gain functions it installs), patch_check, patch_gain_margin, patch_a_max

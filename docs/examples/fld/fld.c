@@ -193,26 +193,21 @@ static int fld_patch_assemble(void *state, hda_patch *patch, hda_build *b)
     const hda_host *h = ((fld_state *)state)->host;
     fld_patch *p = patch->state;
     const hda_model *m = h->build_model(b);
-    /* Layer and term indices come back negative (minus a status) on failure. */
-    int layer = h->build_layer(b, "free-layer", 1);
-    if (layer < 0)
-        return -layer;
-    int term = h->build_term(b, layer, fld_modulus, p);
-    if (term < 0)
-        return -term;
+    /* Every host call returns HDA_OK or a status; indices come back through
+     * the last argument. */
+    int layer, term, rc;
+    if ((rc = h->build_layer(b, "free-layer", 1, &layer)) ||
+        (rc = h->build_term(b, layer, fld_modulus, p, &term)))
+        return rc;
     const unsigned fields = HDA_FIELD_BIT(HDA_F_W) | HDA_FIELD_BIT(HDA_F_UB);
     double S[NLOC * NLOC], M[NLOC * NLOC];
     for (int e = patch->e0; e < patch->e1; e++) {
         fld_element(p, m->beam.width, m->beam.thickness, m->x[e + 1] - m->x[e], S, M);
-        int rc = h->build_add(b, term, e, fields, S);
-        if (!rc)
-            rc = h->build_add(b, -1, e, fields, M);
-        if (rc)
+        if ((rc = h->build_add(b, term, e, fields, S)) || (rc = h->build_add(b, -1, e, fields, M)))
             return rc;
     }
     const double length = m->x[patch->e1] - m->x[patch->e0];
-    h->build_mass(b, p->mat->density * m->beam.width * p->thickness * length);
-    return HDA_OK;
+    return h->build_mass(b, p->mat->density * m->beam.width * p->thickness * length);
 }
 
 /* ---- Output ------------------------------------------------------------ */
