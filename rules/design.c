@@ -471,18 +471,22 @@ static int evaluate_candidate(void *data, int i)
     if (rc)
         return rc;
     const double gm = m->patch_gain_margin ? m->patch_gain_margin(mstate, c->patch) : 0;
+    /* The figure of merit: the method's own when it has one, else the
+     * half-power eta of the target's peak. */
     hda_half_power hp;
     if (is_active(m) && m->patch_gain_margin && !(gm >= me->min_gm)) {
         snprintf(e->why, sizeof e->why, "its loop keeps a gain margin of %.3g, below %.3g", gm,
                  me->min_gm);
-    } else if ((rc = target_eta(d->cfg, model, tg, &hp)) == HDA_ENUMERIC) {
+    } else if ((rc = m->figure_of_merit
+                         ? m->figure_of_merit(mstate, &model->patch[0], model, tg, &hp.eta)
+                         : target_eta(d->cfg, model, tg, &hp)) == HDA_ENUMERIC) {
         snprintf(e->why, sizeof e->why, "%s", hda_errmsg());
         hda_error_clear();
         rc = HDA_OK;
     } else if (!rc && !(hp.eta >= me->min_ratio * d->result[me->t].eta_bare)) {
-        snprintf(e->why, sizeof e->why, "adds no damping: eta %.4g at x/L %.3f-%.3f is below "
-                 "%.3g x the bare beam's %.4g", hp.eta, c->span[0], c->span[1], me->min_ratio,
-                 d->result[me->t].eta_bare);
+        snprintf(e->why, sizeof e->why, "adds no damping: %s %.4g at x/L %.3f-%.3f is below "
+                 "%.3g x the bare beam's %.4g", m->merit_name ? m->merit_name : "eta", hp.eta,
+                 c->span[0], c->span[1], me->min_ratio, d->result[me->t].eta_bare);
     } else if (!rc) {
         e->ok = 1;
         e->eta = hp.eta;

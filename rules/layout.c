@@ -112,7 +112,9 @@ int hda_design_write_layout(const hda_design *d, FILE *out)
         fprintf(out, "  - method: %s\n", pt->method->name);
         if (pt->target > 0)
             fprintf(out, "    target: %d\n", pt->target);
-        if (hda_print(out, "    span: [%.17g, %.17g]\n", pt->span[0], pt->span[1]))
+        if (pt->span[0] < pt->span[1]
+                ? hda_print(out, "    span: [%.17g, %.17g]\n", pt->span[0], pt->span[1])
+                : hda_print(out, "    at: %.17g\n", pt->span[0]))
             return HDA_ENUMERIC;
         if (pt->method->patch_write) {
             int rc = pt->method->patch_write(pt->method_state, pt->state, out, 4);

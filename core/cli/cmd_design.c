@@ -163,9 +163,10 @@ static void print_design_text(FILE *out, const hda_design *d, double seconds)
         for (int k = 0; d->kind == 0 && k < tr->nmethod; k++) {
             const hda_method_best *b = &tr->best[k];
             if (b->ok)
-                hda_print(out, "  %s %s: best eta %.4f of %d candidates (%s)\n",
-                          k == tr->chosen ? "*" : " ", b->method->name, b->eta, b->evaluated,
-                          b->summary);
+                hda_print(out, "  %s %s: best %s %.4f of %d candidates (%s)\n",
+                          k == tr->chosen ? "*" : " ", b->method->name,
+                          b->method->merit_name ? b->method->merit_name : "eta", b->eta,
+                          b->evaluated, b->summary);
             else
                 fprintf(out, "    %s: %s\n", b->method->name, b->why);
         }

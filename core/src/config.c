@@ -402,18 +402,30 @@ static int parse_patches(hda_config *cfg, hda_node root)
         if ((rc = hda_node_expect_map(p, "a patch (a mapping with method, span, ...)")) ||
             (rc = hda_cfg_string(p, "method", HDA_REQUIRED, &pc->method)))
             return rc;
-        hda_node span = hda_node_get(p, "span");
-        if (!hda_node_present(span))
-            return hda_node_error(p, "missing required key 'span'");
-        if (hda_node_kind_of(span) != HDA_NODE_SEQ || hda_node_len(span) != 2)
-            return hda_node_error(span, "expected two positions [start, end], as x/L "
-                                        "(e.g. [0.38, 0.64]) or lengths");
-        for (int k = 0; k < 2; k++)
-            if ((rc = span_end(hda_node_at(span, k), cfg->beam.length, &pc->span[k])))
+        /* A device attached at one point gives `at:` instead: a span of
+         * zero length, which only a method flagged HDA_METHOD_POINT takes
+         * (checked where the model is built, with the plugins known). */
+        hda_node span = hda_node_get(p, "span"), at = hda_node_get(p, "at");
+        if (hda_node_present(span) && hda_node_present(at))
+            return hda_node_error(at, "a patch has either a span or a point 'at', not both");
+        if (hda_node_present(at)) {
+            if ((rc = span_end(at, cfg->beam.length, &pc->span[0])))
                 return rc;
-        if (!(pc->span[0] < pc->span[1]))
-            return hda_node_error(span, "a span must run from start to end along the beam, "
-                                  "got %g to %g (x/L)", pc->span[0], pc->span[1]);
+            pc->span[1] = pc->span[0];
+        } else {
+            if (!hda_node_present(span))
+                return hda_node_error(p, "missing required key 'span' (or 'at' for a device "
+                                      "attached at one point)");
+            if (hda_node_kind_of(span) != HDA_NODE_SEQ || hda_node_len(span) != 2)
+                return hda_node_error(span, "expected two positions [start, end], as x/L "
+                                            "(e.g. [0.38, 0.64]) or lengths");
+            for (int k = 0; k < 2; k++)
+                if ((rc = span_end(hda_node_at(span, k), cfg->beam.length, &pc->span[k])))
+                    return rc;
+            if (!(pc->span[0] < pc->span[1]))
+                return hda_node_error(span, "a span must run from start to end along the "
+                                      "beam, got %g to %g (x/L)", pc->span[0], pc->span[1]);
+        }
         /* The mode the patch damps, written by `hda design` so that `hda
          * verify` checks each patch against its own target. */
         long target = 0;

@@ -848,6 +848,15 @@ int hda_model_from_config_subset(const hda_config *cfg, const struct hda_plugins
         for (int k = 0; k < plugins->n; k++)
             if (plugins->plugin[k].method == method)
                 mstate = plugins->plugin[k].state;
+        const int point = !(pc->span[0] < pc->span[1]);
+        if (point != !!(method->flags & HDA_METHOD_POINT)) {
+            rc = point ? hda_node_error(hda_node_get(pc->node, "at"), "method '%s' takes a "
+                                        "span, not a point", method->name)
+                       : hda_node_error(hda_node_get(pc->node, "span"), "method '%s' is "
+                                        "attached at one point: give 'at: x/L' instead of a "
+                                        "span", method->name);
+            break;
+        }
         void *state = NULL;
         if (method->patch_parse && (rc = method->patch_parse(mstate, cfg, pc->node, &state)))
             break;
