@@ -271,6 +271,27 @@ static int target_eta(const hda_config *cfg, const hda_model *m, const hda_desig
 
 /* A number from the rulebook's first rule of a kind, or dflt without one:
  * the engine keeps its guarantees under a rulebook that omits the rule. */
+/* Target t's figure of merit on model m: the figure_of_merit of the method
+ * of patch p (its index in m, -1 for none) when it has one, else the
+ * half-power eta of target_eta(); into hp->eta (the peak fields only from
+ * target_eta, f_peak 0 otherwise). */
+static int target_merit(const hda_config *cfg, const hda_model *m, int p,
+                        const hda_design_target *t, hda_half_power *hp)
+{
+    const hda_method *meth = p >= 0 ? m->patch[p].method : NULL;
+    if (!meth || !meth->figure_of_merit)
+        return target_eta(cfg, m, t, hp);
+    const double L = cfg->beam.length;
+    int rc = hda_loss_peak(m, 1, cfg->analysis.force_at * L, cfg->analysis.response_at * L,
+                           t->band[0], t->band[1], hp);
+    if (rc == HDA_ENUMERIC) { /* the largest value at an edge: reported as it is */
+        hda_error_clear();
+        rc = HDA_OK;
+    }
+    hp->f1 = hp->f2 = 0;
+    return rc ? rc : meth->figure_of_merit(m->patch[p].method_state, &m->patch[p], m, t, &hp->eta);
+}
+
 static double kind_param(const hda_design *d, const char *kind, const char *key, double dflt)
 {
     const hda_rule *r = hda_rulebook_kind(d->rules, kind);
@@ -599,7 +620,7 @@ static int verify_targets(hda_design *d)
                                   ? p->method->patch_gain_margin(p->method_state, p->state) : 0;
         }
         hda_half_power hp;
-        rc = target_eta(d->cfg, d->layout, &probe, &hp);
+        rc = target_merit(d->cfg, d->layout, tr->patch, &probe, &hp);
         if (rc == HDA_ENUMERIC) {
             hda_error_clear();
             rc = HDA_OK;
@@ -646,7 +667,7 @@ static int alone_targets(hda_design *d, const hda_plugins *plugins, int steps)
             hda_design_target probe = d->target[t];
             hda_target_band(md, tr->mode, probe.band);
             hda_half_power hp;
-            if (!(rc = target_eta(d->cfg, m, &probe, &hp)))
+            if (!(rc = target_merit(d->cfg, m, 0, &probe, &hp)))
                 tr->eta_alone = hp.eta;
         }
         hda_modes_free(md);

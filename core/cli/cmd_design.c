@@ -139,7 +139,7 @@ static void print_design_text(FILE *out, const hda_design *d, double seconds)
             hda_print(out, "  %s, x/L %.3f-%.3f (%.1f-%.1f mm), %.2f g%s%s\n", p->method->name,
                       p->span[0], p->span[1], 1e3 * L * p->span[0], 1e3 * L * p->span[1],
                       1e3 * p->mass, *desc ? ": " : "", desc);
-            fputs("  eta", out);
+            fprintf(out, "  %s", p->method->merit_name ? p->method->merit_name : "eta");
             if (tr->eta_alone > 0)
                 hda_print(out, " alone %.4f,", tr->eta_alone);
             if (tr->has_hybrid)
@@ -192,7 +192,12 @@ static void print_design_json(FILE *out, const hda_design *d, double seconds)
         hda_print(out, "%s\n  {\"index\": %d, \"kind\": \"bending\", \"bare_frequency_hz\": %.9g, "
                   "\"frequency_hz\": %.9g, \"bare_loss_factor\": %.6g", first ? "" : ",", tr->mode,
                   tr->f_bare, tr->f_layout, tr->eta_bare);
-        if (tr->has_hybrid)
+        const hda_method *pm = tr->patch >= 0 ? d->layout->patch[tr->patch].method : NULL;
+        if (tr->has_hybrid && pm && pm->merit_name)
+            hda_print(out, ", \"peak_hz\": %.9g, \"loss_factor\": {\"figure_of_merit\": %.6g}"
+                      ", \"figure_of_merit\": \"%s\"", tr->f_hybrid, tr->eta_hybrid,
+                      pm->merit_name);
+        else if (tr->has_hybrid)
             hda_print(out, ", \"peak_hz\": %.9g, \"loss_factor\": {\"half_power\": %.6g}",
                       tr->f_hybrid, tr->eta_hybrid);
         fputc('}', out);

@@ -224,8 +224,12 @@ static int hp_mag(void *data, double f, double *mag)
     return HDA_OK;
 }
 
-int hda_loss_half_power(const hda_model *m, int closed_loop, double x_in, double x_out,
-                        double f_lo, double f_hi, hda_half_power *out)
+/* hda_loss_half_power() and hda_loss_peak(): search's result over the
+ * full model's receptance. */
+static int loss_search(const hda_model *m, int closed_loop, double x_in, double x_out,
+                       double f_lo, double f_hi, hda_half_power *out,
+                       int (*search)(hda_magnitude_fn, void *, double, double, int,
+                                     hda_half_power *))
 {
     const int n = m->ndof;
     hp_ctx c = {NULL, n, closed_loop, malloc((size_t)n * sizeof(double)),
@@ -236,11 +240,23 @@ int hda_loss_half_power(const hda_model *m, int closed_loop, double x_in, double
     if (!rc) {
         hda_model_point_force(m, x_in, c.F);
         hda_model_point_output(m, x_out, c.r);
-        rc = hda_half_power_search(hp_mag, &c, f_lo, f_hi, 48, out);
+        rc = search(hp_mag, &c, f_lo, f_hi, 48, out);
     }
     hda_frf_ws_free(c.ws);
     free(c.F);
     free(c.r);
     free(c.u);
     return rc;
+}
+
+int hda_loss_half_power(const hda_model *m, int closed_loop, double x_in, double x_out,
+                        double f_lo, double f_hi, hda_half_power *out)
+{
+    return loss_search(m, closed_loop, x_in, x_out, f_lo, f_hi, out, hda_half_power_search);
+}
+
+int hda_loss_peak(const hda_model *m, int closed_loop, double x_in, double x_out, double f_lo,
+                  double f_hi, hda_half_power *out)
+{
+    return loss_search(m, closed_loop, x_in, x_out, f_lo, f_hi, out, hda_peak_search);
 }

@@ -82,6 +82,11 @@ void hda_mode_band(double f_below, double f, double f_above, double band[2]);
  * 48-point grid of full-model solves. */
 int hda_loss_half_power(const hda_model *m, int closed_loop, double x_in, double x_out,
                         double f_lo, double f_hi, hda_half_power *out);
+/* The largest |H| of the same receptance in [f_lo, f_hi] by hda_peak_search
+ * (out->f_peak and out->peak; HDA_ENUMERIC, with the edge in out, when it
+ * lies at an edge of the band). */
+int hda_loss_peak(const hda_model *m, int closed_loop, double x_in, double x_out, double f_lo,
+                  double f_hi, hda_half_power *out);
 
 #ifdef __cplusplus
 }
