@@ -10,6 +10,11 @@
 
 static int is_active(const hda_method *m) { return m && (m->flags & HDA_METHOD_ACTIVE); }
 
+hda_candidates *hda_design_cands(const hda_design *d, int t, int k)
+{
+    return &d->cand[(size_t)t * d->nmethods + k];
+}
+
 void hda_design_free(hda_design *d)
 {
     if (!d)
@@ -21,14 +26,22 @@ void hda_design_free(hda_design *d)
     hda_config_free(d->layout_cfg);
     free(d->layout_text);
     hda_model_free(d->bare);
-    for (int t = 0; t < HDA_MAX_TARGETS; t++)
+    for (int t = 0; d->cand && t < d->ntarget; t++)
         for (int k = 0; k < d->nmethods; k++) {
-            hda_candidates *c = &d->cand[t][k];
+            hda_candidates *c = hda_design_cands(d, t, k);
             for (int i = 0; i < c->n; i++)
                 if (c->c[i].patch && d->cand_method[k]->patch_free)
                     d->cand_method[k]->patch_free(d->cand_state[k], c->c[i].patch);
             free(c->c);
         }
+    for (int t = 0; t < HDA_MAX_TARGETS; t++) {
+        free(d->result[t].best);
+        free(d->result[t].lobe);
+    }
+    free(d->cand);
+    free(d->cand_method);
+    free(d->cand_state);
+    free(d->patch_target);
     hda_rulebook_free(d->rules);
     free(d->outcome);
     free(d);
@@ -56,12 +69,16 @@ static int target_peaks(const hda_model *bare, const double *phi, double f, doub
     /* Every lobe, peaks by rank and then the boundary lobes, for fitting a
      * patch beside earlier ones. */
     tr->nlobe = 0;
+    free(tr->lobe);
+    tr->lobe = rc ? NULL : malloc((size_t)(n > 0 ? n : 1) * sizeof *tr->lobe);
+    if (!rc && !tr->lobe)
+        rc = hda_error(HDA_ENOMEM, "out of memory for a mode's lobes");
     for (int rank = 1; !rc && rank <= n; rank++)
-        for (int k = 0; k < n && tr->nlobe < 16; k++)
+        for (int k = 0; k < n; k++)
             if (lobes[k].rank == rank)
                 tr->lobe[tr->nlobe++] = (hda_target_lobe){lobes[k].x0, lobes[k].x1,
                                                           lobes[k].x_max, rank};
-    for (int k = 0; !rc && k < n && tr->nlobe < 16; k++)
+    for (int k = 0; !rc && k < n; k++)
         if (lobes[k].rank == 0)
             tr->lobe[tr->nlobe++] = (hda_target_lobe){lobes[k].x0, lobes[k].x1, lobes[k].x_max, 0};
     if (!rc && !t->has_peak && n > 0) {
@@ -180,15 +197,30 @@ static int design_begin(const hda_config *cfg, const hda_plugins *plugins, const
             continue;
         if (!m->propose)
             continue;
-        if (d->nmethods == 8) {
-            rc = hda_error(HDA_EINPUT, "at most 8 methods can take part in a design");
-            break;
-        }
         if (m->design_parse && (rc = m->design_parse(plugins->plugin[i].state, cfg, own)))
             break;
+        const hda_method **cm = realloc(d->cand_method, (size_t)(d->nmethods + 1) * sizeof *cm);
+        if (cm)
+            d->cand_method = cm;
+        void **cs = cm ? realloc(d->cand_state, (size_t)(d->nmethods + 1) * sizeof *cs) : NULL;
+        if (cs)
+            d->cand_state = cs;
+        if (!cs) {
+            rc = hda_error(HDA_ENOMEM, "out of memory listing the design's methods");
+            break;
+        }
         d->cand_method[d->nmethods] = m;
         d->cand_state[d->nmethods] = plugins->plugin[i].state;
         d->nmethods++;
+    }
+    /* A candidate list per target and method, and a best per method. */
+    if (!rc && d->nmethods > 0) {
+        d->cand = calloc((size_t)nt * d->nmethods, sizeof *d->cand);
+        for (int t = 0; d->cand && t < nt; t++)
+            if (!(d->result[t].best = calloc((size_t)d->nmethods, sizeof *d->result[t].best)))
+                break;
+        if (!d->cand || (nt > 0 && !d->result[nt - 1].best))
+            rc = hda_error(HDA_ENOMEM, "out of memory for the candidates");
     }
     for (int i = 0; !rc && hda_node_present(methods) && i < hda_node_len(methods); i++) {
         hda_node v;
@@ -477,7 +509,7 @@ static int evaluate_candidate(void *data, int i)
     const hda_design *d = me->d;
     const hda_method *m = d->cand_method[me->k];
     void *mstate = d->cand_state[me->k];
-    hda_candidate *c = &d->cand[me->t][me->k].c[i];
+    hda_candidate *c = &hda_design_cands(d, me->t, me->k)->c[i];
     const hda_design_target *tg = &d->target[me->t];
     const int target = tg->mode;
     hda_model *model;
@@ -534,7 +566,7 @@ static int evaluate_candidate(void *data, int i)
 static int evaluate_method(hda_design *d, int t, int k, hda_method_best *best)
 {
     const hda_method *m = d->cand_method[k];
-    hda_candidates *list = &d->cand[t][k];
+    hda_candidates *list = hda_design_cands(d, t, k);
     const hda_design_target *tg = &d->target[t];
     hda_rule_ctx ctx = ctx_of(d);
     ctx.layout = NULL;
@@ -726,7 +758,7 @@ static int combine(hda_design *d, int *dropped)
             k++;
         method[n] = b->method;
         mstate[n] = d->cand_state[k];
-        patch[n] = d->cand[t][k].c[b->candidate].patch;
+        patch[n] = hda_design_cands(d, t, k)->c[b->candidate].patch;
         span[n][0] = b->span[0];
         span[n][1] = b->span[1];
         target[n] = tr->mode;
@@ -749,6 +781,13 @@ static int combine(hda_design *d, int *dropped)
     rc = n > 0 ? build_layout(d->cfg, n, method, mstate, patch, (const double(*)[2])span, target,
                               &d->layout)
                : hda_model_bare(d->cfg, &d->layout);
+    if (!rc && n > 0) {
+        int *pt = realloc(d->patch_target, (size_t)n * sizeof *pt);
+        if (pt)
+            d->patch_target = pt;
+        else
+            rc = hda_error(HDA_ENOMEM, "out of memory for the layout");
+    }
     for (int i = 0; !rc && i < n; i++) {
         d->patch_target[i] = of[i];
         d->result[of[i]].patch = i;
@@ -835,7 +874,9 @@ static int verify_written(hda_design *d, const hda_plugins *plugins, const char 
             tr->eta_alone = vr->eta_alone;
         }
     }
-    memcpy(d->patch_target, v->patch_target, sizeof d->patch_target);
+    free(d->patch_target);
+    d->patch_target = v->patch_target; /* the verification's, handed over */
+    v->patch_target = NULL;
     hda_model_free(d->layout);
     hda_config_free(d->layout_cfg);
     d->verified = v;
@@ -972,6 +1013,9 @@ static int verify_run(const hda_config *cfg, const hda_plugins *plugins, const c
     }
     /* Each patch serves its `target:`; without one, the target whose peak
      * it overlaps most. */
+    if (!rc && d->layout->npatch > 0 &&
+        !(d->patch_target = calloc((size_t)d->layout->npatch, sizeof *d->patch_target)))
+        rc = hda_error(HDA_ENOMEM, "out of memory for the layout");
     for (int p = 0; !rc && p < d->layout->npatch; p++) {
         const hda_patch *pt = &d->layout->patch[p];
         int best = -1;
@@ -1019,7 +1063,7 @@ int hda_recommend_run(const hda_config *cfg, const hda_plugins *plugins, const c
     hda_rule_ctx ctx = ctx_of(d);
     for (int t = 0; t < d->ntarget && !rc; t++)
         for (int k = 0; k < d->nmethods && !rc; k++)
-            rc = d->cand_method[k]->propose(d->cand_state[k], &ctx, &d->target[t], &d->cand[t][k]);
+            rc = d->cand_method[k]->propose(d->cand_state[k], &ctx, &d->target[t], hda_design_cands(d, t, k));
     if (!rc)
         rc = hda_rules_apply(d, plugins, &ctx);
     if (rc) {

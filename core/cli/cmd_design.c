@@ -359,8 +359,8 @@ static int run_design(hda_cli *cli, int argc, char **argv, int kind)
                           tg->energy_span[0], tg->energy_span[1], tg->peak_max, tg->budget_kg);
                 int any = 0;
                 for (int k = 0; k < d->nmethods; k++)
-                    for (int i = 0; i < d->cand[t][k].n; i++) {
-                        const hda_candidate *c = &d->cand[t][k].c[i];
+                    for (int i = 0; i < hda_design_cands(d, t, k)->n; i++) {
+                        const hda_candidate *c = &hda_design_cands(d, t, k)->c[i];
                         fprintf(out, "%s{\"method\": ", any++ ? ", " : "");
                         cli_json_string(out, d->cand_method[k]->name);
                         hda_print(out, ", \"span\": [%.6g, %.6g], \"mass_kg\": %.6g, \"summary\": ",
@@ -393,7 +393,7 @@ static int run_design(hda_cli *cli, int argc, char **argv, int kind)
                     fputs("no strain-energy peak: cover 10-20 % of the beam from near the root "
                           "(§3.1.2)\n", out);
                 for (int k = 0; k < d->nmethods; k++) {
-                    const hda_candidates *c = &d->cand[t][k];
+                    const hda_candidates *c = hda_design_cands(d, t, k);
                     fprintf(out, "  %-9s %d candidate%s", d->cand_method[k]->name, c->n,
                             c->n == 1 ? "" : "s");
                     for (int i = 0; i < c->n && i < 3; i++)

@@ -4,6 +4,7 @@
  * loaded and analysed afresh, so every value passes the checks a config
  * does.  Output as a table, CSV or JSON, and as plots. */
 #include <getopt.h>
+#include <limits.h>
 #include <math.h>
 #include <stdarg.h>
 #include <stdlib.h>
@@ -1238,9 +1239,8 @@ int cmd_sweep(hda_cli *cli, int argc, char **argv)
     if (o.patch) {
         char *end;
         long n = strtol(o.patch, &end, 10);
-        if (*end || end == o.patch || n < 1 || n > HDA_MAX_PATCHES)
-            return usage_error("--patch expects a patch number from 1 to %d, got '%s'",
-                               HDA_MAX_PATCHES, o.patch);
+        if (*end || end == o.patch || n < 1 || n > INT_MAX)
+            return usage_error("--patch expects a patch number from 1, got '%s'", o.patch);
         s.patch = (int)n - 1;
     }
 

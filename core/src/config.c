@@ -390,8 +390,6 @@ static int parse_patches(hda_config *cfg, hda_node root)
     int n = hda_node_len(ps);
     if (n == 0)
         return HDA_OK;
-    if (n > HDA_MAX_PATCHES)
-        return hda_node_error(ps, "at most %d patches, got %d", HDA_MAX_PATCHES, n);
     cfg->patch = calloc((size_t)n, sizeof *cfg->patch);
     if (!cfg->patch)
         return hda_error(HDA_ENOMEM, "out of memory reading patches");

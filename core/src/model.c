@@ -607,13 +607,6 @@ int hda_model_add_loop(hda_model *m, int patch, const double *B, const double *C
 {
     if (!gain || !B || !C)
         return hda_error(HDA_EINPUT, "a loop needs B, C and a gain");
-    /* Each loop is a rank-one term of every Woodbury solve. */
-    if (m->nloop >= HDA_MAX_LOOPS)
-        return hda_error(HDA_EPLUGIN, "%s adds more than the %d active loops a model may hold",
-                         patch >= 0 && patch < m->npatch && m->patch[patch].method
-                             ? m->patch[patch].method->name
-                             : "a patch",
-                         HDA_MAX_LOOPS);
     hda_loop *l = realloc(m->loop, (size_t)(m->nloop + 1) * sizeof *l);
     if (!l)
         return hda_error(HDA_ENOMEM, "out of memory adding a loop");

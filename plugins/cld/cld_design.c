@@ -346,7 +346,7 @@ static int chosen_above(const hda_host *h, const hda_rule_ctx *ctx,
             continue;
         const hda_method_best *b = &tr->best[tr->chosen];
         for (int k = 0; k < d->nmethods; k++) {
-            const hda_candidates *cl = &d->cand[u][k];
+            const hda_candidates *cl = hda_design_cands(d, u, k);
             if (d->cand_method[k] != b->method || b->candidate < 0 || b->candidate >= cl->n)
                 continue;
             const cld_patch *p = cl->c[b->candidate].patch;

@@ -62,7 +62,7 @@ mkdir "$T/dir.yaml"
     echo "materials:"
     awk 'BEGIN { for (i = 0; i < 20000; i++) printf "  m%05d: 1\n", i; print "  m00000: 2" }'
 } >"$T/dup-20k.yaml"
-# 65 patches: one more than allowed.
+# 65 patches, past the 64 of ABI 1: no cap refuses them, their overlap does.
 {
     cat "$EX"
     echo "patches:"

@@ -147,7 +147,7 @@ static void test_library_thickness(void)
 static void check_candidates(const hda_design *d, int k)
 {
     for (int t = 0; t < d->ntarget; t++) {
-        const hda_candidates *c = &d->cand[t][k];
+        const hda_candidates *c = hda_design_cands(d, t, k);
         if (c->n == 0)
             fprintf(stderr, "  no cld candidate for mode %d\n", d->target[t].mode);
         CU_ASSERT(c->n > 0);
@@ -221,7 +221,7 @@ static void test_propose_budget(void)
     check_candidates(d, k);
     /* mode 2 (target index 1): only 60 % fits the budget, and only the
      * thinnest layers */
-    const hda_candidates *c2 = &d->cand[1][k];
+    const hda_candidates *c2 = hda_design_cands(d, 1, k);
     CU_ASSERT_EQUAL(d->target[1].mode, 2);
     for (int i = 0; i < c2->n; i++) {
         CU_ASSERT_PTR_NOT_NULL(strstr(c2->c[i].summary, "60 % of peak"));
@@ -234,14 +234,14 @@ static void test_propose_budget(void)
     CU_ASSERT_FATAL(hda_recommend_run(cfg, &plugins, unit_datadir(), &d) == HDA_OK);
     /* defaults: 6 of the 12 core/constraining pairs have h_v >= h_c, on the
      * 60 % and 75 % spans (90 % lies outside mode 2's 60 +- 15 %) */
-    CU_ASSERT_EQUAL(d->cand[0][cld_index(d)].n, 12);
+    CU_ASSERT_EQUAL(hda_design_cands(d, 0, cld_index(d))->n, 12);
     check_candidates(d, cld_index(d));
     hda_design_free(d);
     hda_config_free(cfg);
     /* `cld:` with no value: the same defaults */
     cfg = load(beam("design:\n  targets: [2]\n  budget: 1 kg\n  methods:\n    cld:\n", NULL));
     CU_ASSERT_FATAL(hda_recommend_run(cfg, &plugins, unit_datadir(), &d) == HDA_OK);
-    CU_ASSERT_EQUAL(d->cand[0][cld_index(d)].n, 12);
+    CU_ASSERT_EQUAL(hda_design_cands(d, 0, cld_index(d))->n, 12);
     hda_design_free(d);
     hda_config_free(cfg);
 }
@@ -263,7 +263,7 @@ static void test_design_options(void)
         NULL));
     hda_design *d = NULL;
     CU_ASSERT_FATAL(hda_recommend_run(cfg, &plugins, unit_datadir(), &d) == HDA_OK);
-    const hda_candidates *c = &d->cand[0][cld_index(d)];
+    const hda_candidates *c = hda_design_cands(d, 0, cld_index(d));
     /* 2 cores x 2 thicknesses x (0.5 mm Al + 0.25 mm steel), all h_v >= h_c,
      * on the 75 % and 90 % spans of mode 3 */
     CU_ASSERT_EQUAL(c->n, 16);
@@ -297,7 +297,7 @@ static void test_design_options(void)
                     "{cores: [ISD112], constraining: {material: Al-6082, thickness: 0.25 mm}}\n",
                     NULL));
     CU_ASSERT_FATAL(hda_recommend_run(cfg, &plugins, unit_datadir(), &d) == HDA_OK);
-    c = &d->cand[0][cld_index(d)];
+    c = hda_design_cands(d, 0, cld_index(d));
     CU_ASSERT_EQUAL(c->n, 2); /* 75 % and 90 % */
     for (int i = 0; i < c->n; i++) {
         const cld_patch *p = c->c[i].patch;
@@ -545,12 +545,12 @@ static void test_design_respects_chosen(void)
     const hda_target_result *t3 = &d->result[0];
     CU_ASSERT_EQUAL_FATAL(t3->mode, 3);
     CU_ASSERT_FATAL(t3->chosen >= 0);
-    const cld_patch *p3 = d->cand[0][k].c[t3->best[t3->chosen].candidate].patch;
+    const cld_patch *p3 = hda_design_cands(d, 0, k)->c[t3->best[t3->chosen].candidate].patch;
     const double *s3 = t3->best[t3->chosen].span;
     int longer = 0;
-    CU_ASSERT(d->cand[1][k].n > 0);
-    for (int i = 0; i < d->cand[1][k].n; i++) {
-        const hda_candidate *c = &d->cand[1][k].c[i];
+    CU_ASSERT(hda_design_cands(d, 1, k)->n > 0);
+    for (int i = 0; i < hda_design_cands(d, 1, k)->n; i++) {
+        const hda_candidate *c = &hda_design_cands(d, 1, k)->c[i];
         const cld_patch *p = c->patch;
         CU_ASSERT(!(c->span[0] < s3[1] - 1e-9 && s3[0] < c->span[1] - 1e-9));
         cld_design hi = {3, {s3[0], s3[1]}, p3->core.mat->shear_modulus};

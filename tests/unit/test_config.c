@@ -1348,13 +1348,11 @@ static char *with_patches(int n)
 
 static void test_count_limits(void)
 {
-    char *t = with_patches(HDA_MAX_PATCHES);
+    /* No cap on patches: 300, past the 64 of ABI 1, all read. */
+    char *t = with_patches(300);
     hda_config *cfg = load(t);
-    CU_ASSERT_EQUAL(cfg->npatch, 64);
+    CU_ASSERT_EQUAL(cfg->npatch, 300);
     hda_config_free(cfg);
-    free(t);
-    t = with_patches(HDA_MAX_PATCHES + 1);
-    FAILS(t, "t.yaml:9:3: patches: ", "at most 64 patches, got 65");
     free(t);
 
     hda_config_free(load(BEAM "analysis: {modes: 20}\nmesh: {elements: 1000}\n"));
@@ -1616,8 +1614,9 @@ static int zero_gain(void *data, double omega, double complex *g)
     return HDA_OK;
 }
 
-/* A model holds HDA_MAX_LOOPS active loops; one more is the adding
- * plugin's fault (status 4), not a hang in every later solve. */
+/* No cap on active loops: 200 of them (past the 64 of ABI 1) are added and
+ * a closed-loop solve with all of them gives the open-loop answer, their
+ * gain being zero. */
 static void test_loop_limit(void)
 {
     hda_beam beam = {.length = 0.3, .width = 0.04, .thickness = 0.002, .youngs_modulus = 70e9,
@@ -1625,17 +1624,20 @@ static void test_loop_limit(void)
     hda_model *m = NULL;
     CU_ASSERT_EQUAL_FATAL(hda_model_new(&beam, 293.15, &m), HDA_OK);
     CU_ASSERT_EQUAL_FATAL(hda_model_mesh(m, 10), HDA_OK);
+    CU_ASSERT_EQUAL_FATAL(hda_model_assemble(m), HDA_OK);
     double *v = calloc((size_t)m->ndof, sizeof *v);
     CU_ASSERT_PTR_NOT_NULL_FATAL(v);
-    int rc = HDA_OK, added = 0;
-    while (rc == HDA_OK && added <= HDA_MAX_LOOPS)
-        if ((rc = hda_model_add_loop(m, -1, v, v, zero_gain, NULL)) == HDA_OK)
-            added++;
-    CU_ASSERT_EQUAL(added, HDA_MAX_LOOPS);
-    CU_ASSERT_EQUAL(m->nloop, HDA_MAX_LOOPS);
-    CU_ASSERT_EQUAL(rc, HDA_EPLUGIN);
-    CU_ASSERT_STRING_EQUAL(hda_errmsg(), "a patch adds more than the 64 active loops a model may "
-                                         "hold");
+    v[m->ndof - 2] = 1;
+    int added = 0;
+    while (added < 200 && hda_model_add_loop(m, -1, v, v, zero_gain, NULL) == HDA_OK)
+        added++;
+    CU_ASSERT_EQUAL(added, 200);
+    CU_ASSERT_EQUAL(m->nloop, 200);
+    const double f = 50;
+    double complex open, closed;
+    CU_ASSERT(hda_frf_point(m, 0, 0.3, 0.3, 1, &f, &open) == HDA_OK);
+    CU_ASSERT(hda_frf_point(m, 1, 0.3, 0.3, 1, &f, &closed) == HDA_OK);
+    UNIT_REL(cabs(closed), cabs(open), 1e-12);
     free(v);
     hda_model_free(m);
 }

@@ -180,9 +180,6 @@ typedef struct hda_range {
  * still finish in seconds (docs/user-guide.md, "Limits and bad input"). */
 #define HDA_MAX_MODES 20
 #define HDA_MAX_ELEMENTS 1000
-#define HDA_MAX_PATCHES 64
-/* Active loops of one model (hda_model_add_loop); piezo-ad adds one per patch. */
-#define HDA_MAX_LOOPS 64
 /* Modes one `hda design` damps (design.targets; by default the first
  * analysed modes up to this many). */
 #define HDA_MAX_DESIGN_TARGETS 8

@@ -171,7 +171,7 @@ typedef struct hda_target_result {
     int mode;
     int forced_active;    /* given AD by the ordering rule */
     int nmethod;
-    hda_method_best best[8];
+    hda_method_best *best;  /* nmethod: one per method of the design */
     int chosen;           /* index into best, -1 when no method could serve */
     int patch;            /* index into the layout, -1 when none */
     double f_bare;        /* undamped eigenfrequency of the bare beam, Hz */
@@ -182,7 +182,7 @@ typedef struct hda_target_result {
     double gain_margin;   /* of the serving active patch on the layout; 0 passive */
     int has_hybrid;
     int nlobe;            /* the mode's strain-energy lobes on the bare beam */
-    hda_target_lobe lobe[16];
+    hda_target_lobe *lobe;
     char dropped[300];    /* why a chosen patch was left out of the layout, "" if not */
 } hda_target_result;
 
@@ -194,7 +194,7 @@ typedef struct hda_design {
     int ntarget;
     hda_design_target target[HDA_MAX_TARGETS]; /* highest mode first */
     hda_target_result result[HDA_MAX_TARGETS];
-    int patch_target[64];      /* per layout patch: index into target[] or -1 */
+    int *patch_target;         /* per layout patch: index into target[] or -1 */
     int kind;                  /* 0 design, 1 verify, 2 recommend */
     int retuned[HDA_MAX_TARGETS]; /* modes re-tuned, in order */
     int nretuned;
@@ -203,9 +203,9 @@ typedef struct hda_design {
     int noutcome;
     hda_rule_outcome *outcome;
     /* candidate lists, per target and method, owning their patch states */
-    hda_candidates cand[HDA_MAX_TARGETS][8];
-    const struct hda_method *cand_method[8];
-    void *cand_state[8];
+    hda_candidates *cand;      /* ntarget x nmethods: hda_design_cands() */
+    const struct hda_method **cand_method; /* nmethods */
+    void **cand_state;
     int nmethods;
     double budget_kg;
     /* design: the layout as written (-o), loaded back and verified; the
@@ -236,6 +236,9 @@ int hda_verify_run(const hda_config *cfg, const struct hda_plugins *plugins, con
 int hda_recommend_run(const hda_config *cfg, const struct hda_plugins *plugins,
                       const char *datadir, hda_design **out);
 void hda_design_free(hda_design *d);
+/* The candidate list of target t (index into d->target) and method k (index
+ * into d->cand_method). */
+hda_candidates *hda_design_cands(const hda_design *d, int t, int k);
 /* The gain margin every active loop of a design keeps (the rulebook's
  * loop-stability min_gain_margin, 2 without that rule) and the ratio over the
  * bare beam's loss factor a patch must reach (adds-damping min_ratio, 1.5). */
