@@ -1,6 +1,6 @@
-/* The config keys the core owns (DESIGN.md "Config"): read, checked against
- * physics and the schema, with defaults filled in; plugin blocks are kept as
- * nodes for their plugins. */
+/* The config keys the core owns (docs/user-guide.md §4, "The config file"):
+ * read, checked against physics and the schema, with defaults filled in;
+ * plugin blocks are kept as nodes for their plugins. */
 #include <errno.h>
 #include <limits.h>
 #include <stdio.h>

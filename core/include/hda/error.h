@@ -6,8 +6,8 @@
 extern "C" {
 #endif
 
-/* Status codes double as the CLI's exit statuses (DESIGN.md), except
- * HDA_ENOMEM, which the CLI reports as a numerical failure (3). */
+/* Status codes double as the CLI's exit statuses (docs/user-guide.md §6),
+ * except HDA_ENOMEM, which the CLI reports as a numerical failure (3). */
 enum hda_status {
     HDA_OK = 0,
     HDA_ERULES = 1,   /* a verification or design found failing rules */
