@@ -79,16 +79,13 @@ typedef struct cld_patch {
 #define HOST_HAS(h, slot)                                                               \
     ((h)->size >= offsetof(hda_host, slot) + sizeof((h)->slot) && (h)->slot != NULL)
 
-/* Most thicknesses one layer option lists (hda_material.thickness). */
-#define CLD_MAX_THICKNESS 8
-
 /* One material `hda design` may use for a layer, with its thicknesses. */
 typedef struct cld_choice {
     const hda_material *mat; /* owned by the config's library */
     hda_node node;           /* the entry that named it; absent for a default */
     int inline_material;
     int nthickness;
-    double thickness[CLD_MAX_THICKNESS]; /* m */
+    double *thickness;       /* nthickness, m; malloc'ed, freed by cld_design_clear */
 } cld_choice;
 
 /* design.methods.cld as parsed (defaults when absent). */

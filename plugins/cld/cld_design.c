@@ -22,14 +22,15 @@ static const double default_cons_thickness[] = {0.25e-3, 0.5e-3, 1e-3};
 #define SLACK 1e-9
 /* Most spans proposed per target. */
 #define MAX_SPANS 16
-/* Most cores, and most constraining layers, design.methods.cld lists: each
- * multiplies the candidates every target evaluates. */
-#define CLD_MAX_CHOICES 16
 
 /* ---- design.methods.cld ----------------------------------------------------- */
 
 void cld_design_clear(cld_design_opts *o)
 {
+    for (int i = 0; i < o->ncore; i++)
+        free(o->core[i].thickness);
+    for (int i = 0; i < o->ncons; i++)
+        free(o->cons[i].thickness);
     free(o->core);
     free(o->cons);
     memset(o, 0, sizeof *o);
@@ -44,6 +45,24 @@ static cld_choice *push_choice(cld_choice **arr, int *n)
     *arr = grown;
     memset(&grown[*n], 0, sizeof *grown);
     return &grown[(*n)++];
+}
+
+/* Gives c room for n thicknesses (n >= 1); HDA_OK or HDA_ENOMEM. */
+static int choice_room(const hda_host *h, cld_choice *c, int n)
+{
+    free(c->thickness);
+    c->thickness = malloc((size_t)(n > 0 ? n : 1) * sizeof *c->thickness);
+    c->nthickness = 0;
+    return c->thickness ? HDA_OK
+                        : h->error(HDA_ENOMEM, "cld: out of memory reading design.methods.cld");
+}
+
+/* The length of the list at key of map n (1 for a scalar, 0 when absent):
+ * the room a list of numbers needs. */
+static int list_len(const hda_host *h, hda_node n, const char *key)
+{
+    hda_node v = h->node_get(n, key);
+    return h->node_kind(v) == HDA_NODE_SEQ ? h->node_len(v) : h->node_kind(v) != HDA_NODE_NONE;
 }
 
 /* A library material by name for a default choice; at locates the message
@@ -86,11 +105,14 @@ static int add_core(const hda_host *h, const hda_config *cfg, cld_design_opts *o
     c->inline_material = h->node_kind(item) == HDA_NODE_MAP;
     hda_node at = name ? o->node : item;
     if (nhv > 0) {
+        if ((rc = choice_room(h, c, nhv)))
+            return rc;
         c->nthickness = nhv;
         memcpy(c->thickness, hv, (size_t)nhv * sizeof *hv);
     } else if (c->mat->nthickness > 0) {
-        c->nthickness = c->mat->nthickness < CLD_MAX_THICKNESS ? c->mat->nthickness
-                                                               : CLD_MAX_THICKNESS;
+        if ((rc = choice_room(h, c, c->mat->nthickness)))
+            return rc;
+        c->nthickness = c->mat->nthickness;
         memcpy(c->thickness, c->mat->thickness, (size_t)c->nthickness * sizeof *c->thickness);
     } else {
         return h->node_error(at, "core '%s' lists no thickness in the material library "
@@ -135,11 +157,15 @@ static int add_constraining(const hda_host *h, const hda_config *cfg, cld_design
             return rc;
         c->node = mn;
         c->inline_material = h->node_kind(mn) == HDA_NODE_MAP;
-        if ((rc = h->cfg_numbers_in(n, "thickness", HDA_RANGE_THICKNESS, HDA_POSITIVE,
-                                    c->thickness, CLD_MAX_THICKNESS, &c->nthickness)))
+        const int len = list_len(h, n, "thickness");
+        if ((rc = choice_room(h, c, len)) ||
+            (rc = h->cfg_numbers_in(n, "thickness", HDA_RANGE_THICKNESS, HDA_POSITIVE,
+                                    c->thickness, len, &c->nthickness)))
             return rc;
     }
     if (c->nthickness == 0) {
+        if ((rc = choice_room(h, c, NDEFAULT_CONS)))
+            return rc;
         c->nthickness = NDEFAULT_CONS;
         memcpy(c->thickness, default_cons_thickness, sizeof default_cons_thickness);
     }
@@ -171,11 +197,14 @@ int cld_design_parse(void *state, const hda_config *cfg, hda_node node)
     hda_node none = node; /* an absent node at the block's path */
     none.id = 0;
 
-    double hv[CLD_MAX_THICKNESS];
+    const int lhv = present ? list_len(h, node, "core_thickness") : 0;
+    double *hv = malloc((size_t)(lhv > 0 ? lhv : 1) * sizeof *hv);
     int nhv = 0;
+    if (!hv)
+        rc = h->error(HDA_ENOMEM, "cld: out of memory reading design.methods.cld");
     if (!rc && present)
         rc = h->cfg_numbers_in(node, "core_thickness", HDA_RANGE_THICKNESS, HDA_POSITIVE, hv,
-                               CLD_MAX_THICKNESS, &nhv);
+                               lhv, &nhv);
 
     hda_node cores = present ? h->node_get(node, "cores") : none;
     if (!rc && h->node_kind(cores) == HDA_NODE_NONE) {
@@ -184,9 +213,6 @@ int cld_design_parse(void *state, const hda_config *cfg, hda_node node)
     } else if (!rc && h->node_kind(cores) == HDA_NODE_SEQ) {
         if (h->node_len(cores) == 0)
             rc = h->node_error(cores, "needs at least one core material");
-        else if (h->node_len(cores) > CLD_MAX_CHOICES)
-            rc = h->node_error(cores, "at most %d cores, got %d", CLD_MAX_CHOICES,
-                               h->node_len(cores));
         for (int i = 0; !rc && i < h->node_len(cores); i++)
             rc = add_core(h, cfg, o, h->node_at(cores, i), NULL, hv, nhv);
     } else if (!rc) {
@@ -197,15 +223,13 @@ int cld_design_parse(void *state, const hda_config *cfg, hda_node node)
     if (!rc && h->node_kind(cons) == HDA_NODE_SEQ) {
         if (h->node_len(cons) == 0)
             rc = h->node_error(cons, "needs at least one {material: ..., thickness: [...]}");
-        else if (h->node_len(cons) > CLD_MAX_CHOICES)
-            rc = h->node_error(cons, "at most %d constraining layers, got %d", CLD_MAX_CHOICES,
-                               h->node_len(cons));
         for (int i = 0; !rc && i < h->node_len(cons); i++)
             rc = add_constraining(h, cfg, o, h->node_at(cons, i));
     } else if (!rc) {
         rc = add_constraining(h, cfg, o, cons);
     }
 
+    free(hv);
     hda_node fn = present ? h->node_get(node, "face") : none;
     if (!rc && h->node_kind(fn) != HDA_NODE_NONE) {
         const char *s = h->node_scalar(fn);

@@ -332,6 +332,36 @@ static void parse_fails(const char *cld_block, const char *where, const char *wh
     hda_config_free(cfg);
 }
 
+/* No cap on the options: 20 cores (the old cap was 16) with 10 core
+ * thicknesses each (it was 8) and 10 constraining thicknesses all reach the
+ * candidate list, every combination with h_v >= h_c on both spans. */
+static void test_design_options_uncapped(void)
+{
+    char yaml[3072];
+    int n = snprintf(yaml, sizeof yaml, "design:\n  targets: [3]\n  budget: 1 kg\n  methods:\n"
+                     "    cld:\n      cores: [");
+    for (int k = 0; k < 20; k++)
+        n += snprintf(yaml + n, sizeof yaml - (size_t)n, "%s{model: constant, shear_modulus: "
+                      "%d MPa, loss_factor: 1, density: 1100}", k ? ", " : "", k + 1);
+    n += snprintf(yaml + n, sizeof yaml - (size_t)n, "]\n      core_thickness: [");
+    for (int k = 0; k < 10; k++)
+        n += snprintf(yaml + n, sizeof yaml - (size_t)n, "%s%d mm", k ? ", " : "", k + 1);
+    n += snprintf(yaml + n, sizeof yaml - (size_t)n, "]\n      constraining: {material: "
+                  "Al-6082, thickness: [");
+    for (int k = 0; k < 10; k++)
+        n += snprintf(yaml + n, sizeof yaml - (size_t)n, "%s%.1f mm", k ? ", " : "",
+                      0.1 * (k + 1));
+    snprintf(yaml + n, sizeof yaml - (size_t)n, "]}\n");
+    hda_config *cfg = load(beam(yaml, NULL));
+    hda_design *d = NULL;
+    CU_ASSERT_FATAL(hda_recommend_run(cfg, &plugins, unit_datadir(), &d) == HDA_OK);
+    const hda_candidates *c = hda_design_cands(d, 0, cld_index(d));
+    /* h_c from 0.1 to 1 mm never exceeds h_v >= 1 mm: 20 x 10 x 10 x 2 spans */
+    CU_ASSERT_EQUAL(c->n, 20 * 10 * 10 * 2);
+    hda_design_free(d);
+    hda_config_free(cfg);
+}
+
 static void test_design_parse_errors(void)
 {
     /* the cld block starts on line 11 of beam()'s text */
@@ -574,6 +604,7 @@ static const unit_test tests[] = {
     {"proposals on the paper cantilever", test_propose_paper},
     {"proposals within a budget", test_propose_budget},
     {"design.methods.cld options", test_design_options},
+    {"design.methods.cld options have no cap", test_design_options_uncapped},
     {"design.methods.cld errors located", test_design_parse_errors},
     {"cld-peak-coverage on good and bad patches", test_rule_coverage},
     {"cld-core-thickness", test_rule_core_thickness},
