@@ -20,8 +20,6 @@ static const double default_cons_thickness[] = {0.25e-3, 0.5e-3, 1e-3};
 
 /* Bounds of one rule evaluation met exactly must not fail on rounding. */
 #define SLACK 1e-9
-/* Most spans proposed per target. */
-#define MAX_SPANS 16
 
 /* ---- design.methods.cld ----------------------------------------------------- */
 
@@ -575,17 +573,31 @@ static int push_span(span_request *out, int n, int max, const double span[2],
  * is fitted beside it (patches do not overlap, §3.3, §5.1) when the fitted
  * span still passes the coverage rule; otherwise it is offered as it is and
  * the engine's overlap resolution has the last word.  Spans outside the
- * rule (clipped by the beam's end) are dropped.  Returns the count. */
+ * rule (clipped by the beam's end) are dropped.  The count into *count, the
+ * spans into *out (malloc'ed, the caller frees).  Returns HDA_OK or
+ * HDA_ENOMEM. */
 static int span_requests(const hda_host *h, const hda_rule *r, const coverage_params *c,
                          const hda_design_target *tg, const double (*ob)[2], int nob,
-                         span_request *out, int max)
+                         span_request **out, int *count)
 {
-    double want[MAX_SPANS][2];
+    /* As many spans as the rule lists coverages (at least the defaults). */
+    const int nr = h->rule_list_len(r, "root_coverage"), nc = h->rule_list_len(r, "candidates");
+    const int max = (nr > nc ? nr : nc) + 2;
+    double(*want)[2] = malloc((size_t)max * sizeof *want);
+    double *cov = malloc((size_t)max * sizeof *cov);
+    *out = malloc((size_t)max * sizeof **out);
+    *count = 0;
+    if (!want || !cov || !*out) {
+        free(want);
+        free(cov);
+        free(*out);
+        *out = NULL;
+        return h->error(HDA_ENOMEM, "cld: out of memory proposing spans");
+    }
     int nwant = 0;
     double peak[2] = {0, 1}, centre = 0.5;
     if (!tg->has_peak) {
-        int nr = h->rule_list_len(r, "root_coverage");
-        for (int i = 0; i < (nr ? nr : 2) && nwant < MAX_SPANS; i++) {
+        for (int i = 0; i < (nr ? nr : 2); i++) {
             double f = h->rule_list_number(r, "root_coverage", i, i ? 0.3 : 0.2);
             double a = fmax(0, fmin(c->root_start, 1)), b = fmin(1, a + f);
             if (b > a) {
@@ -596,10 +608,8 @@ static int span_requests(const hda_host *h, const hda_rule *r, const coverage_pa
     } else {
         peak_of(c, tg, peak);
         centre = fmin(fmax(tg->peak_max, peak[0]), peak[1]);
-        int nc = h->rule_list_len(r, "candidates");
-        double cov[MAX_SPANS];
         int ncov = 0;
-        for (int i = 0; i < nc && ncov < MAX_SPANS; i++) {
+        for (int i = 0; i < nc; i++) {
             double v = h->rule_list_number(r, "candidates", i, c->target);
             if (v > 0 && fabs(v - c->target) <= c->tolerance + SLACK)
                 cov[ncov++] = v; /* within the rule-bounded range */
@@ -620,11 +630,14 @@ static int span_requests(const hda_host *h, const hda_rule *r, const coverage_pa
                                : fit_root(want[i], ob, nob, fit);
         hda_rule_result v;
         if (how == 1 && coverage_verdict(c, tg, fit, &v) == HDA_RULE_PASS)
-            n = push_span(out, n, max, fit, c, tg, 1);
+            n = push_span(*out, n, max, fit, c, tg, 1);
         else if (coverage_verdict(c, tg, want[i], &v) == HDA_RULE_PASS)
-            n = push_span(out, n, max, want[i], c, tg, 0);
+            n = push_span(*out, n, max, want[i], c, tg, 0);
     }
-    return n;
+    free(want);
+    free(cov);
+    *count = n;
+    return HDA_OK;
 }
 
 #define MAX_CHOSEN HDA_MAX_TARGETS
@@ -650,6 +663,8 @@ int cld_design_propose(void *state, const hda_rule_ctx *ctx, const hda_design_ta
     const coverage_params cp = coverage_of(h, rule, tg->mode);
     const double T = cfg->analysis.temperature;
 
+    span_request *req = NULL; /* the spans, from span_requests() */
+    int nreq = 0;
     /* Options with the cores' G' at the target. */
     cld_layer_option *core = calloc((size_t)o->ncore, sizeof *core);
     cld_layer_option *cons = calloc((size_t)o->ncons, sizeof *cons);
@@ -685,9 +700,8 @@ int cld_design_propose(void *state, const hda_rule_ctx *ctx, const hda_design_ta
     if (ncore == 0)
         goto done;
 
-    span_request req[MAX_SPANS];
-    const int nreq = span_requests(h, rule, &cp, tg, (const double(*)[2])ob, nob, req,
-                                   MAX_SPANS);
+    if ((rc = span_requests(h, rule, &cp, tg, (const double(*)[2])ob, nob, &req, &nreq)))
+        goto done;
     cld_proposal_stats sum = {0, 0, 0, 0};
     const int before = out->n;
     for (int q = 0; q < nreq && !rc; q++) {
@@ -740,6 +754,7 @@ int cld_design_propose(void *state, const hda_rule_ctx *ctx, const hda_design_ta
         h->warn("cld: no candidate for mode %d: %s", tg->mode, out->why);
     }
 done:
+    free(req);
     free(core);
     free(cons);
     free(core_of);
