@@ -70,8 +70,7 @@ void hda_model_free(hda_model *m)
     }
     for (int t = 0; t < m->nterm; t++) {
         free(m->term[t].S.ab);
-        for (int r = 0; r < m->term[t].nrec; r++)
-            {
+        for (int r = 0; r < m->term[t].nrec; r++) {
             free(m->term[t].rec[r].local);
             free(m->term[t].rec[r].dofs);
         }
