@@ -90,6 +90,7 @@ static void bench_frf(void)
 int main(void)
 {
     hda_set_verbosity(-1); /* the 1600/3200-element meshes warn about round-off */
+    hda_malloc_retain();   /* as the hda CLI runs */
     bench_modes();
     bench_frf();
     if (bench_cld)

@@ -86,6 +86,7 @@ static int take_globals(hda_cli *cli, int argc, char **argv)
 int main(int argc, char **argv)
 {
     cli_reserve_std_fds();
+    hda_malloc_retain();
     hda_cli cli;
     memset(&cli, 0, sizeof cli);
     cli.prog = "hda";

@@ -3,6 +3,9 @@
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
+#ifdef __GLIBC__
+#include <malloc.h>
+#endif
 #include "internal.h"
 
 struct hda_build {
@@ -634,6 +637,16 @@ int hda_build_mass(hda_build *b, double kg)
     if (b->patch >= 0)
         b->m->patch[b->patch].mass += kg;
     return HDA_OK;
+}
+
+void hda_malloc_retain(void)
+{
+#ifdef __GLIBC__
+    /* Blocks up to 64 MB come from the heap, and up to 256 MB of free heap
+     * stay with the process: more than any model of 1000 elements needs. */
+    mallopt(M_MMAP_THRESHOLD, 64 << 20);
+    mallopt(M_TRIM_THRESHOLD, 256 << 20);
+#endif
 }
 
 /* ---- The bare Euler-Bernoulli element (THEORY §2) ----------------------- */

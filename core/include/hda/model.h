@@ -207,6 +207,17 @@ int hda_model_add_loop(hda_model *m, int patch, const double *B, const double *C
 /* Builds the bare beam's terms and mass, then each patch's contribution. */
 int hda_model_assemble(hda_model *m);
 
+/* For a program that builds many models one after another (hda design
+ * builds hundreds of the same size): keeps the memory a freed model held for
+ * the next one instead of handing it back to the system.  By default glibc
+ * returns blocks over 128 KB (a model's band matrices from about 1600
+ * elements on) and the free top of the heap at once, and the next model
+ * faults every page of them in again: the model build then grew about 20x
+ * from N = 800 to 1600.  Changes the process's malloc settings, so it is the
+ * program's call, once at start (the hda CLI and the bench make it); a
+ * no-op off glibc. */
+void hda_malloc_retain(void);
+
 /* The whole chain from a loaded config: beam, every patch through its plugin,
  * mesh, assembly. */
 struct hda_plugins;
