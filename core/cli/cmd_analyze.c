@@ -19,17 +19,6 @@
     "  --plot DIR  also write the plots of `hda plot` (SVG and PNG) into DIR\n"              \
     "  -o FILE     write to FILE\n"
 
-typedef struct mode_result {
-    double f_bare, f, f_complex;
-    double mse, complex_eta;
-    int has_complex;
-    hda_half_power hp;
-    int has_hp;
-    char hp_note[160];
-    char complex_note[160];
-    double *energy; /* by layer name index */
-} mode_result;
-
 typedef struct analyze_opts {
     int modes;
     const char *plot_dir; /* --plot DIR */
@@ -56,21 +45,6 @@ static int energy_width(const char *name)
     return n < 8 ? 8 : n;
 }
 
-/* Distinct layer names in order of appearance; returns their count. */
-static int layer_names(const hda_model *m, const char **names, int *of_layer)
-{
-    int n = 0;
-    for (int l = 0; l < m->nlayer; l++) {
-        int k = 0;
-        while (k < n && strcmp(names[k], m->layer[l].name))
-            k++;
-        if (k == n)
-            names[n++] = m->layer[l].name;
-        of_layer[l] = k;
-    }
-    return n;
-}
-
 int cmd_analyze(hda_cli *cli, int argc, char **argv)
 {
     analyze_opts opts = {0, NULL};
@@ -89,87 +63,35 @@ int cmd_analyze(hda_cli *cli, int argc, char **argv)
     if (rc)
         return rc;
     hda_config *cfg = NULL;
-    hda_model *m = NULL;
-    if (!(rc = cli_load_model(cli, argv[first], &cfg, &m)) && opts.plot_dir)
+    hda_analysis *an = NULL;
+    hda_analysis_opts ao = hda_analysis_defaults();
+    ao.modes = nmodes;
+    if ((rc = hda_config_load(argv[first], cli->datadir, &cfg)))
+        rc = cli_fail(rc);
+    else if ((rc = hda_analysis_new(cfg, &cli->plugins, &ao, &an)))
+        rc = cli_fail(rc);
+    else if (opts.plot_dir)
         rc = cli_plot_begin(cfg, opts.plot_dir, &in, &plots);
     if (rc) {
         cli_out_abort(&doc);
         cli_inputs_free(&in);
-        hda_model_free(m);
+        hda_analysis_free(an);
         hda_config_free(cfg);
         return rc;
     }
-    if (!nmodes)
-        nmodes = cfg->analysis.modes;
-    hda_model *bare = NULL;
-    hda_modes *bm = NULL;
-    mode_result *res = calloc((size_t)nmodes + 1, sizeof *res);
-    double *phi = malloc((size_t)m->ndof * sizeof *phi);
-    double *frac = malloc((size_t)(m->nlayer + 1) * sizeof *frac);
-    const char **names = malloc((size_t)(m->nlayer + 1) * sizeof *names);
-    int *of_layer = malloc((size_t)(m->nlayer + 1) * sizeof *of_layer);
-    double *energy = calloc((size_t)(nmodes + 1) * (m->nlayer + 1), sizeof *energy);
-    if (!res || !phi || !frac || !names || !of_layer || !energy)
-        rc = hda_error(HDA_ENOMEM, "out of memory");
-    const int nnames = rc ? 0 : layer_names(m, names, of_layer);
-    /* Bare frequencies, one more than reported to bound the last half-power band. */
-    if (!rc && !(rc = hda_model_bare(cfg, &bare)))
-        rc = hda_modes_solve(bare, 100.0, nmodes + 1, &bm);
+    hda_model *m = hda_analysis_model(an);
+    rc = hda_analysis_run(an);
+    const hda_analysis_result *res = hda_analysis_result_of(an);
     const double L = cfg->beam.length;
-    double f_next = 0;
-    for (int r = 1; !rc && r <= nmodes + 1; r++) {
-        mode_result *mr = &res[r - 1];
-        mr->energy = energy + (size_t)(r - 1) * (m->nlayer + 1);
-        if ((rc = hda_mode_at_own_frequency(m, r, bm->freq_hz[hda_modes_bending(bm, r)], &mr->f,
-                                            phi)))
-            break;
-        if (r == nmodes + 1) {
-            f_next = mr->f;
-            break;
-        }
-        mr->f_bare = bm->freq_hz[hda_modes_bending(bm, r)];
-        /* Equal meshes give equal frequencies up to round-off: print 0, not -0.000. */
-        if (fabs(mr->f - mr->f_bare) < 1e-9 * mr->f_bare)
-            mr->f = mr->f_bare;
-        if ((rc = hda_loss_mse(m, mr->f, phi, &mr->mse, frac)))
-            break;
-        for (int l = 0; l < m->nlayer; l++)
-            mr->energy[of_layer[l]] += frac[l];
-        /* A loss factor that is not finite is one that was not found: '-'
-         * with a note, as the report's legend says. */
-        if (hda_loss_complex(m, mr->f, phi, &mr->f_complex, &mr->complex_eta, NULL) != HDA_OK)
-            snprintf(mr->complex_note, sizeof mr->complex_note, "%s", hda_errmsg());
-        else if (!isfinite(mr->complex_eta) || !isfinite(mr->f_complex))
-            snprintf(mr->complex_note, sizeof mr->complex_note, "the loss factor is not finite");
-        else
-            mr->has_complex = 1;
-        hda_error_clear();
-    }
-    /* Half-power bands between geometric means of neighbouring modes: the
-     * slow part (frequency sweeps), so the progress bar follows it. */
-    for (int r = 1; !rc && r <= nmodes; r++) {
-        hda_progress("analyze: half-power bands", r - 1, nmodes);
-        mode_result *mr = &res[r - 1];
-        double band[2];
-        hda_mode_band(r > 1 ? res[r - 2].f : 0, mr->f, r < nmodes ? res[r].f : f_next, band);
-        if (hda_loss_half_power(m, 1, cfg->analysis.force_at * L, cfg->analysis.response_at * L,
-                                band[0], band[1], &mr->hp) != HDA_OK)
-            snprintf(mr->hp_note, sizeof mr->hp_note, "%s", hda_errmsg());
-        else if (!isfinite(mr->hp.eta) || !isfinite(mr->hp.f_peak))
-            snprintf(mr->hp_note, sizeof mr->hp_note, "the loss factor is not finite");
-        else
-            mr->has_hp = 1;
-        hda_error_clear();
-    }
-    hda_progress("analyze: half-power bands", nmodes, nmodes);
     FILE *out = doc.fp;
     const int computed = !rc;
     if (rc) {
         rc = cli_fail(rc);
     } else if (cli->json) {
+        nmodes = res->nmodes;
         fputs("{\"modes\": [", out);
         for (int r = 1; r <= nmodes; r++) {
-            const mode_result *mr = &res[r - 1];
+            const hda_mode_result *mr = &res->mode[r - 1];
             hda_print(out, "%s\n  {\"index\": %d, \"kind\": \"bending\", \"frequency_hz\": %.9g, "
                       "\"bare_frequency_hz\": %.9g, \"delta_f_hz\": %.6g, \"loss_factor\": "
                       "{\"mse\": %.6g", r > 1 ? "," : "", r, mr->f, mr->f_bare, mr->f - mr->f_bare,
@@ -185,9 +107,9 @@ int cmd_analyze(hda_cli *cli, int argc, char **argv)
                 hda_print(out, ", \"peak_hz\": %.9g, \"half_power_peak_hz\": %.9g", mr->hp.f_peak,
                           mr->hp.f_peak);
             fputs(", \"energy\": {", out);
-            for (int k = 0; k < nnames; k++) {
+            for (int k = 0; k < res->nlayer_names; k++) {
                 fprintf(out, "%s", k ? ", " : "");
-                cli_json_string(out, names[k]);
+                cli_json_string(out, res->layer_name[k]);
                 hda_print_named(out, "energy", ": %.6g", mr->energy[k]);
             }
             fputs("}}", out);
@@ -214,15 +136,16 @@ int cmd_analyze(hda_cli *cli, int argc, char **argv)
         }
         fputs("}\n", out);
     } else {
+        nmodes = res->nmodes;
         fprintf(out, "%s: %d elements, %d DOFs, %d patch%s\n", cfg->name, m->ne, m->ndof,
                 m->npatch, m->npatch == 1 ? "" : "es");
         fprintf(out, "%4s %11s %11s %9s %9s %9s %10s", "mode", "bare [Hz]", "f [Hz]", "df [Hz]",
                 "eta MSE", "eta cplx", "eta 1/2-pw");
-        for (int k = 0; k < nnames; k++)
-            fprintf(out, " %*s", energy_width(names[k]), names[k]);
+        for (int k = 0; k < res->nlayer_names; k++)
+            fprintf(out, " %*s", energy_width(res->layer_name[k]), res->layer_name[k]);
         fputc('\n', out);
         for (int r = 1; r <= nmodes; r++) {
-            const mode_result *mr = &res[r - 1];
+            const hda_mode_result *mr = &res->mode[r - 1];
             hda_print_named(out, "a frequency", "%4d %11.3f %11.3f %+9.3f ", r, mr->f_bare, mr->f,
                             mr->f - mr->f_bare);
             hda_print_named(out, "eta MSE", "%9.4g ", mr->mse);
@@ -234,17 +157,17 @@ int cmd_analyze(hda_cli *cli, int argc, char **argv)
                 hda_print_named(out, "eta 1/2-pw", "%10.4g", mr->hp.eta);
             else
                 fprintf(out, "%10s", "-");
-            for (int k = 0; k < nnames; k++)
-                hda_print_named(out, names[k], " %*.2f%%", energy_width(names[k]) - 1,
+            for (int k = 0; k < res->nlayer_names; k++)
+                hda_print_named(out, res->layer_name[k], " %*.2f%%", energy_width(res->layer_name[k]) - 1,
                                 100 * mr->energy[k]);
             fputc('\n', out);
         }
         fputs("(energy: share of the mode's strain energy per layer; '-': see notes)\n", out);
         for (int r = 1; r <= nmodes; r++) {
-            if (!res[r - 1].has_complex)
-                fprintf(out, "note: mode %d complex: %s\n", r, res[r - 1].complex_note);
-            if (!res[r - 1].has_hp)
-                fprintf(out, "note: mode %d half-power: %s\n", r, res[r - 1].hp_note);
+            if (!res->mode[r - 1].has_complex)
+                fprintf(out, "note: mode %d complex: %s\n", r, res->mode[r - 1].complex_note);
+            if (!res->mode[r - 1].has_hp)
+                fprintf(out, "note: mode %d half-power: %s\n", r, res->mode[r - 1].hp_note);
         }
         hda_print(out, "\nmass: beam %.2f g", 1e3 * m->beam_mass);
         for (int p = 0; p < m->npatch; p++)
@@ -270,15 +193,7 @@ int cmd_analyze(hda_cli *cli, int argc, char **argv)
     rc = cli_end_output(rc, &doc);
     rc = cli_plot_end(rc, &plots, &in);
     cli_inputs_free(&in);
-    free(res);
-    free(phi);
-    free(frac);
-    free(names);
-    free(of_layer);
-    free(energy);
-    hda_modes_free(bm);
-    hda_model_free(bare);
-    hda_model_free(m);
+    hda_analysis_free(an);
     hda_config_free(cfg);
     return rc;
 }

@@ -828,6 +828,17 @@ int hda_model_bare(const hda_config *cfg, hda_model **out)
     return HDA_OK;
 }
 
+int hda_model_check_patches(hda_model *m)
+{
+    for (int p = 0; p < m->npatch; p++) {
+        hda_patch *pt = &m->patch[p];
+        int rc;
+        if (pt->method->patch_check && (rc = pt->method->patch_check(pt->method_state, pt, m)))
+            return rc;
+    }
+    return HDA_OK;
+}
+
 int hda_model_from_config_subset(const hda_config *cfg, const struct hda_plugins *plugins,
                                  const unsigned char *keep, int check, hda_model **out)
 {
@@ -876,11 +887,8 @@ int hda_model_from_config_subset(const hda_config *cfg, const struct hda_plugins
     }
     if (!rc && !(rc = hda_model_mesh(m, cfg->mesh.elements)))
         rc = hda_model_assemble(m);
-    for (int p = 0; check && !rc && p < m->npatch; p++) {
-        hda_patch *pt = &m->patch[p];
-        if (pt->method->patch_check)
-            rc = pt->method->patch_check(pt->method_state, pt, m);
-    }
+    if (check && !rc)
+        rc = hda_model_check_patches(m);
     if (rc) {
         hda_model_free(m);
         return rc;

@@ -6,6 +6,7 @@
 #include "hda/config.h"
 #include "hda/model.h"
 #include "hda/analysis.h"
+#include "hda/run.h"
 #include "hda/plugin.h"
 #include "hda/print.h"
 #include "hda/progress.h"

@@ -225,10 +225,13 @@ int hda_model_from_config(const hda_config *cfg, const struct hda_plugins *plugi
                           hda_model **out);
 /* The same with only the config's patches p whose keep[p] is set (keep has
  * cfg->npatch entries; NULL keeps all), each with a state of its own; with
- * check set, each patch's patch_check runs too (tuning, stability), as
- * analyze and verify need. */
+ * check set, hda_model_check_patches() runs too (tuning, stability), as
+ * analyze and verify need.  The one path from a config to a model. */
 int hda_model_from_config_subset(const hda_config *cfg, const struct hda_plugins *plugins,
                                  const unsigned char *keep, int check, hda_model **out);
+/* Each patch's patch_check on the assembled model, in order: HDA_OK or the
+ * first failing check's status. */
+int hda_model_check_patches(hda_model *m);
 
 /* Global DOF indices (-1 where fixed) of element e's local vector for a field
  * mask, in the ordering of hda_local_size(); returns the local size. */
