@@ -3,6 +3,7 @@
  * along the beam with the mode shape; the layout drawn to scale. */
 #include <getopt.h>
 #include <math.h>
+#include <stddef.h>
 #include <stdlib.h>
 #include <string.h>
 #include "cli.h"
@@ -618,27 +619,27 @@ static int plot_energy(hda_cli *cli, const hda_config *cfg, plot_job *j)
     return rc;
 }
 
-/* The faces a patch covers, read from its config node: the core does not
- * know a plugin's geometry, but the shipped methods name their faces with
- * `face:` (cld) or `actuator:`/`sensor:` (piezo-ad); anything else is drawn
- * on the top face, the default of both. */
-static void patch_faces(hda_node node, int *top, int *bottom)
+/* The faces a patch covers, as its method tells (patch_faces); the top
+ * face when it does not say. */
+static int patch_faces(hda_cli *cli, const hda_patch_cfg *pc, int *top, int *bottom)
 {
-    *top = *bottom = 0;
-    static const char *const keys[] = {"face", "actuator", "sensor"};
-    for (int k = 0; k < 3; k++) {
-        const char *s = hda_node_scalar(hda_node_get(node, keys[k]));
-        if (s && !strcmp(s, "bottom"))
-            *bottom = 1;
-        else if (s && !strcmp(s, "top"))
-            *top = 1;
-    }
-    if (!*bottom)
-        *top = 1;
+    unsigned faces = 1;
+    const hda_method *m = hda_plugins_find(&cli->plugins, pc->method);
+    void *state = NULL;
+    for (int k = 0; m && k < cli->plugins.n; k++)
+        if (cli->plugins.plugin[k].method == m)
+            state = cli->plugins.plugin[k].state;
+    int rc = HDA_OK;
+    if (m && m->size >= offsetof(hda_method, patch_faces) + sizeof m->patch_faces &&
+        m->patch_faces)
+        rc = m->patch_faces(state, pc->node, &faces);
+    *top = (faces & 1u) || !(faces & 2u);
+    *bottom = (faces & 2u) != 0;
+    return rc;
 }
 
 /* layout.EXT: the beam to scale, each patch on its face(s). */
-static int plot_layout_file(const hda_config *cfg, plot_job *j)
+static int plot_layout_file(hda_cli *cli, const hda_config *cfg, plot_job *j)
 {
     const int np = cfg->npatch;
     plot_patch *pt = calloc((size_t)np + 1, sizeof *pt);
@@ -655,7 +656,13 @@ static int plot_layout_file(const hda_config *cfg, plot_job *j)
         const hda_patch_cfg *pc = &cfg->patch[p];
         pt[p].x0 = pc->span[0] * L;
         pt[p].x1 = pc->span[1] * L;
-        patch_faces(pc->node, &pt[p].top, &pt[p].bottom);
+        int rc = patch_faces(cli, pc, &pt[p].top, &pt[p].bottom);
+        if (rc) {
+            free(pt);
+            free(labels);
+            free(text);
+            return rc;
+        }
         snprintf(pt[p].method, sizeof pt[p].method, "%s", pc->method);
         const int mode = patch_target(pc);
         if (mode > 0)
@@ -702,7 +709,7 @@ static int plot_config(hda_cli *cli, const hda_config *cfg, plot_job *j)
         rc = plot_frf(cli, cfg, j);
     if (!rc && (j->want & WANT_ENERGY))
         rc = plot_energy(cli, cfg, j);
-    if (!rc && (j->want & WANT_LAYOUT) && !(rc = plot_layout_file(cfg, j)))
+    if (!rc && (j->want & WANT_LAYOUT) && !(rc = plot_layout_file(cli, cfg, j)))
         plot_step(j);
     if (rc)
         hda_progress(NULL, 0, 0);

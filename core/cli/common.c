@@ -121,21 +121,10 @@ int cli_load_model(hda_cli *cli, const char *file, hda_config **cfg, hda_model *
     int rc = hda_config_load(file, cli->datadir, cfg);
     if (rc)
         return cli_fail(rc);
-    if ((rc = hda_model_from_config(*cfg, &cli->plugins, model))) {
+    if ((rc = hda_model_from_config_subset(*cfg, &cli->plugins, NULL, 1, model))) {
         hda_config_free(*cfg);
         *cfg = NULL;
         return cli_fail(rc);
-    }
-    hda_model *m = *model;
-    for (int p = 0; p < m->npatch; p++) {
-        hda_patch *pt = &m->patch[p];
-        if (pt->method->patch_check && (rc = pt->method->patch_check(pt->method_state, pt, m))) {
-            hda_model_free(m);
-            hda_config_free(*cfg);
-            *model = NULL;
-            *cfg = NULL;
-            return cli_fail(rc);
-        }
     }
     return HDA_OK;
 }

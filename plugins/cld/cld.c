@@ -596,6 +596,8 @@ static const hda_method cld_method = {
     .patch_thickness = cld_patch_thickness,
     .patch_describe = cld_patch_describe,
     .patch_a_max = NULL,
+    .patch_params = cld_patch_params,
+    .patch_faces = cld_patch_faces,
 };
 
 /* The plugin's one exported symbol; the table is static and never freed. */

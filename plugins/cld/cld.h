@@ -5,6 +5,7 @@
 
 #include "hda/error.h"
 #include "hda/plugin.h"
+#include "hda/sweep.h"
 
 /* Functions shared between the plugin's files but not exported from the
  * shared object (the host looks up hda_plugin_entry only). */
@@ -113,6 +114,10 @@ CLD_INTERNAL void cld_patch_free(void *state, void *patch);
 CLD_INTERNAL double cld_band_centre(const hda_config *cfg);
 CLD_INTERNAL void cld_reason(const hda_host *h, const hda_material *mt, double T, char *why,
                              size_t len);
+
+/* From cld_sweep.c: the analysis-layer slots of the method table. */
+CLD_INTERNAL extern const hda_patch_param cld_patch_params[];
+CLD_INTERNAL int cld_patch_faces(void *state, hda_node node, unsigned *faces);
 
 /* From cld_design.c: the design slots of the method table. */
 CLD_INTERNAL int cld_design_parse(void *state, const hda_config *cfg, hda_node node);

@@ -216,6 +216,21 @@ static double pz_gain_margin_slot(void *state, void *patch)
     return pz_patch_gain_margin(patch);
 }
 
+/* The faces the actuator and the sensor name; the top face when neither
+ * names the bottom one. */
+static int pz_faces_slot(void *state, hda_node node, unsigned *faces)
+{
+    *faces = 0;
+    static const char *const keys[] = {"actuator", "sensor"};
+    for (int k = 0; k < 2; k++) {
+        const char *s = pz_host->node_scalar(pz_host->node_get(node, keys[k]));
+        *faces |= s && !strcmp(s, "bottom") ? 2u : s && !strcmp(s, "top") ? 1u : 0u;
+    }
+    if (!(*faces & 2u))
+        *faces |= 1u;
+    return HDA_OK;
+}
+
 static const hda_method method = {
     .abi = HDA_ABI_VERSION,
     .size = sizeof(hda_method),
@@ -243,6 +258,7 @@ static const hda_method method = {
     .patch_describe = pz_describe_slot,
     .patch_a_max = pz_a_max_slot,
     .patch_gain_margin = pz_gain_margin_slot,
+    .patch_faces = pz_faces_slot,
 };
 
 __attribute__((visibility("default"))) const hda_method *hda_plugin_entry(void);

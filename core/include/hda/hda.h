@@ -7,6 +7,7 @@
 #include "hda/model.h"
 #include "hda/analysis.h"
 #include "hda/run.h"
+#include "hda/sweep.h"
 #include "hda/plugin.h"
 #include "hda/print.h"
 #include "hda/progress.h"

@@ -248,6 +248,18 @@ typedef struct hda_method {
     /* What figure_of_merit gives, for reports ("peak-equivalent loss
      * factor"); NULL with figure_of_merit NULL. */
     const char *merit_name;
+
+    /* ---- Analysis layer (ABI 2) ---- */
+    /* The parameters of a patch that `hda sweep --param NAME [--layer L]`
+     * may vary (hda/sweep.h: name, layer, the key path under the patch
+     * mapping it rewrites, dimension and range, units), ended by an entry
+     * with a NULL name; NULL: none.  Static data, read from any thread. */
+    const struct hda_patch_param *patch_params;
+    /* The faces of the beam the patch of config node `node` covers, for
+     * drawings of a layout (no model needed): *faces gets bit 1 for the top
+     * face, bit 2 for the bottom one.  HDA_OK or a status (HDA_EINPUT for a
+     * node the method would refuse).  NULL: the top face. */
+    int (*patch_faces)(void *state, hda_node node, unsigned *faces);
 } hda_method;
 
 #define HDA_METHOD_ACTIVE 1u
