@@ -125,22 +125,9 @@ static int sweep_fail(const hda_sweep *s, int rc)
     return s->usage_error ? usage_error("%s", hda_errmsg()) : cli_fail(rc);
 }
 
-/* After each point, in order: its notes on stderr (not with -q), around
- * the bar, and the bar. */
+/* After each point, in order: the progress bar. */
 static void point_done(void *data, const hda_sweep *s, int i)
 {
-    const hda_cli *cli = data;
-    const char *n = s->point[i].notes;
-    if (n && !cli->quiet) {
-        cli_progress_clear();
-        char label[HDA_SWEEP_VALUE_TEXT + 64];
-        hda_sweep_value_label(s, i, label, sizeof label);
-        while (*n) {
-            size_t k = strcspn(n, "\n");
-            fprintf(stderr, "hda sweep: note: %s: %.*s\n", label, (int)k, n);
-            n += k + (n[k] == '\n');
-        }
-    }
     char what[64];
     snprintf(what, sizeof what, "sweep: %s", s->param);
     hda_progress(what, i + 1, s->nvalue);
@@ -576,7 +563,10 @@ int cmd_sweep(hda_cli *cli, int argc, char **argv)
         snprintf(what, sizeof what, "sweep: %s", s.param);
         hda_progress(what, 0, s.nvalue);
         int failed = -1;
-        if ((rc = hda_sweep_run(&s, (int)jobs, cli->verbose, point_done, cli, &failed))) {
+        /* Notes on stderr (not with -q), among the points' warnings. */
+        const hda_sweep_run_opts ro = {(int)jobs, cli->verbose,
+                                       cli->quiet ? NULL : "hda sweep: note: ", point_done, NULL};
+        if ((rc = hda_sweep_run(&s, &ro, &failed))) {
             cli_progress_clear();
             char label[HDA_SWEEP_VALUE_TEXT + 64] = "";
             if (failed >= 0)

@@ -91,6 +91,40 @@ void hda_warn(const char *fmt, ...)
 }
 
 void hda_warn_capture(hda_warn_buf *buf) { warn_sink = buf; }
+hda_warn_buf *hda_warn_capturing(void) { return warn_sink; }
+
+/* warn_append()'s way for a line without the prefix. */
+static void line_append(hda_warn_buf *buf, const char *line)
+{
+    const size_t n = strlen(line), need = buf->len + n + 2;
+    if (need > buf->cap) {
+        size_t cap = buf->cap ? 2 * buf->cap : 256;
+        while (cap < need)
+            cap *= 2;
+        char *t = realloc(buf->text, cap);
+        if (!t) {
+            buf->lost = 1;
+            return;
+        }
+        buf->text = t;
+        buf->cap = cap;
+    }
+    memcpy(buf->text + buf->len, line, n);
+    buf->len += n;
+    buf->text[buf->len++] = '\n';
+    buf->text[buf->len] = '\0';
+}
+
+void hda_warn_line(const char *line)
+{
+    if (warn_sink) {
+        line_append(warn_sink, line);
+        return;
+    }
+    hda_progress(NULL, 0, 0);
+    fputs(line, stderr);
+    fputc('\n', stderr);
+}
 
 void hda_warn_replay(hda_warn_buf *buf)
 {

@@ -37,5 +37,11 @@ void hda_warn_capture(hda_warn_buf *buf);
 /* Prints what buf holds on stderr, as hda_warn() would have (the progress
  * bar taken off the line first), and empties and frees it. */
 void hda_warn_replay(hda_warn_buf *buf);
+/* The buffer hda_warn() appends to on this thread, NULL when it prints. */
+hda_warn_buf *hda_warn_capturing(void);
+/* A line (without its newline) on stderr among the warnings, in their
+ * order: kept in the thread's buffer when it captures, else printed at
+ * once around the progress bar.  Not subject to the verbosity. */
+void hda_warn_line(const char *line);
 
 #endif

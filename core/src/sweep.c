@@ -10,6 +10,7 @@
 #include "hda/parallel.h"
 #include "hda/plugin.h"
 #include "hda/sweep.h"
+#include "internal.h"
 
 /* A parameter a method declares: numbers (e.g. a thickness) or names (e.g.
  * a core material). */
@@ -757,10 +758,22 @@ void hda_sweep_value_label(const hda_sweep *s, int i, char *buf, size_t len)
 
 /* ---- The points ----------------------------------------------------------------- */
 
-/* Appends a note line to point pt; a note lost to memory is dropped. */
-static void note(hda_sweep_point *pt, const char *fmt, ...) __attribute__((format(printf, 2, 3)));
-static void note(hda_sweep_point *pt, const char *fmt, ...)
+/* One batch of points being evaluated. */
+typedef struct sweep_batch {
+    hda_sweep *s;
+    const hda_sweep_run_opts *ro;
+    int first;                /* index of the batch's first point */
+    hda_analysis_opts opts;
+} sweep_batch;
+
+/* Appends a note to point i and, with a prefix, prints it among the
+ * warnings, so that it stands where one thread would have printed it.  A
+ * note lost to memory is dropped. */
+static void note(const sweep_batch *b, int i, const char *fmt, ...)
+    __attribute__((format(printf, 3, 4)));
+static void note(const sweep_batch *b, int i, const char *fmt, ...)
 {
+    hda_sweep_point *pt = &b->s->point[i];
     char line[1024];
     va_list ap;
     va_start(ap, fmt);
@@ -768,22 +781,19 @@ static void note(hda_sweep_point *pt, const char *fmt, ...)
     va_end(ap);
     size_t old = pt->notes ? strlen(pt->notes) : 0, add = strlen(line);
     char *t = realloc(pt->notes, old + add + 2);
-    if (!t)
-        return;
-    memcpy(t + old, line, add);
-    t[old + add] = '\n';
-    t[old + add + 1] = '\0';
-    pt->notes = t;
+    if (t) {
+        memcpy(t + old, line, add);
+        t[old + add] = '\n';
+        t[old + add + 1] = '\0';
+        pt->notes = t;
+    }
+    if (b->ro->note_prefix) {
+        char label[HDA_SWEEP_VALUE_TEXT + 64], full[1400];
+        hda_sweep_value_label(b->s, i, label, sizeof label);
+        snprintf(full, sizeof full, "%s%s: %s", b->ro->note_prefix, label, line);
+        hda_warn_line(full);
+    }
 }
-
-/* One batch of points being evaluated. */
-typedef struct sweep_batch {
-    hda_sweep *s;
-    int first;                /* index of the batch's first point */
-    hda_config **cfg;         /* per point of the batch */
-    hda_analysis **an;
-    hda_analysis_opts opts;
-} sweep_batch;
 
 /* Records point i's fatal status and message; returns the status. */
 static int point_fail(hda_sweep_point *pt, int rc)
@@ -794,35 +804,40 @@ static int point_fail(hda_sweep_point *pt, int rc)
     return rc;
 }
 
-/* Phase 1 of point first + k (warnings quiet, as the original config's
- * were shown): its config and model, the patch's mass, the checks.  The
- * original config passed its checks, so a check that fails here fails
- * because of the value (a patch where the mode does not bend, an unstable
- * loop): an empty point with a note, not an error. */
-static int point_build(void *data, int k)
+/* Point i's config and model, the patch's mass and the checks, with the
+ * config's warnings dropped unless verbose: the original config's were
+ * shown, each point's repeat them with its own numbers.  The original
+ * passed its checks, so a check that fails here fails because of the value
+ * (a patch where the mode does not bend, an unstable loop): an empty point
+ * with a note (*a NULL), not an error. */
+static int point_build(const sweep_batch *b, int i, hda_config **cfg, hda_analysis **a)
 {
-    sweep_batch *b = data;
     hda_sweep *s = b->s;
-    const int i = b->first + k;
     hda_sweep_point *pt = &s->point[i];
+    hda_warn_buf *sink = hda_warn_capturing(), quiet = {0};
+    if (!b->ro->verbose)
+        hda_warn_capture(&quiet);
     char *text = hda_sweep_point_text(s, i);
-    if (!text)
-        return point_fail(pt, hda_error(HDA_ENOMEM, "out of memory"));
-    int rc = hda_config_load_string(text, s->file, s->datadir, &b->cfg[k]);
+    int rc = text ? hda_config_load_string(text, s->file, s->datadir, cfg)
+                  : hda_error(HDA_ENOMEM, "out of memory");
     free(text);
     if (!rc)
-        rc = hda_analysis_new(b->cfg[k], s->plugins, &b->opts, &b->an[k]);
-    hda_model *m = rc ? NULL : hda_analysis_model(b->an[k]);
+        rc = hda_analysis_new(*cfg, s->plugins, &b->opts, a);
+    hda_model *m = rc ? NULL : hda_analysis_model(*a);
     if (m && s->patch < m->npatch) {
         pt->mass = m->patch[s->patch].mass;
         pt->has_mass = isfinite(pt->mass);
     }
-    const int checked = rc ? HDA_OK : hda_analysis_check(b->an[k]);
+    const int checked = rc ? HDA_OK : hda_analysis_check(*a);
+    hda_warn_capture(sink);
+    free(quiet.text);
     if (rc == HDA_ENUMERIC || (checked && checked != HDA_ENOMEM)) {
-        note(pt, "%s", hda_errmsg());
+        char why[HDA_NOTE_LEN * 4];
+        snprintf(why, sizeof why, "%s", hda_errmsg());
         hda_error_clear();
-        hda_analysis_free(b->an[k]);
-        b->an[k] = NULL;
+        note(b, i, "%s", why);
+        hda_analysis_free(*a);
+        *a = NULL;
         return HDA_OK;
     }
     if (!rc)
@@ -830,26 +845,27 @@ static int point_build(void *data, int k)
     return rc ? point_fail(pt, rc) : HDA_OK;
 }
 
-/* Phase 2 of point first + k: the analysis, into the point's cells. */
-static int point_run(void *data, int k)
+/* One point, a task of the pool: built, analysed, into its cells. */
+static int point_eval(void *data, int k)
 {
-    sweep_batch *b = data;
+    const sweep_batch *b = data;
     hda_sweep *s = b->s;
-    hda_sweep_point *pt = &s->point[b->first + k];
-    hda_analysis *a = b->an[k];
-    if (!a)
-        return HDA_OK;
-    int rc = hda_analysis_run(a);
-    if (rc)
-        return point_fail(pt, rc);
-    const hda_analysis_result *res = hda_analysis_result_of(a);
-    pt->active = res->active;
-    for (int j = 0; j < s->nmode; j++) {
+    const int i = b->first + k;
+    hda_sweep_point *pt = &s->point[i];
+    hda_config *cfg = NULL;
+    hda_analysis *a = NULL;
+    int rc = point_build(b, i, &cfg, &a);
+    if (!rc && a && (rc = hda_analysis_run(a)))
+        point_fail(pt, rc);
+    const hda_analysis_result *res = rc ? NULL : hda_analysis_result_of(a);
+    if (res)
+        pt->active = res->active;
+    for (int j = 0; res && j < s->nmode; j++) {
         const int r = s->mode[j];
         const hda_mode_result *mr = &res->mode[r - 1];
         hda_sweep_cell *c = &pt->cell[j];
         if (!mr->found) {
-            note(pt, "mode %d: %s", r, mr->note);
+            note(b, i, "mode %d: %s", r, mr->note);
             continue;
         }
         c->f = mr->f;
@@ -861,10 +877,12 @@ static int point_run(void *data, int k)
             c->hp = mr->hp.eta;
             c->has_hp = 1;
         } else {
-            note(pt, "mode %d half-power: %s", r, mr->hp_note);
+            note(b, i, "mode %d half-power: %s", r, mr->hp_note);
         }
     }
-    return HDA_OK;
+    hda_analysis_free(a);
+    hda_config_free(cfg);
+    return rc;
 }
 
 /* Whether every method of cfg's patches allows concurrent evaluation. */
@@ -878,13 +896,11 @@ static int concurrent(const hda_sweep *s)
     return 1;
 }
 
-int hda_sweep_run(hda_sweep *s, int jobs, int verbose, hda_sweep_done_fn done, void *data,
-                  int *failed)
+int hda_sweep_run(hda_sweep *s, const hda_sweep_run_opts *ro, int *failed)
 {
     *failed = -1;
-    jobs = concurrent(s) ? hda_parallel_jobs(jobs) : 1;
-    /* Batches: progress and notes after each, in order; with one job,
-     * after each point. */
+    const int jobs = concurrent(s) ? hda_parallel_jobs(ro->jobs) : 1;
+    /* Batches, for the progress between them; with one job, each point. */
     const int per = jobs == 1 ? 1 : 4 * jobs;
     unsigned char select[HDA_MAX_MODES] = {0};
     int top = 0;
@@ -892,55 +908,32 @@ int hda_sweep_run(hda_sweep *s, int jobs, int verbose, hda_sweep_done_fn done, v
         select[s->mode[k] - 1] = 1;
         top = s->mode[k] > top ? s->mode[k] : top;
     }
-    sweep_batch b = {.s = s};
+    sweep_batch b = {.s = s, .ro = ro};
     b.opts = hda_analysis_defaults();
     b.opts.modes = top;
-    b.opts.check = 0;
+    b.opts.check = 0; /* after the mass is read: see point_build */
     b.opts.what = HDA_ANALYSIS_HALF_POWER;
     b.opts.select = select;
     b.opts.keep_going = 1;
     b.opts.progress = NULL;
-    b.cfg = calloc((size_t)per, sizeof *b.cfg);
-    b.an = calloc((size_t)per, sizeof *b.an);
-    int rc = b.cfg && b.an ? HDA_OK : hda_error(HDA_ENOMEM, "out of memory");
+    int rc = HDA_OK;
     hda_blas_serial_begin();
-    const int verbosity = hda_verbosity();
     for (b.first = 0; !rc && b.first < s->nvalue; b.first += per) {
         const int n = s->nvalue - b.first < per ? s->nvalue - b.first : per;
-        /* The verbosity changes only between the pool's calls, while no
-         * worker runs. */
-        if (!verbose)
-            hda_set_verbosity(-1);
-        int built = hda_parallel_for(n, jobs, point_build, &b);
-        hda_set_verbosity(verbosity);
-        /* Points below the first that failed to build are run. */
-        int upto = n;
-        for (int k = 0; built && k < n; k++)
-            if (s->point[b.first + k].status) {
-                upto = k;
-                break;
-            }
-        int ran = hda_parallel_for(upto, jobs, point_run, &b);
+        /* Points below the first that failed are done; its message is
+         * hda_errmsg() now. */
+        rc = hda_parallel_for(n, jobs, point_eval, &b);
         for (int k = 0; k < n; k++) {
-            hda_analysis_free(b.an[k]);
-            hda_config_free(b.cfg[k]);
-            b.an[k] = NULL;
-            b.cfg[k] = NULL;
-        }
-        for (int k = 0; k < n && !rc; k++) {
-            hda_sweep_point *pt = &s->point[b.first + k];
-            if (k >= upto || (ran && pt->status)) {
-                rc = pt->status ? pt->status : HDA_EINPUT;
-                hda_error(rc, "%s", pt->error ? pt->error : "a sweep point failed");
+            if (s->point[b.first + k].status) {
                 *failed = b.first + k;
                 break;
             }
-            if (done)
-                done(data, s, b.first + k);
+            if (ro->done)
+                ro->done(ro->data, s, b.first + k);
         }
+        if (rc && *failed < 0)
+            *failed = b.first; /* not a point's own failure: the pool's */
     }
     hda_blas_serial_end();
-    free(b.cfg);
-    free(b.an);
     return rc;
 }

@@ -74,7 +74,7 @@ typedef struct hda_sweep_point {
     int active;        /* the layout has active loops: no MSE */
     hda_sweep_cell *cell; /* one per mode of the sweep */
     char *notes;       /* lines "NOTE\n" (without the value's label) or NULL */
-    char *error;       /* with status: the message */
+    char *error;       /* with status: the message (libhda's own) */
 } hda_sweep_point;
 
 /* Where a value goes: bytes [start, end) of the source are replaced by
@@ -137,19 +137,28 @@ int hda_sweep_new(const hda_config *cfg, const struct hda_plugins *plugins, cons
 char *hda_sweep_point_text(const hda_sweep *s, int i);
 
 /* Called on the calling thread for each point i in order, once it is
- * done (its notes and cells are set): e.g. to print the notes and move a
- * progress bar. */
+ * done (its notes and cells are set): e.g. to move a progress bar. */
 typedef void (*hda_sweep_done_fn)(void *data, const hda_sweep *s, int i);
 
-/* Evaluates every point on hda_parallel_jobs(jobs) threads (points of a
- * method without HDA_METHOD_CONCURRENT one at a time), the results the
- * same bits for every jobs.  Each point's config is loaded with warnings
- * shown only with verbose, as the original's were shown.  A point that a
- * method cannot evaluate has empty cells and notes; HDA_OK then.  Returns
- * the lowest failing point's status (its message in hda_errmsg(),
- * *failed its index), points before it done. */
-int hda_sweep_run(hda_sweep *s, int jobs, int verbose, hda_sweep_done_fn done, void *data,
-                  int *failed);
+typedef struct hda_sweep_run_opts {
+    int jobs;                /* threads: hda_parallel_jobs(jobs) */
+    int verbose;             /* 1: the points' config warnings show too */
+    /* NULL: notes are kept in the points only; else each is also printed
+     * on stderr among the warnings, in point order, as
+     * "PREFIX LABEL: NOTE" (hda_sweep_value_label). */
+    const char *note_prefix;
+    hda_sweep_done_fn done;  /* may be NULL */
+    void *data;
+} hda_sweep_run_opts;
+
+/* Evaluates every point on ro->jobs threads (points of a method without
+ * HDA_METHOD_CONCURRENT one at a time), the results the same bits and
+ * stderr the same lines for every jobs.  A point that a method cannot
+ * evaluate has empty cells and notes; HDA_OK then.  Returns HDA_OK or the
+ * lowest failing point's status (an input, plugin or memory failure), its
+ * message in hda_errmsg() and *failed its index; the points before it are
+ * done. */
+int hda_sweep_run(hda_sweep *s, const hda_sweep_run_opts *ro, int *failed);
 
 /* Value i as messages name it: "length 0.1 x/L", "core thickness 0.5 mm",
  * "core ISD112", "patches[0].controller.gain 4". */
