@@ -664,6 +664,10 @@ static int plot_layout_file(hda_cli *cli, const hda_config *cfg, plot_job *j)
             return rc;
         }
         snprintf(pt[p].method, sizeof pt[p].method, "%s", pc->method);
+        pt[p].color = PLOT_BLACK;
+        for (int k = 0; k < cli->plugins.n; k++)
+            if (!strcmp(cli->plugins.plugin[k].method->name, pc->method))
+                pt[p].color = plot_method_color(k);
         const int mode = patch_target(pc);
         if (mode > 0)
             snprintf(pt[p].note, sizeof pt[p].note, "mode %d", mode);

@@ -39,18 +39,10 @@ static void set_color(cairo_t *cr, int c, double alpha)
     cairo_set_source_rgba(cr, palette[c][0], palette[c][1], palette[c][2], alpha);
 }
 
-int plot_method_color(const char *method)
+int plot_method_color(int k)
 {
-    if (!strcmp(method, "cld"))
-        return PLOT_BLUE;
-    if (!strcmp(method, "piezo-ad"))
-        return PLOT_VERMILLION;
-    /* Other methods: a stable hash, so a method keeps its colour across
-     * configs; it skips the two colours the shipped methods own. */
-    unsigned h = 5381;
-    for (const unsigned char *p = (const unsigned char *)method; *p; p++)
-        h = h * 33u + *p;
-    return 2 + (int)(h % (PLOT_NCOLOR_CYCLE - 2));
+    /* Grey and black stay the bare beam's and the text's. */
+    return k < 0 ? PLOT_BLACK : k % PLOT_NCOLOR_CYCLE;
 }
 
 void plot_cleanup(void)
@@ -881,7 +873,7 @@ int plot_layout_write(const plot_layout *l, const char *file, int width, int hei
     for (int i = 0; i < n; i++) {
         const plot_patch *pt = &l->patch[i];
         const double a = bx0 + sx * pt->x0, w = sx * (pt->x1 - pt->x0);
-        const int c = plot_method_color(pt->method);
+        const int c = pt->color;
         for (int face = 0; face < 2; face++) {
             if (face == 0 ? !(pt->top || !pt->bottom) : !pt->bottom)
                 continue;
@@ -923,7 +915,7 @@ int plot_layout_write(const plot_layout *l, const char *file, int width, int hei
                 cairo_set_source_rgb(cr, 1, 1, 1);
                 cairo_fill(cr);
                 font(cr, FS_LEGEND, 1);
-                set_color(cr, plot_method_color(pt->method), 1);
+                set_color(cr, pt->color, 1);
                 text_at(cr, cx, y_text, 0.5, 0, l1);
                 font(cr, FS_LEGEND, 0);
                 cairo_set_source_rgb(cr, 0.15, 0.15, 0.15);
@@ -952,7 +944,7 @@ int plot_layout_write(const plot_layout *l, const char *file, int width, int hei
             seen |= !strcmp(l->patch[k].method, l->patch[i].method);
         if (seen)
             continue;
-        set_color(cr, plot_method_color(l->patch[i].method), 0.85);
+        set_color(cr, l->patch[i].color, 0.85);
         cairo_rectangle(cr, lx, y_cap, 16, 11);
         cairo_fill(cr);
         cairo_set_source_rgb(cr, 0.15, 0.15, 0.15);

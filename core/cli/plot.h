@@ -77,7 +77,8 @@ int plot_line_write(const plot_line *p, const char *file, int width, int height)
 typedef struct plot_patch {
     double x0, x1;       /* m from the left end */
     int top, bottom;     /* faces it covers (an active pair covers both) */
-    char method[32];     /* colour key and first label line */
+    char method[32];     /* first label line, and the legend's entry */
+    int color;           /* palette colour of its method (plot_method_color) */
     char note[64];       /* optional, appended to the first line ("mode 2") */
 } plot_patch;
 
@@ -100,8 +101,9 @@ int plot_layout_write(const plot_layout *l, const char *file, int width, int hei
  * (a later plot starts them afresh). */
 void plot_cleanup(void);
 
-/* The palette colour of a method name: fixed for the shipped methods, a
- * stable hash into the palette for others. */
-int plot_method_color(const char *method);
+/* The palette colour of the k-th (0-based) loaded method: the loader's
+ * order (file names, sorted) gives each method its colour, so a layout's
+ * colours name no method. */
+int plot_method_color(int k);
 
 #endif
