@@ -296,9 +296,7 @@ static int build_layout(const hda_config *cfg, int n, const hda_method *const *m
 static int target_eta(const hda_config *cfg, const hda_model *m, const hda_design_target *t,
                       hda_half_power *hp)
 {
-    const double L = cfg->beam.length;
-    return hda_loss_half_power(m, 1, cfg->analysis.force_at * L, cfg->analysis.response_at * L,
-                               t->band[0], t->band[1], hp);
+    return hda_response_half_power(m, t->band[0], t->band[1], hp);
 }
 
 /* A number from the rulebook's first rule of a kind, or dflt without one:

@@ -1,8 +1,6 @@
-/* `hda sweep`: the loss factors of chosen modes against one parameter of one
- * patch (its span's length or position, a layer thickness, its core) or any
- * config value.  Each point is the config's own text with one node rewritten,
- * loaded and analysed afresh, so every value passes the checks a config
- * does.  Output as a table, CSV or JSON, and as plots. */
+/* `hda sweep`: the options and the output (table, CSV, JSON, plots) of the
+ * sweep engine of hda/sweep.h, which varies one parameter of one patch (its
+ * span, one its method declares) or any config value. */
 #include <getopt.h>
 #include <limits.h>
 #include <math.h>
@@ -18,10 +16,10 @@
 #define IS_NAMES(s) ((s)->kind == HDA_SWEEP_PATCH && (s)->pp->names)
 
 #define USAGE                                                                                 \
-    "Usage: hda sweep --param length|position|thickness|core|set [--patch N]\n"               \
+    "Usage: hda sweep --param length|position|set|NAME [--patch N] [-j N]\n"                  \
     "                 [--values LIST | --from A --to B [--points N]] [--modes LIST]\n"        \
     "                 [--anchor centre|start|end] [--scale PATH]\n"                           \
-    "                 [--layer core|constraining] [--key PATH] [--csv|--json]\n"              \
+    "                 [--layer LAYER] [--key PATH] [--csv|--json]\n"                          \
     "                 [--plot DIR [--plot-name STEM] [--plot-y SCALE]] [-o FILE]\n"           \
     "                 beam.yaml\n"                                                            \
     "\n"                                                                                      \
@@ -40,11 +38,12 @@
     "             its centre (--anchor start or end: that end) and is shifted to stay\n"      \
     "             on the beam, so it grows towards the root once it meets the tip\n"          \
     "  position   the span's centre: x/L, or a length from x = 0; the length is kept\n"       \
-    "  thickness  a layer thickness ('0.5 mm'; a plain number is in m) of a cld patch,\n"     \
-    "             --layer core (the default) or constraining\n"                               \
-    "  core       the core material of a cld patch: library names, e.g. ISD112,C-1002-01\n"   \
     "  set        the value at --key PATH (e.g. patches[0].controller.gain), each\n"          \
-    "             value written into the config as YAML text; a missing key is added\n"       \
+    "             value written into the config as YAML text; a missing key is added.\n"      \
+    "             The only parameter of a beam without patches\n"                             \
+    "  NAME       a parameter the patch's method declares (a layer thickness, a core\n"       \
+    "             material, ...), with --layer LAYER where it has several; an unknown\n"      \
+    "             --param lists those of the loaded methods\n"                                \
     "\n"                                                                                      \
     "Options:\n"                                                                              \
     "  --patch N         the patch to vary, numbered from 1 as `hda analyze` does\n"          \
@@ -58,9 +57,9 @@
     "  --scale PATH      length: also scale the number at PATH (in the config) with the\n"    \
     "                    length, e.g. transducers.NAME.capacitance of a transducer\n"         \
     "                    stretched over the span, whose capacitance grows with its area\n"    \
-    "  --layer LAYER     thickness: core or constraining\n"                                   \
+    "  --layer LAYER     NAME: which of the parameter's layers (default: its first)\n"        \
     "  --key PATH        set: the key path, sequence items numbered from 0\n"                 \
-    "  --csv             columns: the value (length_xL, position_xL, thickness_m, core\n"     \
+    "  --csv             columns: the value (length_xL, position_xL, NAME_UNIT, NAME\n"       \
     "                    or the key path), then eta_hp_modeR and eta_mse_modeR for each\n"    \
     "                    mode, then mass_kg; a value not computed is an empty cell\n"         \
     "  --json            {\"sweep\": {\"param\", \"unit\", \"patch\", \"method\", \"points\":\n" \
@@ -72,6 +71,8 @@
     "  --plot-name STEM  name those files DIR/STEM.svg and DIR/STEM.png\n"                    \
     "  --plot-y SCALE    the loss factor axis: linear, log, or auto (the default: log\n"      \
     "                    when the curves span more than two decades)\n"                       \
+    "  -j N, --jobs N    evaluate N points at once (default: one per processor); the\n"      \
+    "                    output is the same bytes for every N\n"                             \
     "  -o FILE           write to FILE\n"                                                     \
     "\nWithout --csv or --json the result is a table.  A progress bar goes to stderr\n"         \
     "when stderr is a terminal (not with -q).  The warnings of the points' configs\n"         \
