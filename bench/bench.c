@@ -99,5 +99,7 @@ int main(void)
         bench_piezo();
     if (bench_design)
         bench_design();
+    if (bench_sweep)
+        bench_sweep();
     return 0;
 }

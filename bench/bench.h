@@ -29,5 +29,6 @@ static inline double bench_median(double *t, int n)
 void bench_cld(void) __attribute__((weak));
 void bench_piezo(void) __attribute__((weak));
 void bench_design(void) __attribute__((weak));
+void bench_sweep(void) __attribute__((weak));
 
 #endif

@@ -900,8 +900,10 @@ int hda_sweep_run(hda_sweep *s, const hda_sweep_run_opts *ro, int *failed)
 {
     *failed = -1;
     const int jobs = concurrent(s) ? hda_parallel_jobs(ro->jobs) : 1;
-    /* Batches, for the progress between them; with one job, each point. */
-    const int per = jobs == 1 ? 1 : 4 * jobs;
+    /* Batches, for the progress between them; with one job, each point.
+     * Each batch ends with threads idle for up to a point's time: 16
+     * points a thread keep that to a few per cent. */
+    const int per = jobs == 1 ? 1 : 16 * jobs;
     unsigned char select[HDA_MAX_MODES] = {0};
     int top = 0;
     for (int k = 0; k < s->nmode; k++) {
