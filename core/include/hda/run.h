@@ -7,8 +7,8 @@
  *     hda_config *cfg;
  *     hda_plugins plugins = {0};
  *     hda_analysis *a = NULL;
- *     hda_plugins_load_dirs(&plugins, "/usr/lib/hda/plugins");
- *     if (hda_config_load("beam.yaml", NULL, &cfg))
+ *     hda_plugins_load_dirs(&plugins, "/usr/local/lib/hda/plugins");
+ *     if (hda_config_load("beam.yaml", "/usr/local/share/hda", &cfg))
  *         return 2;
  *     hda_analysis_opts opts = hda_analysis_defaults();   // every patch, checked
  *     int rc = hda_analysis_new(cfg, &plugins, &opts, &a);
