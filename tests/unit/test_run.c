@@ -52,7 +52,7 @@ static void family_beam(unsigned long long seed, int k, char *buf, size_t len)
                  x0, x0 + l);
 }
 
-/* The analysis against hda_model_from_config_keep, hda_modes_solve,
+/* The analysis against hda_model_from_config_subset, hda_modes_solve,
  * hda_mode_at_own_frequency, hda_loss_mse, hda_loss_complex, hda_mode_band
  * and hda_loss_half_power called one by one: the same numbers. */
 static void test_family(void)
@@ -80,7 +80,7 @@ static void test_family(void)
         /* The same pipeline by hand. */
         hda_model *m = NULL, *bare = NULL;
         hda_modes *bm = NULL;
-        CU_ASSERT_EQUAL_FATAL(hda_model_from_config_keep(cfg, &plugins, NULL, 1, &m), HDA_OK);
+        CU_ASSERT_EQUAL_FATAL(hda_model_from_config_subset(cfg, &plugins, NULL, 1, &m), HDA_OK);
         CU_ASSERT_EQUAL_FATAL(hda_model_bare(cfg, &bare), HDA_OK);
         CU_ASSERT_EQUAL_FATAL(hda_modes_solve(bare, 100.0, 4, &bm), HDA_OK);
         CU_ASSERT_EQUAL(m->npatch, k % 2);
