@@ -102,7 +102,7 @@ static int read_number(hda_sweep *s, const char *opt, const char *text, double *
     char why[400];
     if (IS_NUMBER_PARAM(s)) {
         if (hda_unit_parse_in(text, s->pp->range, 0, x, why, sizeof why))
-            return uerr(s, "%s: '%s' is not a %s: %s", opt, text, s->pp->range.what, why);
+            return uerr(s, "%s: '%s' is not %s: %s", opt, text, s->pp->what, why);
         return HDA_OK;
     }
     const char *what = s->kind == HDA_SWEEP_LENGTH ? "a patch length" : "a patch position";

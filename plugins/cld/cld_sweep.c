@@ -3,18 +3,15 @@
 #include <string.h>
 #include "cld.h"
 
-/* A thickness is read as a layer's is in a config (HDA_RANGE_THICKNESS),
- * named as a layer thickness in messages. */
-#define CLD_RANGE_LAYER ((hda_range){HDA_DIM_LENGTH, 1e-6, 1.0, "layer thickness"})
-
+/* A thickness is read as a layer's is in a config (HDA_RANGE_THICKNESS). */
 const hda_patch_param cld_patch_params[] = {
-    {"thickness", "core", "core.thickness", "core layer thickness", 0, CLD_RANGE_LAYER, "m",
-     "mm", 1e3, "0.5 mm"},
+    {"thickness", "core", "core.thickness", "core layer thickness", 0, HDA_RANGE_THICKNESS,
+     "a layer thickness", "m", "mm", 1e3, "0.5 mm"},
     {"thickness", "constraining", "constraining.thickness", "constraining layer thickness", 0,
-     CLD_RANGE_LAYER, "m", "mm", 1e3, "0.5 mm"},
+     HDA_RANGE_THICKNESS, "a layer thickness", "m", "mm", 1e3, "0.5 mm"},
     {"core", NULL, "core.material", "core material", 1, {HDA_DIM_NONE, 0, 0, "core material"},
-     "", "", 1, "ISD112,C-1002-01"},
-    {NULL, NULL, NULL, NULL, 0, {HDA_DIM_NONE, 0, 0, NULL}, NULL, NULL, 0, NULL},
+     "a core material", "", "", 1, "ISD112,C-1002-01"},
+    {NULL, NULL, NULL, NULL, 0, {HDA_DIM_NONE, 0, 0, NULL}, NULL, NULL, NULL, 0, NULL},
 };
 
 int cld_patch_faces(void *state, hda_node node, unsigned *faces)

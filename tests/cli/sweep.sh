@@ -265,7 +265,9 @@ expect_status 0 hda sweep --csv --param length --values 0.1,0.2 --modes 2 -o "$T
 expect_stdout_empty
 check "-o wrote the CSV" csv_check "$T_TMP/o.csv" 2 eta_hp_mode2
 expect_status 0 hda sweep --help
-expect_stdout '^Usage: hda sweep --param length\|position\|thickness\|core\|set'
+expect_stdout '^Usage: hda sweep --param length\|position\|set\|NAME '
+# The help names no plugin's layer or method: the methods declare their own.
+expect_no_stdout 'constraining|cld|--layer core'
 
 # ---- usage and input errors: exit 2 with the reason ---------------------------------------------
 expect_status 2 hda sweep --param bogus --values 1 $CLD

@@ -24,6 +24,7 @@ typedef struct hda_patch_param {
     const char *label;  /* what the plot's axis names, e.g. "core layer thickness" */
     int names;          /* 1: the values are names (e.g. library materials), --values only */
     hda_range range;    /* numbers: dimension and plausible range, SI (config.h) */
+    const char *what;   /* a value in messages: "'2 kHz' is not WHAT", e.g. "a layer thickness" */
     const char *unit;   /* the SI unit of the numbers in CSV and JSON, e.g. "m" */
     const char *display_unit; /* unit of tables, plots and generated values, e.g. "mm" */
     double display_scale;     /* display value = display_scale * SI value, e.g. 1e3 */
