@@ -45,6 +45,116 @@ static int energy_width(const char *name)
     return n < 8 ? 8 : n;
 }
 
+/* The --json document: modes, masses, each patch's report; returns the
+ * first failing report's status. */
+static int write_json(FILE *out, hda_model *m, const hda_analysis_result *res)
+{
+    int rc = HDA_OK;
+    fputs("{\"modes\": [", out);
+    for (int r = 1; r <= res->nmodes; r++) {
+        const hda_mode_result *mr = &res->mode[r - 1];
+        hda_print(out, "%s\n  {\"index\": %d, \"kind\": \"bending\", \"frequency_hz\": %.9g, "
+                  "\"bare_frequency_hz\": %.9g, \"delta_f_hz\": %.6g, \"loss_factor\": "
+                  "{\"mse\": %.6g", r > 1 ? "," : "", r, mr->f, mr->f_bare, mr->f - mr->f_bare,
+                  mr->mse);
+        if (mr->has_complex)
+            hda_print(out, ", \"complex\": %.6g", mr->complex_eta);
+        if (mr->has_hp)
+            hda_print(out, ", \"half_power\": %.6g", mr->hp.eta);
+        fputs("}", out);
+        if (mr->has_complex)
+            hda_print(out, ", \"complex_frequency_hz\": %.9g", mr->f_complex);
+        if (mr->has_hp)
+            hda_print(out, ", \"peak_hz\": %.9g, \"half_power_peak_hz\": %.9g", mr->hp.f_peak,
+                      mr->hp.f_peak);
+        fputs(", \"energy\": {", out);
+        for (int k = 0; k < res->nlayer_names; k++) {
+            fprintf(out, "%s", k ? ", " : "");
+            cli_json_string(out, res->layer_name[k]);
+            hda_print_named(out, "energy", ": %.6g", mr->energy[k]);
+        }
+        fputs("}}", out);
+    }
+    hda_print(out, "],\n \"mass\": {\"beam_kg\": %.6g, \"patches_kg\": [", m->beam_mass);
+    for (int p = 0; p < m->npatch; p++)
+        hda_print_named(out, "patches_kg", "%s%.6g", p ? ", " : "", m->patch[p].mass);
+    fputs("]}", out);
+    if (m->npatch) {
+        fputs(",\n \"patches\": [", out);
+        for (int p = 0; p < m->npatch && !rc; p++) {
+            hda_patch *pt = &m->patch[p];
+            fprintf(out, "%s\n  {\"method\": ", p ? "," : "");
+            cli_json_string(out, pt->method->name);
+            hda_print(out, ", \"span\": [%.6g, %.6g], \"mass_kg\": %.6g", pt->span[0],
+                      pt->span[1], pt->mass);
+            if (pt->method->patch_report) {
+                fputs(", ", out);
+                rc = pt->method->patch_report(pt->method_state, pt, m, out, 1);
+            }
+            fputc('}', out);
+        }
+        fputs("]", out);
+    }
+    fputs("}\n", out);
+    return rc;
+}
+
+/* The text report: the modes' table and notes, masses, each patch's
+ * report; returns the first failing report's status. */
+static int write_text(FILE *out, const hda_config *cfg, hda_model *m,
+                      const hda_analysis_result *res)
+{
+    int rc = HDA_OK;
+    const double L = cfg->beam.length;
+    fprintf(out, "%s: %d elements, %d DOFs, %d patch%s\n", cfg->name, m->ne, m->ndof,
+            m->npatch, m->npatch == 1 ? "" : "es");
+    fprintf(out, "%4s %11s %11s %9s %9s %9s %10s", "mode", "bare [Hz]", "f [Hz]", "df [Hz]",
+            "eta MSE", "eta cplx", "eta 1/2-pw");
+    for (int k = 0; k < res->nlayer_names; k++)
+        fprintf(out, " %*s", energy_width(res->layer_name[k]), res->layer_name[k]);
+    fputc('\n', out);
+    for (int r = 1; r <= res->nmodes; r++) {
+        const hda_mode_result *mr = &res->mode[r - 1];
+        hda_print_named(out, "a frequency", "%4d %11.3f %11.3f %+9.3f ", r, mr->f_bare, mr->f,
+                        mr->f - mr->f_bare);
+        hda_print_named(out, "eta MSE", "%9.4g ", mr->mse);
+        if (mr->has_complex)
+            hda_print_named(out, "eta cplx", "%9.4g ", mr->complex_eta);
+        else
+            fprintf(out, "%9s ", "-");
+        if (mr->has_hp)
+            hda_print_named(out, "eta 1/2-pw", "%10.4g", mr->hp.eta);
+        else
+            fprintf(out, "%10s", "-");
+        for (int k = 0; k < res->nlayer_names; k++)
+            hda_print_named(out, res->layer_name[k], " %*.2f%%", energy_width(res->layer_name[k]) - 1,
+                            100 * mr->energy[k]);
+        fputc('\n', out);
+    }
+    fputs("(energy: share of the mode's strain energy per layer; '-': see notes)\n", out);
+    for (int r = 1; r <= res->nmodes; r++) {
+        if (!res->mode[r - 1].has_complex)
+            fprintf(out, "note: mode %d complex: %s\n", r, res->mode[r - 1].complex_note);
+        if (!res->mode[r - 1].has_hp)
+            fprintf(out, "note: mode %d half-power: %s\n", r, res->mode[r - 1].hp_note);
+    }
+    hda_print(out, "\nmass: beam %.2f g", 1e3 * m->beam_mass);
+    for (int p = 0; p < m->npatch; p++)
+        hda_print(out, ", patch %d (%s %.3f-%.3f) %.2f g", p + 1, m->patch[p].method->name,
+                  m->patch[p].span[0], m->patch[p].span[1], 1e3 * m->patch[p].mass);
+    fputc('\n', out);
+    for (int p = 0; p < m->npatch && !rc; p++) {
+        hda_patch *pt = &m->patch[p];
+        if (!pt->method->patch_report)
+            continue;
+        hda_print(out, "\npatch %d: %s, x/L %.3f-%.3f (%.1f-%.1f mm)\n", p + 1,
+                  pt->method->name, pt->span[0], pt->span[1], 1e3 * pt->span[0] * L,
+                  1e3 * pt->span[1] * L);
+        rc = pt->method->patch_report(pt->method_state, pt, m, out, 0);
+    }
+    return rc;
+}
+
 int cmd_analyze(hda_cli *cli, int argc, char **argv)
 {
     analyze_opts opts = {0, NULL};
@@ -82,107 +192,14 @@ int cmd_analyze(hda_cli *cli, int argc, char **argv)
     hda_model *m = hda_analysis_model(an);
     rc = hda_analysis_run(an);
     const hda_analysis_result *res = hda_analysis_result_of(an);
-    const double L = cfg->beam.length;
     FILE *out = doc.fp;
     const int computed = !rc;
     if (rc) {
         rc = cli_fail(rc);
     } else if (cli->json) {
-        nmodes = res->nmodes;
-        fputs("{\"modes\": [", out);
-        for (int r = 1; r <= nmodes; r++) {
-            const hda_mode_result *mr = &res->mode[r - 1];
-            hda_print(out, "%s\n  {\"index\": %d, \"kind\": \"bending\", \"frequency_hz\": %.9g, "
-                      "\"bare_frequency_hz\": %.9g, \"delta_f_hz\": %.6g, \"loss_factor\": "
-                      "{\"mse\": %.6g", r > 1 ? "," : "", r, mr->f, mr->f_bare, mr->f - mr->f_bare,
-                      mr->mse);
-            if (mr->has_complex)
-                hda_print(out, ", \"complex\": %.6g", mr->complex_eta);
-            if (mr->has_hp)
-                hda_print(out, ", \"half_power\": %.6g", mr->hp.eta);
-            fputs("}", out);
-            if (mr->has_complex)
-                hda_print(out, ", \"complex_frequency_hz\": %.9g", mr->f_complex);
-            if (mr->has_hp)
-                hda_print(out, ", \"peak_hz\": %.9g, \"half_power_peak_hz\": %.9g", mr->hp.f_peak,
-                          mr->hp.f_peak);
-            fputs(", \"energy\": {", out);
-            for (int k = 0; k < res->nlayer_names; k++) {
-                fprintf(out, "%s", k ? ", " : "");
-                cli_json_string(out, res->layer_name[k]);
-                hda_print_named(out, "energy", ": %.6g", mr->energy[k]);
-            }
-            fputs("}}", out);
-        }
-        hda_print(out, "],\n \"mass\": {\"beam_kg\": %.6g, \"patches_kg\": [", m->beam_mass);
-        for (int p = 0; p < m->npatch; p++)
-            hda_print_named(out, "patches_kg", "%s%.6g", p ? ", " : "", m->patch[p].mass);
-        fputs("]}", out);
-        if (m->npatch) {
-            fputs(",\n \"patches\": [", out);
-            for (int p = 0; p < m->npatch && !rc; p++) {
-                hda_patch *pt = &m->patch[p];
-                fprintf(out, "%s\n  {\"method\": ", p ? "," : "");
-                cli_json_string(out, pt->method->name);
-                hda_print(out, ", \"span\": [%.6g, %.6g], \"mass_kg\": %.6g", pt->span[0],
-                          pt->span[1], pt->mass);
-                if (pt->method->patch_report) {
-                    fputs(", ", out);
-                    rc = pt->method->patch_report(pt->method_state, pt, m, out, 1);
-                }
-                fputc('}', out);
-            }
-            fputs("]", out);
-        }
-        fputs("}\n", out);
+        rc = write_json(out, m, res);
     } else {
-        nmodes = res->nmodes;
-        fprintf(out, "%s: %d elements, %d DOFs, %d patch%s\n", cfg->name, m->ne, m->ndof,
-                m->npatch, m->npatch == 1 ? "" : "es");
-        fprintf(out, "%4s %11s %11s %9s %9s %9s %10s", "mode", "bare [Hz]", "f [Hz]", "df [Hz]",
-                "eta MSE", "eta cplx", "eta 1/2-pw");
-        for (int k = 0; k < res->nlayer_names; k++)
-            fprintf(out, " %*s", energy_width(res->layer_name[k]), res->layer_name[k]);
-        fputc('\n', out);
-        for (int r = 1; r <= nmodes; r++) {
-            const hda_mode_result *mr = &res->mode[r - 1];
-            hda_print_named(out, "a frequency", "%4d %11.3f %11.3f %+9.3f ", r, mr->f_bare, mr->f,
-                            mr->f - mr->f_bare);
-            hda_print_named(out, "eta MSE", "%9.4g ", mr->mse);
-            if (mr->has_complex)
-                hda_print_named(out, "eta cplx", "%9.4g ", mr->complex_eta);
-            else
-                fprintf(out, "%9s ", "-");
-            if (mr->has_hp)
-                hda_print_named(out, "eta 1/2-pw", "%10.4g", mr->hp.eta);
-            else
-                fprintf(out, "%10s", "-");
-            for (int k = 0; k < res->nlayer_names; k++)
-                hda_print_named(out, res->layer_name[k], " %*.2f%%", energy_width(res->layer_name[k]) - 1,
-                                100 * mr->energy[k]);
-            fputc('\n', out);
-        }
-        fputs("(energy: share of the mode's strain energy per layer; '-': see notes)\n", out);
-        for (int r = 1; r <= nmodes; r++) {
-            if (!res->mode[r - 1].has_complex)
-                fprintf(out, "note: mode %d complex: %s\n", r, res->mode[r - 1].complex_note);
-            if (!res->mode[r - 1].has_hp)
-                fprintf(out, "note: mode %d half-power: %s\n", r, res->mode[r - 1].hp_note);
-        }
-        hda_print(out, "\nmass: beam %.2f g", 1e3 * m->beam_mass);
-        for (int p = 0; p < m->npatch; p++)
-            hda_print(out, ", patch %d (%s %.3f-%.3f) %.2f g", p + 1, m->patch[p].method->name,
-                      m->patch[p].span[0], m->patch[p].span[1], 1e3 * m->patch[p].mass);
-        fputc('\n', out);
-        for (int p = 0; p < m->npatch && !rc; p++) {
-            hda_patch *pt = &m->patch[p];
-            if (!pt->method->patch_report)
-                continue;
-            hda_print(out, "\npatch %d: %s, x/L %.3f-%.3f (%.1f-%.1f mm)\n", p + 1,
-                      pt->method->name, pt->span[0], pt->span[1], 1e3 * pt->span[0] * L,
-                      1e3 * pt->span[1] * L);
-            rc = pt->method->patch_report(pt->method_state, pt, m, out, 0);
-        }
+        rc = write_text(out, cfg, m, res);
     }
     /* A patch report that failed; when it refused a number, the commit
      * says so and drops the report. */
