@@ -30,18 +30,26 @@ static int uerr(hda_sweep *s, const char *fmt, ...)
     return hda_error(HDA_EINPUT, "%s", msg);
 }
 
+/* The parameters method m declares, NULL when none (or a table too short
+ * to have the slot). */
+static const hda_patch_param *params_of(const hda_method *m)
+{
+    if (!m || m->size < offsetof(hda_method, patch_params) + sizeof m->patch_params)
+        return NULL;
+    return m->patch_params;
+}
+
 const hda_patch_param *hda_sweep_param_find(const struct hda_plugins *plugins, const char *name,
                                             const char *layer, const char **method)
 {
     for (int k = 0; plugins && k < plugins->n; k++) {
-        const hda_method *m = plugins->plugin[k].method;
-        if (m->size < offsetof(hda_method, patch_params) + sizeof m->patch_params ||
-            !m->patch_params)
+        const hda_patch_param *table = params_of(plugins->plugin[k].method);
+        if (!table)
             continue;
-        for (const hda_patch_param *p = m->patch_params; p->name; p++)
+        for (const hda_patch_param *p = table; p->name; p++)
             if (!strcmp(p->name, name) && (!layer || (p->layer && !strcmp(p->layer, layer)))) {
                 if (method)
-                    *method = m->name;
+                    *method = plugins->plugin[k].method->name;
                 return p;
             }
     }
@@ -437,13 +445,15 @@ static int edit_insert(hda_sweep *s, hda_node map, const char *rest, const char 
  * NULL when that method declares none of that name and layer. */
 static const hda_patch_param *own_param(const hda_sweep *s, const hda_config *cfg)
 {
-    const hda_method *m = hda_plugins_find(s->plugins, cfg->patch[s->patch].method);
-    if (!m || m->size < offsetof(hda_method, patch_params) + sizeof m->patch_params ||
-        !m->patch_params)
+    const hda_patch_param *table =
+        params_of(hda_plugins_find(s->plugins, cfg->patch[s->patch].method));
+    if (!table)
         return NULL;
-    for (const hda_patch_param *p = m->patch_params; p->name; p++)
+    /* Without --layer the method's own first entry of the name, its
+     * default; with it, the entry of that layer. */
+    for (const hda_patch_param *p = table; p->name; p++)
         if (!strcmp(p->name, s->pp->name) &&
-            (p->layer == s->pp->layer || (p->layer && s->pp->layer && !strcmp(p->layer, s->pp->layer))))
+            (!s->layer_given || (p->layer && !strcmp(p->layer, s->layer))))
             return p;
     return NULL;
 }
@@ -460,20 +470,13 @@ static int choose_edit(hda_sweep *s, const hda_config *cfg)
     case HDA_SWEEP_POSITION:
         return edit_replace(s, hda_node_get(cfg->patch[s->patch].node, "span"), "", "");
     case HDA_SWEEP_PATCH: {
-        /* The patch's own method must declare the parameter: its key path
-         * means nothing to another method. */
-        const hda_patch_param *own = own_param(s, cfg);
         char path[300];
         snprintf(path, sizeof path, "patches[%d].%s", s->patch, s->pp->key);
-        if (own) {
-            s->pp = own;
-            if ((rc = walk_path(s, cfg, path, &n, &rest)))
-                return rc;
-        }
-        if (!own || *rest)
-            return uerr(s, "patch %d (%s) has no %s to vary: --param %s needs a patch whose "
-                        "method declares it, such as a %s patch", s->patch + 1,
-                        cfg->patch[s->patch].method, s->pp->key, s->param, s->method_of_param);
+        if ((rc = walk_path(s, cfg, path, &n, &rest)))
+            return rc;
+        if (*rest)
+            return uerr(s, "patch %d (%s) has no %s to vary", s->patch + 1,
+                        cfg->patch[s->patch].method, s->pp->key);
         return edit_replace(s, n, "", "");
     }
     case HDA_SWEEP_SET:
@@ -573,11 +576,10 @@ static void param_list(const struct hda_plugins *plugins, char *buf, size_t len)
 {
     snprintf(buf, len, "length, position");
     for (int k = 0; plugins && k < plugins->n; k++) {
-        const hda_method *m = plugins->plugin[k].method;
-        if (m->size < offsetof(hda_method, patch_params) + sizeof m->patch_params ||
-            !m->patch_params)
+        const hda_patch_param *table = params_of(plugins->plugin[k].method);
+        if (!table)
             continue;
-        for (const hda_patch_param *p = m->patch_params; p->name; p++) {
+        for (const hda_patch_param *p = table; p->name; p++) {
             /* Each name once, listed by the first method declaring it. */
             if (hda_sweep_param_find(plugins, p->name, NULL, NULL) != p)
                 continue;
@@ -589,24 +591,30 @@ static void param_list(const struct hda_plugins *plugins, char *buf, size_t len)
     snprintf(buf + used, len - used, " or set");
 }
 
-/* "core or constraining": the layers of a declared name. */
+/* "core or constraining": the layers of a declared name, every method's,
+ * each once. */
 static void layer_list(const struct hda_plugins *plugins, const char *name, char *buf,
                        size_t len)
 {
+    const char *layers[64];
+    int n = 0;
+    for (int k = 0; plugins && k < plugins->n; k++) {
+        const hda_patch_param *table = params_of(plugins->plugin[k].method);
+        for (const hda_patch_param *p = table; p && p->name && n < 64; p++) {
+            if (strcmp(p->name, name) || !p->layer)
+                continue;
+            int seen = 0;
+            for (int j = 0; j < n; j++)
+                seen |= !strcmp(layers[j], p->layer);
+            if (!seen)
+                layers[n++] = p->layer;
+        }
+    }
     buf[0] = '\0';
-    const char *method = NULL;
-    hda_sweep_param_find(plugins, name, NULL, &method);
-    const hda_method *m = hda_plugins_find(plugins, method);
-    int n = 0, count = 0;
-    for (const hda_patch_param *p = m->patch_params; p->name; p++)
-        count += !strcmp(p->name, name) && p->layer;
-    for (const hda_patch_param *p = m->patch_params; p->name; p++) {
-        if (strcmp(p->name, name) || !p->layer)
-            continue;
+    for (int j = 0; j < n; j++) {
         size_t used = strlen(buf);
-        snprintf(buf + used, len - used, "%s%s", n == 0 ? "" : n == count - 1 ? " or " : ", ",
-                 p->layer);
-        n++;
+        snprintf(buf + used, len - used, "%s%s", j == 0 ? "" : j == n - 1 ? " or " : ", ",
+                 layers[j]);
     }
 }
 
@@ -629,28 +637,30 @@ int hda_sweep_check_spec(const struct hda_plugins *plugins, const hda_sweep_spec
     else
         return uerr(s, "unknown --param '%s'; expected %s", o->param,
                     (param_list(plugins, list, sizeof list), list));
-    if (o->layer) {
-        if (s->kind != HDA_SWEEP_PATCH || !s->pp->layer) {
-            /* The parameters that take a layer, for the message. */
-            char with[256] = "";
-            for (int k = 0; plugins && k < plugins->n && !with[0]; k++) {
-                const hda_method *m = plugins->plugin[k].method;
-                if (m->size < offsetof(hda_method, patch_params) + sizeof m->patch_params ||
-                    !m->patch_params)
-                    continue;
-                for (const hda_patch_param *p = m->patch_params; p->name && !with[0]; p++)
-                    if (p->layer)
-                        snprintf(with, sizeof with, "%s", p->name);
-            }
-            return uerr(s, "--layer applies to --param %s only", with[0] ? with : "(none)");
-        }
-        const hda_patch_param *pl = hda_sweep_param_find(plugins, o->param, o->layer, NULL);
-        if (!pl)
-            return uerr(s, "--layer expects %s, got '%s'",
-                        (layer_list(plugins, o->param, list, sizeof list), list), o->layer);
-        s->pp = pl;
+    /* A layer: some method declares the name with it; the patch's own
+     * method is asked when the config is known. */
+    const hda_patch_param *with_layer =
+        o->layer && s->kind == HDA_SWEEP_PATCH
+            ? hda_sweep_param_find(plugins, o->param, o->layer, &s->method_of_param)
+            : NULL;
+    if (with_layer)
+        s->pp = with_layer;
+    if (o->layer && !with_layer) {
+        list[0] = '\0';
+        if (s->kind == HDA_SWEEP_PATCH)
+            layer_list(plugins, o->param, list, sizeof list);
+        if (list[0])
+            return uerr(s, "--layer expects %s, got '%s'", list, o->layer);
+        /* A parameter that takes a layer, for the message. */
+        const char *with = NULL;
+        for (int k = 0; plugins && k < plugins->n && !with; k++)
+            for (const hda_patch_param *p = params_of(plugins->plugin[k].method);
+                 p && p->name && !with; p++)
+                with = p->layer ? p->name : NULL;
+        return uerr(s, "--layer applies to --param %s only", with ? with : "NAME of a layered parameter");
     }
     s->layer = s->kind == HDA_SWEEP_PATCH ? s->pp->layer : NULL;
+    s->layer_given = o->layer != NULL;
     if (o->anchor && s->kind != HDA_SWEEP_LENGTH)
         return uerr(s, "--anchor applies to --param length only");
     if (o->anchor < -1 || o->anchor > 1)
@@ -701,6 +711,17 @@ int hda_sweep_new(const hda_config *cfg, const struct hda_plugins *plugins, cons
         s->method = cfg->patch[s->patch].method;
         s->span0[0] = cfg->patch[s->patch].span[0];
         s->span0[1] = cfg->patch[s->patch].span[1];
+    }
+    if (s->kind == HDA_SWEEP_PATCH) {
+        /* The patch's own method must declare the parameter: its key path,
+         * range and units mean nothing to another method. */
+        const hda_patch_param *own = own_param(s, cfg);
+        if (!own)
+            return uerr(s, "patch %d (%s) has no %s to vary: --param %s needs a patch whose "
+                        "method declares it, such as a %s patch", s->patch + 1, s->method,
+                        s->pp->key, s->param, s->method_of_param);
+        s->pp = own;
+        s->layer = own->layer;
     }
     rc = spec->values ? parse_values(s, spec->values) : make_range(s, spec);
     if (!rc && !(rc = value_numbers(s, spec->values == NULL)) &&

@@ -88,6 +88,28 @@ for m in json.load(open(sys.argv[1]))["modes"]:
     assert abs(got - want) < 5e-3 * want, (m["index"], got, want)
 ' "$OUT"
 
+# fld declares its thickness for sweeps (patch_params): a thicker free layer
+# damps more, the first value's point is the config's own analysis, and
+# cld's layers mean nothing to a fld patch.
+expect_status 0 $IHDA sweep --csv --param thickness --values 0.5mm,1mm --modes 1 docs/examples/fld/beam.yaml
+expect_stdout '^thickness_m,eta_hp_mode1,eta_mse_mode1,mass_kg$'
+cp "$OUT" "$T_TMP/fld-sweep.csv"
+expect_status 0 $IHDA analyze --json docs/examples/fld/beam.yaml
+check "fld sweep: 0.5 mm is analyze's MSE, 1 mm damps more" python3 -c '
+import csv, json, sys
+rows = list(csv.DictReader(open(sys.argv[1])))
+mse = json.load(open(sys.argv[2]))["modes"][0]["loss_factor"]["mse"]
+a, b = float(rows[0]["eta_mse_mode1"]), float(rows[1]["eta_mse_mode1"])
+assert abs(a - mse) < 1e-5 * mse, (a, mse)
+assert b > 1.5 * a, (a, b)
+' "$T_TMP/fld-sweep.csv" "$OUT"
+expect_status 2 $IHDA sweep --param thickness --layer constraining --values 1mm docs/examples/fld/beam.yaml
+expect_stderr "patch 1 \(fld\) has no constraining.thickness to vary"
+# its face reaches the layout drawing
+sed 's/face: top/face: bottom/' docs/examples/fld/beam.yaml >"$T_TMP/bottom.yaml"
+expect_status 0 $IHDA plot --only layout --format svg --dir "$T_TMP/plots" "$T_TMP/bottom.yaml"
+expect_stdout 'layout, 1 patch: fld, 0\.0.+143\.4 mm, bottom face$'
+
 # Bad fld blocks are located input errors, exit 2.
 sed 's/thickness: 0.5 mm/thickness: -0.5 mm/' docs/examples/fld/beam.yaml >"$T_TMP/bad.yaml"
 expect_status 2 $IHDA analyze "$T_TMP/bad.yaml"

@@ -105,6 +105,7 @@ typedef struct hda_sweep {
     int usage_error;           /* the last failure is about the request, not the config */
     /* The rest is the sweep's own. */
     const char *layer;         /* HDA_SWEEP_PATCH: pp->layer */
+    int layer_given;           /* --layer was given */
     const char *method_of_param; /* HDA_SWEEP_PATCH: a method that declares it */
     double span0[2];           /* the patch's span in the config, x/L */
     double length;             /* the beam's, m */

@@ -5,6 +5,7 @@
 #include <stdlib.h>
 #include <string.h>
 #include "hda/plugin.h"
+#include "hda/sweep.h"
 
 /*
  * The physics.  A layer of thickness h_f and modulus E_f (1 + i eta_f) is
@@ -276,6 +277,23 @@ static int fld_patch_describe(void *state, void *patch, char *buf, size_t len)
 
 /* ---- The table the host loads ------------------------------------------ */
 
+/* What `hda sweep --param thickness` varies in a fld patch: the layer's
+ * thickness, read as the config reads it. */
+static const hda_patch_param fld_params[] = {
+    {"thickness", NULL, "thickness", "free layer thickness", 0, HDA_RANGE_THICKNESS,
+     "a layer thickness", "m", "mm", 1e3, "0.5 mm"},
+    {NULL, NULL, NULL, NULL, 0, {HDA_DIM_NONE, 0, 0, NULL}, NULL, NULL, NULL, 0, NULL},
+};
+
+/* The face a patch node names, for layout drawings (top by default). */
+static int fld_patch_faces(void *state, hda_node node, unsigned *faces)
+{
+    const hda_host *h = ((fld_state *)state)->host;
+    const char *face = h->node_scalar(h->node_get(node, "face"));
+    *faces = face && !strcmp(face, "bottom") ? 2u : 1u;
+    return HDA_OK;
+}
+
 static const hda_method fld_method = {
     .abi = HDA_ABI_VERSION,
     .size = sizeof(hda_method),
@@ -292,6 +310,8 @@ static const hda_method fld_method = {
     .patch_report = fld_patch_report,
     .patch_thickness = fld_patch_thickness,
     .patch_describe = fld_patch_describe,
+    .patch_params = fld_params,
+    .patch_faces = fld_patch_faces,
 };
 
 /* The one exported symbol (plugin.h declares it). */
