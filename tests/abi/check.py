@@ -24,8 +24,9 @@ GROWABLE = {"struct hda_host", "struct hda_method"}
 def preprocessed():
     cc = os.environ.get("CC", "cc")
     out = subprocess.run([cc, "-E", "-P", "-std=c11", "-D_GNU_SOURCE", "-I", INCLUDE, "-"],
-                         input='#include "hda/plugin.h"\n', capture_output=True, text=True,
-                         check=True).stdout
+                         # sweep.h: the parameter table a method declares
+                         input='#include "hda/plugin.h"\n#include "hda/sweep.h"\n',
+                         capture_output=True, text=True, check=True).stdout
     return " ".join(out.split())
 
 
