@@ -87,6 +87,21 @@ static void bench_frf(void)
     hda_model_free(m);
 }
 
+int bench_load(const char *file, struct hda_plugins *plugins, struct hda_config **cfg,
+               char *data, size_t len)
+{
+    const char *build = getenv("HDA_BUILD") ? getenv("HDA_BUILD") : "build";
+    char dir[1024];
+    snprintf(dir, sizeof dir, "%s/lib/hda/plugins", build);
+    snprintf(data, len, "%s/share/hda", build);
+    if (hda_plugins_load_dirs(plugins, dir) || hda_config_load(file, data, cfg)) {
+        fprintf(stderr, "bench: %s\n", hda_errmsg());
+        hda_plugins_unload(plugins);
+        return -1;
+    }
+    return 0;
+}
+
 int main(void)
 {
     hda_set_verbosity(-1); /* the 1600/3200-element meshes warn about round-off */

@@ -12,6 +12,15 @@ static inline double bench_now(void)
     return ts.tv_sec + 1e-9 * ts.tv_nsec;
 }
 
+/* CPU seconds of the whole process, every thread: beside the wall time it
+ * shows whether the cores were free. */
+static inline double bench_cpu_now(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+    return ts.tv_sec + 1e-9 * ts.tv_nsec;
+}
+
 static inline int bench_cmp(const void *a, const void *b)
 {
     double x = *(const double *)a, y = *(const double *)b;
@@ -24,6 +33,13 @@ static inline double bench_median(double *t, int n)
     qsort(t, (size_t)n, sizeof *t, bench_cmp);
     return n % 2 ? t[n / 2] : 0.5 * (t[n / 2 - 1] + t[n / 2]);
 }
+
+struct hda_plugins;
+struct hda_config;
+/* The shipped plugins and a config of the source tree, as the build put
+ * them (HDA_BUILD, default build); 0, or -1 with the reason on stderr. */
+int bench_load(const char *file, struct hda_plugins *plugins, struct hda_config **cfg,
+               char *data, size_t len);
 
 /* Parts contributed by the plugins' benchmarks, linked when present. */
 void bench_cld(void) __attribute__((weak));

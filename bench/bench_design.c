@@ -9,28 +9,14 @@
 #include "hda/hda.h"
 #include "bench.h"
 
-/* CPU seconds of the whole process, every thread. */
-static double cpu_now(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
-    return ts.tv_sec + 1e-9 * ts.tv_nsec;
-}
-
 void bench_design(void)
 {
     const char *file = "configs/examples/paper-cantilever.yaml";
-    const char *build = getenv("HDA_BUILD") ? getenv("HDA_BUILD") : "build";
-    char dir[1024], data[1024];
-    snprintf(dir, sizeof dir, "%s/lib/hda/plugins", build);
-    snprintf(data, sizeof data, "%s/share/hda", build);
+    char data[1024];
     hda_plugins plugins = {0};
     hda_config *cfg;
-    if (hda_plugins_load_dirs(&plugins, dir) || hda_config_load(file, data, &cfg)) {
-        fprintf(stderr, "bench: %s\n", hda_errmsg());
-        hda_plugins_unload(&plugins);
+    if (bench_load(file, &plugins, &cfg, data, sizeof data))
         return;
-    }
     enum { REPS = 7 };
     const int cores = hda_parallel_jobs(0), jobs[2] = {1, cores};
     double med[2] = {0, 0}, cpu[2] = {0, 0};
@@ -40,13 +26,13 @@ void bench_design(void)
         int r = 0;
         for (; r < REPS; r++) {
             hda_design *d;
-            double t0 = bench_now(), c0 = cpu_now();
+            double t0 = bench_now(), c0 = bench_cpu_now();
             if (hda_design_run_jobs(cfg, &plugins, data, jobs[j], &d)) {
                 fprintf(stderr, "bench: %s\n", hda_errmsg());
                 break;
             }
             t[r] = bench_now() - t0;
-            c[r] = cpu_now() - c0;
+            c[r] = bench_cpu_now() - c0;
             evaluated = d->evaluated;
             ad = 0;
             for (int p = 0; p < d->layout->npatch; p++)

@@ -8,27 +8,14 @@
 #include "hda/hda.h"
 #include "bench.h"
 
-static double cpu_seconds(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
-    return ts.tv_sec + 1e-9 * ts.tv_nsec;
-}
-
 void bench_sweep(void)
 {
     const char *file = "configs/examples/paper-cantilever.yaml";
-    const char *build = getenv("HDA_BUILD") ? getenv("HDA_BUILD") : "build";
-    char dir[1024], data[1024];
-    snprintf(dir, sizeof dir, "%s/lib/hda/plugins", build);
-    snprintf(data, sizeof data, "%s/share/hda", build);
+    char data[1024];
     hda_plugins plugins = {0};
     hda_config *cfg;
-    if (hda_plugins_load_dirs(&plugins, dir) || hda_config_load(file, data, &cfg)) {
-        fprintf(stderr, "bench: %s\n", hda_errmsg());
-        hda_plugins_unload(&plugins);
+    if (bench_load(file, &plugins, &cfg, data, sizeof data))
         return;
-    }
     enum { REPS = 5 };
     const int cores = hda_parallel_jobs(0), jobs[2] = {1, cores};
     double med[2] = {0, 0}, cpu[2] = {0, 0};
@@ -41,12 +28,12 @@ void bench_sweep(void)
             hda_sweep s;
             const hda_sweep_run_opts ro = {jobs[j], 0, NULL, NULL, NULL};
             int failed;
-            double t0 = bench_now(), c0 = cpu_seconds();
+            double t0 = bench_now(), c0 = bench_cpu_now();
             int rc = hda_sweep_new(cfg, &plugins, data, &spec, &s);
             if (!rc)
                 rc = hda_sweep_run(&s, &ro, &failed);
             t[r] = bench_now() - t0;
-            c[r] = cpu_seconds() - c0;
+            c[r] = bench_cpu_now() - c0;
             hda_sweep_free(&s);
             if (rc) {
                 fprintf(stderr, "bench: %s\n", hda_errmsg());

@@ -39,6 +39,24 @@ void hda_error_clear(void)
 
 #define WARN_PREFIX "hda: warning: "
 
+/* Makes room for need bytes in buf; 0, or -1 with buf marked lost. */
+static int buf_reserve(hda_warn_buf *buf, size_t need)
+{
+    if (need <= buf->cap)
+        return 0;
+    size_t cap = buf->cap ? 2 * buf->cap : 256;
+    while (cap < need)
+        cap *= 2;
+    char *t = realloc(buf->text, cap);
+    if (!t) {
+        buf->lost = 1;
+        return -1;
+    }
+    buf->text = t;
+    buf->cap = cap;
+    return 0;
+}
+
 /* Appends the line hda_warn() would print to buf; marks it lost when out
  * of memory. */
 static void warn_append(hda_warn_buf *buf, const char *fmt, va_list ap)
@@ -52,19 +70,8 @@ static void warn_append(hda_warn_buf *buf, const char *fmt, va_list ap)
         buf->lost = 1;
         return;
     }
-    const size_t need = buf->len + pre + (size_t)n + 2; /* newline and NUL */
-    if (need > buf->cap) {
-        size_t cap = buf->cap ? 2 * buf->cap : 256;
-        while (cap < need)
-            cap *= 2;
-        char *t = realloc(buf->text, cap);
-        if (!t) {
-            buf->lost = 1;
-            return;
-        }
-        buf->text = t;
-        buf->cap = cap;
-    }
+    if (buf_reserve(buf, buf->len + pre + (size_t)n + 2)) /* newline and NUL */
+        return;
     memcpy(buf->text + buf->len, WARN_PREFIX, pre);
     vsnprintf(buf->text + buf->len + pre, (size_t)n + 1, fmt, ap);
     buf->len += pre + (size_t)n;
@@ -96,19 +103,9 @@ hda_warn_buf *hda_warn_capturing(void) { return warn_sink; }
 /* warn_append()'s way for a line without the prefix. */
 static void line_append(hda_warn_buf *buf, const char *line)
 {
-    const size_t n = strlen(line), need = buf->len + n + 2;
-    if (need > buf->cap) {
-        size_t cap = buf->cap ? 2 * buf->cap : 256;
-        while (cap < need)
-            cap *= 2;
-        char *t = realloc(buf->text, cap);
-        if (!t) {
-            buf->lost = 1;
-            return;
-        }
-        buf->text = t;
-        buf->cap = cap;
-    }
+    const size_t n = strlen(line);
+    if (buf_reserve(buf, buf->len + n + 2))
+        return;
     memcpy(buf->text + buf->len, line, n);
     buf->len += n;
     buf->text[buf->len++] = '\n';
