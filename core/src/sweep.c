@@ -467,8 +467,15 @@ static int choose_edit(hda_sweep *s, const hda_config *cfg)
     int rc;
     switch (s->kind) {
     case HDA_SWEEP_LENGTH:
-    case HDA_SWEEP_POSITION:
-        return edit_replace(s, hda_node_get(cfg->patch[s->patch].node, "span"), "", "");
+    case HDA_SWEEP_POSITION: {
+        /* A point patch (at: x/L) has a position but no length. */
+        const hda_patch_cfg *pc = &cfg->patch[s->patch];
+        const int point = !(pc->span[0] < pc->span[1]);
+        if (point && s->kind == HDA_SWEEP_LENGTH)
+            return uerr(s, "patch %d (%s) is attached at one point (at:): it has no length to "
+                        "vary; --param position moves it", s->patch + 1, pc->method);
+        return edit_replace(s, hda_node_get(pc->node, point ? "at" : "span"), "", "");
+    }
     case HDA_SWEEP_PATCH: {
         char path[300];
         snprintf(path, sizeof path, "patches[%d].%s", s->patch, s->pp->key);
@@ -505,7 +512,10 @@ static void put(char **w, const char *src, size_t from, size_t to)
 static char *point_text(const hda_sweep *s, const hda_config *cfg, const hda_sweep_value *v)
 {
     char val[2][HDA_SWEEP_VALUE_TEXT + 64];
-    if (s->kind == HDA_SWEEP_LENGTH || s->kind == HDA_SWEEP_POSITION)
+    if ((s->kind == HDA_SWEEP_LENGTH || s->kind == HDA_SWEEP_POSITION) &&
+        !(s->span0[0] < s->span0[1])) /* a point patch's at: */
+        snprintf(val[0], sizeof val[0], "%.10g", v->span[0]);
+    else if (s->kind == HDA_SWEEP_LENGTH || s->kind == HDA_SWEEP_POSITION)
         snprintf(val[0], sizeof val[0], "[%.10g, %.10g]", v->span[0], v->span[1]);
     else
         snprintf(val[0], sizeof val[0], "%s", v->text);

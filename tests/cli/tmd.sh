@@ -81,6 +81,12 @@ check "the layout places the absorber at a point" grep -q '^    at: ' "$T_TMP/la
 expect_status 0 $TH analyze "$T_TMP/layout.yaml"
 expect_stdout '^patch 1: tmd'
 
+# ---- sweep: a point patch moves along the beam, and has no length to vary --------
+expect_status 0 $TH sweep --param position --values 0.6,0.8,1.0 --modes 1 $EX
+expect_stdout '^ +0\.8000 +0\.800-0\.800 '
+expect_status 2 $TH sweep --param length --values 0.5 $EX
+expect_stderr "patch 1 \(tmd\) is attached at one point \(at:\): it has no length to vary; --param position moves it"
+
 # ---- errors: located, exit 2 ----------------------------------------------------------
 sed 's/    at: 1.0 .*/    at: 1.0\n    span: [0.5, 0.6]/' $EX >"$T_TMP/bad.yaml"
 expect_status 2 $TH analyze "$T_TMP/bad.yaml"
