@@ -22,7 +22,10 @@ CAIRO_LIBS   := $(shell pkg-config --libs cairo fontconfig 2>/dev/null || echo -
 
 CORE_SRC := $(wildcard core/src/*.c) $(wildcard rules/*.c)
 CLI_SRC  := $(wildcard core/cli/*.c)
-PLUGINS  := $(notdir $(wildcard plugins/*))
+# plugins/active and plugins/sandwich are no plugins: code that several
+# plugins share, as static archives linked into each (PLUGIN_ARCHIVES_*).
+PLUGIN_SHARED := active sandwich
+PLUGINS  := $(filter-out $(PLUGIN_SHARED),$(notdir $(wildcard plugins/*)))
 UNIT_SRC := $(wildcard tests/unit/test_*.c)
 TPLUG_SRC := $(wildcard tests/plugins/*.c)
 DATA     := $(wildcard configs/*.yaml) $(wildcard rules/*.yaml)
@@ -65,10 +68,27 @@ $(BUILD)/obj/core/cli/plot.o: CPPFLAGS += $(CAIRO_CFLAGS)
 # needs nothing from the host but the table it is handed (LAPACKE is there for
 # the plugins' own small dense problems).
 PLUGIN_LIBS = -llapacke -llapack -lblas -lm
+# A shared directory's archive (hidden symbols, -fPIC) goes into every plugin
+# that names it; nothing of it is installed.
+PLUGIN_ARCHIVES_cld := sandwich
+PLUGIN_ARCHIVES_piezo-ad := active
+PLUGIN_ARCHIVES_acld := active sandwich
+PLUGIN_HEADERS := $(wildcard plugins/*/*.h)
 .SECONDEXPANSION:
-$(BUILD)/lib/hda/plugins/%.so: $$(wildcard plugins/%/*.c) $(HEADERS)
+$(BUILD)/obj/plugins/%.o: plugins/%.c $(HEADERS) $(PLUGIN_HEADERS)
 	@mkdir -p $(dir $@)
-	$(CC) $(CPPFLAGS) $(ALLCFLAGS) $(PLUGIN_CFLAGS) -shared $(LDFLAGS) $(filter %.c,$^) -o $@ $(PLUGIN_LIBS)
+	$(CC) $(CPPFLAGS) $(ALLCFLAGS) $(PLUGIN_CFLAGS) -c $< -o $@
+$(BUILD)/obj/plugins/libhda-%.a: $$(addprefix $(BUILD)/obj/,$$(subst .c,.o,$$(wildcard plugins/$$*/*.c)))
+	@mkdir -p $(dir $@)
+	rm -f $@
+	ar rcs $@ $^
+# Kept, so that a plugin relinks without rebuilding its archives.
+.PRECIOUS: $(BUILD)/obj/plugins/%.o $(BUILD)/obj/plugins/libhda-%.a
+$(BUILD)/lib/hda/plugins/%.so: $$(wildcard plugins/%/*.c) $(HEADERS) $(PLUGIN_HEADERS) \
+    $$(addprefix $(BUILD)/obj/plugins/libhda-,$$(addsuffix .a,$$(PLUGIN_ARCHIVES_$$*)))
+	@mkdir -p $(dir $@)
+	$(CC) $(CPPFLAGS) $(ALLCFLAGS) $(PLUGIN_CFLAGS) -shared $(LDFLAGS) $(filter %.c,$^) \
+	  $(filter %.a,$^) -o $@ $(PLUGIN_LIBS)
 
 $(BUILD)/share/hda/%.yaml: configs/%.yaml
 	@mkdir -p $(dir $@)

@@ -105,6 +105,7 @@ static pz_patch *candidate(const pz_state *s, const pz_transducer *tr, int r)
     pz_patch *p = calloc(1, sizeof *p);
     if (!p)
         return NULL;
+    p->method = "piezo-ad";
     p->node = s->node;
     p->tr = *tr;
     p->act_face = 1;

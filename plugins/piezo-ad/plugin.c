@@ -37,40 +37,6 @@ static void pz_free(void *state, void *patch) { pz_patch_free(patch); }
 /* u_p = u_b - z_p w' needs no field of its own. */
 static unsigned pz_fields(void *state, void *patch) { return 0; }
 
-/* Moduli do not depend on frequency: the ceramic's 1/s11 and the cover's,
- * each with its loss factor. */
-static int modulus_const(void *data, double f_hz, double temp_k, double complex *out)
-{
-    *out = *(const double complex *)data;
-    return HDA_OK;
-}
-
-/* Adds one face's layers over the patch's elements: unit-modulus stiffness
- * into the ceramic's or the cover's term, mass with density.  Returns the
- * layer mass per metre through *kg_per_m. */
-static int add_stack(hda_build *b, const hda_patch *pt, const pz_stack *s, int t_ceramic,
-                     int t_cover, double *kg_per_m)
-{
-    const hda_model *m = pz_host->build_model(b);
-    const unsigned fields = HDA_FIELD_BIT(HDA_F_W) | HDA_FIELD_BIT(HDA_F_UB);
-    double K[36], M[36];
-    *kg_per_m = 0;
-    for (int k = 0; k < s->n; k++) {
-        const pz_layer *ly = &s->layer[k];
-        const int term = k == s->ceramic ? t_ceramic : t_cover;
-        *kg_per_m += ly->rho * ly->b * ly->t;
-        for (int e = pt->e0; e < pt->e1; e++) {
-            pz_layer_matrices(ly, m->x[e + 1] - m->x[e], K, M);
-            int rc = pz_host->build_add(b, term, e, fields, K);
-            if (!rc)
-                rc = pz_host->build_add(b, -1, e, fields, M);
-            if (rc)
-                return rc;
-        }
-    }
-    return HDA_OK;
-}
-
 static int pz_assemble(void *state, hda_patch *pt, hda_build *b)
 {
     pz_patch *p = pt->state;
@@ -85,14 +51,14 @@ static int pz_assemble(void *state, hda_patch *pt, hda_build *b)
     if ((rc = pz_host->build_layer(b, "piezo-actuator", 0, &la)) ||
         (rc = pz_host->build_layer(b, "piezo-sensor", 0, &ls)) ||
         (cover && (rc = pz_host->build_layer(b, "cover", 0, &lc))) ||
-        (rc = pz_host->build_term(b, la, modulus_const, &p->E_ceramic, &ta)) ||
-        (rc = pz_host->build_term(b, ls, modulus_const, &p->E_ceramic, &ts)) ||
-        (cover && (rc = pz_host->build_term(b, lc, modulus_const, &p->E_cover, &tc))))
+        (rc = pz_host->build_term(b, la, pz_modulus_const, &p->E_ceramic, &ta)) ||
+        (rc = pz_host->build_term(b, ls, pz_modulus_const, &p->E_ceramic, &ts)) ||
+        (cover && (rc = pz_host->build_term(b, lc, pz_modulus_const, &p->E_cover, &tc))))
         return rc;
     double ma, ms;
-    rc = add_stack(b, pt, &p->act, ta, tc, &ma);
+    rc = pz_add_stack(b, pt, &p->act, ta, tc, &ma);
     if (!rc)
-        rc = add_stack(b, pt, &p->sen, ts, tc, &ms);
+        rc = pz_add_stack(b, pt, &p->sen, ts, tc, &ms);
     if (rc)
         return rc;
     const double len = m->x[pt->e1] - m->x[pt->e0];

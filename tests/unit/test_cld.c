@@ -9,7 +9,8 @@
 #include "unit.h"
 
 /* The element and the rules are plain C: compile them in to test them alone. */
-#include "../../plugins/cld/cld_element.c"
+#include "../../plugins/cld/cld.h"
+#include "../../plugins/sandwich/cld_element.c"
 #include "../../plugins/cld/cld_rules.c"
 
 /* The node field the cld plugin reserved for role r (CLD_UC_*). */

@@ -12,15 +12,16 @@
 
 /* The plugin's math is plain C: compile it in to test it alone, and to read
  * the results the loaded plugin stores in its patches. */
-#include "../../plugins/piezo-ad/check.c"
-#include "../../plugins/piezo-ad/control.c"
-#include "../../plugins/piezo-ad/dense.c"
+#include "../../plugins/active/check.c"
+#include "../../plugins/active/control.c"
+#include "../../plugins/active/dense.c"
 #include "../../plugins/piezo-ad/design.c"
-#include "../../plugins/piezo-ad/element.c"
+#include "../../plugins/active/element.c"
+#include "../../plugins/active/parse.c"
 #include "../../plugins/piezo-ad/parse.c"
-#include "../../plugins/piezo-ad/report.c"
-#include "../../plugins/piezo-ad/rom.c"
-#include "../../plugins/piezo-ad/statespace.c"
+#include "../../plugins/active/report.c"
+#include "../../plugins/active/rom.c"
+#include "../../plugins/active/statespace.c"
 
 const hda_host *pz_host;
 static hda_plugins plugins;

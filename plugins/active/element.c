@@ -3,7 +3,7 @@
  * which act on the stretch u(x2) - u(x1) of a layer. */
 #include <math.h>
 #include <string.h>
-#include "piezo.h"
+#include "active.h"
 
 void pz_stack_build(const pz_transducer *tr, int face, double hb, double hg, pz_stack *s)
 {
@@ -90,3 +90,38 @@ void pz_stretch_vector(const hda_model *m, int e0, int e1, double z, double a, d
     if (map[5] >= 0)
         v[map[5]] += a;
 }
+
+/* Moduli do not depend on frequency: the ceramic's 1/s11 and the cover's,
+ * each with its loss factor. */
+int pz_modulus_const(void *data, double f_hz, double temp_k, double complex *out)
+{
+    *out = *(const double complex *)data;
+    return HDA_OK;
+}
+
+/* Adds one face's layers over the patch's elements: unit-modulus stiffness
+ * into the ceramic's or the cover's term, mass with density.  Returns the
+ * layer mass per metre through *kg_per_m. */
+int pz_add_stack(hda_build *b, const hda_patch *pt, const pz_stack *s, int t_ceramic,
+                     int t_cover, double *kg_per_m)
+{
+    const hda_model *m = pz_host->build_model(b);
+    const unsigned fields = HDA_FIELD_BIT(HDA_F_W) | HDA_FIELD_BIT(HDA_F_UB);
+    double K[36], M[36];
+    *kg_per_m = 0;
+    for (int k = 0; k < s->n; k++) {
+        const pz_layer *ly = &s->layer[k];
+        const int term = k == s->ceramic ? t_ceramic : t_cover;
+        *kg_per_m += ly->rho * ly->b * ly->t;
+        for (int e = pt->e0; e < pt->e1; e++) {
+            pz_layer_matrices(ly, m->x[e + 1] - m->x[e], K, M);
+            int rc = pz_host->build_add(b, term, e, fields, K);
+            if (!rc)
+                rc = pz_host->build_add(b, -1, e, fields, M);
+            if (rc)
+                return rc;
+        }
+    }
+    return HDA_OK;
+}
+

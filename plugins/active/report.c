@@ -1,10 +1,10 @@
-/* The piezo-ad block of `hda analyze`: controller settings, stability
+/* The control block of an active patch in `hda analyze`: controller settings, stability
  * margins, closed-loop poles and loss factor, saturation amplitude and the
  * voltages per mm of amplitude at the response point (paper Table 10, where
  * the response point is the tip), as text or JSON. */
 #include <math.h>
 #include <stdarg.h>
-#include "piezo.h"
+#include "active.h"
 
 /* The first failure of the report being written; pz_report() resets it. */
 static int report_rc;
@@ -241,5 +241,6 @@ int pz_report(const pz_patch *p, const hda_model *m, FILE *out, int json)
         report_text(p, m, out);
     if (report_rc)
         return report_rc;
-    return ferror(out) ? pz_host->error(HDA_EINPUT, "cannot write the piezo-ad report") : HDA_OK;
+    return ferror(out) ? pz_host->error(HDA_EINPUT, "cannot write the %s report",
+                                                p->method) : HDA_OK;
 }

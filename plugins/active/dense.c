@@ -4,7 +4,7 @@
 #include <lapacke.h>
 #include <math.h>
 #include <stdlib.h>
-#include "piezo.h"
+#include "active.h"
 
 int pz_eig(int n, double *A, double complex *lambda)
 {

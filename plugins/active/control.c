@@ -1,7 +1,7 @@
 /* The PPF controller H(w) of eq. 54, the amplifier A(w) of App. N.3.2 and
  * the loop factor s A H the core's Woodbury solve multiplies B C^T with. */
 #include <math.h>
-#include "piezo.h"
+#include "active.h"
 
 double complex pz_ppf(const pz_ctrl *c, double w)
 {

@@ -6,7 +6,7 @@
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
-#include "piezo.h"
+#include "active.h"
 
 /* y = A x for a symmetric band matrix in the core's 'U' layout. */
 static void band_symv(const hda_band *A, const double *x, double *y)

@@ -1,11 +1,11 @@
-/* What patch_check does for the piezo-ad patches of an assembled model:
+/* What patch_check does for the active patches of an assembled model:
  * polarity from the target mode, controller tuning (App. L) from the highest
  * target to the lowest, gain reduction for saturation (§3.3), the static and
  * dynamic stability of the closed loop, and the figures the report prints. */
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
-#include "piezo.h"
+#include "active.h"
 
 /* ---- Context: the patches, the reduced model, the modal loop data ------- */
 
@@ -55,10 +55,10 @@ static int rigid_decoupled(const pz_ctx *c)
             }
         }
         if (brig > PZ_RIGID_TOL * bmax || crig > PZ_RIGID_TOL * cmax)
-            return pz_host->error(HDA_ENUMERIC, "patch %d (piezo-ad): the pair drives or senses "
+            return pz_host->error(HDA_ENUMERIC, "patch %d (%s): the pair drives or senses "
                                   "a rigid-body mode (%.3g and %.3g of its largest elastic input "
                                   "and output): its loop vectors are not self-equilibrated",
-                                  c->p[j]->index + 1, bmax > 0 ? brig / bmax : 0,
+                                  c->p[j]->index + 1, c->self->name, bmax > 0 ? brig / bmax : 0,
                                   cmax > 0 ? crig / cmax : 0);
     }
     return HDA_OK;
@@ -132,7 +132,8 @@ static int ctx_new_modes(const hda_model *m, const hda_method *self, int nb, pz_
     *out = NULL;
     pz_ctx *c = calloc(1, sizeof *c);
     if (!c)
-        return pz_host->error(HDA_ENOMEM, "out of memory checking piezo-ad patches");
+        return pz_host->error(HDA_ENOMEM, "out of memory checking %s patches",
+                              self->name);
     c->m = m;
     c->self = self;
     const hda_config *cfg = m->cfg;
@@ -150,7 +151,8 @@ static int ctx_new_modes(const hda_model *m, const hda_method *self, int nb, pz_
     c->loop_of = calloc((size_t)m->nloop + 1, sizeof *c->loop_of);
     if (!c->p || !c->F || !c->ctrl || !c->loop_of) {
         pz_ctx_free(c);
-        return pz_host->error(HDA_ENOMEM, "out of memory checking piezo-ad patches");
+        return pz_host->error(HDA_ENOMEM, "out of memory checking %s patches",
+                              self->name);
     }
     c->r = c->F + m->ndof;
     int maxmode = cfg ? cfg->analysis.modes : 4;
@@ -956,7 +958,8 @@ int pz_patch_status(const hda_patch *pt)
     const pz_patch *p = pt->state;
     if (!p->status)
         return HDA_OK;
-    return pz_host->error(p->status, "patch %d (piezo-ad, x/L %.3f-%.3f): %s", p->index + 1,
+    return pz_host->error(p->status, "patch %d (%s, x/L %.3f-%.3f): %s", p->index + 1,
+                          pt->method->name,
                           pt->span[0], pt->span[1], p->res.fail);
 }
 

@@ -4,7 +4,7 @@
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
-#include "piezo.h"
+#include "active.h"
 
 /* States a controller adds: the PPF filter, one per low-pass stage, two for
  * the delay's (2, 2) Pade approximant. */

@@ -3,7 +3,7 @@
  * of both, integrated exactly by Gauss quadrature. */
 #include <math.h>
 #include <string.h>
-#include "cld.h"
+#include "sandwich.h"
 
 /*
  * Kinematics.  The base beam's mid-plane is z = 0; u_b and u_c are the

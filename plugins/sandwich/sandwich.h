@@ -1,0 +1,82 @@
+/* The Mead-Markus sandwich the cld and acld plugins share (libhda-sandwich.a,
+ * linked into both, not installed): the section, its element matrices, the
+ * layer blocks and their moduli. */
+#ifndef HDA_SANDWICH_H
+#define HDA_SANDWICH_H
+
+#include <complex.h>
+#include <stddef.h>
+#include "hda/error.h"
+#include "hda/plugin.h"
+
+/* Functions shared between the plugins' files but not exported from their
+ * shared objects (the host looks up hda_plugin_entry only). */
+#define CLD_INTERNAL __attribute__((visibility("hidden")))
+
+/* Local element size of the CLD element: w1 theta1 w2 theta2, u_b1 u_b2,
+ * u_c1 u_c2 (the ordering of hda_local_size(), whichever field holds u_c,
+ * since every u_c field comes after HDA_F_UB). */
+#define CLD_NLOCAL 8
+
+/* Cross-section of a CLD-covered element (SI units). */
+typedef struct cld_section {
+    double hb;    /* base beam thickness */
+    double hv;    /* viscoelastic core thickness */
+    double hc;    /* constraining layer thickness */
+    double bc;    /* patch width (core and constraining layer) */
+    double rho_v; /* core density */
+    double rho_c; /* constraining layer density */
+    int face;     /* +1: top (+z) face, -1: bottom face */
+} cld_section;
+
+/* Fills the unit-modulus stiffness matrices and the mass matrix of one CLD
+ * element of length l, each CLD_NLOCAL x CLD_NLOCAL, row-major, local order
+ * w1 theta1 w2 theta2 ub1 ub2 uc1 uc2:
+ *   Sv  multiplies the core's G*(f, T): shear of the core and its own bending;
+ *   Sc  multiplies the constraining layer's E_c(1 + i eta_c);
+ *   M   is the mass of core and constraining layer (the base's is the core's).
+ * Any of the three may be NULL. */
+CLD_INTERNAL void cld_element(const cld_section *s, double l, double *Sv, double *Sc,
+                              double *M);
+
+/* Mass per unit length of the patch's two layers, kg/m. */
+CLD_INTERNAL double cld_section_mass_per_length(const cld_section *s);
+
+/* Modulus callback data of one stiffness term. */
+typedef struct cld_modulus {
+    const hda_host *host;
+    const hda_material *mat;
+    hda_node node; /* the `material:` value, for messages */
+} cld_modulus;
+
+/* One layer of the patch as parsed from the config. */
+typedef struct cld_layer_spec {
+    const hda_material *mat; /* owned by the config's library */
+    double thickness;        /* m */
+    int inline_material;     /* given as a mapping rather than a library name */
+} cld_layer_spec;
+
+/* Whether the host table is long enough to hold slot and the slot is set (a
+ * host built before the slot was appended lacks it). */
+#define HOST_HAS(h, slot)                                                               \
+    ((h)->size >= offsetof(hda_host, slot) + sizeof((h)->slot) && (h)->slot != NULL)
+
+/* Reads a layer block {material, thickness} at key of the patch node into
+ * spec and mod; viscoelastic selects which kind of material is accepted.
+ * Returns HDA_OK or HDA_EINPUT (message located at the offending node). */
+CLD_INTERNAL int cld_layer_parse(const hda_host *h, const hda_config *cfg, hda_node patch,
+                                 const char *key, int viscoelastic, cld_layer_spec *spec,
+                                 cld_modulus *mod);
+/* HDA_OK when the core's modulus is defined, with G' > 0 and G'' >= 0, at the
+ * analysis temperature and the band's centre; else HDA_EINPUT at its node. */
+CLD_INTERNAL int cld_core_check(const hda_host *h, const hda_config *cfg,
+                                const cld_layer_spec *core, const cld_modulus *core_mod);
+/* The modulus callback of a layer's stiffness term (data: a cld_modulus),
+ * the frequency patch parsing checks a core at, and why material mt could not
+ * be evaluated at temperature T. */
+CLD_INTERNAL int cld_modulus_fn(void *data, double f_hz, double temp_k, double complex *out);
+CLD_INTERNAL double cld_band_centre(const hda_config *cfg);
+CLD_INTERNAL void cld_reason(const hda_host *h, const hda_material *mt, double T, char *why,
+                             size_t len);
+
+#endif
