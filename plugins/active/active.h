@@ -181,6 +181,9 @@ PZ_API int pz_amplifier_read(hda_node node, pz_patch *p);
 /* Reads the patch's required `controller:` block into p (mode, law, tune,
  * cut-off, gain, damping, max_shift); method names the plugin in messages. */
 PZ_API int pz_controller_read(hda_node node, const char *method, pz_patch *p);
+/* Writes the controller and amplifier keys of p as a layout reads them
+ * back: the settings in use, every number to 17 digits. */
+PZ_API void pz_control_write(const pz_patch *p, FILE *out, int indent);
 /* A YAML boolean scalar (true/false, yes/no, on/off) of map's key, and a
  * face name (top: +1, bottom: -1); *out stays when the key is absent. */
 PZ_API int pz_read_bool(hda_node map, const char *key, int *out);
@@ -356,5 +359,8 @@ PZ_API int pz_report(const pz_patch *p, const hda_model *m, FILE *out, int json)
 /* The loop's gain margin after patch_check (see hda_method), 0 before or
  * when another loop makes it unstable. */
 PZ_API double pz_patch_gain_margin(const pz_patch *p);
+/* Re-tunes the patch's controller on the combined layout m; the loop's
+ * verdict is patch_check's (pz_patch_status) to report. */
+PZ_API int pz_patch_retune(hda_patch *pt, const hda_model *m);
 
 #endif

@@ -1053,3 +1053,17 @@ int pz_prepare(const hda_model *m, const hda_method *self)
     pz_ctx_free(c);
     return rc;
 }
+
+int pz_patch_retune(hda_patch *pt, const hda_model *m)
+{
+    pz_patch *p = pt->state;
+    /* Checking a model tunes every tuned controller on it, highest target
+     * first; a controller given by hand is tuned from its own settings.  A
+     * loop that fails its verdict (unstable, no damping added, a margin
+     * under 2, saturated) is not a failure of the re-tuning: patch_check on
+     * the same model reports it, and the design engine leaves it out. */
+    if (p->prepared == m && p->tune)
+        return HDA_OK;
+    p->tune = 1;
+    return pz_prepare(m, pt->method);
+}

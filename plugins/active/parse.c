@@ -206,3 +206,20 @@ void pz_patch_clear(pz_patch *p)
     free(p->C_act);
     p->C_act = NULL;
 }
+
+void pz_control_write(const pz_patch *p, FILE *out, int indent)
+{
+    const pz_ctrl *c = &p->ctrl;
+    const int w = indent;
+    /* The settings in use: tuned and saturation-limited values once
+     * patch_check ran, so that a layout reproduces the design. */
+    fprintf(out, "%*scontroller: {law: ppf, mode: %d, cutoff: %.17g Hz, gain: %.17g, "
+            "damping: %.17g", w, "", c->mode, c->fc, c->g, c->zeta);
+    if (p->shift_bound != PZ_SHIFT_BOUND)
+        fprintf(out, ", max_shift: %.17g", p->shift_bound);
+    fputs("}\n", out);
+    fprintf(out, "%*samplifier: {gain: %.17g", w, "", c->amp.gain);
+    if (c->amp.bandwidth > 0)
+        fprintf(out, ", bandwidth: %.17g Hz, order: %d", c->amp.bandwidth, c->amp.order);
+    fprintf(out, ", v_max: %.17g V, delay: %.17g s}\n", c->amp.v_max, c->amp.delay);
+}

@@ -282,90 +282,18 @@ static int cld_patch_check(void *state, hda_patch *patch, const hda_model *m)
 
 /* ---- Writing a layout ----------------------------------------------------- */
 
-/* Writes a length in mm (the unit configs use for layers). */
-static void put_mm(FILE *out, double m) { fprintf(out, "%.15g mm", m * 1e3); }
-
-/* Writes a list of n values exp(v[i]) (or v[i] when raw) with a unit. */
-static void put_list(FILE *out, const double *v, int n, int raw, const char *unit)
-{
-    fputc('[', out);
-    for (int i = 0; i < n; i++)
-        fprintf(out, "%s%.15g%s%s", i ? ", " : "", raw ? v[i] : exp(v[i]), unit ? " " : "",
-                unit ? unit : "");
-    fputc(']', out);
-}
-
-/* Writes a material as an inline mapping at indent ind (an inline material has
- * no library name another config could look up). */
-static void put_material(FILE *out, const hda_material *mt, int ind)
-{
-    const int i = ind;
-    switch (mt->model) {
-    case HDA_VE_NONE:
-        fprintf(out, "%*syoungs_modulus: %.15g Pa\n%*sloss_factor: %.15g\n", i, "",
-                mt->youngs_modulus, i, "", mt->loss_factor);
-        break;
-    case HDA_VE_CONSTANT:
-        fprintf(out, "%*smodel: constant\n%*sshear_modulus: %.15g Pa\n%*sloss_factor: %.15g\n",
-                i, "", i, "", mt->shear_modulus, i, "", mt->shear_loss_factor);
-        break;
-    case HDA_VE_ZENER:
-        fprintf(out, "%*smodel: fractional-zener\n%*sg0: %.15g Pa\n%*sg_inf: %.15g Pa\n"
-                "%*salpha: %.15g\n%*stau: %.15g s\n", i, "", i, "", mt->g0, i, "", mt->ginf,
-                i, "", mt->alpha, i, "", mt->tau);
-        break;
-    case HDA_VE_MASTER:
-        fprintf(out, "%*smodel: master-curve\n%*sfrequency: ", i, "", i, "");
-        put_list(out, mt->log_fr, mt->nf, 0, "Hz");
-        fprintf(out, "\n%*sstorage_modulus: ", i, "");
-        put_list(out, mt->log_g1, mt->nf, 0, "Pa");
-        fprintf(out, "\n%*sloss_modulus: ", i, "");
-        put_list(out, mt->log_g2, mt->nf, 0, "Pa");
-        fputc('\n', out);
-        if (mt->nt > 0) {
-            fprintf(out, "%*sshift:\n%*stemperature: ", i, "", i + 2, "");
-            put_list(out, mt->temp, mt->nt, 1, "K");
-            fprintf(out, "\n%*sa_T: ", i + 2, "");
-            put_list(out, mt->log_at, mt->nt, 0, NULL);
-            fputc('\n', out);
-        } else {
-            fprintf(out, "%*swlf: {c1: %.15g, c2: %.15g, t_ref: %.15g K}\n", i, "", mt->wlf_c1,
-                    mt->wlf_c2, mt->wlf_tref);
-        }
-        break;
-    }
-    fprintf(out, "%*sdensity: %.15g kg/m^3\n", i, "", mt->density);
-}
-
-/* Writes a layer block: flow style {material, thickness} for a library
- * material, block style with the material written out for an inline one. */
-static void put_layer(FILE *out, const char *key, const cld_layer_spec *l, int ind)
-{
-    if (!l->inline_material) {
-        fprintf(out, "%*s%s: {material: %s, thickness: ", ind, "", key, l->mat->name);
-        put_mm(out, l->thickness);
-        fputs("}\n", out);
-        return;
-    }
-    fprintf(out, "%*s%s:\n%*smaterial:\n", ind, "", key, ind + 2, "");
-    put_material(out, l->mat, ind + 4);
-    fprintf(out, "%*sthickness: ", ind + 2, "");
-    put_mm(out, l->thickness);
-    fputc('\n', out);
-}
-
 /* Writes the patch's own keys (core, constraining, face, and width when it
  * was given) in the config format, so that a written layout reads back to
  * the same patch. */
 static int cld_patch_write(void *state, void *patch, FILE *out, int indent)
 {
     const cld_patch *p = patch;
-    put_layer(out, "core", &p->core, indent);
-    put_layer(out, "constraining", &p->constraining, indent);
+    cld_put_layer(out, "core", &p->core, indent);
+    cld_put_layer(out, "constraining", &p->constraining, indent);
     fprintf(out, "%*sface: %s\n", indent, "", p->face > 0 ? "top" : "bottom");
     if (p->width_given) {
         fprintf(out, "%*swidth: ", indent, "");
-        put_mm(out, p->width);
+        cld_put_mm(out, p->width);
         fputc('\n', out);
     }
     return ferror(out) ? ((cld_state *)state)->host->error(HDA_EINPUT, "cld: writing the "
@@ -374,33 +302,6 @@ static int cld_patch_write(void *state, void *patch, FILE *out, int indent)
 }
 
 /* ---- Report --------------------------------------------------------------- */
-
-/* Writes s as a JSON string literal. */
-static void json_string(FILE *out, const char *s)
-{
-    fputc('"', out);
-    for (; *s; s++) {
-        unsigned char c = (unsigned char)*s;
-        if (c == '"' || c == '\\')
-            fprintf(out, "\\%c", c);
-        else if (c < 0x20)
-            fprintf(out, "\\u%04x", c);
-        else
-            fputc(c, out);
-    }
-    fputc('"', out);
-}
-
-/* The name of a material model for reports; a static string. */
-static const char *model_name(hda_ve_model m)
-{
-    switch (m) {
-    case HDA_VE_CONSTANT: return "constant";
-    case HDA_VE_MASTER: return "master curve";
-    case HDA_VE_ZENER: return "fractional Zener";
-    case HDA_VE_NONE: default: return "elastic";
-    }
-}
 
 /* A report being written: its stream, the host and the first failure. */
 typedef struct cld_report_out {
@@ -445,16 +346,16 @@ static int cld_patch_report(void *state, hda_patch *patch, const hda_model *m, F
     if (json) {
         cld_print(&o, "\"face\": \"%s\", \"width_m\": %.6g, \"core\": {\"material\": ", face,
                   p->width);
-        json_string(out, p->core.mat->name);
+        cld_json_string(out, p->core.mat->name);
         cld_print(&o, ", \"model\": \"%s\", \"thickness_m\": %.6g, \"mass_kg\": %.6g}, ",
-                  model_name(p->core.mat->model), p->core.thickness, mv);
+                  cld_model_name(p->core.mat->model), p->core.thickness, mv);
         fputs("\"constraining\": {\"material\": ", out);
-        json_string(out, p->constraining.mat->name);
+        cld_json_string(out, p->constraining.mat->name);
         cld_print(&o, ", \"thickness_m\": %.6g, \"mass_kg\": %.6g}", p->constraining.thickness,
                   mc);
     } else {
         cld_print(&o, "  core          %s (%s), %.4g mm, %.3g g\n", p->core.mat->name,
-                  model_name(p->core.mat->model), p->core.thickness * 1e3, mv * 1e3);
+                  cld_model_name(p->core.mat->model), p->core.thickness * 1e3, mv * 1e3);
         cld_print(&o, "  constraining  %s, %.4g mm, %.3g g\n", p->constraining.mat->name,
                   p->constraining.thickness * 1e3, mc * 1e3);
         cld_print(&o, "  %s face, width %.4g mm, added mass %.3g g\n", face, p->width * 1e3,

@@ -297,20 +297,6 @@ static int k_coverage(void *state, const hda_rule_ctx *ctx, const hda_rule *rule
 
 const hda_rule_kind pz_rule_kinds[] = {{"ad-peak-coverage", 1, k_coverage}, {NULL, 0, NULL}};
 
-int pz_patch_retune(hda_patch *pt, const hda_model *m)
-{
-    pz_patch *p = pt->state;
-    /* Checking a model tunes every tuned controller on it, highest target
-     * first; a controller given by hand is tuned from its own settings.  A
-     * loop that fails its verdict (unstable, no damping added, a margin
-     * under 2, saturated) is not a failure of the re-tuning: patch_check on
-     * the same model reports it, and the design engine leaves it out. */
-    if (p->prepared == m && p->tune)
-        return HDA_OK;
-    p->tune = 1;
-    return pz_prepare(m, pt->method);
-}
-
 double pz_patch_thickness(const pz_patch *p) { return p->glue + p->tr.thickness; }
 
 int pz_patch_describe(const pz_patch *p, char *buf, size_t len)

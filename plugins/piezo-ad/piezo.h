@@ -40,9 +40,6 @@ PZ_API double pz_budget_mass(pz_state *s, const hda_config *cfg);
 PZ_API int pz_propose(pz_state *s, const hda_rule_ctx *ctx, const hda_design_target *t,
                       hda_candidates *out);
 extern PZ_API const hda_rule_kind pz_rule_kinds[];
-/* Re-tunes the patch's controller on the combined layout m; the loop's
- * verdict is patch_check's (pz_patch_status) to report. */
-PZ_API int pz_patch_retune(hda_patch *pt, const hda_model *m);
 PZ_API double pz_patch_thickness(const pz_patch *p);
 PZ_API int pz_patch_describe(const pz_patch *p, char *buf, size_t len);
 /* Amplitude at the response point at which the patch's amplifier saturates

@@ -101,7 +101,6 @@ static int pz_assemble(void *state, hda_patch *pt, hda_build *b)
 static int pz_write(void *state, void *patch, FILE *out, int indent)
 {
     const pz_patch *p = patch;
-    const pz_ctrl *c = &p->ctrl;
     const int w = indent;
     fprintf(out, "%*stransducer: %s\n", w, "", p->tr.name);
     fprintf(out, "%*sactuator: %s\n", w, "", p->act_face > 0 ? "top" : "bottom");
@@ -111,17 +110,7 @@ static int pz_write(void *state, void *patch, FILE *out, int indent)
      * margin. */
     if (p->glue != p->tr.glue)
         fprintf(out, "%*sglue: %.17g m\n", w, "", p->glue);
-    /* The settings in use: tuned and saturation-limited values once
-     * patch_check ran, so that a layout reproduces the design. */
-    fprintf(out, "%*scontroller: {law: ppf, mode: %d, cutoff: %.17g Hz, gain: %.17g, "
-            "damping: %.17g", w, "", c->mode, c->fc, c->g, c->zeta);
-    if (p->shift_bound != PZ_SHIFT_BOUND)
-        fprintf(out, ", max_shift: %.17g", p->shift_bound);
-    fputs("}\n", out);
-    fprintf(out, "%*samplifier: {gain: %.17g", w, "", c->amp.gain);
-    if (c->amp.bandwidth > 0)
-        fprintf(out, ", bandwidth: %.17g Hz, order: %d", c->amp.bandwidth, c->amp.order);
-    fprintf(out, ", v_max: %.17g V, delay: %.17g s}\n", c->amp.v_max, c->amp.delay);
+    pz_control_write(p, out, indent);
     return ferror(out) ? pz_host->error(HDA_EINPUT, "cannot write the piezo-ad layout") : HDA_OK;
 }
 

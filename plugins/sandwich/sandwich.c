@@ -115,3 +115,105 @@ int cld_core_check(const hda_host *h, const hda_config *cfg, const cld_layer_spe
     }
     return HDA_OK;
 }
+
+/* ---- Writing layers ------------------------------------------------------- */
+
+/* Writes a length in mm (the unit configs use for layers). */
+void cld_put_mm(FILE *out, double m) { fprintf(out, "%.15g mm", m * 1e3); }
+
+/* Writes a list of n values exp(v[i]) (or v[i] when raw) with a unit. */
+static void put_list(FILE *out, const double *v, int n, int raw, const char *unit)
+{
+    fputc('[', out);
+    for (int i = 0; i < n; i++)
+        fprintf(out, "%s%.15g%s%s", i ? ", " : "", raw ? v[i] : exp(v[i]), unit ? " " : "",
+                unit ? unit : "");
+    fputc(']', out);
+}
+
+/* Writes a material as an inline mapping at indent ind (an inline material has
+ * no library name another config could look up). */
+static void put_material(FILE *out, const hda_material *mt, int ind)
+{
+    const int i = ind;
+    switch (mt->model) {
+    case HDA_VE_NONE:
+        fprintf(out, "%*syoungs_modulus: %.15g Pa\n%*sloss_factor: %.15g\n", i, "",
+                mt->youngs_modulus, i, "", mt->loss_factor);
+        break;
+    case HDA_VE_CONSTANT:
+        fprintf(out, "%*smodel: constant\n%*sshear_modulus: %.15g Pa\n%*sloss_factor: %.15g\n",
+                i, "", i, "", mt->shear_modulus, i, "", mt->shear_loss_factor);
+        break;
+    case HDA_VE_ZENER:
+        fprintf(out, "%*smodel: fractional-zener\n%*sg0: %.15g Pa\n%*sg_inf: %.15g Pa\n"
+                "%*salpha: %.15g\n%*stau: %.15g s\n", i, "", i, "", mt->g0, i, "", mt->ginf,
+                i, "", mt->alpha, i, "", mt->tau);
+        break;
+    case HDA_VE_MASTER:
+        fprintf(out, "%*smodel: master-curve\n%*sfrequency: ", i, "", i, "");
+        put_list(out, mt->log_fr, mt->nf, 0, "Hz");
+        fprintf(out, "\n%*sstorage_modulus: ", i, "");
+        put_list(out, mt->log_g1, mt->nf, 0, "Pa");
+        fprintf(out, "\n%*sloss_modulus: ", i, "");
+        put_list(out, mt->log_g2, mt->nf, 0, "Pa");
+        fputc('\n', out);
+        if (mt->nt > 0) {
+            fprintf(out, "%*sshift:\n%*stemperature: ", i, "", i + 2, "");
+            put_list(out, mt->temp, mt->nt, 1, "K");
+            fprintf(out, "\n%*sa_T: ", i + 2, "");
+            put_list(out, mt->log_at, mt->nt, 0, NULL);
+            fputc('\n', out);
+        } else {
+            fprintf(out, "%*swlf: {c1: %.15g, c2: %.15g, t_ref: %.15g K}\n", i, "", mt->wlf_c1,
+                    mt->wlf_c2, mt->wlf_tref);
+        }
+        break;
+    }
+    fprintf(out, "%*sdensity: %.15g kg/m^3\n", i, "", mt->density);
+}
+
+/* Writes a layer block: flow style {material, thickness} for a library
+ * material, block style with the material written out for an inline one. */
+void cld_put_layer(FILE *out, const char *key, const cld_layer_spec *l, int ind)
+{
+    if (!l->inline_material) {
+        fprintf(out, "%*s%s: {material: %s, thickness: ", ind, "", key, l->mat->name);
+        cld_put_mm(out, l->thickness);
+        fputs("}\n", out);
+        return;
+    }
+    fprintf(out, "%*s%s:\n%*smaterial:\n", ind, "", key, ind + 2, "");
+    put_material(out, l->mat, ind + 4);
+    fprintf(out, "%*sthickness: ", ind + 2, "");
+    cld_put_mm(out, l->thickness);
+    fputc('\n', out);
+}
+
+/* Writes s as a JSON string literal. */
+void cld_json_string(FILE *out, const char *s)
+{
+    fputc('"', out);
+    for (; *s; s++) {
+        unsigned char c = (unsigned char)*s;
+        if (c == '"' || c == '\\')
+            fprintf(out, "\\%c", c);
+        else if (c < 0x20)
+            fprintf(out, "\\u%04x", c);
+        else
+            fputc(c, out);
+    }
+    fputc('"', out);
+}
+
+/* The name of a material model for reports; a static string. */
+const char *cld_model_name(hda_ve_model m)
+{
+    switch (m) {
+    case HDA_VE_CONSTANT: return "constant";
+    case HDA_VE_MASTER: return "master curve";
+    case HDA_VE_ZENER: return "fractional Zener";
+    case HDA_VE_NONE: default: return "elastic";
+    }
+}
+

@@ -6,6 +6,7 @@
 
 #include <complex.h>
 #include <stddef.h>
+#include <stdio.h>
 #include "hda/error.h"
 #include "hda/plugin.h"
 
@@ -78,5 +79,15 @@ CLD_INTERNAL int cld_modulus_fn(void *data, double f_hz, double temp_k, double c
 CLD_INTERNAL double cld_band_centre(const hda_config *cfg);
 CLD_INTERNAL void cld_reason(const hda_host *h, const hda_material *mt, double T, char *why,
                              size_t len);
+/* Writes a length in mm (the unit configs use for layers); a layer block at
+ * key: flow style {material, thickness} for a library material, block style
+ * with the material written out for an inline one (so that a written layout
+ * reads back to the same layer). */
+CLD_INTERNAL void cld_put_mm(FILE *out, double m);
+CLD_INTERNAL void cld_put_layer(FILE *out, const char *key, const cld_layer_spec *l, int ind);
+/* Writes s as a JSON string literal; the name of a material model for
+ * reports (a static string). */
+CLD_INTERNAL void cld_json_string(FILE *out, const char *s);
+CLD_INTERNAL const char *cld_model_name(hda_ve_model m);
 
 #endif

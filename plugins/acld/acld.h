@@ -1,0 +1,44 @@
+/* Private declarations of the acld plugin: an active constrained layer (THEORY
+ * §11), a Mead-Markus sandwich whose constraining layer is a piezo actuator,
+ * with a collocated piezo sensor and the shared PPF loop. */
+#ifndef ACLD_H
+#define ACLD_H
+
+#include "../active/active.h"
+#include "../sandwich/sandwich.h"
+
+#define ACLD_API __attribute__((visibility("hidden")))
+
+/* Node fields of the piezoelectric constraining layer's axial displacement
+ * u_p, one per face, apart from cld's (HDA_F_UC, HDA_F_X0 + 0..2) so that an
+ * acld and a cld patch never share a constraining layer. */
+#define ACLD_F_UP_TOP (HDA_F_X0 + 3)    /* ABI 2: reserved via the host */
+#define ACLD_F_UP_BOTTOM (HDA_F_X0 + 4) /* ABI 2: reserved via the host */
+
+/* A parsed acld patch.  pz comes first: the shared checks (check.c) read
+ * every patch of the method as a pz_patch, its act_face being the
+ * constraining layer's face and its sen_face the sensor's (0: no sensor). */
+typedef struct acld_patch {
+    pz_patch pz;
+    int plain;                 /* a piezo layer given by its properties, not a transducer */
+    int has_sensor;            /* sensor: none makes the patch passive (no loop) */
+    int glue_given;
+    cld_layer_spec core;
+    cld_modulus core_mod;
+    int field;                 /* ACLD_F_UP_TOP or ACLD_F_UP_BOTTOM */
+    /* The constraining layer as the sandwich sees it (acld_constraining). */
+    double hc, bc, rho_c;      /* thickness, width, density */
+    double complex E_c;        /* E (1 + i eta), the covers' stiffness smeared in */
+    /* set at assembly */
+    int layer_v, layer_p, layer_s, layer_cover;
+    double mass_core, mass_cons, mass_sensor; /* kg */
+} acld_patch;
+
+/* The homogeneous layer (thickness, width, complex modulus and density) with
+ * the extension stiffness and mass per length of transducer tr's ceramic and
+ * covers: the constraining layer of the sandwich.  For a bare ceramic it is
+ * the ceramic itself. */
+ACLD_API void acld_constraining(const pz_transducer *tr, double *hc, double *bc,
+                                double complex *E, double *rho);
+
+#endif
