@@ -124,9 +124,10 @@ int pz_controller_read(hda_node node, const char *method, pz_patch *p)
     const hda_host *h = pz_host;
     hda_node c = h->node_get(node, "controller");
     if (h->node_kind(c) == HDA_NODE_NONE)
-        return h->node_error(node, "a %s patch needs a 'controller' block, e.g. "
+        return h->node_error(node, "%s %s patch needs a 'controller' block, e.g. "
                                    "{law: ppf, mode: 1, cutoff: 23.8 Hz, gain: 4, damping: 0.3} "
-                                   "or {law: ppf, mode: 1, tune: true}", method);
+                                   "or {law: ppf, mode: 1, tune: true}",
+                                   strchr("aeiou", method[0]) ? "an" : "a", method);
     int rc = h->node_check_keys(c, keys);
     if (rc)
         return rc;
