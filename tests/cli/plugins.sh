@@ -44,7 +44,7 @@ for so in "$SHIPPED"/*.so; do
     [ -f "$so" ] || continue
     expect_stdout_count 1 "/lib/hda/plugins/$(basename "$so")\$"
 done
-for name in cld piezo-ad; do
+for name in acld cld piezo-ad; do
     [ -f "$SHIPPED/$name.so" ] && expect_stdout_count 1 "^$name "
 done
 
