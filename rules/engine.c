@@ -12,6 +12,18 @@ static const hda_design *design_of(const hda_rule_ctx *ctx) { return ctx->engine
 
 static int is_active(const hda_method *m) { return m && (m->flags & HDA_METHOD_ACTIVE); }
 
+/* Patch i of m is active when its method is and it closes a loop (an acld
+ * patch without a sensor is a passive sandwich). */
+static int patch_active(const hda_model *m, int i)
+{
+    if (!is_active(m->patch[i].method))
+        return 0;
+    for (int k = 0; k < m->nloop; k++)
+        if (m->loop[k].patch == i)
+            return 1;
+    return 0;
+}
+
 static int say(hda_rule_result *out, hda_rule_status s, const char *fmt, ...)
     __attribute__((format(printf, 3, 4)));
 static int say(hda_rule_result *out, hda_rule_status s, const char *fmt, ...)
@@ -32,7 +44,7 @@ static int k_mass_budget(void *state, const hda_rule_ctx *ctx, const hda_rule *r
     const hda_patch *p = &ctx->layout->patch[patch];
     const hda_design *d = design_of(ctx);
     const double budget = d ? d->budget_kg : 0;
-    if (is_active(p->method))
+    if (patch_active(ctx->layout, patch))
         return say(out, HDA_RULE_NA, "%s: the actuator's mass defines the budget (the sensor "
                    "is not counted)", p->method->name);
     if (!(budget > 0))
@@ -87,21 +99,61 @@ static int k_thin_layers(void *state, const hda_rule_ctx *ctx, const hda_rule *r
                1e3 * h, 1e3 * hb, r, lim);
 }
 
-/* no-overlap: no two patches share a stretch of beam (§3.3, §5.1). */
+/* Faces patch i of m covers (HDA_FACE_*), from its method's patch_faces on
+ * the config node it was read from; both faces (no stacking) for a method
+ * without the slot, or for a layout whose patches are not its config's (a
+ * design's combined layout). */
+static unsigned patch_faces(const hda_model *m, int i)
+{
+    const hda_patch *p = &m->patch[i];
+    const hda_method *me = p->method;
+    const hda_config *cfg = m->cfg;
+    const unsigned both = HDA_FACE_TOP | HDA_FACE_BOTTOM;
+    if (me->size < offsetof(hda_method, patch_faces) + sizeof me->patch_faces ||
+        !me->patch_faces || !cfg || cfg->npatch != m->npatch)
+        return both;
+    const hda_patch_cfg *pc = &cfg->patch[i];
+    if (!pc->method || strcmp(pc->method, me->name) || fabs(pc->span[0] - p->span[0]) > 1e-12 ||
+        fabs(pc->span[1] - p->span[1]) > 1e-12)
+        return both;
+    unsigned faces = 0;
+    if (me->patch_faces(p->method_state, pc->node, &faces) != HDA_OK || !faces) {
+        hda_error_clear();
+        return both;
+    }
+    return faces & both;
+}
+
+/* no-overlap: no two patches on the same face share a stretch of beam (§3.3,
+ * §5.1); on opposite faces they may stack. */
 static int k_no_overlap(void *state, const hda_rule_ctx *ctx, const hda_rule *rule, int patch,
                         hda_rule_result *out)
 {
     const hda_model *m = ctx->layout;
     const hda_design *d = design_of(ctx);
+    int stacked = 0;
     for (int i = 0; i < m->npatch; i++)
         for (int j = i + 1; j < m->npatch; j++) {
             const double *a = m->patch[i].span, *b = m->patch[j].span;
-            if (a[0] < b[1] - 1e-9 && b[0] < a[1] - 1e-9)
-                return say(out, HDA_RULE_FAIL, "patch %d (%s %.3f-%.3f) overlaps patch %d (%s "
-                           "%.3f-%.3f)%s%s", i + 1, m->patch[i].method->name, a[0], a[1], j + 1,
-                           m->patch[j].method->name, b[0], b[1],
-                           d && *d->overlap_note ? "; " : "", d ? d->overlap_note : "");
+            if (!(a[0] < b[1] - 1e-9 && b[0] < a[1] - 1e-9))
+                continue;
+            const unsigned shared = patch_faces(m, i) & patch_faces(m, j);
+            if (!shared) {
+                stacked++;
+                continue;
+            }
+            return say(out, HDA_RULE_FAIL, "patch %d (%s %.3f-%.3f) overlaps patch %d (%s "
+                       "%.3f-%.3f) on the %s face%s%s%s", i + 1, m->patch[i].method->name, a[0],
+                       a[1], j + 1, m->patch[j].method->name, b[0], b[1],
+                       shared & HDA_FACE_TOP ? "top" : "bottom",
+                       shared == (HDA_FACE_TOP | HDA_FACE_BOTTOM) ? " (and the bottom)" : "",
+                       d && *d->overlap_note ? "; " : "", d ? d->overlap_note : "");
         }
+    if (stacked)
+        return say(out, HDA_RULE_PASS, "no two of the %d patches overlap on one face (%d "
+                   "pair%s stacked on opposite faces)%s%s", m->npatch, stacked,
+                   stacked == 1 ? "" : "s", d && *d->overlap_note ? "; " : "",
+                   d ? d->overlap_note : "");
     return say(out, HDA_RULE_PASS, "no two of the %d patches overlap%s%s", m->npatch,
                d && *d->overlap_note ? "; " : "", d ? d->overlap_note : "");
 }
@@ -114,7 +166,7 @@ static int k_retune_order(void *state, const hda_rule_ctx *ctx, const hda_rule *
     const hda_design *d = design_of(ctx);
     int active = 0;
     for (int i = 0; i < ctx->layout->npatch; i++)
-        active += is_active(ctx->layout->patch[i].method);
+        active += patch_active(ctx->layout, i);
     if (!active)
         return say(out, HDA_RULE_NA, "no active patch to re-tune");
     if (!d || d->kind != 0)
@@ -146,7 +198,7 @@ static int k_hardware(void *state, const hda_rule_ctx *ctx, const hda_rule *rule
             continue;
         const hda_patch *p = &ctx->layout->patch[tr->patch];
         size_t len = strlen(msg);
-        if (is_active(p->method)) {
+        if (patch_active(ctx->layout, tr->patch)) {
             const double a = p->method->patch_a_max ? p->method->patch_a_max(p->method_state, p->state) : 0;
             if (tg->amplitude > 0 && a > 0 && a < tg->amplitude) {
                 snprintf(msg + len, sizeof msg - len, "%smode %d: AD saturates at %.3g mm < %.3g mm "
@@ -277,7 +329,7 @@ static int k_loop_stability(void *state, const hda_rule_ctx *ctx, const hda_rule
                             hda_rule_result *out)
 {
     const hda_patch *p = &ctx->layout->patch[patch];
-    if (!is_active(p->method))
+    if (!patch_active(ctx->layout, patch))
         return say(out, HDA_RULE_NA, "%s is passive", p->method->name);
     if (!p->method->patch_gain_margin)
         return say(out, HDA_RULE_FAIL, "%s does not report its gain margin", p->method->name);

@@ -71,7 +71,7 @@ rules:
 
   - id: NO-OVERLAP
     section: "3.3, 5.1"
-    text: Patches do not overlap.
+    text: No two patches on the same face overlap (opposite faces may stack).
     kind: no-overlap
     severity: error
 

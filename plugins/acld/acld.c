@@ -564,6 +564,20 @@ static double acld_gain_margin(void *state, void *patch)
     return a->has_sensor ? pz_patch_gain_margin(&a->pz) : 0;
 }
 
+/* The constraining layer's face (default top) and the sensor's (default
+ * the other face; none with sensor: none), from the patch's config node. */
+static int acld_faces(void *state, hda_node node, unsigned *faces)
+{
+    const unsigned f = face_of(node) < 0 ? HDA_FACE_BOTTOM : HDA_FACE_TOP;
+    const char *s = pz_host->node_scalar(pz_host->node_get(node, "sensor"));
+    const unsigned sen = s && !strcmp(s, "none")     ? 0
+                         : s && !strcmp(s, "bottom") ? HDA_FACE_BOTTOM
+                         : s && !strcmp(s, "top")    ? HDA_FACE_TOP
+                                                     : (HDA_FACE_TOP | HDA_FACE_BOTTOM) & ~f;
+    *faces = f | sen;
+    return HDA_OK;
+}
+
 static const hda_method method = {
     .abi = HDA_ABI_VERSION,
     .size = sizeof(hda_method),
@@ -585,6 +599,7 @@ static const hda_method method = {
     .patch_describe = acld_describe,
     .patch_a_max = acld_a_max,
     .patch_gain_margin = acld_gain_margin,
+    .patch_faces = acld_faces,
 };
 
 __attribute__((visibility("default"))) const hda_method *hda_plugin_entry(void);

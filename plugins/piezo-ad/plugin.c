@@ -171,18 +171,17 @@ static double pz_gain_margin_slot(void *state, void *patch)
     return pz_patch_gain_margin(patch);
 }
 
-/* The faces the actuator and the sensor name; the top face when neither
- * names the bottom one. */
+/* The faces of the actuator (default top) and of the sensor (default the
+ * other face, as parsing reads it): a pair covers both. */
 static int pz_faces_slot(void *state, hda_node node, unsigned *faces)
 {
-    *faces = 0;
-    static const char *const keys[] = {"actuator", "sensor"};
-    for (int k = 0; k < 2; k++) {
-        const char *s = pz_host->node_scalar(pz_host->node_get(node, keys[k]));
-        *faces |= s && !strcmp(s, "bottom") ? 2u : s && !strcmp(s, "top") ? 1u : 0u;
-    }
-    if (!(*faces & 2u))
-        *faces |= 1u;
+    const char *a = pz_host->node_scalar(pz_host->node_get(node, "actuator"));
+    const char *s = pz_host->node_scalar(pz_host->node_get(node, "sensor"));
+    const unsigned act = a && !strcmp(a, "bottom") ? HDA_FACE_BOTTOM : HDA_FACE_TOP;
+    const unsigned sen = s && !strcmp(s, "bottom") ? HDA_FACE_BOTTOM
+                         : s && !strcmp(s, "top") ? HDA_FACE_TOP
+                                                  : (HDA_FACE_TOP | HDA_FACE_BOTTOM) & ~act;
+    *faces = act | sen;
     return HDA_OK;
 }
 

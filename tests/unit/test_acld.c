@@ -542,6 +542,115 @@ static void test_plain_layer(void)
     free(yp);
 }
 
+
+/* ---- Stacked patches ------------------------------------------------------ */
+
+/* Entry (i, j) of a symmetric band matrix ('U' layout); 0 off the band. */
+static double band_at(const hda_band *A, int i, int j)
+{
+    if (i > j) {
+        const int t = i;
+        i = j;
+        j = t;
+    }
+    return j - i > A->kd ? 0 : A->ab[(A->kd + i - j) + (size_t)j * (A->kd + 1)];
+}
+
+/* A cld patch on the bottom face and a passive acld patch on the top over
+ * the same span: the model carries both, each bonded to its own face with
+ * its own field.  The physics of a stack on opposite faces is additive on
+ * the beam: every element's block of the mass and of Re K(f) over w, theta,
+ * u_b and both layers' fields equals the sum of the two single-patch
+ * models' blocks less the bare beam's, to 1e-12 of the block's largest
+ * entry, and the masses add.  The frequencies of modes 1-3 lie within 3 %
+ * of the first-order sum of the two shifts (f^2 = f1^2 + f2^2 - fb^2; the
+ * shifts of a 30 % span are not small, so they add only roughly: mode 1
+ * 22.37 Hz stacked against 22.66 from the sum).  The no-overlap rule passes
+ * the stack and fails the same two patches on one face (tests/cli/stacked.sh).
+ * Able to fail: with acld's top field on HDA_F_X0 + 1 (cld's bottom field)
+ * the two constraining layers were tied and mode 1 came out at 43.9 Hz
+ * against 22.66 from the sum. */
+static void test_stacked(void)
+{
+    const char *cld = "  - method: cld\n    span: [0.1, 0.4]\n    face: bottom\n"
+                      "    core: {material: ISD112, thickness: 0.254 mm}\n"
+                      "    constraining: {material: Al-6082, thickness: 0.5 mm}\n";
+    const char *acld = "  - method: acld\n    span: [0.1, 0.4]\n    transducer: PIC255-plate\n"
+                       "    face: top\n    sensor: none\n"
+                       "    core: {material: C-1002-01, thickness: 0.381 mm}\n";
+    char both[2048];
+    snprintf(both, sizeof both, "%s%s", cld, acld);
+    char *y[4] = {beam_yaml(60, both), beam_yaml(60, cld), beam_yaml(60, acld),
+                  beam_yaml(60, "  []\n")};
+    hda_config *c[4];
+    hda_model *m[4];
+    for (int k = 0; k < 3; k++)
+        m[k] = checked(y[k], &c[k]);
+    int rc;
+    CU_ASSERT_EQUAL_FATAL(hda_config_load_string(y[3], "x.yaml", unit_datadir(), &c[3]), HDA_OK);
+    m[3] = NULL;
+    rc = hda_model_bare(c[3], &m[3]);
+    CU_ASSERT_EQUAL_FATAL(rc, HDA_OK);
+    CU_ASSERT_EQUAL_FATAL(m[0]->npatch, 2);
+    UNIT_REL(m[0]->patch[0].mass + m[0]->patch[1].mass, m[1]->patch[0].mass + m[2]->patch[0].mass,
+             1e-14);
+    for (int k = 1; k < 4; k++)
+        CU_ASSERT_EQUAL_FATAL(m[k]->ne, m[0]->ne);
+    /* w, theta, u_b and both constraining layers' fields (cld bottom, acld
+     * top): a DOF a model lacks reads as 0. */
+    const unsigned fields = HDA_FIELD_BIT(HDA_F_W) | HDA_FIELD_BIT(HDA_F_UB) |
+                            HDA_FIELD_BIT(HDA_F_X0 + 1) | HDA_FIELD_BIT(ACLD_F_UP_TOP);
+    enum { NL = 10 };
+    double worst = 0;
+    for (int which = 0; which < 2; which++) {
+        hda_band A[4];
+        double *buf[4];
+        for (int k = 0; k < 4; k++) {
+            A[k] = m[k]->M;
+            if (which) {
+                buf[k] = calloc((size_t)(m[k]->kd + 1) * m[k]->ndof, sizeof *buf[k]);
+                A[k] = (hda_band){m[k]->ndof, m[k]->kd, buf[k]};
+                CU_ASSERT_EQUAL_FATAL(hda_model_stiffness_real(m[k], 50.0, &A[k]), HDA_OK);
+            }
+        }
+        for (int e = 0; e < m[0]->ne; e++) {
+            int map[4][4 + 2 * HDA_NFIELD];
+            for (int k = 0; k < 4; k++)
+                hda_model_element_dofs(m[k], e, fields, map[k]);
+            double big = 0, diff = 0;
+            for (int i = 0; i < NL; i++)
+                for (int j = 0; j < NL; j++) {
+                    double v[4];
+                    for (int k = 0; k < 4; k++)
+                        v[k] = map[k][i] < 0 || map[k][j] < 0 ? 0
+                                                              : band_at(&A[k], map[k][i], map[k][j]);
+                    big = fmax(big, fabs(v[0]));
+                    diff = fmax(diff, fabs(v[0] - (v[1] + v[2] - v[3])));
+                }
+            worst = fmax(worst, diff / big);
+        }
+        if (which)
+            for (int k = 0; k < 4; k++)
+                free(buf[k]);
+    }
+    fprintf(stderr, "\n  stacked cld (bottom) + acld (top): element blocks of M and K additive "
+            "to %.3g (bound 1e-12)\n", worst);
+    CU_ASSERT(worst <= 1e-12);
+    for (int r = 1; r <= 3; r++) {
+        double f[4], eta;
+        for (int k = 0; k < 4; k++)
+            complex_mode(m[k], r, &f[k], &eta);
+        const double sum = sqrt(f[1] * f[1] + f[2] * f[2] - f[3] * f[3]);
+        fprintf(stderr, "    mode %d: stacked %.6g Hz, cld alone %.6g, acld alone %.6g, bare "
+                "%.6g, first-order sum %.6g\n", r, f[0], f[1], f[2], f[3], sum);
+        CU_ASSERT(fabs(f[0] - sum) < 0.03 * sum);
+    }
+    for (int k = 0; k < 4; k++) {
+        done(m[k], c[k]);
+        free(y[k]);
+    }
+}
+
 static const unit_test tests[] = {
     {"V = 0: a CLD patch, to 1e-8 (seeded)", test_cld_limit},
     {"zero gain: the closed loop is the open one", test_zero_gain},
@@ -549,6 +658,7 @@ static const unit_test tests[] = {
     {"passivity and power balance of a stable loop (seeded)", test_passivity},
     {"bad acld blocks: located errors", test_bad_inputs},
     {"a plain piezo layer equals its transducer", test_plain_layer},
+    {"stacked on opposite faces: cld bottom, acld top", test_stacked},
     {NULL, NULL}};
 
 int main(void)

@@ -262,6 +262,10 @@ typedef struct hda_method {
     int (*patch_faces)(void *state, hda_node node, unsigned *faces);
 } hda_method;
 
+/* The bits of patch_faces: the top and the bottom face. */
+#define HDA_FACE_TOP 1u
+#define HDA_FACE_BOTTOM 2u
+
 #define HDA_METHOD_ACTIVE 1u
 /* The method's patches may be points: `at: x/L` in the config instead of
  * `span:` (a device attached at one x, with DOFs of its own). */
