@@ -116,5 +116,7 @@ int main(void)
         bench_design();
     if (bench_sweep)
         bench_sweep();
+    if (bench_acld)
+        bench_acld();
     return 0;
 }

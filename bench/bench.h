@@ -46,5 +46,6 @@ void bench_cld(void) __attribute__((weak));
 void bench_piezo(void) __attribute__((weak));
 void bench_design(void) __attribute__((weak));
 void bench_sweep(void) __attribute__((weak));
+void bench_acld(void) __attribute__((weak));
 
 #endif
