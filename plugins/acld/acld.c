@@ -16,14 +16,28 @@ const hda_host *pz_host;
 
 static int acld_init(const hda_host *host, void **state)
 {
-    /* Every slot up to term_constant is called (the shared checks). */
+    /* field_reserve is the last slot called. */
     *state = NULL;
     if (!host || host->abi != HDA_ABI_VERSION ||
-        host->size < offsetof(hda_host, term_constant) + sizeof host->term_constant)
+        host->size < offsetof(hda_host, field_reserve) + sizeof host->field_reserve)
         return HDA_EPLUGIN;
     pz_host = host;
+    acld_state *s = calloc(1, sizeof *s);
+    if (!s)
+        return host->error(HDA_ENOMEM, "acld: out of memory at initialisation");
+    static const char *const name[ACLD_NUP] = {"up_top", "up_bottom"};
+    for (int k = 0; k < ACLD_NUP; k++) {
+        int rc = host->field_reserve("acld", name[k], HDA_FIELD_AXIAL, &s->up_field[k]);
+        if (rc) {
+            free(s);
+            return rc;
+        }
+    }
+    *state = s;
     return HDA_OK;
 }
+
+static void acld_fini(void *state) { free(state); }
 
 /* ---- The constraining layer ------------------------------------------------ */
 
@@ -239,7 +253,8 @@ static int acld_parse(void *state, const hda_config *cfg, hda_node node, void **
                     "the model spreads the transducer over the span", node.path, 1e3 * len,
                     p->tr.name, 1e3 * p->tr.length, 100 * d);
     }
-    a->field = p->act_face > 0 ? ACLD_F_UP_TOP : ACLD_F_UP_BOTTOM;
+    a->field = ((const acld_state *)state)->up_field[p->act_face > 0 ? ACLD_UP_TOP
+                                                                       : ACLD_UP_BOTTOM];
     acld_constraining(&p->tr, &a->hc, &a->bc, &a->E_c, &a->rho_c);
     p->given = p->ctrl;
     *out = a;
@@ -262,7 +277,7 @@ static void acld_free(void *state, void *patch)
 static unsigned acld_fields(void *state, void *patch)
 {
     const acld_patch *a = patch;
-    return HDA_FIELD_BIT(a ? a->field : ACLD_F_UP_TOP);
+    return HDA_FIELD_BIT(a ? a->field : ((const acld_state *)state)->up_field[ACLD_UP_TOP]);
 }
 
 /* ---- Assembly -------------------------------------------------------------- */
@@ -271,7 +286,7 @@ static unsigned acld_fields(void *state, void *patch)
  * the patch, x1 the first node of element e0 and x2 the last of e1 - 1. */
 static void stretch_up(const hda_model *m, int e0, int e1, unsigned fields, double a, double *v)
 {
-    int map[4 + 2 * HDA_NFIELD];
+    int map[HDA_LOCAL_MAX];
     pz_host->element_dofs(m, e0, fields, map);
     if (map[6] >= 0)
         v[map[6]] -= a;
@@ -289,19 +304,17 @@ static int add_loop(acld_patch *a, hda_patch *pt, hda_build *b, unsigned fields)
     pz_stack_build(&p->tr, p->sen_face, m->beam.thickness, p->glue, &p->sen);
     p->E_ceramic = (1.0 + I * p->tr.loss_factor) / p->tr.s11;
     p->E_cover = p->tr.cover_modulus * (1.0 + I * p->tr.cover_loss);
-    int ls = pz_host->build_layer(b, "piezo-sensor", 0);
-    int lc = p->tr.cover_thickness > 0 ? pz_host->build_layer(b, "sensor-cover", 0) : 0;
-    if (ls < 0 || lc < 0)
-        return -(ls < 0 ? ls : lc);
-    int ts = pz_host->build_term(b, ls, pz_modulus_const, &p->E_ceramic);
-    int tc = p->tr.cover_thickness > 0 ? pz_host->build_term(b, lc, pz_modulus_const, &p->E_cover)
-                                       : 0;
-    if (ts < 0 || tc < 0)
-        return -(ts < 0 ? ts : tc);
+    const int cover = p->tr.cover_thickness > 0;
+    int ls, lc = -1, ts, tc = -1, rc;
+    if ((rc = pz_host->build_layer(b, "piezo-sensor", 0, &ls)) ||
+        (cover && (rc = pz_host->build_layer(b, "sensor-cover", 0, &lc))) ||
+        (rc = pz_host->build_term(b, ls, pz_modulus_const, &p->E_ceramic, &ts)) ||
+        (cover && (rc = pz_host->build_term(b, lc, pz_modulus_const, &p->E_cover, &tc))))
+        return rc;
     a->layer_s = ls;
-    a->layer_cover = p->tr.cover_thickness > 0 ? lc : -1;
+    a->layer_cover = lc;
     double ms;
-    int rc = pz_add_stack(b, pt, &p->sen, ts, tc, &ms);
+    rc = pz_add_stack(b, pt, &p->sen, ts, tc, &ms);
     if (rc)
         return rc;
     a->mass_sensor = ms * (m->x[pt->e1] - m->x[pt->e0]);
@@ -340,14 +353,12 @@ static int acld_assemble(void *state, hda_patch *pt, hda_build *b)
     const hda_model *m = pz_host->build_model(b);
     const cld_section s = {m->beam.thickness, a->core.thickness, a->hc, a->bc,
                            a->core.mat->density, a->rho_c, p->act_face};
-    int lv = pz_host->build_layer(b, "viscoelastic", 1);
-    int lp = pz_host->build_layer(b, "piezo-constraining", 0);
-    if (lv < 0 || lp < 0)
-        return -(lv < 0 ? lv : lp);
-    int tv = pz_host->build_term(b, lv, cld_modulus_fn, &a->core_mod);
-    int tp = pz_host->build_term(b, lp, pz_modulus_const, &a->E_c);
-    if (tv < 0 || tp < 0)
-        return -(tv < 0 ? tv : tp);
+    int lv, lp, tv, tp, rc;
+    if ((rc = pz_host->build_layer(b, "viscoelastic", 1, &lv)) ||
+        (rc = pz_host->build_layer(b, "piezo-constraining", 0, &lp)) ||
+        (rc = pz_host->build_term(b, lv, cld_modulus_fn, &a->core_mod, &tv)) ||
+        (rc = pz_host->build_term(b, lp, pz_modulus_const, &a->E_c, &tp)))
+        return rc;
     a->layer_v = lv;
     a->layer_p = lp;
     const unsigned fields =
@@ -355,7 +366,6 @@ static int acld_assemble(void *state, hda_patch *pt, hda_build *b)
     double Sv[CLD_NLOCAL * CLD_NLOCAL], Sc[CLD_NLOCAL * CLD_NLOCAL], M[CLD_NLOCAL * CLD_NLOCAL];
     for (int e = pt->e0; e < pt->e1; e++) {
         cld_element(&s, m->x[e + 1] - m->x[e], Sv, Sc, M);
-        int rc;
         if ((rc = pz_host->build_add(b, tv, e, fields, Sv)) ||
             (rc = pz_host->build_add(b, tp, e, fields, Sc)) ||
             (rc = pz_host->build_add(b, -1, e, fields, M)))
@@ -366,13 +376,9 @@ static int acld_assemble(void *state, hda_patch *pt, hda_build *b)
     a->mass_cons = len * s.bc * s.hc * s.rho_c;
     a->mass_sensor = 0;
     p->prepared = NULL;
-    if (a->has_sensor) {
-        int rc = add_loop(a, pt, b, fields);
-        if (rc)
-            return rc;
-    }
-    pz_host->build_mass(b, a->mass_core + a->mass_cons + a->mass_sensor);
-    return HDA_OK;
+    if (a->has_sensor && (rc = add_loop(a, pt, b, fields)))
+        return rc;
+    return pz_host->build_mass(b, a->mass_core + a->mass_cons + a->mass_sensor);
 }
 
 /* ---- Layout, check, report --------------------------------------------------- */
@@ -586,6 +592,7 @@ static const hda_method method = {
     .summary = "active constrained layer: viscoelastic core under a piezo constraining layer "
                "driven by PPF from a collocated sensor",
     .init = acld_init,
+    .fini = acld_fini,
     .patch_parse = acld_parse,
     .patch_free = acld_free,
     .patch_fields = acld_fields,

@@ -9,11 +9,16 @@
 
 #define ACLD_API __attribute__((visibility("hidden")))
 
-/* Node fields of the piezoelectric constraining layer's axial displacement
- * u_p, one per face, apart from cld's (HDA_F_UC, HDA_F_X0 + 0..2) so that an
- * acld and a cld patch never share a constraining layer. */
-#define ACLD_F_UP_TOP (HDA_F_X0 + 3)    /* ABI 2: reserved via the host */
-#define ACLD_F_UP_BOTTOM (HDA_F_X0 + 4) /* ABI 2: reserved via the host */
+/* Roles of the node fields that carry the piezoelectric constraining
+ * layer's axial displacement u_p, one per face, reserved through the host
+ * at init (acld_state.up_field): fields are never shared between plugins,
+ * so an acld and a cld patch never share a constraining layer. */
+enum { ACLD_UP_TOP = 0, ACLD_UP_BOTTOM, ACLD_NUP }; /* ABI 2: reserved via the host */
+
+/* The plugin's state: the fields of the ACLD_UP_* roles. */
+typedef struct acld_state {
+    int up_field[ACLD_NUP];
+} acld_state;
 
 /* A parsed acld patch.  pz comes first: the shared checks (check.c) read
  * every patch of the method as a pz_patch, its act_face being the
@@ -25,7 +30,7 @@ typedef struct acld_patch {
     int glue_given;
     cld_layer_spec core;
     cld_modulus core_mod;
-    int field;                 /* ACLD_F_UP_TOP or ACLD_F_UP_BOTTOM */
+    int field;                 /* node field of u_p: up_field[ACLD_UP_TOP or _BOTTOM] */
     /* The constraining layer as the sandwich sees it (acld_constraining). */
     double hc, bc, rho_c;      /* thickness, width, density */
     double complex E_c;        /* E (1 + i eta), the covers' stiffness smeared in */

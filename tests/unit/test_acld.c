@@ -567,9 +567,10 @@ static double band_at(const hda_band *A, int i, int j)
  * shifts of a 30 % span are not small, so they add only roughly: mode 1
  * 22.37 Hz stacked against 22.66 from the sum).  The no-overlap rule passes
  * the stack and fails the same two patches on one face (tests/cli/stacked.sh).
- * Able to fail: with acld's top field on HDA_F_X0 + 1 (cld's bottom field)
- * the two constraining layers were tied and mode 1 came out at 43.9 Hz
- * against 22.66 from the sum. */
+ * Able to fail: with acld's top field on cld's bottom field (HDA_F_X0 + 1,
+ * tried before fields were reserved through the host, which now refuses to
+ * share one) the two constraining layers were tied and mode 1 came out at
+ * 43.9 Hz against 22.66 from the sum. */
 static void test_stacked(void)
 {
     const char *cld = "  - method: cld\n    span: [0.1, 0.4]\n    face: bottom\n"
@@ -598,9 +599,11 @@ static void test_stacked(void)
         CU_ASSERT_EQUAL_FATAL(m[k]->ne, m[0]->ne);
     /* w, theta, u_b and both constraining layers' fields (cld bottom, acld
      * top): a DOF a model lacks reads as 0. */
-    const unsigned fields = HDA_FIELD_BIT(HDA_F_W) | HDA_FIELD_BIT(HDA_F_UB) |
-                            HDA_FIELD_BIT(HDA_F_X0 + 1) | HDA_FIELD_BIT(ACLD_F_UP_TOP);
-    enum { NL = 10 };
+    const unsigned base = HDA_FIELD_BIT(HDA_F_W) | HDA_FIELD_BIT(HDA_F_UB);
+    const unsigned fields = base | m[0]->patch[0].fields | m[0]->patch[1].fields;
+    CU_ASSERT_EQUAL_FATAL(m[0]->patch[0].fields & m[0]->patch[1].fields & ~base, 0);
+    const int NL = hda_local_size(fields);
+    CU_ASSERT_EQUAL_FATAL(NL, 10);
     double worst = 0;
     for (int which = 0; which < 2; which++) {
         hda_band A[4];
@@ -614,7 +617,7 @@ static void test_stacked(void)
             }
         }
         for (int e = 0; e < m[0]->ne; e++) {
-            int map[4][4 + 2 * HDA_NFIELD];
+            int map[4][HDA_LOCAL_MAX];
             for (int k = 0; k < 4; k++)
                 hda_model_element_dofs(m[k], e, fields, map[k]);
             double big = 0, diff = 0;
