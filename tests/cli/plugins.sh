@@ -162,7 +162,7 @@ for cmd in modes analyze verify; do
 done
 # A method named nowhere is still a usage error (exit 2).
 expect_status 2 hda --plugin-dir "$BAD" modes "$C/bad-method.yaml"
-expect_stderr_text "unknown method 'magnets'; loaded methods: test-good, cld, piezo-ad"
+expect_stderr_text "unknown method 'magnets'; loaded methods: test-good, acld, cld, piezo-ad"
 
 # A broken file shadows a later one of its name rather than being replaced.
 SHADOW2=$BUILD/tests/plugins-shadow2
