@@ -334,10 +334,15 @@ typedef struct pz_ctx {
     pz_modal modal;
 } pz_ctx;
 
-/* Builds the context of m's patches of method self; free with pz_ctx_free(). */
+/* Whether method's patches are built on this code (their state begins with
+ * a pz_patch): piezo-ad and acld.  Their loops are checked together, so
+ * that a model mixing them sees every loop in its stability and margins. */
+PZ_API int pz_method_shared(const hda_method *method);
+/* Builds the context of m's patches of method self and of every method
+ * pz_method_shared names; free with pz_ctx_free(). */
 PZ_API int pz_ctx_new(const hda_model *m, const hda_method *self, pz_ctx **out);
 PZ_API void pz_ctx_free(pz_ctx *c);
-/* Everything patch_check does for all patches of method self in m at once:
+/* Everything patch_check does for all patches pz_ctx_new gathers in m at once:
  * polarity, tuning (highest target first), saturation, stability margins and
  * the figures of the report, stored in each patch's res; a patch whose loop
  * is unstable gets status HDA_ENUMERIC. */

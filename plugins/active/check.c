@@ -58,7 +58,7 @@ static int rigid_decoupled(const pz_ctx *c)
             return pz_host->error(HDA_ENUMERIC, "patch %d (%s): the pair drives or senses "
                                   "a rigid-body mode (%.3g and %.3g of its largest elastic input "
                                   "and output): its loop vectors are not self-equilibrated",
-                                  c->p[j]->index + 1, c->self->name, bmax > 0 ? brig / bmax : 0,
+                                  c->p[j]->index + 1, c->p[j]->method, bmax > 0 ? brig / bmax : 0,
                                   cmax > 0 ? crig / cmax : 0);
     }
     return HDA_OK;
@@ -157,7 +157,7 @@ static int ctx_new_modes(const hda_model *m, const hda_method *self, int nb, pz_
     c->r = c->F + m->ndof;
     int maxmode = cfg ? cfg->analysis.modes : 4;
     for (int q = 0; q < m->npatch; q++) {
-        if (m->patch[q].method != self)
+        if (m->patch[q].method != self && !pz_method_shared(m->patch[q].method))
             continue;
         pz_patch *p = m->patch[q].state;
         if (p->loop < 0 || p->loop >= m->nloop)
@@ -192,6 +192,17 @@ static int ctx_new_modes(const hda_model *m, const hda_method *self, int nb, pz_
     }
     *out = c;
     return HDA_OK;
+}
+
+int pz_method_shared(const hda_method *method)
+{
+    /* The plugins built on this code, whose patches all begin with a
+     * pz_patch (plugins/piezo-ad, plugins/acld). */
+    static const char *const shared[] = {"piezo-ad", "acld"};
+    for (size_t k = 0; method && method->name && k < sizeof shared / sizeof *shared; k++)
+        if (!strcmp(method->name, shared[k]))
+            return 1;
+    return 0;
 }
 
 int pz_ctx_new(const hda_model *m, const hda_method *self, pz_ctx **out)

@@ -16,8 +16,9 @@ static hda_plugins plugins;
 
 /* ---- Helpers ------------------------------------------------------------ */
 
-/* The paper's cantilever (THEORY §8), mesh elements n, then the patches. */
-static char *beam_yaml(int n, const char *patches)
+/* The paper's beam (THEORY §8) on supports bc, mesh elements n, the
+ * response taken at x/L out, then the patches. */
+static char *beam_yaml_bc(int n, const char *bc, const char *out, const char *patches)
 {
     static const char head[] = "hda: 1\n"
                                "name: acld limits\n"
@@ -26,20 +27,26 @@ static char *beam_yaml(int n, const char *patches)
                                "  width: 40 mm\n"
                                "  thickness: 2 mm\n"
                                "  material: Al-6082\n"
-                               "  boundary: clamped-free\n"
+                               "  boundary: %s\n"
                                "mesh:\n"
                                "  elements: %d\n"
                                "analysis:\n"
                                "  modes: 4\n"
                                "  temperature: 20 degC\n"
                                "  force_at: 0.02\n"
-                               "  response_at: 1.0\n"
+                               "  response_at: %s\n"
                                "  band: [1 Hz, 1000 Hz]\n"
                                "patches:\n%s";
-    size_t len = sizeof head + strlen(patches) + 16;
+    size_t len = sizeof head + strlen(bc) + strlen(out) + strlen(patches) + 16;
     char *s = malloc(len);
-    snprintf(s, len, head, n, patches);
+    snprintf(s, len, head, bc, n, out, patches);
     return s;
+}
+
+/* The paper's cantilever. */
+static char *beam_yaml(int n, const char *patches)
+{
+    return beam_yaml_bc(n, "clamped-free", "1.0", patches);
 }
 
 /* Config and model of yaml; *rc the first failure (model NULL then). */
@@ -654,6 +661,47 @@ static void test_stacked(void)
     }
 }
 
+/* ---- Mixed loops -------------------------------------------------------- */
+
+/* An acld patch on mode 1 beside a piezo-ad pair on mode 3 of a
+ * clamped-clamped beam: the two plugins' loops are checked together (pz_method_shared), so the acld loop's static
+ * gain limit depends on the piezo-ad loop's gain (the static loop matrix
+ * couples them), and both patches carry the verdict of one check.  Got a
+ * change of 1.6e-2 (450.5 against 457.7).  Able to fail: with each plugin
+ * gathering only its own patches (before pz_method_shared) the acld limit
+ * was 457.722 with the piezo-ad gain at 6 and at 1e-9 (change 0). */
+static void test_mixed_loops(void)
+{
+    double limit[2];
+    for (int k = 0; k < 2; k++) {
+        char patches[2048];
+        snprintf(patches, sizeof patches,
+                 "  - method: acld\n    span: [0.06, 0.26]\n    transducer: PIC255-plate\n"
+                 "    core: {material: ISD112, thickness: 0.254 mm}\n"
+                 "    controller: {law: ppf, mode: 1, cutoff: 22 Hz, gain: 4, damping: 0.3}\n"
+                 "  - method: piezo-ad\n    span: [0.3, 0.5]\n    transducer: PIC255-plate\n"
+                 "    controller: {law: ppf, mode: 3, cutoff: 350 Hz, gain: %s, damping: 0.3}\n",
+                 k ? "1e-9" : "6");
+        /* Clamped at both ends: statically indeterminate, so that the
+         * static flexibility couples the two spans (on a cantilever a
+         * patch's end moments bend only its own span). */
+        char *y = beam_yaml_bc(60, "clamped-clamped", "0.7", patches);
+        hda_config *cfg;
+        hda_model *m = checked(y, &cfg);
+        const acld_patch *a = m->patch[0].state;
+        const pz_patch *p = m->patch[1].state;
+        CU_ASSERT(a->pz.prepared == m && p->prepared == m);
+        CU_ASSERT(a->pz.res.gain_static_max > 0);
+        limit[k] = a->pz.res.gain_static_max;
+        done(m, cfg);
+        free(y);
+    }
+    const double change = fabs(limit[0] - limit[1]) / limit[1];
+    fprintf(stderr, "\n  acld static gain limit beside piezo-ad at g 6: %.6g, at g 1e-9: %.6g "
+            "(relative change %.3g)\n", limit[0], limit[1], change);
+    CU_ASSERT(change > 1e-4);
+}
+
 static const unit_test tests[] = {
     {"V = 0: a CLD patch, to 1e-8 (seeded)", test_cld_limit},
     {"zero gain: the closed loop is the open one", test_zero_gain},
@@ -662,6 +710,7 @@ static const unit_test tests[] = {
     {"bad acld blocks: located errors", test_bad_inputs},
     {"a plain piezo layer equals its transducer", test_plain_layer},
     {"stacked on opposite faces: cld bottom, acld top", test_stacked},
+    {"acld and piezo-ad loops checked together", test_mixed_loops},
     {NULL, NULL}};
 
 int main(void)
