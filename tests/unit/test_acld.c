@@ -702,6 +702,67 @@ static void test_mixed_loops(void)
     CU_ASSERT(change > 1e-4);
 }
 
+/* ---- Layouts -------------------------------------------------------------- */
+
+/* patch_write writes keys that read back to the same patch: a tuned acld
+ * patch (transducer, bottom face) and a plain-layer one with an inline
+ * core, each written, read back and checked again, give the same
+ * controller settings, loss factor and a_max to 1e-12 (the settings are
+ * written to 17 digits, so the read-back loop is the tuned one and is not
+ * tuned again).  Able to fail: with patch_write leaving out the sensor's
+ * glue, mode 1 read back at 21.1123 Hz against 21.1253 (6.2e-4) and a_max
+ * 0.2545 mm against 0.2526. */
+static void test_round_trip(void)
+{
+    static const char *const patch[2] = {
+        "  - method: acld\n    span: [0.06, 0.234]\n    transducer: PIC255-plate\n"
+        "    face: bottom\n    glue: 0.01 mm\n"
+        "    core: {material: ISD112, thickness: 0.254 mm}\n"
+        "    controller: {law: ppf, mode: 1, tune: true}\n"
+        "    amplifier: {gain: 1, bandwidth: 2 kHz, order: 1, v_max: 100 V, delay: 0 s}\n",
+        "  - method: acld\n    span: [0.3, 0.5]\n"
+        "    piezo: {thickness: 0.25 mm, d31: -171 pC/N, s11: 16.4e-12 m^2/N, density: 7750 "
+        "kg/m^3, capacitance: 150 nF, v_max: 150 V, width: 25 mm}\n"
+        "    core:\n      material: {model: constant, shear_modulus: 2 MPa, loss_factor: 1.1, "
+        "density: 1100 kg/m^3}\n      thickness: 0.3 mm\n"
+        "    controller: {law: ppf, mode: 2, cutoff: 130 Hz, gain: 3, damping: 0.3}\n"};
+    for (int k = 0; k < 2; k++) {
+        char *y = beam_yaml(60, patch[k]);
+        hda_config *cfg;
+        hda_model *m = checked(y, &cfg);
+        const acld_patch *a = m->patch[0].state;
+        char buf[8192];
+        FILE *f = fmemopen(buf, sizeof buf, "w");
+        const int span = snprintf(buf, sizeof buf, "  - method: acld\n    span: [%.17g, %.17g]\n",
+                                  m->patch[0].span[0], m->patch[0].span[1]);
+        fseek(f, span, SEEK_SET);
+        CU_ASSERT_EQUAL(m->patch[0].method->patch_write(m->patch[0].method_state, (void *)a, f, 4),
+                        HDA_OK);
+        fclose(f);
+        char *y2 = beam_yaml(60, buf);
+        hda_config *cfg2;
+        hda_model *m2 = checked(y2, &cfg2);
+        const acld_patch *b = m2->patch[0].state;
+        UNIT_REL(b->pz.ctrl.fc, a->pz.ctrl.fc, 1e-12);
+        UNIT_REL(b->pz.ctrl.g, a->pz.ctrl.g, 1e-12);
+        UNIT_REL(b->pz.ctrl.zeta, a->pz.ctrl.zeta, 1e-12);
+        CU_ASSERT_EQUAL(b->pz.ctrl.polarity, a->pz.ctrl.polarity);
+        UNIT_REL(b->pz.res.a_max, a->pz.res.a_max, 1e-9);
+        UNIT_REL(b->pz.res.gain_max, a->pz.res.gain_max, 1e-6);
+        for (int r = 1; r <= 2; r++) {
+            double fa, ea, fb, eb;
+            complex_mode(m, r, &fa, &ea);
+            complex_mode(m2, r, &fb, &eb);
+            UNIT_REL(fb, fa, 1e-12);
+            UNIT_REL(eb, ea, 1e-12);
+        }
+        done(m, cfg);
+        done(m2, cfg2);
+        free(y);
+        free(y2);
+    }
+}
+
 static const unit_test tests[] = {
     {"V = 0: a CLD patch, to 1e-8 (seeded)", test_cld_limit},
     {"zero gain: the closed loop is the open one", test_zero_gain},
@@ -711,6 +772,7 @@ static const unit_test tests[] = {
     {"a plain piezo layer equals its transducer", test_plain_layer},
     {"stacked on opposite faces: cld bottom, acld top", test_stacked},
     {"acld and piezo-ad loops checked together", test_mixed_loops},
+    {"round trip: a written acld patch reads back the same", test_round_trip},
     {NULL, NULL}};
 
 int main(void)
