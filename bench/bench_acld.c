@@ -41,7 +41,7 @@ static double bench_acld_once(const hda_config *cfg, const hda_plugins *set, dou
 {
     const double t0 = bench_now();
     hda_model *m;
-    if (hda_model_from_config_subset(cfg, set, ~0ULL, 1, &m))
+    if (hda_model_from_config_subset(cfg, set, NULL, 1, &m))
         bench_acld_fail("model and check");
     hda_half_power hp;
     const double L = m->beam.length;
