@@ -51,4 +51,11 @@ layout "$T_TMP/under-ad.yaml" "$CLD_BOTTOM" "$AD"
 expect_status 1 hda verify "$T_TMP/under-ad.yaml"
 expect_stdout '^  fail +NO-OVERLAP .*patch 1 \(cld 0\.100-0\.400\) overlaps patch 2 \(piezo-ad 0\.200-0\.400\) on the bottom face$'
 
+# The sensor's face when the pair does not name it: the other face, as the
+# plugin reads it (patch_faces once gave the top face alone here).
+AD_IMPLICIT='  - {method: piezo-ad, span: [0.2, 0.4], target: 1, transducer: P-876.A12, controller: {law: ppf, mode: 1, cutoff: 23.8 Hz, gain: 4, damping: 0.3}}'
+layout "$T_TMP/under-ad-implicit.yaml" "$CLD_BOTTOM" "$AD_IMPLICIT"
+expect_status 1 hda verify "$T_TMP/under-ad-implicit.yaml"
+expect_stdout '^  fail +NO-OVERLAP .*overlaps patch 2 \(piezo-ad 0\.200-0\.400\) on the bottom face$'
+
 done_testing
