@@ -8,7 +8,22 @@
 #include <string.h>
 #include "piezo.h"
 
-void pz_state_free(pz_state *s) { free(s); }
+void pz_state_free(pz_state *s)
+{
+    if (s)
+        free(s->tr);
+    free(s);
+}
+
+/* Room for n transducer names in s->tr; HDA_OK or HDA_ENOMEM. */
+static int tr_room(pz_state *s, int n)
+{
+    pz_name *t = realloc(s->tr, (size_t)(n > 0 ? n : 1) * sizeof *t);
+    if (!t)
+        return pz_host->error(HDA_ENOMEM, "out of memory for the piezo-ad transducers");
+    s->tr = t;
+    return HDA_OK;
+}
 
 int pz_state_new(pz_state **out)
 {
@@ -39,12 +54,15 @@ int pz_design_parse(pz_state *s, const hda_config *cfg, hda_node node)
 {
     static const char *const keys[] = {"transducers", "amplifier", "max_shift", NULL};
     const hda_host *h = pz_host;
+    free(s->tr);
     memset(s, 0, sizeof *s);
     s->node = node;
     s->amp = (pz_amp){1, 0, 1, 0, 0};
     s->shift_bound = PZ_SHIFT_BOUND;
     int rc;
     if (h->node_kind(node) == HDA_NODE_NONE) {
+        if ((rc = tr_room(s, 1)))
+            return rc;
         snprintf(s->tr[0], sizeof s->tr[0], "P-876.A12");
         s->ntr = 1;
         s->tr_default = 1;
@@ -57,6 +75,8 @@ int pz_design_parse(pz_state *s, const hda_config *cfg, hda_node node)
                                                                  "target frequency, below 1");
         hda_node t = h->node_get(node, "transducers");
         const int n = h->node_kind(t) == HDA_NODE_SEQ ? h->node_len(t) : 0;
+        if ((rc = tr_room(s, n > 1 ? n : 1)))
+            return rc;
         if (h->node_kind(t) == HDA_NODE_SCALAR) {
             snprintf(s->tr[0], sizeof s->tr[0], "%s", h->node_scalar(t));
             s->ntr = 1;
@@ -64,8 +84,8 @@ int pz_design_parse(pz_state *s, const hda_config *cfg, hda_node node)
             snprintf(s->tr[0], sizeof s->tr[0], "P-876.A12");
             s->ntr = 1;
             s->tr_default = 1;
-        } else if (n < 1 || n > PZ_MAX_TRANSDUCERS) {
-            return h->node_error(t, "expected 1 to %d transducer names", PZ_MAX_TRANSDUCERS);
+        } else if (n < 1) {
+            return h->node_error(t, "expected at least one transducer name");
         }
         for (int k = 0; k < n; k++) {
             const char *name = h->node_scalar(h->node_at(t, k));
@@ -150,28 +170,35 @@ int pz_propose(pz_state *s, const hda_rule_ctx *ctx, const hda_design_target *t,
         return rc;
     const hda_rule *rule = ctx->rules ? pz_host->rulebook_kind(ctx->rules, "ad-peak-coverage") : NULL;
     const double L = cfg->beam.length;
-    double shifts[8] = {0, -0.15, 0.15};
-    int nshift = 3;
-    if (rule && pz_host->rule_list_len(rule, "shifts") > 0) {
-        nshift = pz_host->rule_list_len(rule, "shifts");
-        nshift = nshift > 8 ? 8 : nshift;
-        for (int k = 0; k < nshift; k++)
-            shifts[k] = pz_host->rule_list_number(rule, "shifts", k, 0);
-    }
+    /* The rule's shifts of the span along the beam, every one listed. */
+    const int nlisted = rule ? pz_host->rule_list_len(rule, "shifts") : 0;
+    int nshift = nlisted > 0 ? nlisted : 3;
+    double *shifts = malloc((size_t)nshift * sizeof *shifts);
     /* The transducers to try: those named, or by default the P-876.A12 and,
      * when it is wider than the beam, every other transducer of the library
      * (a narrow beam gets a narrower one rather than none). */
-    char names[PZ_MAX_TRANSDUCERS][64];
+    const char *all = pz_host->library_transducer_names(cfg->lib);
+    int nall = 1;
+    for (const char *c = all; c && *c; c++)
+        nall += *c == ',';
+    pz_name *names = malloc((size_t)(s->ntr + nall) * sizeof *names);
+    if (!shifts || !names) {
+        free(shifts);
+        free(names);
+        return pz_host->error(HDA_ENOMEM, "out of memory proposing piezo-ad patches");
+    }
+    for (int k = 0; k < nshift; k++)
+        shifts[k] = nlisted > 0 ? pz_host->rule_list_number(rule, "shifts", k, 0)
+                                : (const double[]){0, -0.15, 0.15}[k];
     int nnames = 0;
     for (int k = 0; k < s->ntr; k++)
         snprintf(names[nnames++], sizeof names[0], "%s", s->tr[k]);
     if (s->tr_default) {
         pz_transducer tr0 = {0};
         if ((rc = transducer_by_name(cfg, s->node, s->tr[0], &tr0)))
-            return rc;
-        const char *all = pz_host->library_transducer_names(cfg->lib);
+            goto done;
         while (tr0.width > cfg->beam.width * (1 + 1e-12) && all && *all &&
-               nnames < PZ_MAX_TRANSDUCERS) {
+               nnames < s->ntr + nall) {
             size_t n = strcspn(all, ",");
             if (n > 0 && n < sizeof names[0] && strncmp(all, s->tr[0], n)) {
                 memcpy(names[nnames], all, n);
@@ -185,7 +212,7 @@ int pz_propose(pz_state *s, const hda_rule_ctx *ctx, const hda_design_target *t,
     for (int k = 0; k < nnames; k++) {
         pz_transducer tr = {0};
         if ((rc = transducer_by_name(cfg, s->node, names[k], &tr)))
-            return rc;
+            goto done;
         /* A transducer wider than the beam is no candidate: the layout
          * would be refused by every command that reads it. */
         if (tr.width > cfg->beam.width * (1 + 1e-12))
@@ -238,13 +265,15 @@ int pz_propose(pz_state *s, const hda_rule_ctx *ctx, const hda_design_target *t,
             if (dup)
                 continue;
             pz_patch *p = candidate(s, &tr, t->mode);
-            if (!p)
-                return pz_host->error(HDA_ENOMEM, "out of memory proposing piezo-ad patches");
+            if (!p) {
+                rc = pz_host->error(HDA_ENOMEM, "out of memory proposing piezo-ad patches");
+                goto done;
+            }
             char sum[200];
             snprintf(sum, sizeof sum, "%s at x/L %.3f-%.3f, PPF on mode %d (tuned)", tr.name,
                      span[0], span[1], t->mode);
             if ((rc = pz_host->candidates_add(out, p, span, kg, sum, free_candidate, s)))
-                return rc;
+                goto done;
         }
     }
     if (!fits && nnames > 0) {
@@ -253,7 +282,11 @@ int pz_propose(pz_state *s, const hda_rule_ctx *ctx, const hda_design_target *t,
                  nnames == 1 ? names[0] : "every transducer tried", "is", 1e3 * cfg->beam.width);
         pz_host->warn("piezo-ad: no candidate for mode %d: %s", t->mode, out->why);
     }
-    return HDA_OK;
+    rc = HDA_OK;
+done:
+    free(shifts);
+    free(names);
+    return rc;
 }
 
 /* ad-peak-coverage (§3.1.2): the patch covers 20-40 % of its target's peak,

@@ -13,14 +13,15 @@ PZ_API void pz_patch_free(pz_patch *p);
 
 /* ---- Design (`hda design`) ------------------------------------------------ */
 
-#define PZ_MAX_TRANSDUCERS 8
+/* A transducer's name as design.methods.piezo-ad lists it. */
+typedef char pz_name[64];
 
 /* The plugin's state: what design.methods.piezo-ad said. */
 typedef struct pz_state {
     int parsed;
     hda_node node;                       /* the design block, for messages */
     int ntr;
-    char tr[PZ_MAX_TRANSDUCERS][64];     /* transducers to propose */
+    pz_name *tr;                         /* ntr transducers to propose (malloc'ed) */
     pz_amp amp;                          /* v_max 0: the transducer's */
     double shift_bound;
     double budget_kg;                    /* mass of the first transducer */

@@ -1584,7 +1584,7 @@ static void test_design(void)
     hda_config *cfg;
     char *y = ad_yaml(table8_mode1, amp_2k, NULL);
     hda_model *m = checked(y, &cfg);
-    pz_state st;
+    pz_state st = {0};
     const hda_node none = {NULL, 0, ""};
     CU_ASSERT_EQUAL_FATAL(pz_design_parse(&st, cfg, none), HDA_OK);
     CU_ASSERT_EQUAL(st.ntr, 1);
@@ -1670,6 +1670,7 @@ static void test_design(void)
                     HDA_EINPUT);
     CU_ASSERT(strstr(hda_errmsg(), "unknown transducer 'P-000'") != NULL);
     CU_ASSERT(strstr(hda_errmsg(), "x.yaml:19:") != NULL);
+    free(st.tr);
     hda_config_free(c2);
     free(bad);
     free(y);
