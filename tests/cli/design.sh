@@ -168,7 +168,7 @@ expect_status 2 hda verify --bogus x.yaml
 
 # No cap on the transducers a design lists: ten (the old cap was eight).
 sed 's/transducers: \[P-876.A12\]/transducers: [P-876.A12, P-876.A12, P-876.A12, P-876.A12, P-876.A12, P-876.A12, P-876.A12, P-876.A12, P-876.A12, P-876.A12]/' \
-    "$EX" >"$T_TMP/ten.yaml"
+    "$EX/paper-cantilever.yaml" >"$T_TMP/ten.yaml"
 check "the config lists ten transducers" grep -q 'P-876.A12, P-876.A12, P-876.A12, P-876.A12, P-876.A12, P-876.A12, P-876.A12, P-876.A12, P-876.A12, P-876.A12' "$T_TMP/ten.yaml"
 expect_status 0 hda recommend "$T_TMP/ten.yaml"
 expect_stdout '^  piezo-ad  3 candidates: '
