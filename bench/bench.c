@@ -87,13 +87,22 @@ static void bench_frf(void)
     hda_model_free(m);
 }
 
+void bench_paths(char *plugins, char *data, size_t len)
+{
+    const char *build = getenv("HDA_BUILD") ? getenv("HDA_BUILD") : "build";
+    const char *env_data = getenv("HDA_DATADIR");
+    snprintf(plugins, len, "%s/lib/hda/plugins", build);
+    if (env_data)
+        snprintf(data, len, "%s", env_data);
+    else
+        snprintf(data, len, "%s/share/hda", build);
+}
+
 int bench_load(const char *file, struct hda_plugins *plugins, struct hda_config **cfg,
                char *data, size_t len)
 {
-    const char *build = getenv("HDA_BUILD") ? getenv("HDA_BUILD") : "build";
     char dir[1024];
-    snprintf(dir, sizeof dir, "%s/lib/hda/plugins", build);
-    snprintf(data, len, "%s/share/hda", build);
+    bench_paths(dir, data, len < sizeof dir ? len : sizeof dir);
     if (hda_plugins_load_dirs(plugins, dir) || hda_config_load(file, data, cfg)) {
         fprintf(stderr, "bench: %s\n", hda_errmsg());
         hda_plugins_unload(plugins);

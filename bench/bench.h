@@ -34,6 +34,11 @@ static inline double bench_median(double *t, int n)
     return n % 2 ? t[n / 2] : 0.5 * (t[n / 2 - 1] + t[n / 2]);
 }
 
+/* The build's plugin directory (HDA_BUILD, default build, then
+ * lib/hda/plugins) and data directory (HDA_DATADIR, else the build's
+ * share/hda), each into len bytes. */
+void bench_paths(char *plugins, char *data, size_t len);
+
 struct hda_plugins;
 struct hda_config;
 /* The shipped plugins and a config of the source tree, as the build put

@@ -56,13 +56,8 @@ static double bench_acld_once(const hda_config *cfg, const hda_plugins *set, dou
 void bench_acld(void);
 void bench_acld(void)
 {
-    const char *build = getenv("HDA_BUILD") ? getenv("HDA_BUILD") : "build";
-    const char *env_data = getenv("HDA_DATADIR");
     char dir[512], datadir[512];
-    snprintf(dir, sizeof dir, "%s/lib/hda/plugins", build);
-    snprintf(datadir, sizeof datadir, "%s", env_data ? env_data : "");
-    if (!env_data)
-        snprintf(datadir, sizeof datadir, "%s/share/hda", build);
+    bench_paths(dir, datadir, sizeof dir);
     hda_plugins set = {0};
     if (hda_plugins_load_dirs(&set, dir) || !hda_plugins_find(&set, "acld"))
         bench_acld_fail("plugins");

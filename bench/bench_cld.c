@@ -108,13 +108,9 @@ static cld_times bench_cld_case(const hda_plugins *set, const char *datadir, int
 void bench_cld(void);
 void bench_cld(void)
 {
-    const char *build = getenv("HDA_BUILD") ? getenv("HDA_BUILD") : "build";
-    const char *env_data = getenv("HDA_DATADIR");
-    char file[512], datadir[512];
-    snprintf(file, sizeof file, "%s/lib/hda/plugins/cld.so", build);
-    snprintf(datadir, sizeof datadir, "%s", env_data ? env_data : "");
-    if (!env_data)
-        snprintf(datadir, sizeof datadir, "%s/share/hda", build);
+    char dir[512], file[1024], datadir[512];
+    bench_paths(dir, datadir, sizeof dir);
+    snprintf(file, sizeof file, "%s/cld.so", dir);
     hda_plugins set = {0};
     if (hda_plugins_load_file(&set, file))
         bench_cld_fail("plugin");

@@ -66,14 +66,9 @@ static void check_all(hda_model *m)
 
 void bench_piezo(void)
 {
-    const char *build = getenv("HDA_BUILD") ? getenv("HDA_BUILD") : "build";
-    const char *env_data = getenv("HDA_DATADIR");
-    char file[512], datadir[512];
-    snprintf(file, sizeof file, "%s/lib/hda/plugins/piezo-ad.so", build);
-    if (env_data)
-        snprintf(datadir, sizeof datadir, "%s", env_data);
-    else
-        snprintf(datadir, sizeof datadir, "%s/share/hda", build);
+    char dir[512], file[1024], datadir[512];
+    bench_paths(dir, datadir, sizeof dir);
+    snprintf(file, sizeof file, "%s/piezo-ad.so", dir);
     hda_plugins set = {0};
     if (hda_plugins_load_file(&set, file)) {
         fprintf(stderr, "bench: %s\n", hda_errmsg());

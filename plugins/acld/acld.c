@@ -574,13 +574,7 @@ static double acld_gain_margin(void *state, void *patch)
  * the other face; none with sensor: none), from the patch's config node. */
 static int acld_faces(void *state, hda_node node, unsigned *faces)
 {
-    const unsigned f = face_of(node) < 0 ? HDA_FACE_BOTTOM : HDA_FACE_TOP;
-    const char *s = pz_host->node_scalar(pz_host->node_get(node, "sensor"));
-    const unsigned sen = s && !strcmp(s, "none")     ? 0
-                         : s && !strcmp(s, "bottom") ? HDA_FACE_BOTTOM
-                         : s && !strcmp(s, "top")    ? HDA_FACE_TOP
-                                                     : (HDA_FACE_TOP | HDA_FACE_BOTTOM) & ~f;
-    *faces = f | sen;
+    *faces = pz_pair_faces(node, face_of(node) < 0 ? HDA_FACE_BOTTOM : HDA_FACE_TOP);
     return HDA_OK;
 }
 

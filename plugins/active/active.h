@@ -188,6 +188,10 @@ PZ_API void pz_control_write(const pz_patch *p, FILE *out, int indent);
  * face name (top: +1, bottom: -1); *out stays when the key is absent. */
 PZ_API int pz_read_bool(hda_node map, const char *key, int *out);
 PZ_API int pz_read_face(hda_node map, const char *key, int *out);
+/* The faces (HDA_FACE_*) a patch mapping's actuator face act and its
+ * `sensor:` key cover, for patch_faces: the sensor is on the face named,
+ * none for "none", else on the face opposite the actuator (its default). */
+PZ_API unsigned pz_pair_faces(hda_node map, unsigned act);
 /* The span the core read for this patch mapping, by node identity; NULL
  * when cfg has none. */
 PZ_API const double *pz_patch_span(const hda_config *cfg, hda_node node);

@@ -43,6 +43,16 @@ int pz_read_face(hda_node map, const char *key, int *out)
     return HDA_OK;
 }
 
+unsigned pz_pair_faces(hda_node map, unsigned act)
+{
+    const char *s = pz_host->node_scalar(pz_host->node_get(map, "sensor"));
+    const unsigned sen = s && !strcmp(s, "none")     ? 0
+                         : s && !strcmp(s, "bottom") ? HDA_FACE_BOTTOM
+                         : s && !strcmp(s, "top")    ? HDA_FACE_TOP
+                                                     : (HDA_FACE_TOP | HDA_FACE_BOTTOM) & ~act;
+    return act | sen;
+}
+
 int pz_transducer_read(hda_node e, const char *name, pz_transducer *tr)
 {
     static const char *const keys[] = {"source", "length", "width", "thickness", "ceramic",

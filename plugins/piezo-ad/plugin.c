@@ -176,12 +176,7 @@ static double pz_gain_margin_slot(void *state, void *patch)
 static int pz_faces_slot(void *state, hda_node node, unsigned *faces)
 {
     const char *a = pz_host->node_scalar(pz_host->node_get(node, "actuator"));
-    const char *s = pz_host->node_scalar(pz_host->node_get(node, "sensor"));
-    const unsigned act = a && !strcmp(a, "bottom") ? HDA_FACE_BOTTOM : HDA_FACE_TOP;
-    const unsigned sen = s && !strcmp(s, "bottom") ? HDA_FACE_BOTTOM
-                         : s && !strcmp(s, "top") ? HDA_FACE_TOP
-                                                  : (HDA_FACE_TOP | HDA_FACE_BOTTOM) & ~act;
-    *faces = act | sen;
+    *faces = pz_pair_faces(node, a && !strcmp(a, "bottom") ? HDA_FACE_BOTTOM : HDA_FACE_TOP);
     return HDA_OK;
 }
 
