@@ -292,28 +292,17 @@ static int build_layout(const hda_config *cfg, int n, const hda_method *const *m
     return HDA_OK;
 }
 
-/* Half-power loss factor of target t on model m, closed loop. */
-static int target_eta(const hda_config *cfg, const hda_model *m, const hda_design_target *t,
-                      hda_half_power *hp)
-{
-    return hda_response_half_power(m, t->band[0], t->band[1], hp);
-}
-
-/* A number from the rulebook's first rule of a kind, or dflt without one:
- * the engine keeps its guarantees under a rulebook that omits the rule. */
 /* Target t's figure of merit on model m: the figure_of_merit of the method
  * of patch p (its index in m, -1 for none) when it has one, else the
- * half-power eta of target_eta(); into hp->eta (the peak fields only from
- * target_eta, f_peak 0 otherwise). */
-static int target_merit(const hda_config *cfg, const hda_model *m, int p,
-                        const hda_design_target *t, hda_half_power *hp)
+ * half-power eta of the target's peak; into hp->eta, with the response's
+ * peak in the band in hp->f_peak either way. */
+static int target_merit(const hda_model *m, int p, const hda_design_target *t,
+                        hda_half_power *hp)
 {
     const hda_method *meth = p >= 0 ? m->patch[p].method : NULL;
     if (!meth || !meth->figure_of_merit)
-        return target_eta(cfg, m, t, hp);
-    const double L = cfg->beam.length;
-    int rc = hda_loss_peak(m, 1, cfg->analysis.force_at * L, cfg->analysis.response_at * L,
-                           t->band[0], t->band[1], hp);
+        return hda_response_half_power(m, t->band[0], t->band[1], hp);
+    int rc = hda_response_peak(m, t->band[0], t->band[1], hp);
     if (rc == HDA_ENUMERIC) { /* the largest value at an edge: reported as it is */
         hda_error_clear();
         rc = HDA_OK;
@@ -322,6 +311,8 @@ static int target_merit(const hda_config *cfg, const hda_model *m, int p,
     return rc ? rc : meth->figure_of_merit(m->patch[p].method_state, &m->patch[p], m, t, &hp->eta);
 }
 
+/* A number from the rulebook's first rule of a kind, or dflt without one:
+ * the engine keeps its guarantees under a rulebook that omits the rule. */
 static double kind_param(const hda_design *d, const char *kind, const char *key, double dflt)
 {
     const hda_rule *r = hda_rulebook_kind(d->rules, kind);
@@ -446,7 +437,7 @@ static int place_span(const hda_design *d, int t, const double want[2], double o
 }
 
 /* Thread safety of a candidate evaluation (build_layout, the gain margin,
- * target_eta, a_max and the description), audited for design -j:
+ * the figure of merit, a_max and the description), audited for design -j:
  *   libhda: the error message and status and hda_print's latch are
  *     _Thread_local; the verbosity and the progress hook are set before any
  *     worker exists and only read (workers never call hda_progress: their
@@ -530,7 +521,8 @@ static int evaluate_candidate(void *data, int i)
                  me->min_gm);
     } else if ((rc = m->figure_of_merit
                          ? m->figure_of_merit(mstate, &model->patch[0], model, tg, &hp.eta)
-                         : target_eta(d->cfg, model, tg, &hp)) == HDA_ENUMERIC) {
+                         : hda_response_half_power(model, tg->band[0], tg->band[1], &hp)) ==
+                     HDA_ENUMERIC) {
         snprintf(e->why, sizeof e->why, "%s", hda_errmsg());
         hda_error_clear();
         rc = HDA_OK;
@@ -650,7 +642,7 @@ static int verify_targets(hda_design *d)
                                   ? p->method->patch_gain_margin(p->method_state, p->state) : 0;
         }
         hda_half_power hp;
-        rc = target_merit(d->cfg, d->layout, tr->patch, &probe, &hp);
+        rc = target_merit(d->layout, tr->patch, &probe, &hp);
         if (rc == HDA_ENUMERIC) {
             hda_error_clear();
             rc = HDA_OK;
@@ -697,7 +689,7 @@ static int alone_targets(hda_design *d, const hda_plugins *plugins, int steps)
             hda_design_target probe = d->target[t];
             hda_target_band(md, tr->mode, probe.band);
             hda_half_power hp;
-            if (!(rc = target_merit(d->cfg, m, 0, &probe, &hp)))
+            if (!(rc = target_merit(m, 0, &probe, &hp)))
                 tr->eta_alone = hp.eta;
         }
         hda_modes_free(md);

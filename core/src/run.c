@@ -114,14 +114,28 @@ void hda_analysis_free(hda_analysis *a)
     free(a);
 }
 
-int hda_response_half_power(const hda_model *m, double f_lo, double f_hi, hda_half_power *out)
+/* The receptance every command ranks and reports: force_at -> response_at
+ * of m's config, loops closed, found in [f_lo, f_hi] by search. */
+static int response_search(const hda_model *m, double f_lo, double f_hi, hda_half_power *out,
+                           int (*search)(const hda_model *, int, double, double, double,
+                                         double, hda_half_power *))
 {
     if (!m->cfg)
         return hda_error(HDA_EINPUT, "half-power: the model was not built from a config, so "
                          "it has no force_at and response_at");
     const double L = m->cfg->beam.length;
-    return hda_loss_half_power(m, 1, m->cfg->analysis.force_at * L,
-                               m->cfg->analysis.response_at * L, f_lo, f_hi, out);
+    return search(m, 1, m->cfg->analysis.force_at * L, m->cfg->analysis.response_at * L, f_lo,
+                  f_hi, out);
+}
+
+int hda_response_half_power(const hda_model *m, double f_lo, double f_hi, hda_half_power *out)
+{
+    return response_search(m, f_lo, f_hi, out, hda_loss_half_power);
+}
+
+int hda_response_peak(const hda_model *m, double f_lo, double f_hi, hda_half_power *out)
+{
+    return response_search(m, f_lo, f_hi, out, hda_loss_peak);
 }
 
 /* Distinct layer names in order of appearance into res; of_layer maps. */

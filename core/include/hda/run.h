@@ -135,6 +135,10 @@ void hda_analysis_free(hda_analysis *a);
  * closed, around the peak in [f_lo, f_hi]: the one response every command
  * ranks and reports.  HDA_EINPUT when m has no config. */
 int hda_response_half_power(const hda_model *m, double f_lo, double f_hi, hda_half_power *out);
+/* The largest |H| of that same response in [f_lo, f_hi] (out->f_peak,
+ * out->peak), by hda_loss_peak(): HDA_ENUMERIC, with the edge in out, when
+ * it lies at an edge of the band. */
+int hda_response_peak(const hda_model *m, double f_lo, double f_hi, hda_half_power *out);
 
 #ifdef __cplusplus
 }

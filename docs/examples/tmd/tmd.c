@@ -29,6 +29,7 @@ typedef struct tmd_patch {
     hda_field_kind kind[1]; /* its one DOF moves transversely */
     /* From tuning: the bare beam's mode (without the absorber's spring). */
     double f_mode, modal_mass, ratio;
+    double phi_io; /* phi(force_at) phi(response_at) of that mode, m^2/kg */
 } tmd_patch;
 
 /* The host slots this plugin calls, the last of them in table order being
@@ -218,8 +219,11 @@ static int tmd_patch_check(void *state, hda_patch *patch, const hda_model *m)
     tmd_patch *p = patch->state;
     if (!p->tune)
         return HDA_OK;
-    double phi_io;
-    int rc = bare_mode(p, patch, m, p->tune, 0, 0, &p->f_mode, &p->modal_mass, &phi_io);
+    const double L = m->beam.length;
+    const double x_in = m->cfg ? m->cfg->analysis.force_at * L : 0;
+    const double x_out = m->cfg ? m->cfg->analysis.response_at * L : 0;
+    int rc = bare_mode(p, patch, m, p->tune, x_in, x_out, &p->f_mode, &p->modal_mass,
+                       &p->phi_io);
     if (rc)
         return rc;
     const double mu = p->mass / p->modal_mass;
@@ -231,18 +235,53 @@ static int tmd_patch_check(void *state, hda_patch *patch, const hda_model *m)
     return HDA_OK;
 }
 
+/* The receptance x_in -> x_out of a model with its loops closed, one
+ * factorisation workspace for every frequency of a search. */
 typedef struct frf_probe {
     const hda_host *h;
-    const hda_model *m;
-    double x_in, x_out;
+    hda_frf_ws *ws;
+    double *F, *r;          /* load and output vectors, ndof */
+    double complex *u;
+    int n;
 } frf_probe;
 
 static int probe_mag(void *data, double f_hz, double *mag)
 {
-    const frf_probe *q = data;
-    double complex H;
-    int rc = q->h->frf_point(q->m, 1, q->x_in, q->x_out, 1, &f_hz, &H);
+    frf_probe *q = data;
+    for (int i = 0; i < q->n; i++)
+        q->u[i] = q->F[i];
+    int rc = q->h->frf_solve(q->ws, f_hz, 1, q->u, q->u);
+    double complex H = 0;
+    for (int i = 0; i < q->n; i++)
+        H += q->r[i] * q->u[i];
     *mag = cabs(H);
+    return rc;
+}
+
+/* The largest |H| of force_at -> response_at in [f_lo, f_hi] into *peak; at
+ * an edge of the band when it lies there. */
+static int response_peak(const hda_host *h, const hda_model *m, double f_lo, double f_hi,
+                         double *peak)
+{
+    const double L = m->beam.length;
+    frf_probe q = {h, NULL, malloc((size_t)m->ndof * sizeof(double)),
+                   malloc((size_t)m->ndof * sizeof(double)),
+                   malloc((size_t)m->ndof * sizeof(double complex)), m->ndof};
+    int rc = q.F && q.r && q.u ? h->frf_ws_new(m, &q.ws) : h->error(HDA_ENOMEM, "tmd: out of memory");
+    if (!rc) {
+        h->point_force(m, m->cfg->analysis.force_at * L, q.F);
+        h->point_force(m, m->cfg->analysis.response_at * L, q.r); /* w(x) = r . u */
+        hda_half_power hp;
+        rc = h->peak_search(probe_mag, &q, f_lo, f_hi, 48, &hp);
+        if (rc == HDA_ENUMERIC) /* the largest value at an edge of the band: take it */
+            rc = HDA_OK;
+        *peak = hp.peak;
+    }
+    if (q.ws)
+        h->frf_ws_free(q.ws);
+    free(q.F);
+    free(q.r);
+    free(q.u);
     return rc;
 }
 
@@ -258,19 +297,18 @@ static int tmd_figure_of_merit(void *state, hda_patch *patch, const hda_model *m
     tmd_patch *p = patch->state;
     const hda_host *h = p->host;
     const double L = m->beam.length;
-    frf_probe q = {h, m, m->cfg->analysis.force_at * L, m->cfg->analysis.response_at * L};
-    double f, modal_mass, phi_io;
-    int rc = bare_mode(p, patch, m, target->mode, q.x_in, q.x_out, &f, &modal_mass, &phi_io);
-    if (rc)
-        return rc;
-    hda_half_power peak;
-    rc = h->peak_search(probe_mag, &q, target->band[0], target->band[1], 48, &peak);
-    if (rc == HDA_ENUMERIC) /* the largest value at an edge of the band: take it */
-        rc = HDA_OK;
+    /* The bare mode: patch_check's, when it tuned to this one. */
+    double f = p->f_mode, modal_mass, phi_io = p->phi_io, peak = 0;
+    int rc = p->tune == target->mode && f > 0
+                 ? HDA_OK
+                 : bare_mode(p, patch, m, target->mode, m->cfg->analysis.force_at * L,
+                             m->cfg->analysis.response_at * L, &f, &modal_mass, &phi_io);
+    if (!rc)
+        rc = response_peak(h, m, target->band[0], target->band[1], &peak);
     if (rc)
         return rc;
     const double w = 2 * TMD_PI * f;
-    *merit = fabs(phi_io) / (w * w * peak.peak);
+    *merit = fabs(phi_io) / (w * w * peak);
     return isfinite(*merit) ? HDA_OK
                             : h->error(HDA_ENUMERIC, "tmd: the response does not move at the "
                                        "response point in mode %d's band", target->mode);
