@@ -2,7 +2,9 @@
  * thin layers, overlap, re-tuning, hardware limits, combined verification)
  * and the pass that applies every rule of a rulebook to a layout, finding
  * each kind in the core or in a plugin and reporting any kind nobody knows. */
+#include <limits.h>
 #include <math.h>
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 #include "engine.h"
@@ -158,20 +160,75 @@ static int k_no_overlap(void *state, const hda_rule_ctx *ctx, const hda_rule *ru
                d && *d->overlap_note ? "; " : "", d ? d->overlap_note : "");
 }
 
+/* The active patches' targets, highest first, as "3, 2, 1". */
+static void active_targets(const hda_model *m, char *out, size_t size)
+{
+    int prev = INT_MAX;
+    *out = 0;
+    for (;;) {
+        int next = 0;
+        for (int i = 0; i < m->npatch; i++)
+            if (patch_active(m, i) && m->patch[i].target < prev && m->patch[i].target > next)
+                next = m->patch[i].target;
+        if (!next)
+            return;
+        size_t len = strlen(out);
+        snprintf(out + len, size - len, "%s%d", len ? ", " : "", next);
+        prev = next;
+    }
+}
+
 /* retune-order: active patches re-tuned on the combined layout, from the
- * highest target down (§3.3, App. G). */
+ * highest target down (§3.3, App. G).  Design checks the order it re-tuned
+ * in; verify, which has the layout alone, re-tunes every loop the same way
+ * (from scratch, highest target first) and checks that the controllers
+ * given are what that gives, to params.max_setting_gap. */
 static int k_retune_order(void *state, const hda_rule_ctx *ctx, const hda_rule *rule, int patch,
                           hda_rule_result *out)
 {
     const hda_design *d = design_of(ctx);
+    const hda_model *m = ctx->layout;
     int active = 0;
-    for (int i = 0; i < ctx->layout->npatch; i++)
-        active += patch_active(ctx->layout, i);
+    for (int i = 0; i < m->npatch; i++)
+        active += patch_active(m, i);
     if (!active)
         return say(out, HDA_RULE_NA, "no active patch to re-tune");
-    if (!d || d->kind != 0)
-        return say(out, HDA_RULE_NA, "verify checks the controllers as given");
     char order[128] = "";
+    if (!d || d->kind != 0) {
+        const double tol = hda_rule_number(rule, "max_setting_gap", 1e-6);
+        double worst = 0;
+        for (int i = 0; i < m->npatch; i++) {
+            const hda_patch *p = &m->patch[i];
+            if (!patch_active(m, i))
+                continue;
+            if (!p->method->patch_tuning_gap)
+                return say(out, HDA_RULE_NA, "%s does not say how it re-tunes", p->method->name);
+            double gap;
+            char derived[160] = "";
+            int rc = p->method->patch_tuning_gap(p->method_state, p, m, &gap, derived,
+                                                 sizeof derived);
+            if (rc == HDA_ENUMERIC) {
+                say(out, HDA_RULE_FAIL, "re-tuning the controllers on the combined layout "
+                    "fails: %s", hda_errmsg());
+                hda_error_clear();
+                return HDA_OK;
+            }
+            if (rc)
+                return rc;
+            if (!(gap <= tol))
+                return say(out, HDA_RULE_FAIL, "patch %d: the %s controller is not the one "
+                           "re-tuning on the combined layout from the highest target down "
+                           "gives (%s): its settings differ by %.3g %% (want <= %.3g %%)",
+                           i + 1, p->method->name, derived, 100 * gap, 100 * tol);
+            worst = fmax(worst, gap);
+        }
+        active_targets(m, order, sizeof order);
+        char within[48] = "to the last digit";
+        if (worst > 0)
+            snprintf(within, sizeof within, "within %.2g", worst);
+        return say(out, HDA_RULE_PASS, "the controllers are those re-tuning on the combined "
+                   "layout gives, for modes %s (settings %s)", order, within);
+    }
     for (int k = 0; k < d->nretuned; k++) {
         size_t len = strlen(order);
         snprintf(order + len, sizeof order - len, "%s%d", k ? ", " : "", d->retuned[k]);

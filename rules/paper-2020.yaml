@@ -80,6 +80,7 @@ rules:
     text: Controllers are re-tuned on the combined layout from the highest target to the lowest.
     kind: retune-order
     severity: error
+    params: {max_setting_gap: 1e-6}
 
   - id: LOOP-STABILITY
     section: "3.3, App. G"

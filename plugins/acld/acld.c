@@ -536,6 +536,19 @@ static int acld_retune(void *state, hda_patch *pt, const hda_model *m)
     return a->has_sensor ? pz_patch_retune(pt, m) : HDA_OK;
 }
 
+static int acld_tuning_gap(void *state, const hda_patch *pt, const hda_model *m, double *gap,
+                           char *derived, size_t size)
+{
+    const acld_patch *a = pt->state;
+    /* A patch with no sensor has no loop to tune: nothing to compare. */
+    if (!a->has_sensor) {
+        *gap = 0;
+        snprintf(derived, size, "no loop");
+        return HDA_OK;
+    }
+    return pz_patch_tuning_gap(pt, m, gap, derived, size);
+}
+
 static double acld_thickness(void *state, void *patch)
 {
     const acld_patch *a = patch;
@@ -601,6 +614,7 @@ static const hda_method method = {
     .patch_a_max = acld_a_max,
     .patch_gain_margin = acld_gain_margin,
     .patch_faces = acld_faces,
+    .patch_tuning_gap = acld_tuning_gap,
 };
 
 __attribute__((visibility("default"))) const hda_method *hda_plugin_entry(void);

@@ -164,6 +164,9 @@ typedef struct pz_patch {
     const hda_model *prepared; /* model the results belong to */
     int status;              /* HDA_ENUMERIC when its loop is unstable */
     pz_result res;
+    /* set by pz_patch_tuning_gap: the settings re-tuning from scratch gives */
+    pz_ctrl derived;
+    const hda_model *derived_for; /* model derived belongs to */
 } pz_patch;
 
 /* Frees what assembly allocated in p (C_act), for a plugin whose patch
@@ -371,5 +374,12 @@ PZ_API double pz_patch_gain_margin(const pz_patch *p);
 /* Re-tunes the patch's controller on the combined layout m; the loop's
  * verdict is patch_check's (pz_patch_status) to report. */
 PZ_API int pz_patch_retune(hda_patch *pt, const hda_model *m);
+/* The largest relative difference (*gap) between the patch's controller
+ * settings on m and those re-tuning every loop of m from scratch gives,
+ * highest target first, as design does on its combined layout; the derived
+ * settings go to derived in words.  The patches' own results are left as
+ * they were (hda_method.patch_tuning_gap). */
+PZ_API int pz_patch_tuning_gap(const hda_patch *pt, const hda_model *m, double *gap, char *derived,
+                               size_t size);
 
 #endif

@@ -3,6 +3,7 @@
  * target to the lowest, gain reduction for saturation (§3.3), the static and
  * dynamic stability of the closed loop, and the figures the report prints. */
 #include <math.h>
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 #include "active.h"
@@ -984,7 +985,9 @@ double pz_patch_gain_margin(const pz_patch *p)
     return isfinite(r->margin) ? r->margin : r->gain_top / p->ctrl.g;
 }
 
-int pz_prepare(const hda_model *m, const hda_method *self)
+/* pz_prepare; with figures 0, only the settings: polarity, tuning and the
+ * gain cut for saturation, without the stability and loss figures. */
+static int prepare(const hda_model *m, const hda_method *self, int figures)
 {
     pz_ctx *c = NULL;
     int rc = pz_ctx_new(m, self, &c);
@@ -995,6 +998,7 @@ int pz_prepare(const hda_model *m, const hda_method *self)
         c->p[k]->ctrl = c->p[k]->given;
         c->p[k]->prepared = m;
         c->p[k]->status = HDA_OK;
+        c->p[k]->derived_for = NULL;
     }
     if ((rc = set_polarity(c))) {
         pz_ctx_free(c);
@@ -1026,7 +1030,7 @@ int pz_prepare(const hda_model *m, const hda_method *self)
         rc = pz_host->frf_ws_new(m, &ws);
     for (int k = 0; k < c->np && !rc; k++)
         rc = saturate(c, c->p[k], ws, u);
-    for (int k = 0; k < c->np && !rc; k++) {
+    for (int k = 0; k < c->np && !rc && figures; k++) {
         pz_patch *p = c->p[k];
         const int i = ctx_index(c, p);
         int stable;
@@ -1048,7 +1052,7 @@ int pz_prepare(const hda_model *m, const hda_method *self)
     }
     /* The loop as a whole must be stable; should no single controller be to
      * blame (each stable with the others off), the first one carries it. */
-    int blamed = 0, s = rc ? 1 : dyn_stable(c);
+    int blamed = 0, s = rc || !figures ? 1 : dyn_stable(c);
     for (int k = 0; k < c->np; k++)
         blamed |= c->p[k]->status != HDA_OK;
     if (s < 0)
@@ -1065,6 +1069,8 @@ int pz_prepare(const hda_model *m, const hda_method *self)
     return rc;
 }
 
+int pz_prepare(const hda_model *m, const hda_method *self) { return prepare(m, self, 1); }
+
 int pz_patch_retune(hda_patch *pt, const hda_model *m)
 {
     pz_patch *p = pt->state;
@@ -1077,4 +1083,63 @@ int pz_patch_retune(hda_patch *pt, const hda_model *m)
         return HDA_OK;
     p->tune = 1;
     return pz_prepare(m, pt->method);
+}
+
+/* Re-tunes every active loop of m from scratch (cut-off, gain and damping
+ * not given), highest target first, records the settings that gives in each
+ * patch's derived, and puts every patch back as it was. */
+static int derive_tuning(const hda_model *m, const hda_method *self)
+{
+    pz_patch **p = malloc(((size_t)m->npatch + 1) * sizeof *p);
+    pz_patch *saved = malloc(((size_t)m->npatch + 1) * sizeof *saved);
+    int n = 0, rc = HDA_OK;
+    if (!p || !saved)
+        rc = pz_host->error(HDA_ENOMEM, "out of memory re-tuning the controllers");
+    for (int q = 0; !rc && q < m->npatch; q++) {
+        if (m->patch[q].method != self && !pz_method_shared(m->patch[q].method))
+            continue;
+        pz_patch *pq = m->patch[q].state;
+        if (pq->loop < 0 || pq->loop >= m->nloop)
+            continue;
+        saved[n] = *pq;
+        pq->tune = 1;
+        pq->has_cutoff = pq->has_gain = pq->has_damping = 0;
+        p[n++] = pq;
+    }
+    if (!rc)
+        rc = prepare(m, self, 0);
+    for (int k = 0; k < n; k++) {
+        const pz_ctrl derived = p[k]->ctrl;
+        *p[k] = saved[k];
+        p[k]->derived = derived;
+        p[k]->derived_for = rc ? NULL : m;
+    }
+    free(p);
+    free(saved);
+    return rc;
+}
+
+static double rel_gap(double a, double b)
+{
+    return a == b ? 0 : fabs(a - b) / fmax(fabs(a), fabs(b));
+}
+
+int pz_patch_tuning_gap(const hda_patch *pt, const hda_model *m, double *gap, char *derived,
+                        size_t size)
+{
+    pz_patch *p = pt->state;
+    *gap = INFINITY;
+    if (p->derived_for != m) {
+        int rc = derive_tuning(m, pt->method);
+        if (rc)
+            return rc;
+    }
+    snprintf(derived, size, "cut-off %.4g Hz, gain %.4g, damping %.2f", p->derived.fc,
+             p->derived.g, p->derived.zeta);
+    /* The settings the layout gives, before any gain cut for saturation (a
+     * written gain is already cut); a tuned controller's, as tuned. */
+    const pz_ctrl *c = p->tune ? &p->ctrl : &p->given;
+    *gap = fmax(rel_gap(c->fc, p->derived.fc),
+                fmax(rel_gap(c->g, p->derived.g), rel_gap(c->zeta, p->derived.zeta)));
+    return HDA_OK;
 }

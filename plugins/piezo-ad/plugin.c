@@ -156,6 +156,12 @@ static int pz_retune_slot(void *state, hda_patch *pt, const hda_model *m)
     return pz_patch_retune(pt, m);
 }
 
+static int pz_tuning_gap_slot(void *state, const hda_patch *pt, const hda_model *m, double *gap,
+                              char *derived, size_t size)
+{
+    return pz_patch_tuning_gap(pt, m, gap, derived, size);
+}
+
 static double pz_thickness_slot(void *state, void *patch) { return pz_patch_thickness(patch); }
 
 static int pz_describe_slot(void *state, void *patch, char *buf, size_t len)
@@ -208,6 +214,7 @@ static const hda_method method = {
     .patch_a_max = pz_a_max_slot,
     .patch_gain_margin = pz_gain_margin_slot,
     .patch_faces = pz_faces_slot,
+    .patch_tuning_gap = pz_tuning_gap_slot,
 };
 
 __attribute__((visibility("default"))) const hda_method *hda_plugin_entry(void);

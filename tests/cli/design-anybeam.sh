@@ -23,8 +23,7 @@ for m in dl:
 ds = {(r["id"], r.get("patch")): r["status"] for r in d["rules"]}
 vs = {(r["id"], r.get("patch")): r["status"] for r in v["rules"]}
 for k, s in ds.items():
-    if k[0] not in ("RETUNE-ORDER", "VERIFY-COMBINED"):
-        assert vs.get(k) == s, (k, s, vs.get(k))
+    assert vs.get(k) == s, (k, s, vs.get(k))
 PY
 }
 

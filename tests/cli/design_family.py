@@ -29,10 +29,6 @@ KEEP = os.environ.get("HDA_FAMILY_KEEP")
 
 ENDS = os.environ.get("HDA_FAMILY_ENDS", "clamped pinned roller free sliding").split()
 HOLDS_W = {"clamped", "pinned", "roller"}
-# The one rule on the design's own history, which verify cannot re-derive
-# from a layout alone: the order it re-tuned in (docs/user-guide.md, "design
-# and verify"); verify reports it n/a, which is checked below.
-PROCESS_RULES = {"RETUNE-ORDER"}
 REL = 1e-6
 
 
@@ -195,10 +191,6 @@ def check_case(n):
             ds = {(r["id"], r.get("patch")): r["status"] for r in d["rules"]}
             vs = {(r["id"], r.get("patch")): r["status"] for r in v["rules"]}
             for key in ds:
-                if key[0] in PROCESS_RULES:
-                    check(vs.get(key) in ("n/a", None), f"rule {key[0]}: verify reports it "
-                          f"n/a, got {vs.get(key)}")
-                    continue
                 check(ds[key] == vs.get(key), f"rule {key[0]} patch {key[1]}: {ds[key]} in "
                       f"design, {vs.get(key)} in verify")
 

@@ -260,6 +260,13 @@ typedef struct hda_method {
      * face, bit 2 for the bottom one.  HDA_OK or a status (HDA_EINPUT for a
      * node the method would refuse).  NULL: the top face. */
     int (*patch_faces)(void *state, hda_node node, unsigned *faces);
+    /* For `hda verify`, whether an active patch's controller is the one the
+     * design's re-tuning gives on the combined layout m (every loop tuned
+     * from scratch, highest target first, §3.3, App. G): *gap gets the
+     * largest relative difference of its settings, and derived (size bytes)
+     * those settings in words.  HDA_OK or a status.  NULL: not checked. */
+    int (*patch_tuning_gap)(void *state, const hda_patch *patch, const hda_model *m, double *gap,
+                            char *derived, size_t size);
 } hda_method;
 
 /* The bits of patch_faces: the top and the bottom face. */

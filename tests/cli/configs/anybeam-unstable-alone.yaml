@@ -24,31 +24,31 @@ design:
 patches:
   - method: cld
     target: 4
-    span: [0.807933072096, 0.942066927904]
+    span: [0.80793307209646625, 0.94206692790353364]
     core: {material: C-1002-01, thickness: 0.381 mm}
     constraining: {material: Al-6082, thickness: 0.25 mm}
     face: top
   - method: piezo-ad
     target: 3
-    span: [0.433334019614, 0.566665980386]
+    span: [0.43333401961433138, 0.56666598038566862]
     transducer: PIC255-plate
     actuator: top
     sensor: bottom
-    controller: {law: ppf, mode: 3, cutoff: 2796.6014378004566 Hz, gain: 39.133674064879941, damping: 0.25952854420566002}
+    controller: {law: ppf, mode: 3, cutoff: 2796.6302701542545 Hz, gain: 39.133072605131403, damping: 0.25951581364459936}
     amplifier: {gain: 1, v_max: 100 V, delay: 0 s}
   - method: piezo-ad
     target: 2
-    span: [0.15, 0.35]
+    span: [0.14999999999999999, 0.34999999999999998]
     transducer: PIC255-plate
     actuator: top
     sensor: bottom
-    controller: {law: ppf, mode: 2, cutoff: 1261.7576224647823 Hz, gain: 0.18018131311962923, damping: 0.29999999999999999}
+    controller: {law: ppf, mode: 2, cutoff: 1261.7834043349044 Hz, gain: 0.18017981204840847, damping: 0.29999999999999999}
     amplifier: {gain: 1, v_max: 100 V, delay: 0 s}
   - method: piezo-ad
     target: 1
-    span: [0.566665980386, 0.767671813575]
+    span: [0.56666598038566862, 0.76767181357494785]
     transducer: PIC255-plate
     actuator: top
     sensor: bottom
-    controller: {law: ppf, mode: 1, cutoff: 303.20768715772249 Hz, gain: 1.1528780125228444, damping: 0.29999999999999999}
+    controller: {law: ppf, mode: 1, cutoff: 303.20641550274041 Hz, gain: 1.1528796362640126, damping: 0.29999999999999999}
     amplifier: {gain: 1, v_max: 100 V, delay: 0 s}
