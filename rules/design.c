@@ -292,6 +292,39 @@ static int build_layout(const hda_config *cfg, int n, const hda_method *const *m
     return HDA_OK;
 }
 
+/* The loss factor a candidate without a figure of merit of its own is
+ * ranked by: the half-power eta of the target's peak or, over a temperature
+ * range (analysis.temperature: [low, high]), its worst over the range, so
+ * that design maximises the worst case; into hp->eta. */
+static int ranked_eta(const hda_config *cfg, hda_model *m, const hda_design_target *tg,
+                      hda_half_power *hp)
+{
+    double t[HDA_MAX_TEMPERATURES];
+    const int n = hda_config_temperatures(cfg, t, HDA_MAX_TEMPERATURES);
+    int rc = hda_response_half_power(m, tg->band[0], tg->band[1], hp);
+    if (rc || n < 2)
+        return rc;
+    hda_half_power at_t[HDA_MAX_TEMPERATURES];
+    unsigned char ok[HDA_MAX_TEMPERATURES];
+    if ((rc = hda_response_over_temperature(m, n, t, tg->band[0], tg->band[1], at_t, ok)))
+        return rc;
+    int worst;
+    hp->eta = hda_worst_over_temperature(n, at_t, ok, &worst);
+    return HDA_OK;
+}
+
+int hda_design_over_temperature(hda_design *d, int t, double *temps, hda_half_power *hp,
+                                unsigned char *ok)
+{
+    const int n = hda_config_temperatures(d->cfg, temps, HDA_MAX_TEMPERATURES);
+    const hda_target_result *tr = &d->result[t];
+    if (n < 2 || tr->patch < 0 || !tr->has_hybrid)
+        return 0;
+    const hda_design_target *tg = &d->target[t];
+    int rc = hda_response_over_temperature(d->layout, n, temps, tg->band[0], tg->band[1], hp, ok);
+    return rc ? -rc : n;
+}
+
 /* Target t's figure of merit on model m: the figure_of_merit of the method
  * of patch p (its index in m, -1 for none) when it has one, else the
  * half-power eta of the target's peak; into hp->eta, with the response's
@@ -521,7 +554,7 @@ static int evaluate_candidate(void *data, int i)
                  me->min_gm);
     } else if ((rc = m->figure_of_merit
                          ? m->figure_of_merit(mstate, &model->patch[0], model, tg, &hp.eta)
-                         : hda_response_half_power(model, tg->band[0], tg->band[1], &hp)) ==
+                         : ranked_eta(d->cfg, model, tg, &hp)) ==
                      HDA_ENUMERIC) {
         snprintf(e->why, sizeof e->why, "%s", hda_errmsg());
         hda_error_clear();

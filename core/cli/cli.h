@@ -68,6 +68,17 @@ int cli_int_option(const char *cmd, const char *opt, const char *arg, long lo, l
 /* Writes s as a JSON string literal. */
 void cli_json_string(FILE *out, const char *s);
 
+/* Loss factors over a temperature range (core/cli/temperature.c): the
+ * header of a table of n temperatures t (K) after a first column, one row
+ * (mode, eta per temperature, '-' where ok is 0, the worst), and the JSON
+ * member "over_temperature": {temperature_c, half_power, peak_hz (null
+ * where there is no peak), worst, worst_temperature_c}. */
+void cli_temperature_header(FILE *out, const char *first, const double *t, int n);
+void cli_temperature_row(FILE *out, int mode, const double *t, const hda_half_power *hp,
+                         const unsigned char *ok, int n);
+void cli_temperature_json(FILE *out, const double *t, const hda_half_power *hp,
+                          const unsigned char *ok, int n);
+
 /* Parses the options every command shares (--json, --csv, -o, --help and
  * the global ones: --plugin-dir, --plugin, -q, -v) plus extra ones, GNU
  * style: options anywhere, `--` ends them; handler gets the extra options.

@@ -47,7 +47,8 @@ static int energy_width(const char *name)
 
 /* The --json document: modes, masses, each patch's report; returns the
  * first failing report's status. */
-static int write_json(FILE *out, hda_model *m, const hda_analysis_result *res)
+static int write_json(FILE *out, hda_model *m, const hda_analysis *an,
+                      const hda_analysis_result *res)
 {
     int rc = HDA_OK;
     fputs("{\"modes\": [", out);
@@ -67,6 +68,14 @@ static int write_json(FILE *out, hda_model *m, const hda_analysis_result *res)
         if (mr->has_hp)
             hda_print(out, ", \"peak_hz\": %.9g, \"half_power_peak_hz\": %.9g", mr->hp.f_peak,
                       mr->hp.f_peak);
+        const double *t;
+        const hda_half_power *hp;
+        const unsigned char *ok;
+        const int nt = hda_analysis_over_temperature(an, r, &t, &hp, &ok);
+        if (nt) {
+            fputs(", ", out);
+            cli_temperature_json(out, t, hp, ok, nt);
+        }
         fputs(", \"energy\": {", out);
         for (int k = 0; k < res->nlayer_names; k++) {
             fprintf(out, "%s", k ? ", " : "");
@@ -101,7 +110,7 @@ static int write_json(FILE *out, hda_model *m, const hda_analysis_result *res)
 
 /* The text report: the modes' table and notes, masses, each patch's
  * report; returns the first failing report's status. */
-static int write_text(FILE *out, const hda_config *cfg, hda_model *m,
+static int write_text(FILE *out, const hda_config *cfg, hda_model *m, const hda_analysis *an,
                       const hda_analysis_result *res)
 {
     int rc = HDA_OK;
@@ -137,6 +146,21 @@ static int write_text(FILE *out, const hda_config *cfg, hda_model *m,
             fprintf(out, "note: mode %d complex: %s\n", r, res->mode[r - 1].complex_note);
         if (!res->mode[r - 1].has_hp)
             fprintf(out, "note: mode %d half-power: %s\n", r, res->mode[r - 1].hp_note);
+    }
+    for (int r = 1, header = 0; r <= res->nmodes; r++) {
+        const double *t;
+        const hda_half_power *hp;
+        const unsigned char *ok;
+        const int nt = hda_analysis_over_temperature(an, r, &t, &hp, &ok);
+        if (!nt)
+            continue;
+        if (!header++) {
+            hda_print(out, "\nhalf-power loss factor over %g-%g \u00B0C (modes and controllers as at "
+                      "%g \u00B0C; '-': no peak in the mode's band)\n", t[0] - 273.15,
+                      t[nt - 1] - 273.15, cfg->analysis.temperature - 273.15);
+            cli_temperature_header(out, "mode", t, nt);
+        }
+        cli_temperature_row(out, r, t, hp, ok, nt);
     }
     hda_print(out, "\nmass: beam %.2f g", 1e3 * m->beam_mass);
     for (int p = 0; p < m->npatch; p++)
@@ -197,9 +221,9 @@ int cmd_analyze(hda_cli *cli, int argc, char **argv)
     if (rc) {
         rc = cli_fail(rc);
     } else if (cli->json) {
-        rc = write_json(out, m, res);
+        rc = write_json(out, m, an, res);
     } else {
-        rc = write_text(out, cfg, m, res);
+        rc = write_text(out, cfg, m, an, res);
     }
     /* A patch report that failed; when it refused a number, the commit
      * says so and drops the report. */

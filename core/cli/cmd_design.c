@@ -104,8 +104,27 @@ static void describe(const hda_patch *p, char *buf, size_t len)
         p->method->patch_describe(p->method_state, p->state, buf, len);
 }
 
+/* Each target's loss factors over the temperature range, when there is one. */
+typedef struct design_temps {
+    int n[HDA_MAX_TARGETS]; /* 0: none for that target */
+    double t[HDA_MAX_TEMPERATURES];
+    hda_half_power hp[HDA_MAX_TARGETS][HDA_MAX_TEMPERATURES];
+    unsigned char ok[HDA_MAX_TARGETS][HDA_MAX_TEMPERATURES];
+} design_temps;
+
+static int design_temps_of(hda_design *d, design_temps *dt)
+{
+    for (int t = 0; t < d->ntarget; t++) {
+        dt->n[t] = hda_design_over_temperature(d, t, dt->t, dt->hp[t], dt->ok[t]);
+        if (dt->n[t] < 0)
+            return -dt->n[t];
+    }
+    return HDA_OK;
+}
+
 /* The report of design (with choices) or verify (without). */
-static void print_design_text(FILE *out, const hda_design *d, double seconds)
+static void print_design_text(FILE *out, const hda_design *d, const design_temps *dt,
+                              double seconds)
 {
     const hda_config *cfg = d->cfg;
     const double L = cfg->beam.length;
@@ -116,6 +135,13 @@ static void print_design_text(FILE *out, const hda_design *d, double seconds)
     if (d->budget_kg > 0)
         hda_print(out, "; budget %.2f g per patch", 1e3 * d->budget_kg);
     fputs("\n\ntargets, highest first:\n", out);
+    /* Over a temperature range candidates are ranked by their worst eta. */
+    double temps[HDA_MAX_TEMPERATURES];
+    const int nt = hda_config_temperatures(cfg, temps, HDA_MAX_TEMPERATURES);
+    char ranked[64] = "eta";
+    if (nt > 1)
+        snprintf(ranked, sizeof ranked, "worst eta over %g-%g \u00B0C", temps[0] - 273.15,
+                 temps[nt - 1] - 273.15);
     for (int t = 0; t < d->ntarget; t++) {
         const hda_design_target *tg = &d->target[t];
         const hda_target_result *tr = &d->result[t];
@@ -155,6 +181,19 @@ static void print_design_text(FILE *out, const hda_design *d, double seconds)
             if (tr->gain_margin > 0)
                 hda_print(out, "; gain margin %.3g", tr->gain_margin);
             fputc('\n', out);
+            if (dt->n[t]) {
+                fputs("  eta over temperature:", out);
+                for (int k = 0; k < dt->n[t]; k++) {
+                    if (dt->ok[t][k])
+                        hda_print(out, "%s %.4f at %g \u00B0C", k ? "," : "", dt->hp[t][k].eta,
+                                  dt->t[k] - 273.15);
+                    else
+                        hda_print(out, "%s no peak at %g \u00B0C", k ? "," : "", dt->t[k] - 273.15);
+                }
+                int at;
+                const double w = hda_worst_over_temperature(dt->n[t], dt->hp[t], dt->ok[t], &at);
+                hda_print(out, "; worst %.4f at %g \u00B0C\n", w, dt->t[at] - 273.15);
+            }
             if (d->kind == 0 && tr->chosen >= 0 && *tr->best[tr->chosen].placed)
                 fprintf(out, "  placed: %s\n", tr->best[tr->chosen].placed);
         }
@@ -165,7 +204,7 @@ static void print_design_text(FILE *out, const hda_design *d, double seconds)
             if (b->ok)
                 hda_print(out, "  %s %s: best %s %.4f of %d candidates (%s)\n",
                           k == tr->chosen ? "*" : " ", b->method->name,
-                          b->method->merit_name ? b->method->merit_name : "eta", b->eta,
+                          b->method->merit_name ? b->method->merit_name : ranked, b->eta,
                           b->evaluated, b->summary);
             else
                 fprintf(out, "    %s: %s\n", b->method->name, b->why);
@@ -182,7 +221,8 @@ static void print_design_text(FILE *out, const hda_design *d, double seconds)
         hda_print(out, "\n%d candidate models evaluated in %.0f ms\n", d->evaluated, 1e3 * seconds);
 }
 
-static void print_design_json(FILE *out, const hda_design *d, double seconds)
+static void print_design_json(FILE *out, const hda_design *d, const design_temps *dt,
+                              double seconds)
 {
     const double L = d->cfg->beam.length;
     fputs("{\"modes\": [", out);
@@ -230,6 +270,10 @@ static void print_design_json(FILE *out, const hda_design *d, double seconds)
             hda_print(out, ", \"a_max_m\": %.6g", tr->a_max);
         if (tr->gain_margin > 0)
             hda_print(out, ", \"controller\": {\"gain_margin\": %.6g}", tr->gain_margin);
+        if (dt->n[t]) {
+            fputs(", ", out);
+            cli_temperature_json(out, dt->t, dt->hp[t], dt->ok[t], dt->n[t]);
+        }
         if (d->kind == 0 && tr->chosen >= 0 && *tr->best[tr->chosen].placed) {
             fputs(", \"placed\": ", out);
             cli_json_string(out, tr->best[tr->chosen].placed);
@@ -403,10 +447,19 @@ static int run_design(hda_cli *cli, int argc, char **argv, int kind)
                 }
             }
         }
-    } else if (cli->json) {
-        print_design_json(out, d, seconds);
     } else {
-        print_design_text(out, d, seconds);
+        /* The loss factors over a temperature range, computed once for
+         * either report. */
+        design_temps *dt = calloc(1, sizeof *dt);
+        if (!dt)
+            rc = cli_fail(hda_error(HDA_ENOMEM, "out of memory for the temperature range"));
+        else if ((rc = design_temps_of(d, dt)))
+            rc = cli_fail(rc);
+        else if (cli->json)
+            print_design_json(out, d, dt, seconds);
+        else
+            print_design_text(out, d, dt, seconds);
+        free(dt);
     }
     if (!rc && layout.fp && (rc = hda_design_write_layout(d, layout.fp)) && !hda_print_refused())
         rc = cli_fail(rc);

@@ -19,11 +19,13 @@
     "  energy-modeR.EXT  mode R: strain-energy density per layer along the beam, with the\n"  \
     "                    mode shape (and the bare beam's) on the right-hand axis\n"           \
     "  layout.EXT        the beam to scale with each patch on its face, labelled\n"           \
+    "  temperature.EXT   with analysis.temperature a range [low, high]: each mode's\n"       \
+    "                    half-power loss factor against temperature\n"                       \
     "and prints one line per file: its name, what it shows and the number of curves or\n"    \
     "patches drawn.\n"                                                                        \
     "\n  --dir DIR        output directory\n"                                                 \
     "  --format F       svg (default), png or both\n"                                        \
-    "  --only LIST      comma-separated subset of frf,energy,layout\n"                       \
+    "  --only LIST      comma-separated subset of frf,energy,layout,temperature\n"           \
     "  --modes N        modes of the energy plots (default analysis.modes)\n"                \
     "  --points N       frequency points of the FRF grid (default 600), refined at each\n"   \
     "                   resonance\n"                                                         \
@@ -31,7 +33,7 @@
     "  --json           list the files as {\"plots\": [{\"file\", \"kind\", \"curves\" or\n"    \
     "                   \"patches\"}]}\n"
 
-enum { WANT_FRF = 1, WANT_ENERGY = 2, WANT_LAYOUT = 4, WANT_ALL = 7 };
+enum { WANT_FRF = 1, WANT_ENERGY = 2, WANT_LAYOUT = 4, WANT_TEMPERATURE = 8, WANT_ALL = 15 };
 
 typedef struct plot_job {
     const char *dir;      /* DIR as the listing names it */
@@ -86,15 +88,18 @@ static int plot_opt(hda_cli *cli, int opt, const char *arg, void *data)
                 j->want |= WANT_ENERGY;
             else if (n == 6 && !strncmp(p, "layout", 6))
                 j->want |= WANT_LAYOUT;
+            else if (n == 11 && !strncmp(p, "temperature", 11))
+                j->want |= WANT_TEMPERATURE;
             else {
                 fprintf(stderr, "hda plot: --only expects a comma-separated list of frf, "
-                        "energy and layout, got '%s'\n", arg);
+                        "energy, layout and temperature, got '%s'\n", arg);
                 return -1;
             }
             p += n + (p[n] == ',');
         }
         if (!j->want) {
-            fprintf(stderr, "hda plot: --only needs at least one of frf, energy, layout\n");
+            fprintf(stderr, "hda plot: --only needs at least one of frf, energy, layout, "
+                    "temperature\n");
             return -1;
         }
         return 0;
@@ -697,6 +702,67 @@ static int plot_layout_file(hda_cli *cli, const hda_config *cfg, plot_job *j)
     return rc;
 }
 
+/* Whether the job draws the temperature figure: asked for, and the config
+ * has a range (--only temperature without one is refused in plot_open). */
+static int temperature_wanted(const plot_job *j, const hda_config *cfg)
+{
+    double t[HDA_MAX_TEMPERATURES];
+    return (j->want & WANT_TEMPERATURE) &&
+           hda_config_temperatures(cfg, t, HDA_MAX_TEMPERATURES) > 1;
+}
+
+/* Each mode's half-power loss factor against temperature over the config's
+ * range (loops closed; modes and controllers as at the range's middle). */
+static int plot_temperature(hda_cli *cli, const hda_config *cfg, plot_job *j)
+{
+    hda_analysis_opts ao = hda_analysis_defaults();
+    ao.modes = j->modes ? j->modes : cfg->analysis.modes;
+    ao.what = HDA_ANALYSIS_HALF_POWER;
+    ao.progress = NULL;
+    hda_analysis *an = NULL;
+    plot_line *p = calloc(1, sizeof *p);
+    double x[HDA_MAX_TEMPERATURES], y[PLOT_MAX_CURVES][HDA_MAX_TEMPERATURES];
+    int rc = p ? hda_analysis_new(cfg, &cli->plugins, &ao, &an)
+               : hda_error(HDA_ENOMEM, "out of memory plotting");
+    if (!rc)
+        rc = hda_analysis_run(an);
+    for (int r = 1; !rc && r <= ao.modes && p->ncurve < PLOT_MAX_CURVES; r++) {
+        const double *t;
+        const hda_half_power *hp;
+        const unsigned char *ok;
+        const int n = hda_analysis_over_temperature(an, r, &t, &hp, &ok);
+        if (!n) {
+            hda_warn("plot: mode %d has no half-power loss factor to draw against temperature",
+                     r);
+            continue;
+        }
+        plot_curve *c = &p->curve[p->ncurve];
+        for (int k = 0; k < n; k++) {
+            x[k] = t[k] - 273.15;
+            y[p->ncurve][k] = ok[k] ? hp[k].eta : NAN; /* no peak: a gap in the line */
+        }
+        c->x = x;
+        c->y = y[p->ncurve];
+        c->n = n;
+        c->markers = 1;
+        c->color = p->ncurve % PLOT_NCOLOR_CYCLE;
+        snprintf(c->label, sizeof c->label, "mode %d", r);
+        p->ncurve++;
+    }
+    if (!rc && !p->ncurve)
+        rc = hda_error(HDA_ENUMERIC, "plot: no mode has a loss factor over the temperature range");
+    if (!rc) {
+        snprintf(p->title, sizeof p->title, "Half-power loss factor over temperature (modes and "
+                 "controllers as at %g \u00B0C)", cfg->analysis.temperature - 273.15);
+        snprintf(p->x.label, sizeof p->x.label, "temperature [\u00B0C]");
+        snprintf(p->y.label, sizeof p->y.label, "loss factor (half-power)");
+        rc = emit_line(j, "temperature", "temperature", p);
+    }
+    hda_analysis_free(an);
+    free(p);
+    return rc;
+}
+
 /* Every plot the job asks for; returns an hda status. */
 static int plot_config(hda_cli *cli, const hda_config *cfg, plot_job *j)
 {
@@ -707,13 +773,15 @@ static int plot_config(hda_cli *cli, const hda_config *cfg, plot_job *j)
     j->step = 0;
     j->steps = (j->want & WANT_FRF ? 1 + (np > 1 ? np : 0) + (np > 0) : 0) +
                (j->want & WANT_ENERGY ? (j->modes ? j->modes : cfg->analysis.modes) : 0) +
-               (j->want & WANT_LAYOUT ? 1 : 0);
+               (j->want & WANT_LAYOUT ? 1 : 0) + temperature_wanted(j, cfg);
     hda_progress("plot", 0, j->steps);
     if (j->want & WANT_FRF)
         rc = plot_frf(cli, cfg, j);
     if (!rc && (j->want & WANT_ENERGY))
         rc = plot_energy(cli, cfg, j);
     if (!rc && (j->want & WANT_LAYOUT) && !(rc = plot_layout_file(cli, cfg, j)))
+        plot_step(j);
+    if (!rc && temperature_wanted(j, cfg) && !(rc = plot_temperature(cli, cfg, j)))
         plot_step(j);
     if (rc)
         hda_progress(NULL, 0, 0);
@@ -725,6 +793,12 @@ static int plot_config(hda_cli *cli, const hda_config *cfg, plot_job *j)
  * every file name the job will write that is one of in. */
 static int plot_open(plot_job *j, const hda_config *cfg, cli_outdir *d, const cli_inputs *in)
 {
+    /* --only temperature on one temperature: nothing it could draw. */
+    if (j->want == WANT_TEMPERATURE && !temperature_wanted(j, cfg))
+        return hda_node_error(hda_node_get(cfg->doc ? hda_doc_root(cfg->doc) : (hda_node){0},
+                                           "analysis"),
+                              "plot --only temperature needs analysis.temperature as a range "
+                              "[low, high]");
     int rc = cli_outdir_open(d, j->dir);
     const int modes = j->modes ? j->modes : cfg->analysis.modes;
     for (int f = 0; f < 2 && !rc; f++) {
@@ -742,6 +816,10 @@ static int plot_open(plot_job *j, const hda_config *cfg, cli_outdir *d, const cl
         }
         if (!rc && (j->want & WANT_LAYOUT)) {
             snprintf(name, sizeof name, "layout.%s", ext);
+            rc = cli_outdir_refuse(d, name, in);
+        }
+        if (!rc && temperature_wanted(j, cfg)) {
+            snprintf(name, sizeof name, "temperature.%s", ext);
             rc = cli_outdir_refuse(d, name, in);
         }
     }

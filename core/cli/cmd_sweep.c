@@ -168,8 +168,14 @@ static void write_csv(const hda_sweep *s, FILE *out)
     char col[160];
     value_column(s, col, sizeof col);
     csv_field(out, col);
-    for (int k = 0; k < s->nmode; k++)
+    for (int k = 0; k < s->nmode; k++) {
         fprintf(out, ",eta_hp_mode%d,eta_mse_mode%d", s->mode[k], s->mode[k]);
+        for (int j = 0; s->ntemp > 1 && j < s->ntemp; j++)
+            hda_print_named(out, "temperature", ",eta_hp_mode%d_%gC", s->mode[k],
+                            s->temp[j] - 273.15);
+        if (s->ntemp > 1)
+            fprintf(out, ",eta_hp_worst_mode%d", s->mode[k]);
+    }
     fputs(",mass_kg\n", out);
     for (int i = 0; i < s->nvalue; i++) {
         const hda_sweep_value *v = &s->value[i];
@@ -186,6 +192,18 @@ static void write_csv(const hda_sweep *s, FILE *out)
             fputc(',', out);
             if (c->has_mse)
                 hda_print_named(out, "eta_mse", "%.6g", c->mse);
+            for (int j = 0; s->ntemp > 1 && j < s->ntemp; j++) {
+                fputc(',', out);
+                if (c->has_t && c->ok_t[j])
+                    hda_print_named(out, "eta_hp", "%.6g", c->hp_t[j].eta);
+            }
+            if (s->ntemp > 1) {
+                int at;
+                fputc(',', out);
+                if (c->has_t)
+                    hda_print_named(out, "eta_hp_worst", "%.6g",
+                                    hda_worst_over_temperature(s->ntemp, c->hp_t, c->ok_t, &at));
+            }
         }
         fputc(',', out);
         if (pt->has_mass)
@@ -237,6 +255,10 @@ static void write_json(const hda_sweep *s, const hda_config *cfg, FILE *out)
                 hda_print(out, ", \"half_power\": %.6g", c->hp);
             if (c->has_mse)
                 hda_print(out, ", \"mse\": %.6g", c->mse);
+            if (c->has_t) {
+                fputs(", ", out);
+                cli_temperature_json(out, s->temp, c->hp_t, c->ok_t, s->ntemp);
+            }
             fputc('}', out);
         }
         fputc(']', out);
@@ -278,6 +300,10 @@ static void write_table(const hda_sweep *s, const hda_config *cfg, FILE *out)
             snprintf(h, sizeof h, "mode %d MSE", s->mode[k]);
             fprintf(out, " %11s", h);
         }
+        if (s->ntemp > 1) {
+            snprintf(h, sizeof h, "mode %d worst", s->mode[k]);
+            fprintf(out, " %14s", h);
+        }
     }
     fprintf(out, " %9s\n", "mass [g]");
     for (int i = 0; i < s->nvalue; i++) {
@@ -303,6 +329,16 @@ static void write_table(const hda_sweep *s, const hda_config *cfg, FILE *out)
                 else
                     fprintf(out, " %11s", "-");
             }
+            if (s->ntemp > 1) {
+                int at;
+                if (c->has_t) {
+                    const double w = hda_worst_over_temperature(s->ntemp, c->hp_t, c->ok_t, &at);
+                    hda_print_named(out, "worst", " %7.4g %3g \u00B0C", w, s->temp[at] - 273.15);
+                } else {
+                    fprintf(out, " %14s", "-");
+                }
+                missing |= !c->has_t;
+            }
             missing |= !c->has_hp || (!active && !c->has_mse);
         }
         if (pt->has_mass)
@@ -314,6 +350,10 @@ static void write_table(const hda_sweep *s, const hda_config *cfg, FILE *out)
     fputs(active ? "; no MSE column: the layout has active loops, which MSE does not see" : "",
           out);
     fputs(missing ? "; '-': see the notes" : "", out);
+    if (s->ntemp > 1)
+        hda_print(out, "; worst: the least hp over %g-%g \u00B0C (%d temperatures; --csv and --json "
+                  "give each), and where", s->temp[0] - 273.15, s->temp[s->ntemp - 1] - 273.15,
+                  s->ntemp);
     fputs(")\n", out);
 }
 

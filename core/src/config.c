@@ -100,12 +100,68 @@ static int copy_name(hda_node n, const char *text, char *dst, size_t len)
 
 /* ---- Sections ---------------------------------------------------------- */
 
+/* Reads analysis.temperature, one temperature or a range [low, high], and
+ * analysis.temperature_points (a range only, default 5) into range[] (K; both
+ * ends equal for one temperature) and *n (1 for one temperature). */
+static int temperature_range(hda_node a, double range[2], int *n)
+{
+    range[0] = range[1] = 293.15;
+    *n = 1;
+    hda_node t = hda_node_get(a, "temperature"), np = hda_node_get(a, "temperature_points");
+    int rc, got;
+    if (hda_node_kind_of(t) == HDA_NODE_SEQ) {
+        if (hda_node_len(t) != 2)
+            return hda_node_error(t, "expected one temperature or a range [low, high], e.g. "
+                                     "[0 degC, 40 degC]");
+        if ((rc = hda_cfg_numbers_in(a, "temperature", HDA_RANGE_TEMPERATURE, 0, range, 2,
+                                     &got)))
+            return rc;
+        if (!(range[0] < range[1]))
+            return hda_node_error(t, "the range must run from low to high, got %.5g degC to "
+                                     "%.5g degC", range[0] - 273.15, range[1] - 273.15);
+        long points = 5;
+        if (hda_node_present(np)) {
+            if ((rc = node_count(np, HDA_MAX_TEMPERATURES, "the number of temperatures",
+                                 "each one is a full analysis", &points)))
+                return rc;
+            if (points < 2)
+                return hda_node_error(np, "a range needs at least 2 points, got %ld", points);
+        }
+        *n = (int)points;
+        return HDA_OK;
+    }
+    if (hda_node_present(np))
+        return hda_node_error(np, "applies to a temperature range only: give "
+                                  "analysis.temperature as [low, high]");
+    if ((rc = hda_cfg_number_in(a, "temperature", HDA_RANGE_TEMPERATURE, 0, &range[0])))
+        return rc;
+    range[1] = range[0];
+    return HDA_OK;
+}
+
+int hda_config_temperatures(const hda_config *cfg, double *t, int max)
+{
+    double range[2] = {cfg->analysis.temperature, cfg->analysis.temperature};
+    int n = 1;
+    hda_node a = hda_node_get(hda_doc_root(cfg->doc), "analysis");
+    /* Validated when the config was loaded: this cannot fail. */
+    if (hda_node_present(a) && temperature_range(a, range, &n))
+        hda_error_clear();
+    if (n > max)
+        n = max;
+    for (int k = 0; k < n; k++)
+        t[k] = n == 1 ? cfg->analysis.temperature
+                      : range[0] + (range[1] - range[0]) * k / (n - 1);
+    return n;
+}
+
 /* Reads `analysis:` (all optional) into cfg, defaults first.  Returns HDA_OK
  * or HDA_EINPUT; the same holds for the other parse_* functions. */
 static int parse_analysis(hda_config *cfg, hda_node root)
 {
-    static const char *const keys[] = {"modes", "temperature", "force_at", "response_at",
-                                       "band", "peaks", "peak_energy", NULL};
+    static const char *const keys[] = {"modes", "temperature", "temperature_points",
+                                       "force_at", "response_at", "band", "peaks",
+                                       "peak_energy", NULL};
     cfg->analysis.modes = 4;
     cfg->analysis.temperature = 293.15;
     cfg->analysis.force_at = 0.02;
@@ -131,9 +187,12 @@ static int parse_analysis(hda_config *cfg, hda_node root)
             return rc;
         cfg->analysis.modes = (int)modes;
     }
-    if ((rc = hda_cfg_number_in(a, "temperature", HDA_RANGE_TEMPERATURE, 0,
-                                &cfg->analysis.temperature)) ||
-        (rc = hda_cfg_number(a, "force_at", HDA_DIM_NONE, HDA_FRACTION,
+    double range[2];
+    int ntemp;
+    if ((rc = temperature_range(a, range, &ntemp)))
+        return rc;
+    cfg->analysis.temperature = 0.5 * (range[0] + range[1]);
+    if ((rc = hda_cfg_number(a, "force_at", HDA_DIM_NONE, HDA_FRACTION,
                              &cfg->analysis.force_at)) ||
         (rc = hda_cfg_number(a, "response_at", HDA_DIM_NONE, HDA_FRACTION,
                              &cfg->analysis.response_at)))

@@ -18,6 +18,11 @@ struct hda_analysis {
     hda_analysis_result res;
     double *energy;           /* (modes + 1) x (nlayer + 1) */
     int *of_layer;            /* layer -> layer-name index */
+    int ntemp;                /* temperatures of the range, 1 for one temperature */
+    double temp[HDA_MAX_TEMPERATURES];
+    hda_half_power *temp_hp;  /* modes x ntemp, with a range */
+    unsigned char *temp_ok;
+    unsigned char *temp_done; /* modes: the row was computed */
 };
 
 hda_analysis_opts hda_analysis_defaults(void)
@@ -110,6 +115,9 @@ void hda_analysis_free(hda_analysis *a)
     free(a->energy);
     free(a->of_layer);
     free(a->select);
+    free(a->temp_hp);
+    free(a->temp_ok);
+    free(a->temp_done);
     hda_model_free(a->m);
     free(a);
 }
@@ -226,6 +234,28 @@ static void one_band(const hda_analysis *a, hda_mode_result *all, int r)
     else
         mr->has_hp = 1;
     hda_error_clear();
+    if (a->ntemp > 1 && mr->has_hp) {
+        const size_t row = (size_t)(r - 1) * a->ntemp;
+        if (hda_response_over_temperature(a->m, a->ntemp, a->temp, band[0], band[1],
+                                          a->temp_hp + row, a->temp_ok + row) == HDA_OK)
+            a->temp_done[r - 1] = 1;
+        else
+            snprintf(mr->hp_note, sizeof mr->hp_note, "over the temperature range: %s",
+                     hda_errmsg());
+        hda_error_clear();
+    }
+}
+
+int hda_analysis_over_temperature(const hda_analysis *a, int r, const double **t,
+                                  const hda_half_power **hp, const unsigned char **ok)
+{
+    if (a->ntemp < 2 || !a->ran || r < 1 || r > a->opts.modes || !a->temp_done[r - 1])
+        return 0;
+    const size_t row = (size_t)(r - 1) * a->ntemp;
+    *t = a->temp;
+    *hp = a->temp_hp + row;
+    *ok = a->temp_ok + row;
+    return a->ntemp;
 }
 
 int hda_analysis_run(hda_analysis *a)
@@ -243,12 +273,19 @@ int hda_analysis_run(hda_analysis *a)
     res->layer_name = calloc((size_t)m->nlayer + 1, sizeof *res->layer_name);
     a->of_layer = calloc((size_t)m->nlayer + 1, sizeof *a->of_layer);
     a->energy = calloc((size_t)(n + 1) * (m->nlayer + 1), sizeof *a->energy);
+    a->ntemp = hda_config_temperatures(a->cfg, a->temp, HDA_MAX_TEMPERATURES);
+    if (a->ntemp > 1) {
+        a->temp_hp = calloc((size_t)n * a->ntemp, sizeof *a->temp_hp);
+        a->temp_ok = calloc((size_t)n * a->ntemp, 1);
+        a->temp_done = calloc((size_t)n, 1);
+    }
     double *phi = malloc((size_t)m->ndof * sizeof *phi);
     double *frac = malloc((size_t)(m->nlayer + 1) * sizeof *frac);
     hda_model *bare = NULL;
     hda_modes *bm = NULL;
     int rc = HDA_OK;
-    if (!res->mode || !res->layer_name || !a->of_layer || !a->energy || !phi || !frac)
+    if (!res->mode || !res->layer_name || !a->of_layer || !a->energy || !phi || !frac ||
+        (a->ntemp > 1 && (!a->temp_hp || !a->temp_ok || !a->temp_done)))
         rc = hda_error(HDA_ENOMEM, "out of memory for the analysis");
     if (!rc)
         name_layers(a);

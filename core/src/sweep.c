@@ -750,6 +750,19 @@ int hda_sweep_new(const hda_config *cfg, const struct hda_plugins *plugins, cons
         for (int i = 0; !rc && i < s->nvalue; i++)
             s->point[i].cell = cells + (size_t)i * s->nmode;
     }
+    if (!rc)
+        s->ntemp = hda_config_temperatures(cfg, s->temp, HDA_MAX_TEMPERATURES);
+    if (!rc && s->ntemp > 1) {
+        const size_t n = (size_t)s->nvalue * s->nmode * s->ntemp;
+        s->temp_hp = calloc(n, sizeof *s->temp_hp);
+        s->temp_ok = calloc(n, 1);
+        if (!s->temp_hp || !s->temp_ok)
+            rc = hda_error(HDA_ENOMEM, "out of memory");
+        for (size_t c = 0; !rc && c < (size_t)s->nvalue * s->nmode; c++) {
+            s->point[0].cell[c].hp_t = s->temp_hp + c * s->ntemp;
+            s->point[0].cell[c].ok_t = s->temp_ok + c * s->ntemp;
+        }
+    }
     return rc;
 }
 
@@ -763,6 +776,10 @@ void hda_sweep_free(hda_sweep *s)
     }
     if (s->point)
         free(s->point[0].cell);
+    free(s->temp_hp);
+    free(s->temp_ok);
+    s->temp_hp = NULL;
+    s->temp_ok = NULL;
     free(s->point);
     free(s->value);
     s->point = NULL;
@@ -909,6 +926,17 @@ static int point_eval(void *data, int k)
             c->has_hp = 1;
         } else {
             note(b, i, "mode %d half-power: %s", r, mr->hp_note);
+        }
+        const double *t;
+        const hda_half_power *hp;
+        const unsigned char *ok;
+        const int nt = hda_analysis_over_temperature(a, r, &t, &hp, &ok);
+        if (s->ntemp > 1 && nt == s->ntemp) {
+            memcpy(c->hp_t, hp, (size_t)nt * sizeof *hp);
+            memcpy(c->ok_t, ok, (size_t)nt);
+            c->has_t = 1;
+        } else if (s->ntemp > 1 && mr->has_hp) {
+            note(b, i, "mode %d: not analysed over the temperature range", r);
         }
     }
     hda_analysis_free(a);

@@ -107,7 +107,7 @@ done
 expect_status 0 hda --help
 expect_stdout '^Commands:$'
 expect_status 0 hda --version
-expect_stdout '^hda [0-9]+\.[0-9]+\.[0-9]+ \(plugin ABI 2\)$'
+expect_stdout '^hda [0-9]+\.[0-9]+\.[0-9]+ \(plugin ABI 3\)$'
 expect_status 2 hda
 expect_status 2 hda frobnicate
 expect_stderr "unknown command 'frobnicate'"

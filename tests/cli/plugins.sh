@@ -19,11 +19,11 @@ cp "$TP/good.so" "$GOOD/"
 # ---- Listing ----------------------------------------------------------------
 expect_status 0 hda --plugin-dir "$GOOD" plugins
 expect_stdout '^NAME +VERSION +ABI +FILE$'
-expect_stdout_count 1 '^test-good +1\.2\.3 +2 +.*/plugins-good/good\.so$'
+expect_stdout_count 1 '^test-good +1\.2\.3 +3 +.*/plugins-good/good\.so$'
 expect_stderr_empty
 
 expect_status 0 hda --plugin-dir "$GOOD" plugins --json
-expect_stdout_text '{"name": "test-good", "version": "1.2.3", "abi": 2, "file": "'"$GOOD"'/good.so", "summary": "A valid minimal method for the loader tests"}'
+expect_stdout_text '{"name": "test-good", "version": "1.2.3", "abi": 3, "file": "'"$GOOD"'/good.so", "summary": "A valid minimal method for the loader tests"}'
 if command -v python3 >/dev/null 2>&1; then
     check "hda plugins --json is valid JSON with a plugins array" \
         python3 -c 'import json,sys; d=json.load(open(sys.argv[1])); assert isinstance(d["plugins"], list)' "$OUT"
@@ -98,15 +98,15 @@ refused "$TP/no-such-plugin.so" 'does not exist'
 refused "$TP/not-elf.so" 'is not a loadable shared object \(.+\)'
 refused "$TP/no-entry.so" 'exports no hda_plugin_entry symbol'
 refused "$TP/null-entry.so" 'returned no method table'
-refused "$TP/abi-old.so" 'declares hda plugin ABI 0, this hda speaks ABI 2'
-refused "$TP/abi-new.so" 'declares hda plugin ABI 3, this hda speaks ABI 2; upgrade hda'
+refused "$TP/abi-old.so" 'declares hda plugin ABI 0, this hda speaks ABI 3'
+refused "$TP/abi-new.so" 'declares hda plugin ABI 4, this hda speaks ABI 3; upgrade hda'
 refused "$TP/no-note.so" 'declares no hda plugin ABI \(it lacks the HDA_PLUGIN_DECLARE line'
 refused "$TP/bad-note.so" 'malformed ELF note at byte [0-9]+: it runs past its segment'
 refused "$TP/truncated.so" 'is truncated \(segment [0-9]+ ends at byte [0-9]+ of a 2048-byte file\)'
 refused "$TP/long-name.so" 'malformed hda note'
 refused "$TP/name-mismatch.so" 'declares method "test-note-name" .* table defines "test-table-name"'
-refused "$TP/table-abi-old.so" 'was built for hda plugin ABI 0, this hda speaks ABI 2'
-refused "$TP/table-abi-new.so" 'was built for hda plugin ABI 3, newer than ABI 2'
+refused "$TP/table-abi-old.so" 'was built for hda plugin ABI 0, this hda speaks ABI 3'
+refused "$TP/table-abi-new.so" 'was built for hda plugin ABI 4, newer than ABI 3'
 refused "$TP/short-table.so" 'short method table'
 refused "$TP/no-summary.so" 'summary empty'
 refused "$TP/init-fail.so" 'failed to initialise: licence file /nonexistent/test.lic is missing'
@@ -127,10 +127,10 @@ fresh_dir "$BAD"
 cp "$TP/good.so" "$BAD/a-good.so"
 cp "$TP/abi-old.so" "$BAD/b-old.so"
 expect_status 4 hda --plugin-dir "$BAD" plugins
-expect_stdout_count 1 "^test-good +1\.2\.3 +2 +$BAD/a-good\.so\$"
+expect_stdout_count 1 "^test-good +1\.2\.3 +3 +$BAD/a-good\.so\$"
 expect_stdout_count 1 "^test-abi-old +broken +- +$BAD/b-old\.so\$"
 expect_stderr_lines 2
-expect_stderr_text "hda: warning: plugin $BAD/b-old.so declares hda plugin ABI 0, this hda speaks ABI 2"
+expect_stderr_text "hda: warning: plugin $BAD/b-old.so declares hda plugin ABI 0, this hda speaks ABI 3"
 expect_stderr_text "hda: 1 plugin file or directory could not be loaded: $BAD/b-old.so"
 expect_status 4 hda --plugin-dir "$BAD" plugins --json
 expect_stdout_text '  {"name": "test-abi-old", "file": "'"$BAD"'/b-old.so", "reason": "plugin '"$BAD"'/b-old.so declares hda plugin ABI 0'
@@ -224,8 +224,8 @@ fresh_dir "$DUP"
 cp "$TP/dup-b.so" "$DUP/"
 expect_status 4 hda --plugin "$TP/dup-a.so" --plugin-dir "$DUP" plugins
 expect_stderr_text "plugin $DUP/dup-b.so defines method \"test-dup\", which $TP/dup-a.so already loaded"
-expect_stdout_count 1 "^test-dup +a +2 +$TP/dup-a\.so\$"
-expect_stdout_count 1 "^test-dup +broken +2 +$DUP/dup-b\.so\$"
+expect_stdout_count 1 "^test-dup +a +3 +$TP/dup-a\.so\$"
+expect_stdout_count 1 "^test-dup +broken +3 +$DUP/dup-b\.so\$"
 
 # ---- No installed plugins from a build tree ------------------------------
 # An hda beside an empty lib/hda/plugins searches only that directory, never

@@ -127,13 +127,13 @@ static void test_marker_works(void)
 
 static void test_abi_old(void)
 {
-    refused_unrun("abi-old.so", "declares hda plugin ABI 0, this hda speaks ABI 2",
+    refused_unrun("abi-old.so", "declares hda plugin ABI 0, this hda speaks ABI 3",
                   "rebuild it against this hda's hda/plugin.h", NULL);
 }
 
 static void test_abi_new(void)
 {
-    refused_unrun("abi-new.so", "declares hda plugin ABI 3, this hda speaks ABI 2",
+    refused_unrun("abi-new.so", "declares hda plugin ABI 4, this hda speaks ABI 3",
                   "upgrade hda or rebuild", NULL);
 }
 
@@ -167,12 +167,12 @@ static void test_name_mismatch(void)
 /* The table is checked too: a note and a table that disagree. */
 static void test_table_abi_old(void)
 {
-    refused("table-abi-old.so", "was built for hda plugin ABI 0, this hda speaks ABI 2", NULL);
+    refused("table-abi-old.so", "was built for hda plugin ABI 0, this hda speaks ABI 3", NULL);
 }
 
 static void test_table_abi_new(void)
 {
-    refused("table-abi-new.so", "ABI 3", "newer than ABI 2", NULL);
+    refused("table-abi-new.so", "ABI 4", "newer than ABI 3", NULL);
 }
 
 static void test_short_table(void)

@@ -335,6 +335,15 @@ int hda_config_load_string(const char *text, const char *name, const char *datad
                            hda_config **out);
 void hda_config_free(hda_config *cfg);
 
+/* The most points of a temperature range (analysis.temperature_points). */
+#define HDA_MAX_TEMPERATURES 21
+/* The temperatures (K) the analysis covers into t[0..max-1]: the one
+ * temperature, or the points of the range `analysis.temperature: [low,
+ * high]` (analysis.temperature_points, default 5, evenly spaced, ends
+ * included).  Returns how many; cfg->analysis.temperature is the range's
+ * middle, where modes, peaks and controllers are found. */
+int hda_config_temperatures(const hda_config *cfg, double *t, int max);
+
 /* The config names of a support kind ("clamped") and of a clamp_holds
  * value ("base"); static strings, "?" for a value out of range. */
 const char *hda_bc_name(hda_bc bc);

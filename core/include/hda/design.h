@@ -248,6 +248,12 @@ double hda_design_min_damping_ratio(const hda_design *d);
 int hda_design_failures(const hda_design *d);
 /* Writes the layout as a config (the input's keys, with `patches:` filled). */
 int hda_design_write_layout(const hda_design *d, FILE *out);
+/* With a temperature range (hda_config_temperatures), target t's half-power
+ * loss factor on the layout at each temperature into temps (K), hp and ok
+ * (as hda_response_over_temperature); returns their number, 0 with one
+ * temperature or no damped peak for t, or -status on failure. */
+int hda_design_over_temperature(hda_design *d, int t, double *temps, hda_half_power *hp,
+                                unsigned char *ok);
 
 #ifdef __cplusplus
 }

@@ -22,8 +22,9 @@ extern "C" {
  * tests/abi/layout.txt and fails when one changed under the same number.
  * Tables only grow at the end; the host reads a slot only if the plugin's
  * size covers it.  ABI 2: fields reserved through the host, DOFs of a
- * patch's own, one return convention, a method's figure of merit. */
-#define HDA_ABI_VERSION 2
+ * patch's own, one return convention, a method's figure of merit.  ABI 3:
+ * loss factors over a temperature range in the sweep's cells. */
+#define HDA_ABI_VERSION 3
 #define HDA_PLUGIN_ENTRY "hda_plugin_entry"
 
 /* Assembly context handed to a patch (opaque; use the host's build_* calls). */

@@ -135,6 +135,21 @@ void hda_analysis_free(hda_analysis *a);
  * closed, around the peak in [f_lo, f_hi]: the one response every command
  * ranks and reports.  HDA_EINPUT when m has no config. */
 int hda_response_half_power(const hda_model *m, double f_lo, double f_hi, hda_half_power *out);
+/* hda_response_half_power at each of the n temperatures t (K) into hp[k],
+ * with ok[k] 0 where the band holds no peak at t[k]; m's temperature is
+ * restored.  HDA_OK, or the first failure other than a missing peak. */
+int hda_response_over_temperature(hda_model *m, int n, const double *t, double f_lo,
+                                  double f_hi, hda_half_power *hp, unsigned char *ok);
+/* The smallest loss factor of n from hda_response_over_temperature, a
+ * temperature without a peak counting as 0; *at gets its index. */
+double hda_worst_over_temperature(int n, const hda_half_power *hp, const unsigned char *ok,
+                                  int *at);
+/* After hda_analysis_run on a config with a temperature range: mode r's
+ * half-power loss factors at the range's temperatures (hda_config_temperatures)
+ * through *t, *hp and *ok as hda_response_over_temperature gives them.
+ * Returns their number; 0 for one temperature or a mode not analysed. */
+int hda_analysis_over_temperature(const hda_analysis *a, int r, const double **t,
+                                  const hda_half_power **hp, const unsigned char **ok);
 /* The largest |H| of that same response in [f_lo, f_hi] (out->f_peak,
  * out->peak), by hda_loss_peak(): HDA_ENUMERIC, with the edge in out, when
  * it lies at an edge of the band. */

@@ -66,6 +66,12 @@ typedef struct hda_sweep_value {
 typedef struct hda_sweep_cell {
     double f, hp, mse;               /* Hz; half-power and MSE loss factors */
     int has_f, has_hp, has_mse;
+    /* With a temperature range (hda_sweep.ntemp > 1): the half-power loss
+     * factor at each temperature, ok_t[k] 0 where there is no peak, valid
+     * when has_t (the sweep's own arrays, ntemp entries each). */
+    int has_t;
+    hda_half_power *hp_t;
+    unsigned char *ok_t;
 } hda_sweep_cell;
 
 typedef struct hda_sweep_point {
@@ -115,6 +121,10 @@ typedef struct hda_sweep {
     const struct hda_plugins *plugins;
     const char *datadir;
     const char *file;          /* the name the points' configs are loaded under */
+    int ntemp;                 /* the config's temperatures (hda_config_temperatures) */
+    double temp[HDA_MAX_TEMPERATURES]; /* K */
+    hda_half_power *temp_hp;   /* nvalue x nmode x ntemp, with a range */
+    unsigned char *temp_ok;
 } hda_sweep;
 
 /* The declaration of --param name (with --layer layer, NULL: the default)
