@@ -71,8 +71,8 @@ void cli_json_string(FILE *out, const char *s);
 /* Loss factors over a temperature range (core/cli/temperature.c): the
  * header of a table of n temperatures t (K) after a first column, one row
  * (mode, eta per temperature, '-' where ok is 0, the worst), and the JSON
- * member "over_temperature": {temperature_c, half_power, peak_hz (null
- * where there is no peak), worst, worst_temperature_c}. */
+ * member "over_temperature": {points: [{temperature_c, half_power, peak_hz}
+ * (a note instead where there is no peak)], worst, worst_temperature_c}. */
 void cli_temperature_header(FILE *out, const char *first, const double *t, int n);
 void cli_temperature_row(FILE *out, int mode, const double *t, const hda_half_power *hp,
                          const unsigned char *ok, int n);

@@ -794,11 +794,13 @@ static int plot_config(hda_cli *cli, const hda_config *cfg, plot_job *j)
 static int plot_open(plot_job *j, const hda_config *cfg, cli_outdir *d, const cli_inputs *in)
 {
     /* --only temperature on one temperature: nothing it could draw. */
-    if (j->want == WANT_TEMPERATURE && !temperature_wanted(j, cfg))
-        return hda_node_error(hda_node_get(cfg->doc ? hda_doc_root(cfg->doc) : (hda_node){0},
-                                           "analysis"),
-                              "plot --only temperature needs analysis.temperature as a range "
-                              "[low, high]");
+    if (j->want == WANT_TEMPERATURE && !temperature_wanted(j, cfg)) {
+        hda_node at = hda_node_get(hda_doc_root(cfg->doc), "analysis");
+        if (hda_node_present(hda_node_get(at, "temperature")))
+            at = hda_node_get(at, "temperature");
+        return hda_node_error(at, "plot --only temperature needs analysis.temperature as a "
+                              "range [low, high]");
+    }
     int rc = cli_outdir_open(d, j->dir);
     const int modes = j->modes ? j->modes : cfg->analysis.modes;
     for (int f = 0; f < 2 && !rc; f++) {

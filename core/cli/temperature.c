@@ -29,22 +29,16 @@ void cli_temperature_row(FILE *out, int mode, const double *t, const hda_half_po
 void cli_temperature_json(FILE *out, const double *t, const hda_half_power *hp,
                           const unsigned char *ok, int n)
 {
-    fputs("\"over_temperature\": {\"temperature_c\": [", out);
-    for (int k = 0; k < n; k++)
-        hda_print_named(out, "temperature_c", "%s%.6g", k ? ", " : "", t[k] - 273.15);
-    fputs("], \"half_power\": [", out);
+    /* One object per temperature: a point without a peak has no loss
+     * factor, and a key that does not apply is absent, never null. */
+    fputs("\"over_temperature\": {\"points\": [", out);
     for (int k = 0; k < n; k++) {
+        hda_print(out, "%s{\"temperature_c\": %.6g", k ? ", " : "", t[k] - 273.15);
         if (ok[k])
-            hda_print_named(out, "half_power", "%s%.6g", k ? ", " : "", hp[k].eta);
+            hda_print(out, ", \"half_power\": %.6g, \"peak_hz\": %.9g}", hp[k].eta,
+                      hp[k].f_peak);
         else
-            fprintf(out, "%snull", k ? ", " : "");
-    }
-    fputs("], \"peak_hz\": [", out);
-    for (int k = 0; k < n; k++) {
-        if (ok[k])
-            hda_print_named(out, "peak_hz", "%s%.9g", k ? ", " : "", hp[k].f_peak);
-        else
-            fprintf(out, "%snull", k ? ", " : "");
+            fputs(", \"note\": \"no peak in the mode's band\"}", out);
     }
     int at;
     const double worst = hda_worst_over_temperature(n, hp, ok, &at);
