@@ -49,11 +49,11 @@ expect_stderr 'pkg-config finds no hda'
 
 # Loaded by --plugin-dir first, then from the prefix's plugin directory.
 expect_status 0 $IHDA --plugin-dir "$T_TMP/fld" plugins
-expect_stdout "^fld +1\.0\.0 +2 +$T_TMP/fld/fld\.so\$"
+expect_stdout "^fld +1\.0\.0 +3 +$T_TMP/fld/fld\.so\$"
 expect_status 0 env PKG_CONFIG_PATH="$PREFIX_DIR/lib/pkgconfig" $MK -C "$T_TMP/fld" install
 expect_status 0 $IHDA plugins
-expect_stdout "^cld +[0-9.]+ +2 +$PREFIX_DIR/lib/hda/plugins/cld\.so\$"
-expect_stdout "^fld +1\.0\.0 +2 +$PREFIX_DIR/lib/hda/plugins/fld\.so\$"
+expect_stdout "^cld +[0-9.]+ +3 +$PREFIX_DIR/lib/hda/plugins/cld\.so\$"
+expect_stdout "^fld +1\.0\.0 +3 +$PREFIX_DIR/lib/hda/plugins/fld\.so\$"
 expect_stderr_empty
 
 # ---- a config using method: fld analyzes, with more damping than the bare beam ----

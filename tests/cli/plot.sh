@@ -131,7 +131,7 @@ expect_stderr "svg, png or both, got 'gif'"
 expect_status 2 hda plot --size 10x10 $C/plot-bare.yaml
 expect_stderr 'WIDTHxHEIGHT'
 expect_status 2 hda plot --only frf,bogus $C/plot-bare.yaml
-expect_stderr 'frf, energy and layout'
+expect_stderr 'frf, energy, layout and temperature'
 expect_status 2 hda plot --points 3 $C/plot-bare.yaml
 expect_status 2 hda plot --modes 0 $C/plot-bare.yaml
 expect_status 2 hda plot

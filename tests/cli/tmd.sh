@@ -18,7 +18,7 @@ TH="$IHDA --plugin-dir $T_TMP/tmd"
 EX=docs/examples/tmd/beam.yaml
 
 expect_status 0 $TH plugins
-expect_stdout "^tmd +1\.0\.0 +2 +$T_TMP/tmd/tmd\.so\$"
+expect_stdout "^tmd +1\.0\.0 +3 +$T_TMP/tmd/tmd\.so\$"
 
 # ---- the tuned absorber: modes and analyze against the 2-DOF estimate ----------
 expect_status 0 $TH modes --json $EX
