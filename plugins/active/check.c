@@ -297,62 +297,99 @@ static double static_limit(const pz_ctx *c, int i)
 /* The highest gain gain_limit tries when no static limit bounds it. */
 static double gain_search_top(double g0) { return fmax(1e4 * g0, 1e4); }
 
-/* 1 stable, 0 unstable, negative -status on failure. */
-static int dyn_stable(const pz_ctx *c)
+/* 1 stable, 0 unstable, negative -status on failure; *worst (may be NULL)
+ * receives the largest Re lambda / |lambda| (pz_ss_worst). */
+static int dyn_stable_worst(const pz_ctx *c, double *worst)
 {
-    return pz_ss_stable(&c->modal, NULL);
+    return pz_ss_stable(&c->modal, worst);
+}
+
+static int dyn_stable(const pz_ctx *c) { return dyn_stable_worst(c, NULL); }
+
+/* One end of gain_limit's bracket: a gain, and the worst pole's
+ * Re lambda / |lambda| less PZ_STABLE_TOL there (NAN when not computed). */
+typedef struct gain_end {
+    double g, f;
+} gain_end;
+
+/* The next gain gain_limit tries inside (lo.g, hi.g): the geometric mean
+ * while the bracket spans more than a factor of 2 or an end's value is
+ * unknown (then the poles say little about where the limit is); else
+ * regula falsi on the worst pole's Re lambda / |lambda|, which crosses
+ * smoothly, with the Illinois halving of the stale end's value once the
+ * same end (side: -1 lo, +1 hi) moved twice in a row, and the midpoint once
+ * it moved four times. */
+static double gain_next(const gain_end *lo, const gain_end *hi, int same, int side)
+{
+    if (lo->g > 0 && hi->g > 2 * lo->g)
+        return sqrt(lo->g * hi->g);
+    if (isnan(lo->f) || isnan(hi->f) || same >= 3 || !(hi->f > 0 && lo->f <= 0))
+        return 0.5 * (lo->g + hi->g);
+    const double flo = side == 1 && same >= 1 ? 0.5 * lo->f : lo->f;
+    const double fhi = side == -1 && same >= 1 ? 0.5 * hi->f : hi->f;
+    const double g = lo->g + (hi->g - lo->g) * (-flo) / (fhi - flo);
+    return g > lo->g && g < hi->g ? g : 0.5 * (lo->g + hi->g);
 }
 
 /* First gain of controller i at which the closed loop is unstable, static
  * or dynamic (amplifier lag and delay can make it flutter first), with the
  * other loops as set, searched upwards from its gain when that is stable,
- * from zero when not.  *g_max is 0 when the loop is unstable even with this
- * controller off (another loop's doing), INFINITY when no limit exists. */
+ * from zero when not, to 1e-6 of the limit.  *g_max is 0 when the loop is
+ * unstable even with this controller off (another loop's doing), INFINITY
+ * when no limit exists.  Bisection in ln g took about 24 eigenproblems on a
+ * bracket of four decades; gain_next's steps take about 10. */
 static int gain_limit(pz_ctx *c, int i, double *g_static, double *g_max)
 {
     pz_ctrl *ct = (pz_ctrl *)c->ctrl[i];
     const double g0 = ct->g;
     const double gs = *g_static = static_limit(c, i);
-    int s = g0 < gs ? dyn_stable(c) : 0;
-    double lo, hi;
+    double w = NAN;
+    int s = g0 < gs ? dyn_stable_worst(c, &w) : 0;
+    gain_end lo, hi = {0, NAN};
     if (s < 0)
         goto done;
     if (s) {
-        lo = g0;
+        lo = (gain_end){g0, w - PZ_STABLE_TOL};
     } else {
+        hi.f = isnan(w) ? NAN : w - PZ_STABLE_TOL;
         ct->g = 0;
-        s = gs > 0 ? dyn_stable(c) : 0;
+        w = NAN;
+        s = gs > 0 ? dyn_stable_worst(c, &w) : 0;
         if (s <= 0) {
             *g_max = 0;
             goto done;
         }
-        lo = 0;
+        lo = (gain_end){0, w - PZ_STABLE_TOL};
     }
-    hi = isfinite(gs) ? gs : gain_search_top(g0);
-    if (s && lo == g0) {
+    if (s && lo.g == g0) {
+        hi.g = isfinite(gs) ? gs : gain_search_top(g0);
         /* Stable just below the static limit: that is the limit. */
-        ct->g = isfinite(gs) ? hi * (1 - 1e-9) : hi;
-        if ((s = dyn_stable(c)) < 0)
+        ct->g = isfinite(gs) ? hi.g * (1 - 1e-9) : hi.g;
+        if ((s = dyn_stable_worst(c, &w)) < 0)
             goto done;
         if (s) {
             *g_max = isfinite(gs) ? gs : INFINITY;
             goto done;
         }
+        hi.f = w - PZ_STABLE_TOL;
     } else {
-        hi = g0;
+        hi.g = g0;
     }
-    /* Bisection to 1e-6 of the limit, in ln g once the bracket is clear of
-     * zero: a bracket of four decades then takes about 24 steps, not 37. */
-    for (int it = 0; it < 80 && hi - lo > 1e-6 * hi; it++) {
-        ct->g = lo > 0 && hi > 2 * lo ? sqrt(lo * hi) : 0.5 * (lo + hi);
-        if ((s = dyn_stable(c)) < 0)
+    int same = 0, side = 0;
+    for (int it = 0; it < 80 && hi.g - lo.g > 1e-6 * hi.g; it++) {
+        const double g = gain_next(&lo, &hi, same, side);
+        ct->g = g;
+        if ((s = dyn_stable_worst(c, &w)) < 0)
             goto done;
+        const int moved = s ? -1 : 1;
+        same = moved == side ? same + 1 : 0;
+        side = moved;
         if (s)
-            lo = ct->g;
+            lo = (gain_end){g, w - PZ_STABLE_TOL};
         else
-            hi = ct->g;
+            hi = (gain_end){g, w - PZ_STABLE_TOL};
     }
-    *g_max = 0.5 * (lo + hi);
+    *g_max = 0.5 * (lo.g + hi.g);
 done:
     ct->g = g0;
     return s < 0 ? -s : HDA_OK;
@@ -472,6 +509,22 @@ static int evaluate(pz_ctx *c, const pz_patch *p, int i, double floor, const tun
     ev->f_peak = hp.f_peak;
     if (hp.eta < floor)
         return HDA_OK;
+    /* The conditions in rising order of cost, each ending the trial when it
+     * fails: the loss factor and the peak's shift are known, a peak count
+     * is a few hundred reduced-model evaluations, each pole computation a
+     * dense eigenproblem (most of a trial's cost).  The verdict is the same
+     * in any order. */
+    ev->shift = fabs(hp.f_peak - f0) / f0;
+    if (!adds_damping(ev->eta, &p->res) || !(ev->shift <= p->shift_bound))
+        return HDA_OK;
+    /* A peak count that fails (the loop singular at a frequency) is an
+     * error of a stable loop only, as when it came after the poles. */
+    const int np = pz_rom_count_peaks(c->rom, lo, hi, 100);
+    if (np >= 0 && np != 1)
+        return HDA_OK;
+    const int nb = np < 0 ? np : pz_rom_count_peaks(c->rom, c->band[0], c->band[1], 160);
+    if (nb >= 0 && nb > c->nband)
+        return HDA_OK;
     /* The tuned point must not be the edge of instability, for this loop
      * nor for the higher ones it now shares the beam with.  Checked before
      * the poles at the setting itself: near the best setting it is the
@@ -488,20 +541,14 @@ static int evaluate(pz_ctx *c, const pz_patch *p, int i, double floor, const tun
     int rc = poles_near(c, f0, &stable, pole, &npole);
     if (rc || !stable)
         return rc;
-    int np = pz_rom_count_peaks(c->rom, lo, hi, 100);
-    if (np < 0)
-        return -np;
-    int nb = pz_rom_count_peaks(c->rom, c->band[0], c->band[1], 160);
     if (nb < 0)
         return -nb;
-    /* The shift of the response peak and of the coupled pole pair: once
+    /* The shift of the coupled pole pair beside the response peak's: once
      * the PPF filter pulls its pole and the mode's apart, the controller
      * dominates the local dynamics (App. L, Fig. 27). */
-    ev->shift = fabs(hp.f_peak - f0) / f0;
     for (int k = 0; k < npole; k++)
         ev->shift = fmax(ev->shift, fabs(pole[k].f_hz - f0) / f0);
-    ev->ok = np == 1 && nb <= c->nband && ev->shift <= p->shift_bound &&
-             adds_damping(ev->eta, &p->res);
+    ev->ok = ev->shift <= p->shift_bound;
     return HDA_OK;
 }
 
