@@ -224,6 +224,14 @@ static int hp_mag(void *data, double f, double *mag)
     return HDA_OK;
 }
 
+/* The grid the full model's search brackets its peak on.  It need only put
+ * its largest point beside the highest peak of the band: the search then
+ * refines on psi = 1 / |H|^2, a parabola in ln f well beyond the half-power
+ * band, so that a coarse grid costs a few refining steps, not accuracy.
+ * 16 points (a spacing of a fifteenth of the band in ln f; 48 before) take
+ * 32 banded solves less per loss factor, a third of a design's time. */
+enum { FULL_GRID = 16 };
+
 /* hda_loss_half_power() and hda_loss_peak(): search's result over the
  * full model's receptance. */
 static int loss_search(const hda_model *m, int closed_loop, double x_in, double x_out,
@@ -240,7 +248,7 @@ static int loss_search(const hda_model *m, int closed_loop, double x_in, double 
     if (!rc) {
         hda_model_point_force(m, x_in, c.F);
         hda_model_point_output(m, x_out, c.r);
-        rc = search(hp_mag, &c, f_lo, f_hi, 48, out);
+        rc = search(hp_mag, &c, f_lo, f_hi, FULL_GRID, out);
     }
     hda_frf_ws_free(c.ws);
     free(c.F);
