@@ -622,6 +622,102 @@ static void test_eig(void)
     }
 }
 
+/* Greedy nearest-pair distance between two spectra of n eigenvalues, each
+ * difference relative to max(|a|, floor). */
+static double spectra_apart(int n, const double complex *a, const double complex *b,
+                            double floor)
+{
+    unsigned char used[64] = {0};
+    double worst = 0;
+    for (int k = 0; k < n; k++) {
+        int best = -1;
+        double bd = INFINITY;
+        for (int q = 0; q < n; q++)
+            if (!used[q] && cabs(a[k] - b[q]) < bd) {
+                bd = cabs(a[k] - b[q]);
+                best = q;
+            }
+        used[best] = 1;
+        worst = fmax(worst, bd / fmax(cabs(a[k]), floor));
+    }
+    return worst;
+}
+
+static double urand(unsigned *seed)
+{
+    *seed = *seed * 1103515245u + 12345u;
+    return ((*seed >> 8) & 0xffffff) / (double)0x1000000;
+}
+
+/* The inline QR (pz_eig) against LAPACK's dgeev (eig_lapack): seeded random
+ * dense matrices of every size to 40, and closed-loop state matrices of
+ * random modal data (frequencies over four decades, light damping, one to
+ * three loops with lag and delay), where the stability verdict must agree
+ * too. */
+static void test_eig_against_lapack(void)
+{
+    enum { NMAX = 48 };
+    double A[NMAX * NMAX], B[NMAX * NMAX], row[NMAX];
+    double complex mine[NMAX], ref[NMAX];
+    double worst_dense = 0, worst_state = 0;
+    for (unsigned trial = 0; trial < 200; trial++) {
+        unsigned seed = 1000 + trial;
+        const int n = 1 + (int)(trial % 40);
+        for (int k = 0; k < n * n; k++)
+            A[k] = B[k] = 2 * urand(&seed) - 1;
+        CU_ASSERT_EQUAL_FATAL(pz_eig(n, A, mine), HDA_OK);
+        CU_ASSERT_EQUAL_FATAL(eig_lapack(n, B, ref), HDA_OK);
+        const double d = spectra_apart(n, ref, mine, 1e-3);
+        worst_dense = fmax(worst_dense, d);
+        if (!(d < 1e-10))
+            fprintf(stderr, "  dense trial %u (n %d): apart %.3g\n", trial, n, d);
+        CU_ASSERT(d < 1e-10);
+    }
+    for (unsigned trial = 0; trial < 200; trial++) {
+        unsigned seed = 5000 + trial;
+        const int n = 4 + (int)(urand(&seed) * 14), nl = 1 + (int)(urand(&seed) * 3);
+        double w[20], zeta[20], b[20 * 3], c[3 * 20], D[9];
+        pz_ctrl ctrl[3];
+        const pz_ctrl *cp[3];
+        for (int k = 0; k < n; k++) {
+            w[k] = 2 * M_PI * 10 * pow(1e4, (k + urand(&seed)) / n);
+            zeta[k] = 1e-5 + 1e-2 * urand(&seed);
+        }
+        for (int j = 0; j < nl; j++) {
+            for (int k = 0; k < n; k++) {
+                b[k + j * n] = (2 * urand(&seed) - 1) * w[k];
+                c[j + k * nl] = (2 * urand(&seed) - 1) * w[k];
+            }
+            for (int i = 0; i < nl; i++)
+                D[i + j * nl] = 0.01 * (2 * urand(&seed) - 1);
+            ctrl[j] = (pz_ctrl){.mode = 1, .fc = w[j] / (2 * M_PI) * (0.9 + 0.3 * urand(&seed)),
+                                .g = 0.05 * urand(&seed), .zeta = 0.05 + urand(&seed),
+                                .polarity = urand(&seed) < 0.5 ? -1 : 1,
+                                .amp = {1, urand(&seed) < 0.5 ? 2000 : 0, 1, 100,
+                                        urand(&seed) < 0.3 ? 5e-5 : 0}};
+            cp[j] = &ctrl[j];
+        }
+        const pz_modal s = {n, nl, w, zeta, b, c, D, cp};
+        const int N = pz_ss_size(&s);
+        CU_ASSERT_FATAL(N <= NMAX);
+        CU_ASSERT_EQUAL_FATAL(build(&s, N, A, row), HDA_OK);
+        memcpy(B, A, (size_t)N * N * sizeof *A);
+        CU_ASSERT_EQUAL_FATAL(pz_eig(N, A, mine), HDA_OK);
+        CU_ASSERT_EQUAL_FATAL(eig_lapack(N, B, ref), HDA_OK);
+        const double d = spectra_apart(N, ref, mine, 1.0);
+        const double wm = pz_ss_worst(&s, mine, N), wr = pz_ss_worst(&s, ref, N);
+        worst_state = fmax(worst_state, d);
+        const int same = (wm <= PZ_STABLE_TOL) == (wr <= PZ_STABLE_TOL);
+        if (!(d < 1e-9) || !same)
+            fprintf(stderr, "  state trial %u (seed %u, N %d): apart %.3g, worst %.3g and %.3g\n",
+                    trial, 5000 + trial, N, d, wm, wr);
+        CU_ASSERT(d < 1e-9);
+        CU_ASSERT(same);
+    }
+    fprintf(stderr, "  inline QR against dgeev: dense %.2g, state matrices %.2g apart\n",
+            worst_dense, worst_state);
+}
+
 /* ---- The layer element -------------------------------------------------- */
 
 static void test_layer_element(void)
@@ -1687,6 +1783,7 @@ static const unit_test tests[] = {
     {"PPF on one mode: poles and stability (THEORY 10)", test_ppf_one_mode},
     {"amplifier lag and delay lower the limit", test_ppf_amplifier_delay},
     {"dense eigenvalues against known ones", test_eig},
+    {"property: inline QR against dgeev, random and state matrices", test_eig_against_lapack},
     {"layer element: symmetry, rigid modes, closed form", test_layer_element},
     {"layer stack offsets", test_stack},
     {"sensor voltage under a uniform curvature", test_sensor_uniform_curvature},
