@@ -44,4 +44,17 @@ hda_warn_buf *hda_warn_capturing(void);
  * once around the progress bar.  Not subject to the verbosity. */
 void hda_warn_line(const char *line);
 
+/* Tolerances of the peak and half-power search (search.c): the peak in ln f
+ * (Brent's tol), a half-power point's |H|^2 relative to the level, and its
+ * bracket relative to its distance from the peak in ln f. */
+typedef struct hda_search_tol {
+    double peak, cross, cross_rel;
+} hda_search_tol;
+/* hda_peak_search and hda_half_power_search with the tolerances tol (theirs:
+ * 1e-8, 1e-12 and 1e-7). */
+int hda_peak_search_tol(hda_magnitude_fn mag, void *data, double f_lo, double f_hi, int grid,
+                        const hda_search_tol *tol, hda_half_power *out);
+int hda_half_power_search_tol(hda_magnitude_fn mag, void *data, double f_lo, double f_hi,
+                              int grid, const hda_search_tol *tol, hda_half_power *out);
+
 #endif

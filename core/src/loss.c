@@ -231,13 +231,23 @@ static int hp_mag(void *data, double f, double *mag)
  * 16 points (a spacing of a fifteenth of the band in ln f; 48 before) take
  * 32 banded solves less per loss factor, a third of a design's time. */
 enum { FULL_GRID = 16 };
+/* The full model's tolerances: the peak to 1e-6 in ln f and each half-power
+ * point to 1e-6 of its distance from the peak (or |H|^2 to 1e-6 of the
+ * level), so that eta is good to about 2e-6, below the 6 digits --json
+ * prints and far below the 4 of the text.  The reduced models' search
+ * keeps 1e-8, 1e-12 and 1e-7; here those cost about 15 banded solves more
+ * a loss factor for nothing: a closed loop's peak lies in the round-off
+ * noise of |H| below about 1e-5 in ln f (a different grid moves it that
+ * much), and eta moved by at most 7e-6 of itself on the paper cantilever's
+ * design. */
+static const hda_search_tol full_tol = {1e-6, 1e-6, 1e-6};
 
 /* hda_loss_half_power() and hda_loss_peak(): search's result over the
  * full model's receptance. */
 static int loss_search(const hda_model *m, int closed_loop, double x_in, double x_out,
                        double f_lo, double f_hi, hda_half_power *out,
                        int (*search)(hda_magnitude_fn, void *, double, double, int,
-                                     hda_half_power *))
+                                     const hda_search_tol *, hda_half_power *))
 {
     const int n = m->ndof;
     hp_ctx c = {NULL, n, closed_loop, malloc((size_t)n * sizeof(double)),
@@ -248,7 +258,7 @@ static int loss_search(const hda_model *m, int closed_loop, double x_in, double 
     if (!rc) {
         hda_model_point_force(m, x_in, c.F);
         hda_model_point_output(m, x_out, c.r);
-        rc = search(hp_mag, &c, f_lo, f_hi, FULL_GRID, out);
+        rc = search(hp_mag, &c, f_lo, f_hi, FULL_GRID, &full_tol, out);
     }
     hda_frf_ws_free(c.ws);
     free(c.F);
@@ -260,11 +270,11 @@ static int loss_search(const hda_model *m, int closed_loop, double x_in, double 
 int hda_loss_half_power(const hda_model *m, int closed_loop, double x_in, double x_out,
                         double f_lo, double f_hi, hda_half_power *out)
 {
-    return loss_search(m, closed_loop, x_in, x_out, f_lo, f_hi, out, hda_half_power_search);
+    return loss_search(m, closed_loop, x_in, x_out, f_lo, f_hi, out, hda_half_power_search_tol);
 }
 
 int hda_loss_peak(const hda_model *m, int closed_loop, double x_in, double x_out, double f_lo,
                   double f_hi, hda_half_power *out)
 {
-    return loss_search(m, closed_loop, x_in, x_out, f_lo, f_hi, out, hda_peak_search);
+    return loss_search(m, closed_loop, x_in, x_out, f_lo, f_hi, out, hda_peak_search_tol);
 }

@@ -6,22 +6,23 @@
 #include <stdlib.h>
 #include "internal.h"
 
-/* How far the peak is located in ln f.  Near a maximum |H| is flat to second
- * order, so function values cannot place it much closer than the square
- * root of the machine epsilon; 1e-8 is as close as is meaningful and far
- * below what any loss factor prints. */
-#define PEAK_TOL 1e-8
-/* A half-power point is done when |H|^2 is this close to the level's, or when
- * its bracket in ln f is this fraction of its distance from the peak: eta
- * is then good to about that fraction, whatever its size, far below the
- * digits printed.  (A relative bracket also stops the search where the
- * response's round-off, near a lightly damped peak, makes ln|H| noisy.) */
-#define CROSS_TOL 1e-12
-#define CROSS_REL 1e-7
+/* The tolerances of hda_half_power_search (the reduced models' search, which
+ * tuning ranks settings by, so that they hold the shift bound to its last
+ * digit).  How far the peak is located in ln f: near a maximum |H| is flat
+ * to second order, so function values cannot place it much closer than the
+ * square root of the machine epsilon; 1e-8 is as close as is meaningful and
+ * far below what any loss factor prints.  A half-power point is done when
+ * |H|^2 is cross of the level's, or when its bracket in ln f is cross_rel of
+ * its distance from the peak: eta is then good to about that fraction,
+ * whatever its size, far below the digits printed.  (A relative bracket also
+ * stops the search where the response's round-off, near a lightly damped
+ * peak, makes ln|H| noisy.) */
+static const hda_search_tol hda_search_tight = {1e-8, 1e-12, 1e-7};
 
 typedef struct search {
     hda_magnitude_fn mag;
     void *data;
+    hda_search_tol tol;
     int n, evals;
     double *u, *h; /* grid: ln f and |H| */
 } search;
@@ -154,7 +155,7 @@ static int cross(search *s, double u_in, double g_in, double u_out, double g_out
             return rc;
         const double gc = below(h, level);
         last = c;
-        if (fabs(gc) <= CROSS_TOL || fabs(u_out - u_in) <= CROSS_REL * fabs(c - u_peak))
+        if (fabs(gc) <= s->tol.cross || fabs(u_out - u_in) <= s->tol.cross_rel * fabs(c - u_peak))
             break;
         if (gc > 0) {
             u_out = c, g_out = gc;
@@ -198,7 +199,7 @@ static int find_peak(search *s, double f_lo, double f_hi, hda_half_power *out, i
                          "is largest at the band's edge)", f_lo, f_hi);
     double u, p;
     int rc = hda_maximize(neg_psi, s, s->u[*k - 1], s->u[*k + 1], s->u[*k], -psi_of(s->h[*k]),
-                          PEAK_TOL, &u, &p);
+                          s->tol.peak, &u, &p);
     if (!rc) {
         out->f_peak = exp(u);
         out->peak = 1 / sqrt(-p);
@@ -206,9 +207,10 @@ static int find_peak(search *s, double f_lo, double f_hi, hda_half_power *out, i
     return rc;
 }
 
-static int search_new(hda_magnitude_fn mag, void *data, int grid, search *s)
+static int search_new(hda_magnitude_fn mag, void *data, const hda_search_tol *tol, int grid,
+                      search *s)
 {
-    *s = (search){mag, data, grid < 8 ? 8 : grid, 0, NULL, NULL};
+    *s = (search){mag, data, *tol, grid < 8 ? 8 : grid, 0, NULL, NULL};
     s->u = malloc(2 * (size_t)s->n * sizeof *s->u);
     if (!s->u)
         return hda_error(HDA_ENOMEM, "out of memory for the half-power search");
@@ -251,10 +253,10 @@ static int crossings(search *s, int k, double f_lo, double f_hi, hda_half_power 
 
 /* The grid, the peak and, with half_power set, the half-power points. */
 static int search_run(hda_magnitude_fn mag, void *data, double f_lo, double f_hi, int grid,
-                      int half_power, hda_half_power *out)
+                      const hda_search_tol *tol, int half_power, hda_half_power *out)
 {
     search s;
-    int k = 0, rc = search_new(mag, data, grid, &s);
+    int k = 0, rc = search_new(mag, data, tol, grid, &s);
     *out = (hda_half_power){0};
     if (!rc)
         rc = find_peak(&s, f_lo, f_hi, out, &k);
@@ -265,14 +267,26 @@ static int search_run(hda_magnitude_fn mag, void *data, double f_lo, double f_hi
     return rc;
 }
 
+int hda_peak_search_tol(hda_magnitude_fn mag, void *data, double f_lo, double f_hi, int grid,
+                        const hda_search_tol *tol, hda_half_power *out)
+{
+    return search_run(mag, data, f_lo, f_hi, grid, tol, 0, out);
+}
+
+int hda_half_power_search_tol(hda_magnitude_fn mag, void *data, double f_lo, double f_hi,
+                              int grid, const hda_search_tol *tol, hda_half_power *out)
+{
+    return search_run(mag, data, f_lo, f_hi, grid, tol, 1, out);
+}
+
 int hda_peak_search(hda_magnitude_fn mag, void *data, double f_lo, double f_hi, int grid,
                     hda_half_power *out)
 {
-    return search_run(mag, data, f_lo, f_hi, grid, 0, out);
+    return search_run(mag, data, f_lo, f_hi, grid, &hda_search_tight, 0, out);
 }
 
 int hda_half_power_search(hda_magnitude_fn mag, void *data, double f_lo, double f_hi, int grid,
                           hda_half_power *out)
 {
-    return search_run(mag, data, f_lo, f_hi, grid, 1, out);
+    return search_run(mag, data, f_lo, f_hi, grid, &hda_search_tight, 1, out);
 }
