@@ -306,29 +306,39 @@ static int dyn_stable_worst(const pz_ctx *c, double *worst)
 
 static int dyn_stable(const pz_ctx *c) { return dyn_stable_worst(c, NULL); }
 
-/* One end of gain_limit's bracket: a gain, and the worst pole's
- * Re lambda / |lambda| less PZ_STABLE_TOL there (NAN when not computed). */
-typedef struct gain_end {
-    double g, f;
-} gain_end;
+/* One end of a bracket on a root of f: the abscissa x and f there (NAN
+ * when not computed); f <= 0 at the lower end, f > 0 at the upper. */
+typedef struct root_end {
+    double x, f;
+} root_end;
 
-/* The next gain gain_limit tries inside (lo.g, hi.g): the geometric mean
- * while the bracket spans more than a factor of 2 or an end's value is
- * unknown (then the poles say little about where the limit is); else
- * regula falsi on the worst pole's Re lambda / |lambda|, which crosses
- * smoothly, with the Illinois halving of the stale end's value once the
- * same end (side: -1 lo, +1 hi) moved twice in a row, and the midpoint once
- * it moved four times. */
-static double gain_next(const gain_end *lo, const gain_end *hi, int same, int side)
+/* The next x a bracketed root search tries inside (lo.x, hi.x): regula
+ * falsi, with the Illinois halving of the stale end's value once the same
+ * end (side: -1 lo, +1 hi) moved twice in a row, and the midpoint when an
+ * end's value is unknown or not finite or one end moved four times.  The
+ * root searches of gain_limit and saturate. */
+static double root_next(const root_end *lo, const root_end *hi, int same, int side)
 {
-    if (lo->g > 0 && hi->g > 2 * lo->g)
-        return sqrt(lo->g * hi->g);
-    if (isnan(lo->f) || isnan(hi->f) || same >= 3 || !(hi->f > 0 && lo->f <= 0))
-        return 0.5 * (lo->g + hi->g);
+    if (!isfinite(lo->f) || !isfinite(hi->f) || same >= 3 || !(hi->f > 0 && lo->f <= 0))
+        return 0.5 * (lo->x + hi->x);
     const double flo = side == 1 && same >= 1 ? 0.5 * lo->f : lo->f;
     const double fhi = side == -1 && same >= 1 ? 0.5 * hi->f : hi->f;
-    const double g = lo->g + (hi->g - lo->g) * (-flo) / (fhi - flo);
-    return g > lo->g && g < hi->g ? g : 0.5 * (lo->g + hi->g);
+    const double x = lo->x + (hi->x - lo->x) * (-flo) / (fhi - flo);
+    return x > lo->x && x < hi->x ? x : 0.5 * (lo->x + hi->x);
+}
+
+/* Moves the end of the bracket that x (where f is fx, fx <= 0 meaning the
+ * lower side) replaces, and counts the moves of one end in a row. */
+static void root_move(root_end *lo, root_end *hi, double x, double fx, int below, int *same,
+                      int *side)
+{
+    const int moved = below ? -1 : 1;
+    *same = moved == *side ? *same + 1 : 0;
+    *side = moved;
+    if (below)
+        *lo = (root_end){x, fx};
+    else
+        *hi = (root_end){x, fx};
 }
 
 /* First gain of controller i at which the closed loop is unstable, static
@@ -337,7 +347,9 @@ static double gain_next(const gain_end *lo, const gain_end *hi, int same, int si
  * from zero when not, to 1e-6 of the limit.  *g_max is 0 when the loop is
  * unstable even with this controller off (another loop's doing), INFINITY
  * when no limit exists.  Bisection in ln g took about 24 eigenproblems on a
- * bracket of four decades; gain_next's steps take about 10. */
+ * bracket of four decades; once the bracket is within a factor 2, regula
+ * falsi on the worst pole's Re lambda / |lambda| (which crosses smoothly)
+ * takes the rest in a few. */
 static int gain_limit(pz_ctx *c, int i, double *g_static, double *g_max)
 {
     pz_ctrl *ct = (pz_ctrl *)c->ctrl[i];
@@ -345,11 +357,11 @@ static int gain_limit(pz_ctx *c, int i, double *g_static, double *g_max)
     const double gs = *g_static = static_limit(c, i);
     double w = NAN;
     int s = g0 < gs ? dyn_stable_worst(c, &w) : 0;
-    gain_end lo, hi = {0, NAN};
+    root_end lo, hi = {0, NAN};
     if (s < 0)
         goto done;
     if (s) {
-        lo = (gain_end){g0, w - PZ_STABLE_TOL};
+        lo = (root_end){g0, w - PZ_STABLE_TOL};
     } else {
         hi.f = isnan(w) ? NAN : w - PZ_STABLE_TOL;
         ct->g = 0;
@@ -359,12 +371,12 @@ static int gain_limit(pz_ctx *c, int i, double *g_static, double *g_max)
             *g_max = 0;
             goto done;
         }
-        lo = (gain_end){0, w - PZ_STABLE_TOL};
+        lo = (root_end){0, w - PZ_STABLE_TOL};
     }
-    if (s && lo.g == g0) {
-        hi.g = isfinite(gs) ? gs : gain_search_top(g0);
+    if (s && lo.x == g0) {
+        hi.x = isfinite(gs) ? gs : gain_search_top(g0);
         /* Stable just below the static limit: that is the limit. */
-        ct->g = isfinite(gs) ? hi.g * (1 - 1e-9) : hi.g;
+        ct->g = isfinite(gs) ? hi.x * (1 - 1e-9) : hi.x;
         if ((s = dyn_stable_worst(c, &w)) < 0)
             goto done;
         if (s) {
@@ -373,23 +385,18 @@ static int gain_limit(pz_ctx *c, int i, double *g_static, double *g_max)
         }
         hi.f = w - PZ_STABLE_TOL;
     } else {
-        hi.g = g0;
+        hi.x = g0;
     }
     int same = 0, side = 0;
-    for (int it = 0; it < 80 && hi.g - lo.g > 1e-6 * hi.g; it++) {
-        const double g = gain_next(&lo, &hi, same, side);
+    for (int it = 0; it < 80 && hi.x - lo.x > 1e-6 * hi.x; it++) {
+        const double g = lo.x > 0 && hi.x > 2 * lo.x ? sqrt(lo.x * hi.x)
+                                                     : root_next(&lo, &hi, same, side);
         ct->g = g;
         if ((s = dyn_stable_worst(c, &w)) < 0)
             goto done;
-        const int moved = s ? -1 : 1;
-        same = moved == side ? same + 1 : 0;
-        side = moved;
-        if (s)
-            lo = (gain_end){g, w - PZ_STABLE_TOL};
-        else
-            hi = (gain_end){g, w - PZ_STABLE_TOL};
+        root_move(&lo, &hi, g, w - PZ_STABLE_TOL, s, &same, &side);
     }
-    *g_max = 0.5 * (lo.g + hi.g);
+    *g_max = 0.5 * (lo.x + hi.x);
 done:
     ct->g = g0;
     return s < 0 ? -s : HDA_OK;
@@ -839,18 +846,22 @@ static int saturate(pz_ctx *c, pz_patch *p, hda_frf_ws *ws, double complex *u)
     if (rc || a_max_of(p, drive) >= A * (1 - PZ_SAT_TOL))
         return rc;
     p->res.a_max_unsaturated = a_max_of(p, drive);
-    const double g0 = p->ctrl.g;
-    double lo = log(1e-4 * g0), hi = log(g0);
-    for (int it = 0; it < 40 && !rc; it++) {
-        p->ctrl.g = exp(0.5 * (lo + hi));
+    const double g0 = p->ctrl.g, level = log(A * (1 + PZ_SAT_TOL));
+    /* The root of ln a_max(g) = level in ln g: a_max is smooth in g but for
+     * where the peak it is taken at jumps, so regula falsi (root_next) with
+     * its midpoint fallback; to 1e-10 in ln g, where 40 bisections took
+     * it to 1e-11 at four times the full solves. */
+    root_end lo = {log(1e-4 * g0), NAN}, hi = {log(g0), level - log(a_max_of(p, drive))};
+    int same = 0, side = 0;
+    for (int it = 0; it < 60 && !rc && hi.x - lo.x > 1e-10; it++) {
+        const double x = root_next(&lo, &hi, same, side);
+        p->ctrl.g = exp(x);
         if ((rc = drive_per_amplitude(c, p, ws, u, &f, &drive)))
             break;
-        if (a_max_of(p, drive) >= A * (1 + PZ_SAT_TOL))
-            lo = log(p->ctrl.g);
-        else
-            hi = log(p->ctrl.g);
+        const double a = a_max_of(p, drive);
+        root_move(&lo, &hi, x, level - log(a), a >= A * (1 + PZ_SAT_TOL), &same, &side);
     }
-    p->ctrl.g = exp(lo);
+    p->ctrl.g = exp(lo.x);
     if (!rc)
         rc = drive_per_amplitude(c, p, ws, u, &f, &drive);
     if (rc) {
