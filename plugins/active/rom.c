@@ -297,6 +297,37 @@ static int modal_stiffness(pz_rom *rom, double f_hz)
     return HDA_OK;
 }
 
+/* pz_rom_eval's closed loop of a single controller, the receptance alone:
+ * the same operations in the same order as the general case (so the same
+ * bits), without its loops over controllers and the call of the loop
+ * solve, for the candidates' tuning, where it runs a hundred thousand times
+ * a design. */
+static int eval_one_loop(pz_rom *rom, double f_hz, double om, double om2, double complex *w)
+{
+    const int n = rom->n;
+    double complex HrF = rom->RrF, HCF = rom->RCF[0], HrB = rom->RrB[0], S = rom->RCB[0];
+    for (int k = 0; k < n; k++) {
+        const double complex d = 1.0 / (rom->lam[k] - om2);
+        HrF += rom->pr[k] * rom->pF[k] * d;
+        const double complex dB = rom->pB[k] * d;
+        HCF += rom->pC[k] * rom->pF[k] * d;
+        HrB += rom->pr[k] * dB;
+        S += rom->pC[k] * dB;
+    }
+    double complex g;
+    int rc = rom->m->loop[0].gain(rom->m->loop[0].data, om, &g);
+    if (rc)
+        return rc;
+    /* (1 - H_CB g) y = H_CF, as pz_zsolve solves it for one unknown. */
+    const double complex den = 1.0 - S * g;
+    const double complex yc = HCF / den;
+    if (!(creal(den) * creal(den) + cimag(den) * cimag(den) > 0) || !isfinite(creal(yc)) ||
+        !isfinite(cimag(yc)))
+        return pz_host->error(HDA_ENUMERIC, "the closed loop is singular at %.6g Hz", f_hz);
+    *w = HrF + HrB * g * yc;
+    return HDA_OK;
+}
+
 int pz_rom_eval(pz_rom *rom, double f_hz, int closed, double complex *w, double complex *y,
                 double complex *v)
 {
@@ -305,6 +336,8 @@ int pz_rom_eval(pz_rom *rom, double f_hz, int closed, double complex *w, double 
     int rc = modal_stiffness(rom, f_hz);
     if (rc)
         return rc;
+    if (nl == 1 && closed && !y && !v)
+        return eval_one_loop(rom, f_hz, om, om2, w);
     double complex *S = rom->work, *HCF = S + (size_t)nl * nl, *HrB = HCF + nl, *g = HrB + nl;
     double complex HrF = rom->RrF;
     for (int j = 0; j < nl; j++) {
