@@ -609,7 +609,7 @@ static int tune_objective(void *data, double u, double *f)
  * and peak checks of the points it dominates skipped.  *x keeps its value
  * when no admissible point exists. */
 static int tune_one(pz_ctx *c, pz_patch *p, int i, double *x, double lo, double hi,
-                    tune_eval *best)
+                    const tune_eval *start, tune_eval *best)
 {
     enum { NG = 13 };
     const double x0 = *x;
@@ -624,7 +624,10 @@ static int tune_one(pz_ctx *c, pz_patch *p, int i, double *x, double lo, double 
     int rc = HDA_OK;
     for (int k = 0; k <= NG && !rc; k++) {
         *x = v[k];
-        rc = evaluate(c, p, i, INFINITY, NULL, &scored[k]); /* the loss factor alone */
+        if (k == 0 && start)
+            scored[0] = (tune_eval){0, start->eta, start->f_peak, 0};
+        else
+            rc = evaluate(c, p, i, INFINITY, NULL, &scored[k]); /* the loss factor alone */
         eta[k] = scored[k].eta > 0 ? scored[k].eta : -INFINITY;
         order[k] = k;
     }
@@ -639,7 +642,11 @@ static int tune_one(pz_ctx *c, pz_patch *p, int i, double *x, double lo, double 
     for (int a = 0; a <= NG && !rc && eta[order[a]] > -INFINITY; a++) {
         tune_eval ev;
         *x = v[order[a]];
-        if ((rc = evaluate(c, p, i, -INFINITY, &scored[order[a]], &ev)) || !ev.ok)
+        if (order[a] == 0 && start)
+            ev = *start;
+        else if ((rc = evaluate(c, p, i, -INFINITY, &scored[order[a]], &ev)))
+            continue;
+        if (!ev.ok)
             continue;
         *best = ev;
         bx = v[order[a]];
@@ -691,9 +698,17 @@ int pz_tune(pz_ctx *c, pz_patch *p)
     const double gtop = isfinite(gs) ? 0.95 * gs : 100 * ct->g;
     tune_eval ev;
     int rc;
-    if ((rc = tune_one(c, p, i, &ct->fc, 0.9 * p->res.f_off, 1.4 * p->res.f_off, &ev)) ||
-        (rc = tune_one(c, p, i, &ct->g, 0.01 * gtop, gtop, &ev)) ||
-        (rc = tune_one(c, p, i, &ct->zeta, 0.05, 1.5, &ev)))
+    /* Each search starts from the point the one before it left, whose full
+     * evaluation it hands on when it found an admissible one (the same
+     * settings give the same verdict). */
+    tune_eval prev;
+    if ((rc = tune_one(c, p, i, &ct->fc, 0.9 * p->res.f_off, 1.4 * p->res.f_off, NULL, &ev)))
+        return rc;
+    prev = ev;
+    if ((rc = tune_one(c, p, i, &ct->g, 0.01 * gtop, gtop, prev.ok ? &prev : NULL, &ev)))
+        return rc;
+    prev = ev;
+    if ((rc = tune_one(c, p, i, &ct->zeta, 0.05, 1.5, prev.ok ? &prev : NULL, &ev)))
         return rc;
     p->res.tuned = 1;
     p->res.tune_ok = ev.ok;
