@@ -288,7 +288,9 @@ typedef struct pz_rom {
     double *pF, *pr;        /* n: phi^T F, r^T phi */
     double *pB, *pC;        /* n x nl: phi^T B_j, C_j phi (column j) */
     double RrF, *RrB, *RCF, *RCB; /* static residuals x^T R y: 1, nl, nl, nl x nl */
-    double complex *work;   /* nl x nl + 3 nl */
+    double complex *work;   /* nl x nl + 3 nl, then the open-loop sums of one frequency */
+    double *open_f;         /* the open-loop sums' table (rom.c): frequencies, -1 free */
+    double complex *open_h; /* and their sums */
 } pz_rom;
 
 /* Builds the reduced model of m at f_ref with nb bending modes for force

@@ -4,9 +4,12 @@
  * loop-by-loop system.  Tuning and saturation call it thousands of times,
  * which the banded solve of the full model could not afford. */
 #include <math.h>
+#include <stdint.h>
 #include <stdlib.h>
 #include <string.h>
 #include "active.h"
+
+static size_t open_stride(const pz_rom *rom);
 
 /* y = A x for a symmetric band matrix in the core's 'U' layout. */
 static void band_symv(const hda_band *A, const double *x, double *y)
@@ -53,6 +56,8 @@ void pz_rom_free(pz_rom *rom)
     free(rom->RCF);
     free(rom->RCB);
     free(rom->work);
+    free(rom->open_f);
+    free(rom->open_h);
     free(rom);
 }
 
@@ -225,7 +230,7 @@ int pz_rom_new(const hda_model *m, double f_ref, int nb, const double *F, const 
     rom->RrB = calloc((size_t)nl + 1, sizeof *rom->RrB);
     rom->RCF = calloc((size_t)nl + 1, sizeof *rom->RCF);
     rom->RCB = calloc((size_t)nl * nl + 1, sizeof *rom->RCB);
-    rom->work = malloc(((size_t)nl * nl + 3 * (size_t)nl + 1) * sizeof *rom->work);
+    rom->work = malloc(((size_t)nl * nl + 3 * (size_t)nl + 1 + open_stride(rom)) * sizeof *rom->work);
     double *tmp = malloc((size_t)N * sizeof *tmp);
     if (!rom->bend || !rom->w2 || !rom->kt || !rom->lam || !rom->pF || !rom->pr || !rom->pB ||
         !rom->pC || !rom->RrB || !rom->RCF || !rom->RCB || !rom->work || !rom->lam0 ||
@@ -297,49 +302,30 @@ static int modal_stiffness(pz_rom *rom, double f_hz)
     return HDA_OK;
 }
 
-/* pz_rom_eval's closed loop of a single controller, the receptance alone:
- * the same operations in the same order as the general case (so the same
- * bits), without its loops over controllers and the call of the loop
- * solve, for the candidates' tuning, where it runs a hundred thousand times
- * a design. */
-static int eval_one_loop(pz_rom *rom, double f_hz, double om, double om2, double complex *w)
+/* ---- The open-loop sums, cached by frequency ------------------------------
+ * The modal sums H_rF, H_CF, H_rB and H_CB at a frequency depend on the
+ * model alone, not on the controllers; tuning evaluates the same grid
+ * frequencies (the peak counts' and the searches' grids) for every setting
+ * it tries, hundreds of times each.  They are kept in a small open-addressed
+ * table keyed by the frequency's bits, so that a trial's cost there is the
+ * loop closure alone; the numbers are the same either way. */
+
+enum { OPEN_CAP = 4096, OPEN_PROBES = 8 };
+
+/* Entries of one frequency's sums: H_rF, H_CF (nl), H_rB (nl), H_CB (nl x nl). */
+static size_t open_stride(const pz_rom *rom)
 {
-    const int n = rom->n;
-    double complex HrF = rom->RrF, HCF = rom->RCF[0], HrB = rom->RrB[0], S = rom->RCB[0];
-    for (int k = 0; k < n; k++) {
-        const double complex d = 1.0 / (rom->lam[k] - om2);
-        HrF += rom->pr[k] * rom->pF[k] * d;
-        const double complex dB = rom->pB[k] * d;
-        HCF += rom->pC[k] * rom->pF[k] * d;
-        HrB += rom->pr[k] * dB;
-        S += rom->pC[k] * dB;
-    }
-    double complex g;
-    int rc = rom->m->loop[0].gain(rom->m->loop[0].data, om, &g);
-    if (rc)
-        return rc;
-    /* (1 - H_CB g) y = H_CF, as pz_zsolve solves it for one unknown. */
-    const double complex den = 1.0 - S * g;
-    const double complex yc = HCF / den;
-    if (!(creal(den) * creal(den) + cimag(den) * cimag(den) > 0) || !isfinite(creal(yc)) ||
-        !isfinite(cimag(yc)))
-        return pz_host->error(HDA_ENUMERIC, "the closed loop is singular at %.6g Hz", f_hz);
-    *w = HrF + HrB * g * yc;
-    return HDA_OK;
+    return 1 + 2 * (size_t)rom->nl + (size_t)rom->nl * rom->nl;
 }
 
-int pz_rom_eval(pz_rom *rom, double f_hz, int closed, double complex *w, double complex *y,
-                double complex *v)
+/* The modal sums at f_hz into h (open_stride entries). */
+static int open_sums_compute(pz_rom *rom, double f_hz, double om2, double complex *h)
 {
     const int n = rom->n, nl = rom->nl;
-    const double om = 2 * M_PI * f_hz, om2 = om * om;
     int rc = modal_stiffness(rom, f_hz);
     if (rc)
         return rc;
-    if (nl == 1 && closed && !y && !v)
-        return eval_one_loop(rom, f_hz, om, om2, w);
-    double complex *S = rom->work, *HCF = S + (size_t)nl * nl, *HrB = HCF + nl, *g = HrB + nl;
-    double complex HrF = rom->RrF;
+    double complex HrF = rom->RrF, *HCF = h + 1, *HrB = HCF + nl, *S = HrB + nl;
     for (int j = 0; j < nl; j++) {
         HCF[j] = rom->RCF[j];
         HrB[j] = rom->RrB[j];
@@ -357,6 +343,98 @@ int pz_rom_eval(pz_rom *rom, double f_hz, int closed, double complex *w, double 
                 S[i + (size_t)j * nl] += rom->pC[k + (size_t)i * n] * dB;
         }
     }
+    h[0] = HrF;
+    return HDA_OK;
+}
+
+/* The sums at f_hz: from the table, or computed (into it while it has
+ * room, else into scratch, open_stride entries of the caller's). */
+static int open_sums(pz_rom *rom, double f_hz, double om2, double complex *scratch,
+                     const double complex **out)
+{
+    const size_t stride = open_stride(rom);
+    if (!rom->open_f) {
+        rom->open_f = malloc(OPEN_CAP * sizeof *rom->open_f);
+        rom->open_h = malloc(OPEN_CAP * stride * sizeof *rom->open_h);
+        if (!rom->open_f || !rom->open_h) {
+            free(rom->open_f);
+            free(rom->open_h);
+            rom->open_f = NULL;
+            rom->open_h = NULL;
+        } else {
+            for (int k = 0; k < OPEN_CAP; k++)
+                rom->open_f[k] = -1; /* no frequency is negative */
+        }
+    }
+    int slot = -1;
+    if (rom->open_f && f_hz >= 0) {
+        uint64_t key;
+        memcpy(&key, &f_hz, sizeof key);
+        key ^= key >> 29;
+        key *= 0x9e3779b97f4a7c15u;
+        for (int probe = 0; probe < OPEN_PROBES; probe++) {
+            const int k = (int)((key >> 40) + (uint64_t)probe) & (OPEN_CAP - 1);
+            if (rom->open_f[k] == f_hz) {
+                *out = rom->open_h + (size_t)k * stride;
+                return HDA_OK;
+            }
+            if (rom->open_f[k] < 0) {
+                slot = k;
+                break;
+            }
+        }
+    }
+    double complex *h = slot >= 0 ? rom->open_h + (size_t)slot * stride : scratch;
+    int rc = open_sums_compute(rom, f_hz, om2, h);
+    if (rc)
+        return rc;
+    if (slot >= 0)
+        rom->open_f[slot] = f_hz;
+    *out = h;
+    return HDA_OK;
+}
+
+/* pz_rom_eval's closed loop of a single controller, the receptance alone:
+ * the same operations in the same order as the general case (so the same
+ * bits), without its loops over controllers and the call of the loop
+ * solve, for the candidates' tuning, where it runs a hundred thousand times
+ * a design. */
+static int eval_one_loop(pz_rom *rom, double f_hz, double om, const double complex *h,
+                         double complex *w)
+{
+    const double complex HrF = h[0], HCF = h[1], HrB = h[2], S = h[3];
+    double complex g;
+    int rc = rom->m->loop[0].gain(rom->m->loop[0].data, om, &g);
+    if (rc)
+        return rc;
+    /* (1 - H_CB g) y = H_CF, as pz_zsolve solves it for one unknown. */
+    const double complex den = 1.0 - S * g;
+    const double complex yc = HCF / den;
+    if (!(creal(den) * creal(den) + cimag(den) * cimag(den) > 0) || !isfinite(creal(yc)) ||
+        !isfinite(cimag(yc)))
+        return pz_host->error(HDA_ENUMERIC, "the closed loop is singular at %.6g Hz", f_hz);
+    *w = HrF + HrB * g * yc;
+    return HDA_OK;
+}
+
+int pz_rom_eval(pz_rom *rom, double f_hz, int closed, double complex *w, double complex *y,
+                double complex *v)
+{
+    const int nl = rom->nl;
+    const double om = 2 * M_PI * f_hz, om2 = om * om;
+    double complex *S = rom->work, *HCF = S + (size_t)nl * nl, *HrB = HCF + nl, *g = HrB + nl;
+    const double complex *h;
+    /* Scratch for uncached sums: after the work arrays the loop closure
+     * uses. */
+    int rc = open_sums(rom, f_hz, om2, g + nl, &h);
+    if (rc)
+        return rc;
+    if (nl == 1 && closed && !y && !v)
+        return eval_one_loop(rom, f_hz, om, h, w);
+    const double complex HrF = h[0];
+    memcpy(HCF, h + 1, (size_t)nl * sizeof *HCF);
+    memcpy(HrB, h + 1 + nl, (size_t)nl * sizeof *HrB);
+    memcpy(S, h + 1 + 2 * nl, (size_t)nl * nl * sizeof *S);
     if (!closed || nl == 0) {
         *w = HrF;
         for (int j = 0; j < nl; j++) {

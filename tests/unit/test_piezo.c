@@ -906,6 +906,79 @@ static void test_polarity(void)
     done(m2, c2);
 }
 
+/* The open-loop sums' table (rom.c) changes no bit: every output of
+ * pz_rom_eval (open and closed loop, sensor signals, voltages, and the
+ * receptance alone, the one-loop path) at seeded random frequencies equals
+ * that of a reduced model whose table is emptied before each call, on
+ * first and repeated evaluation, with a controller changed in between, and
+ * once the table is full (more frequencies than OPEN_CAP); one loop and
+ * two. */
+static void test_rom_open_cache(void)
+{
+    static const char *const patches[2] = {
+        "patches:\n"
+        "  - method: piezo-ad\n"
+        "    span: [0.06, 0.26]\n"
+        "    transducer: P-876.A12\n"
+        "    controller: {law: ppf, mode: 1, cutoff: 23.8 Hz, gain: 4, damping: 0.3}\n",
+        "patches:\n"
+        "  - method: piezo-ad\n"
+        "    span: [0.06, 0.26]\n"
+        "    transducer: P-876.A12\n"
+        "    controller: {law: ppf, mode: 1, cutoff: 23.8 Hz, gain: 4, damping: 0.3}\n"
+        "  - method: piezo-ad\n"
+        "    span: [0.5, 0.75]\n"
+        "    transducer: P-876.A12\n"
+        "    controller: {law: ppf, mode: 2, cutoff: 133.1 Hz, gain: 2, damping: 0.25}\n"
+        "    amplifier: {bandwidth: 2 kHz, delay: 50 us}\n"};
+    enum { NF = OPEN_CAP + 600 };
+    double *f = malloc(NF * sizeof *f);
+    for (int q = 0; q < 2; q++) {
+        hda_config *cfg;
+        char *y = paper_yaml(patches[q]);
+        hda_model *m = checked(y, &cfg);
+        pz_ctx *a, *b;
+        CU_ASSERT_EQUAL_FATAL(pz_ctx_new(m, piezo, &a), HDA_OK);
+        CU_ASSERT_EQUAL_FATAL(pz_ctx_new(m, piezo, &b), HDA_OK);
+        CU_ASSERT_EQUAL_FATAL(a->rom->nl, q + 1);
+        unsigned seed = 4242 + q;
+        for (int k = 0; k < NF; k++)
+            f[k] = pow(10.0, 3 * urand(&seed));
+        int differ = 0, cached = 0;
+        pz_patch *p0 = m->patch[0].state;
+        for (int pass = 0; pass < 3; pass++) {
+            /* Pass 1 changes a gain: the table holds open-loop sums only. */
+            p0->ctrl.g = pass == 1 ? 2.5 : 4;
+            for (int k = 0; k < NF; k++) {
+                double complex w1, w2, y1[2], y2[2], v1[2], v2[2];
+                const int closed = k % 2, alone = k % 3 == 0;
+                if (b->rom->open_f)
+                    for (int e = 0; e < OPEN_CAP; e++)
+                        b->rom->open_f[e] = -1;
+                CU_ASSERT_EQUAL(pz_rom_eval(a->rom, f[k], closed, &w1, alone ? NULL : y1,
+                                            alone ? NULL : v1), HDA_OK);
+                CU_ASSERT_EQUAL(pz_rom_eval(b->rom, f[k], closed, &w2, y2, v2), HDA_OK);
+                differ += memcmp(&w1, &w2, sizeof w1) != 0;
+                if (!alone)
+                    differ += memcmp(y1, y2, (size_t)(q + 1) * sizeof *y1) != 0 ||
+                              memcmp(v1, v2, (size_t)(q + 1) * sizeof *v1) != 0;
+            }
+        }
+        for (int e = 0; e < OPEN_CAP; e++)
+            cached += a->rom->open_f[e] >= 0;
+        if (differ || cached < OPEN_CAP / 2)
+            fprintf(stderr, "  open-loop table, %d loop(s): %d evaluations differ, %d of %d "
+                    "entries used (seed %u)\n", q + 1, differ, cached, OPEN_CAP, 4242 + q);
+        CU_ASSERT_EQUAL(differ, 0);
+        CU_ASSERT(cached >= OPEN_CAP / 2);
+        pz_ctx_free(a);
+        pz_ctx_free(b);
+        free(y);
+        done(m, cfg);
+    }
+    free(f);
+}
+
 /* ---- Woodbury against a dense solve ------------------------------------- */
 
 static void test_woodbury_dense(void)
@@ -1791,6 +1864,7 @@ static const unit_test tests[] = {
     {"Woodbury closed loop against a dense solve", test_woodbury_dense},
     {"paper cantilever, Table 8 settings", test_paper_cantilever},
     {"reduced model against the full solve", test_reduced_model},
+    {"property: the open-loop sums' table changes no bit", test_rom_open_cache},
     {"PPF tuning", test_tuning},
     {"two controllers re-tuned high to low", test_retune_two},
     {"saturation lowers the gain", test_saturation},
