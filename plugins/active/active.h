@@ -225,8 +225,10 @@ PZ_API int pz_add_stack(hda_build *b, const hda_patch *pt, const pz_stack *s, in
 
 /* ---- Dense linear algebra ----------------------------------------------- */
 
-/* Eigenvalues of a real n x n matrix A (column-major, destroyed), LAPACK's
- * dgeev.  Returns HDA_OK, or HDA_ENUMERIC when QR does not converge. */
+/* Eigenvalues of a real n x n matrix A (column-major, may be destroyed):
+ * balancing, Householder reduction to Hessenberg form and the Francis
+ * double-shift QR iteration (dense.c), LAPACK's dgeev should that not
+ * converge.  Returns HDA_OK, or HDA_ENUMERIC when neither converges. */
 PZ_API int pz_eig(int n, double *A, double complex *lambda);
 /* Solves the complex n x n system A x = b in place (A column-major,
  * destroyed): inline elimination with partial pivoting up to 8 x 8,
