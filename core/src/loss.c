@@ -224,23 +224,21 @@ static int hp_mag(void *data, double f, double *mag)
     return HDA_OK;
 }
 
-/* The grid the full model's search brackets its peak on.  It need only put
- * its largest point beside the highest peak of the band: the search then
- * refines on psi = 1 / |H|^2, a parabola in ln f well beyond the half-power
- * band, so that a coarse grid costs a few refining steps, not accuracy.
- * 16 points (a spacing of a fifteenth of the band in ln f; 48 before) take
- * 32 banded solves less per loss factor, a third of a design's time. */
-enum { FULL_GRID = 16 };
-/* The full model's tolerances: the peak to 1e-6 in ln f and each half-power
- * point to 1e-6 of its distance from the peak (or |H|^2 to 1e-6 of the
- * level), so that eta is good to about 2e-6, below the 6 digits --json
- * prints and far below the 4 of the text.  The reduced models' search
- * keeps 1e-8, 1e-12 and 1e-7; here those cost about 15 banded solves more
- * a loss factor for nothing: a closed loop's peak lies in the round-off
- * noise of |H| below about 1e-5 in ln f (a different grid moves it that
- * much), and eta moved by at most 7e-6 of itself on the paper cantilever's
- * design. */
-static const hda_search_tol full_tol = {1e-6, 1e-6, 1e-6};
+/* The grid the full model's search brackets its peak on: the largest of its
+ * points says which peak of the band is the resonance.  Coarser grids miss
+ * narrow peaks: with 16 or 32 points instead of 48, 10 and 3 of 40
+ * generated designs (tests/cli/design_family.py) chose other patches. */
+enum { FULL_GRID = 48 };
+/* The full model's tolerances after the grid: the peak to 1e-7 in ln f and
+ * each half-power point to 1e-6 of its distance from the peak, or |H|^2 to
+ * 1e-6 of the level.  eta then moves by at most about 1e-5 of itself
+ * against the old 1e-8, 1e-12 and 1e-7, down to peaks as sharp as a bare
+ * beam's (eta = 1e-4; with the peak to 1e-6 that one moved by 5e-5).  The
+ * reduced models keep 1e-8, 1e-12 and 1e-7, for the tuning holds the shift
+ * bound on their peak; here those cost about 11 banded solves more a loss
+ * factor (the peak of a closed loop lies in the round-off noise of |H|
+ * below about 1e-5 in ln f, where Brent's method takes golden steps). */
+static const hda_search_tol full_tol = {1e-7, 1e-6, 1e-6};
 
 /* hda_loss_half_power() and hda_loss_peak(): search's result over the
  * full model's receptance. */
