@@ -27,13 +27,16 @@ int hda_zsbtrf(int n, int kd, double complex *ab)
             return hda_error(HDA_ENUMERIC, "zero pivot %d in the complex symmetric band "
                              "factorisation", k);
         const int jmax = k + kd < n - 1 ? k + kd : n - 1;
+        /* One division a pivot: the row's multipliers by its reciprocal
+         * (a complex quotient costs as much as the row's whole update). */
+        const double complex dinv = 1.0 / d;
         for (int j = k + 1; j <= jmax; j++) {
-            const double complex t = AB(k, j) / d;
+            const double complex t = AB(k, j) * dinv;
             for (int i = k + 1; i <= j; i++)
                 AB(i, j) -= t * AB(k, i);
         }
         for (int j = k + 1; j <= jmax; j++)
-            AB(k, j) /= d;
+            AB(k, j) *= dinv;
     }
     return HDA_OK;
 }
