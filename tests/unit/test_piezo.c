@@ -718,6 +718,94 @@ static void test_eig_against_lapack(void)
             worst_dense, worst_state);
 }
 
+/* gain_limit's root search (root_next: regula falsi on the worst pole once
+ * the bracket is within a factor 2) against plain bisection to 1e-10, on
+ * seeded random modal systems with one to three loops, lag and delay: the
+ * limit it returns brackets a change of stability to 1e-6, and where the
+ * loop's stability changes once over the gains searched (200 sampled) it is
+ * bisection's limit to 1e-6. */
+static void test_gain_limit_against_bisection(void)
+{
+    int compared = 0, single = 0;
+    for (unsigned trial = 0; trial < 300; trial++) {
+        unsigned seed = 9000 + trial;
+        const int n = 3 + (int)(urand(&seed) * 8), nl = 1 + (int)(urand(&seed) * 3);
+        double w[12], zeta[12], b[12 * 3], cc[3 * 12], D[9];
+        pz_ctrl ctrl[3];
+        const pz_ctrl *cp[3];
+        for (int k = 0; k < n; k++) {
+            w[k] = 2 * M_PI * 10 * pow(300.0, (k + urand(&seed)) / n);
+            zeta[k] = 1e-4 + 1e-2 * urand(&seed);
+        }
+        for (int j = 0; j < nl; j++) {
+            for (int k = 0; k < n; k++) {
+                /* Collocated-like pairs: c_k of the sign of b_k mostly. */
+                b[k + j * n] = (2 * urand(&seed) - 1) * w[k];
+                cc[j + k * nl] = b[k + j * n] * (0.5 + urand(&seed)) * (urand(&seed) < 0.9 ? 1 : -1);
+            }
+            for (int i = 0; i < nl; i++)
+                D[i + j * nl] = i == j ? 1e-3 * urand(&seed) : 0;
+            ctrl[j] = (pz_ctrl){.mode = 1, .fc = w[j] / (2 * M_PI) * (0.9 + 0.3 * urand(&seed)),
+                                .g = 1e-3, .zeta = 0.1 + 0.5 * urand(&seed), .polarity = 1,
+                                .amp = {1, urand(&seed) < 0.5 ? 20 * w[n - 1] / (2 * M_PI) : 0, 1,
+                                        100, urand(&seed) < 0.3 ? 0.2 / w[n - 1] : 0}};
+            cp[j] = &ctrl[j];
+        }
+        pz_ctx c = {0};
+        c.nl = nl;
+        c.ctrl = cp;
+        c.w = w;
+        c.zeta = zeta;
+        c.b = b;
+        c.c = cc;
+        c.D = D;
+        c.modal = (pz_modal){n, nl, w, zeta, b, cc, D, cp};
+        if (dyn_stable(&c) != 1)
+            continue;
+        double gs, gmax;
+        CU_ASSERT_EQUAL_FATAL(gain_limit(&c, 0, &gs, &gmax), HDA_OK);
+        CU_ASSERT_EQUAL(ctrl[0].g, 1e-3); /* left as it was */
+        if (!isfinite(gmax) || !(gmax > 0) || (isfinite(gs) && gmax >= gs))
+            continue;
+        compared++;
+        ctrl[0].g = gmax * (1 - 2e-6);
+        const int below = dyn_stable(&c);
+        ctrl[0].g = gmax * (1 + 2e-6);
+        const int above = dyn_stable(&c);
+        if (below != 1 || above != 0)
+            fprintf(stderr, "  gain_limit trial %u (seed %u): limit %.9g does not bracket a "
+                    "change (%d below, %d above)\n", trial, 9000 + trial, gmax, below, above);
+        CU_ASSERT(below == 1 && above == 0);
+        /* One change of stability over [g0, top]?  Then bisection must agree. */
+        const double top = isfinite(gs) ? gs : gain_search_top(1e-3);
+        int changes = 0, prev = 1;
+        for (int q = 1; q <= 200; q++) {
+            ctrl[0].g = 1e-3 * pow(top / 1e-3, q / 200.0) * (q == 200 ? 1 - 1e-9 : 1);
+            const int st = dyn_stable(&c);
+            changes += st != prev;
+            prev = st;
+        }
+        if (changes == 1) {
+            double lo = 1e-3, hi = top;
+            while (hi - lo > 1e-10 * hi) {
+                ctrl[0].g = sqrt(lo * hi);
+                if (dyn_stable(&c))
+                    lo = ctrl[0].g;
+                else
+                    hi = ctrl[0].g;
+            }
+            single++;
+            if (!(fabs(gmax - lo) <= 1e-6 * lo))
+                fprintf(stderr, "  gain_limit trial %u (seed %u): %.9g, bisection %.9g\n", trial,
+                        9000 + trial, gmax, lo);
+            CU_ASSERT(fabs(gmax - lo) <= 1e-6 * lo);
+        }
+        ctrl[0].g = 1e-3;
+    }
+    fprintf(stderr, "  gain_limit: %d limits bracketed, %d against bisection\n", compared, single);
+    CU_ASSERT(single >= 40);
+}
+
 /* ---- The layer element -------------------------------------------------- */
 
 static void test_layer_element(void)
@@ -1857,6 +1945,7 @@ static const unit_test tests[] = {
     {"amplifier lag and delay lower the limit", test_ppf_amplifier_delay},
     {"dense eigenvalues against known ones", test_eig},
     {"property: inline QR against dgeev, random and state matrices", test_eig_against_lapack},
+    {"property: gain_limit against bisection on random loops", test_gain_limit_against_bisection},
     {"layer element: symmetry, rigid modes, closed form", test_layer_element},
     {"layer stack offsets", test_stack},
     {"sensor voltage under a uniform curvature", test_sensor_uniform_curvature},
