@@ -736,9 +736,11 @@ static int alone_targets(hda_design *d, const hda_plugins *plugins, int steps)
 }
 
 /* Common end of design and verify: each target's damping on the layout, then
- * every rule; hands d to *out, or frees it when anything failed (rc).  A
- * design's numbers already come from the verification of its written layout. */
-static int design_finish(hda_design *d, const hda_plugins *plugins, int rc, hda_design **out)
+ * every rule unless rules is 0; hands d to *out, or frees it when anything
+ * failed (rc).  A design's numbers already come from the verification of its
+ * written layout. */
+static int design_finish(hda_design *d, const hda_plugins *plugins, int rc, int rules,
+                         hda_design **out)
 {
     if (!rc && !d->verified)
         rc = verify_targets(d);
@@ -746,7 +748,7 @@ static int design_finish(hda_design *d, const hda_plugins *plugins, int rc, hda_
         for (int t = 0; t < d->ntarget; t++)
             if (d->result[t].patch >= 0 && d->result[t].has_hybrid)
                 d->result[t].eta_alone = d->result[t].eta_hybrid;
-    if (!rc) {
+    if (!rc && rules) {
         hda_rule_ctx ctx = ctx_of(d);
         rc = hda_rules_apply(d, plugins, &ctx);
     }
@@ -842,7 +844,7 @@ static int combine(hda_design *d, int *dropped)
 }
 
 static int verify_run(const hda_config *cfg, const hda_plugins *plugins, const char *datadir,
-                      int progress, hda_design **out);
+                      int progress, int rules, hda_design **out);
 
 /* Writes the combined layout as hda design -o does, loads it back and runs
  * hda verify on it; the design then reports that verification's numbers, so
@@ -869,7 +871,7 @@ static int verify_written(hda_design *d, const hda_plugins *plugins, const char 
     if (!rc)
         rc = hda_config_load_string(text, name, datadir, &cfg);
     if (!rc)
-        rc = verify_run(cfg, plugins, datadir, 0, &v);
+        rc = verify_run(cfg, plugins, datadir, 0, 0, &v); /* design applies the rules */
     if (rc) {
         /* The engine wrote a layout its own model refuses: a defect of the
          * engine or a plugin, not of the user's input. */
@@ -1006,14 +1008,14 @@ static int design_run(const hda_config *cfg, const hda_plugins *plugins, const c
         if (*d->result[t].dropped)
             hda_warn("design: mode %d's %s patch is %s", d->result[t].mode,
                      d->result[t].best[d->result[t].chosen].method->name, d->result[t].dropped);
-    return design_finish(d, plugins, rc, out);
+    return design_finish(d, plugins, rc, 1, out);
 }
 
 /* hda_verify_run, with a progress bar when progress is set (not when design
  * verifies its own layout under its own bar).  Steps: each patch's check,
  * each patch alone (with two or more), the targets and rules. */
 static int verify_run(const hda_config *cfg, const hda_plugins *plugins, const char *datadir,
-                      int progress, hda_design **out)
+                      int progress, int rules, hda_design **out)
 {
     hda_design *d;
     int rc = design_begin(cfg, plugins, datadir, 1, &d);
@@ -1064,7 +1066,7 @@ static int verify_run(const hda_config *cfg, const hda_plugins *plugins, const c
     }
     if (!rc)
         rc = alone_targets(d, plugins, progress ? steps : 0);
-    rc = design_finish(d, plugins, rc, out);
+    rc = design_finish(d, plugins, rc, rules, out);
     if (progress)
         hda_progress(rc ? NULL : "verify", steps, steps);
     return rc;
@@ -1073,7 +1075,7 @@ static int verify_run(const hda_config *cfg, const hda_plugins *plugins, const c
 int hda_verify_run(const hda_config *cfg, const hda_plugins *plugins, const char *datadir,
                    hda_design **out)
 {
-    return verify_run(cfg, plugins, datadir, 1, out);
+    return verify_run(cfg, plugins, datadir, 1, 1, out);
 }
 
 int hda_recommend_run(const hda_config *cfg, const hda_plugins *plugins, const char *datadir,
