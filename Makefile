@@ -13,7 +13,11 @@ CPPFLAGS += -Icore/include -DHDA_PREFIX='"$(PREFIX)"' -D_GNU_SOURCE
 # default inf/NaN-safe library calls cost a third of a complex band solve.
 COMPLEX_RANGE ?= -fcx-limited-range
 ALLCFLAGS = -std=c11 -fPIC $(COMPLEX_RANGE) $(WARN) $(CFLAGS) $(SANITIZE)
-LDLIBS_CORE = -lyaml -llapacke -llapack -lblas -larpack -ldl -lm -pthread
+# NLopt: the global and local searches of hda optimize (rules/optimize.c).
+NLOPT_CFLAGS := $(shell pkg-config --cflags nlopt 2>/dev/null)
+NLOPT_LIBS   := $(shell pkg-config --libs nlopt 2>/dev/null || echo -lnlopt)
+CPPFLAGS += $(NLOPT_CFLAGS)
+LDLIBS_CORE = -lyaml -llapacke -llapack -lblas -larpack -ldl -lm -pthread $(NLOPT_LIBS)
 LDFLAGS += $(SANITIZE)
 # cairo draws the plots of the hda command only; libhda does not link it.
 # fontconfig (a dependency of cairo's) is named so that the plots can free its caches.

@@ -655,38 +655,55 @@ static int evaluate_method(hda_design *d, int t, int k, hda_method_best *best)
     return rc;
 }
 
+int hda_layout_targets(const hda_model *m, int ntarget, const hda_design_target *target,
+                       const int *patch_of, hda_layout_target *out)
+{
+    hda_modes *md;
+    int rc = hda_modes_solve(m, 100.0, target[0].mode + 1, &md);
+    for (int t = 0; !rc && t < ntarget; t++) {
+        /* Bands around the layout's own (open-loop) frequencies. */
+        const int r = target[t].mode;
+        hda_layout_target *o = &out[t];
+        o->f_layout = md->freq_hz[hda_modes_bending(md, r)];
+        hda_design_target probe = target[t];
+        hda_target_band(md, r, probe.band);
+        hda_half_power hp;
+        rc = target_merit(m, patch_of[t], &probe, &hp);
+        o->has = !rc;
+        o->eta = rc ? 0 : hp.eta;
+        o->f_peak = rc ? 0 : hp.f_peak;
+        if (rc == HDA_ENUMERIC) { /* no peak: has = 0, not a failure */
+            hda_error_clear();
+            rc = HDA_OK;
+        }
+    }
+    hda_modes_free(md);
+    return rc;
+}
+
 /* Frequencies and half-power damping of every target on the layout. */
 static int verify_targets(hda_design *d)
 {
-    hda_modes *md;
-    int rc = hda_modes_solve(d->layout, 100.0, d->target[0].mode + 1, &md);
+    hda_layout_target lt[HDA_MAX_TARGETS];
+    int patch_of[HDA_MAX_TARGETS];
+    for (int t = 0; t < d->ntarget; t++)
+        patch_of[t] = d->result[t].patch;
+    int rc = hda_layout_targets(d->layout, d->ntarget, d->target, patch_of, lt);
     for (int t = 0; !rc && t < d->ntarget; t++) {
-        hda_design_target *tg = &d->target[t];
         hda_target_result *tr = &d->result[t];
-        /* Bands around the layout's own (open-loop) frequencies. */
-        const int r = tg->mode;
-        tr->f_layout = md->freq_hz[hda_modes_bending(md, r)];
-        hda_design_target probe = *tg;
-        hda_target_band(md, r, probe.band);
+        tr->f_layout = lt[t].f_layout;
         if (tr->patch >= 0) {
             const hda_patch *p = &d->layout->patch[tr->patch];
             tr->a_max = p->method->patch_a_max ? p->method->patch_a_max(p->method_state, p->state) : 0;
             tr->gain_margin = p->method->patch_gain_margin
                                   ? p->method->patch_gain_margin(p->method_state, p->state) : 0;
         }
-        hda_half_power hp;
-        rc = target_merit(d->layout, tr->patch, &probe, &hp);
-        if (rc == HDA_ENUMERIC) {
-            hda_error_clear();
-            rc = HDA_OK;
-            tr->has_hybrid = 0;
-            continue;
+        tr->has_hybrid = lt[t].has;
+        if (lt[t].has) {
+            tr->eta_hybrid = lt[t].eta;
+            tr->f_hybrid = lt[t].f_peak;
         }
-        tr->has_hybrid = !rc;
-        tr->eta_hybrid = hp.eta;
-        tr->f_hybrid = hp.f_peak;
     }
-    hda_modes_free(md);
     return rc;
 }
 

@@ -21,6 +21,7 @@ static const command commands[] = {
     {"frf", cmd_frf, "frequency response (CSV or JSON), open and closed loop"},
     {"plugins", cmd_plugins, "loaded methods, their versions and ABI"},
     {"plot", cmd_plot, "FRF, strain energy per layer and layout as SVG or PNG"},
+    {"optimize", cmd_optimize, "the best layout under the same budget, and the rules' gap to it"},
     {"sweep", cmd_sweep, "loss factors against a patch's length, position, layer or core"},
     {"rules", cmd_rules, "the rulebook: every rule, its source section, its parameters"},
     {NULL, NULL, NULL}};
