@@ -697,8 +697,10 @@ static int search_all(optimizer *o, hda_optimum *res, char **best_text, double *
         free(c);
         return hda_error(HDA_ENOMEM, "out of memory screening");
     }
+    /* Progress between the pool's calls (tasks may not report): the
+     * screening, the searches, the polish, the optimum's evaluation. */
     const int steps = 4;
-    hda_progress("optimize", 1, steps);
+    hda_progress("optimize", 0, steps);
     screen sc = {o, c, ev};
     rc = hda_parallel_for(nc, jobs, run_screen, &sc);
     res->evaluations += nc;
@@ -739,7 +741,7 @@ static int search_all(optimizer *o, hda_optimum *res, char **best_text, double *
         memcpy(g->start, cc->x0, sizeof g->start);
         memcpy(l->start, cc->x0, sizeof l->start);
     }
-    hda_progress("optimize", 2, steps);
+    hda_progress("optimize", 1, steps);
     if (!rc)
         rc = hda_parallel_for(2 * nk, jobs, run_search, s);
     /* The polish of each global search's best, at once for all. */
@@ -754,9 +756,10 @@ static int search_all(optimizer *o, hda_optimum *res, char **best_text, double *
         memcpy(p[j].start, s[2 * j].best.value > -3 ? s[2 * j].best_x : s[2 * j].c->x0,
                sizeof p[j].start);
     }
-    hda_progress("optimize", 3, steps);
+    hda_progress("optimize", 2, steps);
     if (!rc)
         rc = hda_parallel_for(nk, jobs, run_search, p);
+    hda_progress("optimize", 3, steps);
     /* The best of everything, in a fixed order: screening, then the searches. */
     const combo *best_c = NULL;
     const double *best_x = NULL;

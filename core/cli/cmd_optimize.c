@@ -130,7 +130,7 @@ static void print_json(FILE *out, const hda_optimum *r, const hda_optimize_opts 
     for (int t = r->ntarget - 1; t >= 0; t--) {
         const hda_optimum_target *ot = &r->target[t];
         hda_print(out, "%s\n  {\"mode\": %d, \"eta_rules\": %.6g, \"eta_optimum\": %.6g, "
-                  "\"gap_percent\": %.4g}", t == r->ntarget - 1 ? "" : ",", ot->mode,
+                  "\"gap_percent\": %.6g}", t == r->ntarget - 1 ? "" : ",", ot->mode,
                   ot->eta_rules, ot->eta_optimum, ot->gap_percent);
     }
     hda_print(out, "],\n \"objective_rules\": %.6g, \"objective_optimum\": %.6g, "
