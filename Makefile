@@ -112,9 +112,9 @@ $(BUILD)/tests/plugins/truncated.so: $(BUILD)/tests/plugins/good.so
 	head -c 2048 $< > $@
 
 # Suites may compile a plugin's pure functions in, so they depend on its sources.
-$(BUILD)/tests/%: tests/unit/%.c tests/unit/unit.h $(LIBHDA) $(wildcard plugins/*/*.c plugins/*/*.h)
+$(BUILD)/tests/%: tests/unit/%.c tests/unit/unit.h $(LIBHDA) $(wildcard plugins/*/*.c plugins/*/*.h) $(wildcard rules/*.c)
 	@mkdir -p $(dir $@)
-	$(CC) $(CPPFLAGS) $(ALLCFLAGS) $< -o $@ -L$(BUILD)/lib -lhda -Wl,-rpath,'$$ORIGIN/../lib' -lcunit -llapacke -lm -pthread
+	$(CC) $(CPPFLAGS) $(ALLCFLAGS) $< -o $@ -L$(BUILD)/lib -lhda -Wl,-rpath,'$$ORIGIN/../lib' -lcunit -llapacke -lm -pthread $(NLOPT_LIBS)
 
 check: all $(UNIT_BIN) $(TPLUG_SO)
 	@sh tests/run.sh $(BUILD)
