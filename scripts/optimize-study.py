@@ -10,6 +10,7 @@ Run from the repository root after `make all`; it takes a few minutes."""
 import argparse
 import json
 import os
+import resource
 import subprocess
 import sys
 import tempfile
@@ -25,17 +26,21 @@ FIGURES = "docs/figures"
 
 
 def optimize(hda, config, evaluations, jobs, ordering, layout):
-    """One hda optimize --json run: its document, the wall time and the -o layout."""
+    """One hda optimize --json run: its document and its wall and CPU
+    (user + system, all threads) seconds; the optimum's layout into layout."""
     cmd = [hda, "optimize", "--json", "-q", "--evaluations", str(evaluations), "-j", str(jobs),
            "-o", layout, config]
     if not ordering:
         cmd.append("--no-ordering-rule")
+    r0 = resource.getrusage(resource.RUSAGE_CHILDREN)
     t0 = time.monotonic()
     run = subprocess.run(cmd, capture_output=True, text=True)
     wall = time.monotonic() - t0
+    r1 = resource.getrusage(resource.RUSAGE_CHILDREN)
+    cpu = (r1.ru_utime - r0.ru_utime) + (r1.ru_stime - r0.ru_stime)
     if run.returncode != 0:
         sys.exit("%s: exit %d\n%s" % (" ".join(cmd), run.returncode, run.stderr))
-    return json.loads(run.stdout), wall
+    return json.loads(run.stdout), (wall, cpu)
 
 
 def plot_layout(hda, layout, name):
@@ -104,7 +109,7 @@ def main():
     ap.add_argument("-o", "--output", default="docs/optimize.md")
     args = ap.parse_args()
     os.makedirs(FIGURES, exist_ok=True)
-    rows, walls = [], {}
+    rows, walls, budgets = [], {}, []
     with tempfile.TemporaryDirectory() as tmp:
         for name, config in CONFIGS:
             lay = os.path.join(tmp, name + ".yaml")
@@ -113,6 +118,10 @@ def main():
             unkept, _ = optimize(args.hda, config, args.evaluations, args.jobs, False,
                                  os.path.join(tmp, name + "-free.yaml"))
             rows.append((name, kept, unkept))
+        # What the evaluation budget buys on the paper cantilever.
+        for n in (40, 80, 120, 240):
+            doc, t = optimize(args.hda, CONFIGS[0][1], n, args.jobs, True, os.path.join(tmp, "b.yaml"))
+            budgets.append((n, doc, t))
     bar_chart(rows, os.path.join(FIGURES, "optimize-eta.svg"))
 
     md = []
@@ -143,13 +152,19 @@ that target's damping to raise the weakest one).
                 name if i == 0 else "", t["mode"], t["eta_rules"], t["eta_optimum"],
                 t["gap_percent"], meth.get(t["mode"], "none"), broken(kept) if i == 0 else ""))
     md.append("")
-    md.append("| config | min eta rules | min eta optimum | gap of the weakest target | layouts evaluated | choices (screened, searched) | wall time |")
-    md.append("|---|---|---|---|---|---|---|")
+    md.append("| config | min eta rules | min eta optimum | gap of the weakest target | layouts evaluated | choices (screened, searched) | wall time | CPU time |")
+    md.append("|---|---|---|---|---|---|---|---|")
     for name, kept, _ in rows:
         r, o = kept["objective_rules"], kept["objective_optimum"]
-        md.append("| %s | %.4f | %.4f | %.1f %% | %d | %d (%d, %d) | %.1f s |" % (
+        md.append("| %s | %.4f | %.4f | %.1f %% | %d | %d (%d, %d) | %.1f s | %.1f s |" % (
             name, r, o, 100 * (o - r) / o if o > 0 else 0, kept["evaluations"], kept["choices"],
-            kept["screened"], kept["searched"], walls[name]))
+            kept["screened"], kept["searched"], walls[name][0], walls[name][1]))
+    md.append("""
+Wall times are of a machine shared with other work (its load average is in
+the [budget table](#the-evaluation-budget)); CPU time is that of every
+thread together, so an otherwise idle two-core machine needs about half of
+it plus the serial rule design (about 1 s for the paper cantilever).
+""")
     md.append("")
     md.append("![rules against optimum](figures/optimize-eta.svg)\n")
     md.append("Layouts of the optima (`hda plot --only layout` of each `-o` file): " + ", ".join(
@@ -172,14 +187,40 @@ is if anything disadvantaged).
                    "the rule costs nothing" if ch > -1 else "the rule helps (the free search found less)")
         md.append("| %s | %.4f | %.4f | %+.1f %% | %s | %s | %s |" % (
             name, a, b, ch, fmt(kept), fmt(unkept), verdict))
+    md.append("")
+    for name, kept, unkept in rows:
+        a, b = kept["objective_optimum"], unkept["objective_optimum"]
+        mk, mu = methods_of(kept), methods_of(unkept)
+        order = sorted(set(mk) | set(mu), reverse=True)
+        changed = ["mode %d %s instead of %s" % (m, mu.get(m, "no patch"), mk.get(m, "no patch"))
+                   for m in order if mk.get(m) != mu.get(m)]
+        breaks = "METHOD-ORDER" in {x["id"] for x in unkept["rules_broken"]}
+        if changed:
+            md.append("- **%s**: without the rule the optimum takes %s (smallest eta %.4f against "
+                      "%.4f)%s." % (name, ", ".join(changed), b, a,
+                                    "; it breaks METHOD-ORDER" if breaks else
+                                    "; it still keeps METHOD-ORDER"))
+        else:
+            md.append("- **%s**: the same methods with and without the rule (smallest eta %.4f "
+                      "against %.4f): %s." % (name, b, a, "AD serves every target" if all(
+                          v != "cld" for v in mk.values()) else "no target below an AD one "
+                          "gains from a passive patch"))
     md.append("""
-Where the rule costs damping, the free optimum gives a lower mode a passive
-patch after a higher one took AD: a CLD patch on a mode whose AD is limited
-(slow amplifier, saturation) or whose transducer would crowd the beam. Where
-it costs nothing, AD wins every target anyway and the rule only saves the
-search. The rules broken by each free optimum are in its `rules_broken`
-(METHOD-ORDER among them when it mixes methods against the rule).
+So the rule's answer to §7 depends on the beam: where AD beats CLD by a wide
+margin on every mode (the paper cantilever with its fast amplifier), the
+lower modes do need AD and the rule costs nothing; where a lower mode can
+be served as well by a light CLD patch, forcing AD onto it costs damping of
+the weakest target. Differences below about 1 % are within what the search
+finds with this budget (the budget table).
 """)
+    md.append("## The evaluation budget\n")
+    md.append("The paper cantilever with `--evaluations N` (load average %.1f while these ran):\n"
+              % os.getloadavg()[0])
+    md.append("| evaluations | min eta optimum | wall time | CPU time |")
+    md.append("|---|---|---|---|")
+    for n, doc, (wall, cpu) in budgets:
+        md.append("| %d | %.4f | %.1f s | %.1f s |" % (n, doc["objective_optimum"], wall, cpu))
+    md.append("")
     with open(args.output, "w") as f:
         f.write("\n".join(md))
     print("wrote", args.output)

@@ -246,22 +246,6 @@ double hda_design_min_gain_margin(const hda_design *d);
 double hda_design_min_damping_ratio(const hda_design *d);
 /* Number of rule outcomes with status fail. */
 int hda_design_failures(const hda_design *d);
-/* One target's damping on a layout model, as verify reports it. */
-typedef struct hda_layout_target {
-    double f_layout;  /* undamped eigenfrequency of the mode on the layout, Hz */
-    int has;          /* 0: no half-power peak in its band (eta, f_peak are 0) */
-    double eta;       /* half-power loss factor, or the serving method's figure of merit */
-    double f_peak;    /* the response's peak in the band, Hz */
-} hda_layout_target;
-
-/* The damping of each of ntarget targets (highest mode first, as
- * hda_design's) on layout model m, with bands around m's own modes:
- * patch_of[t] is the index in m of the patch serving target t, or -1.  The
- * one home of "the target loss factors of a layout" for verify, design and
- * optimize.  Returns HDA_OK (a target without a peak is has = 0) or a
- * solver's status. */
-int hda_layout_targets(const hda_model *m, int ntarget, const hda_design_target *target,
-                       const int *patch_of, hda_layout_target *out);
 /* Writes the layout as a config (the input's keys, with `patches:` filled). */
 int hda_design_write_layout(const hda_design *d, FILE *out);
 /* With a temperature range (hda_config_temperatures), target t's half-power
