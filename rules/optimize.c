@@ -558,49 +558,80 @@ static void combo_setup(const optimizer *o, combo *c)
     point_of(c, (const double(*)[2])want);
 }
 
-/* Every combination of the targets' choices (the ordering rule's when
- * kept), the rule design's first; at most cap, nearest the rule design
- * (fewest targets changed) first.  Caller frees *out. */
-static int enumerate_combos(const optimizer *o, int cap, combo **out, int *n, int *total)
+/* Whether target t may take choice i below targets of which one is active
+ * (active_above): not a passive one under the ordering rule. */
+static int allowed(const optimizer *o, int t, int i, int active_above)
+{
+    return !(o->opts->ordering_rule && active_above && !o->choices[t][i].active);
+}
+
+/* The number of combinations from target t down, below active_above;
+ * saturates (a double: the product of the choices overflows any integer). */
+static double count_combos(const optimizer *o, int t, int active_above)
+{
+    if (t == o->d->ntarget)
+        return 1;
+    if (o->nchoice[t] == 0)
+        return count_combos(o, t + 1, active_above);
+    double n = 0;
+    for (int i = 0; i < o->nchoice[t]; i++)
+        if (allowed(o, t, i, active_above))
+            n += count_combos(o, t + 1, active_above | o->choices[t][i].active);
+    return n;
+}
+
+/* Appends to list, up to cap, the combinations that change exactly `left`
+ * of targets t and below from the first choice (the rule design's), in
+ * index order.  A branch that cannot spend its changes, or that breaks the
+ * ordering rule, is cut where it starts, so the work is bounded by the
+ * combinations made, not by the product of the choices. */
+static void gen_combos(const optimizer *o, int t, int left, int active_above, int *pick,
+                       combo *list, int cap, int *n)
 {
     const hda_design *d = o->d;
+    if (*n >= cap)
+        return;
+    int room = 0;
+    for (int u = t; u < d->ntarget; u++)
+        room += o->nchoice[u] > 1;
+    if (room < left)
+        return;
+    if (t == d->ntarget) {
+        combo *c = &list[(*n)++];
+        memcpy(c->pick, pick, sizeof c->pick);
+        combo_setup(o, c);
+        return;
+    }
+    if (o->nchoice[t] == 0) {
+        pick[t] = -1;
+        gen_combos(o, t + 1, left, active_above, pick, list, cap, n);
+        return;
+    }
+    for (int i = 0; i < o->nchoice[t] && (i == 0 || left > 0) && *n < cap; i++) {
+        if (!allowed(o, t, i, active_above))
+            continue;
+        pick[t] = i;
+        gen_combos(o, t + 1, left - (i > 0), active_above | o->choices[t][i].active, pick, list,
+                   cap, n);
+    }
+}
+
+/* Every combination of the targets' choices (the ordering rule's when
+ * kept), the rule design's first; at most cap, nearest the rule design
+ * (fewest targets changed) first; *total counts them all (at most 10^9).
+ * Caller frees *out. */
+static int enumerate_combos(const optimizer *o, int cap, combo **out, int *n, int *total)
+{
     *out = NULL;
-    *n = *total = 0;
+    *n = 0;
+    const double all = count_combos(o, 0, 0);
+    *total = all < 1e9 ? (int)all : 1000000000;
     combo *list = calloc((size_t)cap, sizeof *list);
     if (!list)
         return hda_error(HDA_ENOMEM, "out of memory for the optimizer's combinations");
-    int idx[HDA_MAX_TARGETS] = {0};
-    for (int changes = 0; changes <= d->ntarget; changes++) {
-        memset(idx, 0, sizeof idx);
-        for (;;) {
-            int diff = 0, ok = 1, active_above = 0;
-            for (int t = 0; t < d->ntarget; t++) {
-                if (o->nchoice[t] == 0)
-                    continue;
-                diff += idx[t] != 0;
-                const int act = o->choices[t][idx[t]].active;
-                if (o->opts->ordering_rule && active_above && !act)
-                    ok = 0;
-                active_above |= act;
-            }
-            if (ok && diff == changes) {
-                (*total)++;
-                if (*n < cap) {
-                    combo *c = &list[(*n)++];
-                    for (int t = 0; t < d->ntarget; t++)
-                        c->pick[t] = o->nchoice[t] ? idx[t] : -1;
-                    combo_setup(o, c);
-                }
-            }
-            int t = 0; /* the next index vector, mixed radix */
-            while (t < d->ntarget && (o->nchoice[t] == 0 || ++idx[t] == o->nchoice[t])) {
-                idx[t] = 0;
-                t++;
-            }
-            if (t == d->ntarget)
-                break;
-        }
-    }
+    int pick[HDA_MAX_TARGETS];
+    for (int changes = 0; changes <= o->d->ntarget && *n < cap; changes++)
+        gen_combos(o, 0, changes, 0, pick, list, cap, n);
     *out = list;
     return HDA_OK;
 }

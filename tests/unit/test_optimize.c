@@ -112,6 +112,88 @@ static void test_controller_to_tune(void)
     CU_ASSERT_STRING_EQUAL(plain, "    core: {material: ISD112, thickness: 0.254 mm}\n");
 }
 
+/* Brute force: the combinations of the choices allowed under the rule. */
+static int brute_count(const optimizer *o)
+{
+    const int nt = o->d->ntarget;
+    int idx[HDA_MAX_TARGETS] = {0}, count = 0;
+    for (;;) {
+        int ok = 1, above = 0;
+        for (int t = 0; t < nt; t++)
+            if (o->nchoice[t]) {
+                ok &= allowed(o, t, idx[t], above);
+                above |= o->choices[t][idx[t]].active;
+            }
+        count += ok;
+        int t = 0;
+        while (t < nt && (o->nchoice[t] == 0 || ++idx[t] == o->nchoice[t]))
+            idx[t++] = 0;
+        if (t == nt)
+            return count;
+    }
+}
+
+/* Seeded: the combinations counted are the brute force's; those made are
+ * distinct, allowed, at most cap, ordered by the number of targets changed
+ * from the first choice, and all of them when cap allows. */
+static void test_combinations(void)
+{
+    for (unsigned seed = 1; seed <= 120; seed++) {
+        rng_state = 0xD1B54A32D192ED03ULL * seed;
+        hda_design d;
+        hda_optimize_opts opts = hda_optimize_defaults();
+        optimizer o;
+        memset(&d, 0, sizeof d);
+        memset(&o, 0, sizeof o);
+        o.d = &d;
+        o.opts = &opts;
+        opts.ordering_rule = seed % 2;
+        d.ntarget = 1 + (int)(rnd() * 5);
+        choice store[HDA_MAX_TARGETS][5];
+        memset(store, 0, sizeof store);
+        for (int t = 0; t < d.ntarget; t++) {
+            o.nchoice[t] = (int)(rnd() * 5);
+            o.choices[t] = store[t];
+            for (int i = 0; i < o.nchoice[t]; i++) {
+                store[t][i].active = rnd() < 0.5;
+                store[t][i].span[0] = 0.1 * t;
+                store[t][i].span[1] = 0.1 * t + 0.05;
+                store[t][i].len_min = store[t][i].len_max = 0.05;
+            }
+        }
+        const int want = brute_count(&o), cap = rnd() < 0.5 ? 1000 : 1 + (int)(rnd() * 6);
+        combo *list;
+        int n, total;
+        CU_ASSERT_FATAL(enumerate_combos(&o, cap, &list, &n, &total) == HDA_OK);
+        if (total != want || n != (want < cap ? want : cap))
+            fprintf(stderr, "  seed %u: counted %d, made %d (cap %d), want %d\n", seed, total, n,
+                    cap, want);
+        CU_ASSERT_EQUAL(total, want);
+        CU_ASSERT_EQUAL(n, want < cap ? want : cap);
+        int last_changes = 0;
+        for (int a = 0; a < n; a++) {
+            int changes = 0, above = 0, ok = 1;
+            for (int t = 0; t < d.ntarget; t++) {
+                if (!o.nchoice[t]) {
+                    ok &= list[a].pick[t] == -1;
+                    continue;
+                }
+                changes += list[a].pick[t] != 0;
+                ok &= allowed(&o, t, list[a].pick[t], above);
+                above |= o.choices[t][list[a].pick[t]].active;
+            }
+            for (int b = 0; b < a; b++)
+                ok &= memcmp(list[a].pick, list[b].pick, sizeof list[a].pick) != 0;
+            if (!ok || changes < last_changes)
+                fprintf(stderr, "  seed %u: combination %d bad (changes %d after %d)\n", seed, a,
+                        changes, last_changes);
+            CU_ASSERT(ok && changes >= last_changes);
+            last_changes = changes;
+        }
+        free(list);
+    }
+}
+
 int main(void)
 {
     static const unit_test tests[] = {
@@ -119,6 +201,8 @@ int main(void)
          test_box_to_spans},
         {"overlapping start spans pushed apart inside the beam", test_point_of_overlaps},
         {"an active patch's controller freed for tuning", test_controller_to_tune},
+        {"combinations: counted, distinct, allowed, nearest the rule design first (120 seeds)",
+         test_combinations},
         {NULL, NULL}};
     return unit_run("optimize", tests);
 }
