@@ -23,6 +23,8 @@ CONFIGS = [
     ("clamped-steel", "configs/examples/clamped-steel.yaml"),
 ]
 FIGURES = "docs/figures"
+# The runs behind the page, so that it can be re-rendered without them.
+RUNS = os.path.join(FIGURES, "optimize-study.json")
 
 
 def optimize(hda, config, evaluations, jobs, ordering, layout):
@@ -107,8 +109,28 @@ def main():
     ap.add_argument("--evaluations", type=int, default=120)
     ap.add_argument("-j", "--jobs", type=int, default=2)
     ap.add_argument("-o", "--output", default="docs/optimize.md")
+    ap.add_argument("--from-json", action="store_true",
+                    help="re-render the page from the runs stored in %s" % RUNS)
     args = ap.parse_args()
     os.makedirs(FIGURES, exist_ok=True)
+    rows, walls, budgets = [], {}, []
+    if args.from_json:
+        with open(RUNS) as f:
+            stored = json.load(f)
+        rows = [tuple(r) for r in stored["rows"]]
+        walls = stored["walls"]
+        budgets = [tuple(b) for b in stored["budgets"]]
+        args.evaluations, args.jobs, load = stored["evaluations"], stored["jobs"], stored["load"]
+    else:
+        rows, walls, budgets, load = run_all(args)
+        with open(RUNS, "w") as f:
+            json.dump({"rows": rows, "walls": walls, "budgets": budgets, "load": load,
+                       "evaluations": args.evaluations, "jobs": args.jobs}, f, indent=1)
+    render(args, rows, walls, budgets, load)
+
+
+def run_all(args):
+    """Every run of the study: (rows, walls, budgets, load average)."""
     rows, walls, budgets = [], {}, []
     with tempfile.TemporaryDirectory() as tmp:
         for name, config in CONFIGS:
@@ -122,6 +144,11 @@ def main():
         for n in (40, 80, 120, 240):
             doc, t = optimize(args.hda, CONFIGS[0][1], n, args.jobs, True, os.path.join(tmp, "b.yaml"))
             budgets.append((n, doc, t))
+    return rows, walls, budgets, os.getloadavg()[0]
+
+
+def render(args, rows, walls, budgets, load):
+    """docs/optimize.md and the bar chart from the runs."""
     bar_chart(rows, os.path.join(FIGURES, "optimize-eta.svg"))
 
     md = []
@@ -200,22 +227,37 @@ is if anything disadvantaged).
                       "%.4f)%s." % (name, ", ".join(changed), b, a,
                                     "; it breaks METHOD-ORDER" if breaks else
                                     "; it still keeps METHOD-ORDER"))
+        elif not any(v != "cld" for v in mk.values()):
+            md.append("- **%s**: no target is served by AD at either optimum, so the rule does not "
+                      "bind (smallest eta %.4f without it, %.4f with it)." % (name, b, a))
         else:
             md.append("- **%s**: the same methods with and without the rule (smallest eta %.4f "
-                      "against %.4f): %s." % (name, b, a, "AD serves every target" if all(
-                          v != "cld" for v in mk.values()) else "no target below an AD one "
-                          "gains from a passive patch"))
-    md.append("""
-So the rule's answer to §7 depends on the beam: where AD beats CLD by a wide
-margin on every mode (the paper cantilever with its fast amplifier), the
-lower modes do need AD and the rule costs nothing; where a lower mode can
-be served as well by a light CLD patch, forcing AD onto it costs damping of
-the weakest target. Differences below about 1 % are within what the search
-finds with this budget (the budget table).
-""")
+                      "against %.4f)%s." % (name, b, a, ": AD serves every target" if all(
+                          v != "cld" for v in mk.values()) else ""))
+    costs = [name for name, kept, unkept in rows
+             if unkept["objective_optimum"] > 1.01 * kept["objective_optimum"]]
+    binds = [name for name, kept, _ in rows if any(v != "cld" for v in methods_of(kept).values())]
+    if costs:
+        md.append("""
+On %s the rule costs damping: the free optimum serves a target below an AD
+one with a passive patch and raises the weakest target's loss factor.
+Elsewhere it costs nothing measurable with this budget.
+""" % ", ".join(costs))
+    else:
+        md.append("""
+On none of the four beams does switching the rule off raise the weakest
+target's loss factor by more than 1 %%. Where the rule binds (%s: AD at a
+higher target), AD also wins the lower targets in the free search: their
+AD patches outdamp any CLD patch of the same budget, so here the lower modes
+do need AD and the rule only saves the search. Where the optimum uses no
+AD, the rule has nothing to decide. Differences below about 1 %% are within
+what the search finds with this budget (see the budget table: the optimum
+still rises between 120 and 240 evaluations, so the gaps above are lower
+bounds).
+""" % (", ".join(binds) or "nowhere"))
     md.append("## The evaluation budget\n")
-    md.append("The paper cantilever with `--evaluations N` (load average %.1f while these ran):\n"
-              % os.getloadavg()[0])
+    md.append("The paper cantilever with `--evaluations N` (load average %.1f when the study "
+              "ended):\n" % load)
     md.append("| evaluations | min eta optimum | wall time | CPU time |")
     md.append("|---|---|---|---|")
     for n, doc, (wall, cpu) in budgets:
