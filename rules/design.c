@@ -655,9 +655,12 @@ static int evaluate_method(hda_design *d, int t, int k, hda_method_best *best)
     return rc;
 }
 
-int hda_layout_targets(const hda_model *m, int ntarget, const hda_design_target *target,
-                       const int *patch_of, hda_layout_target *out)
+int hda_layout_targets(hda_model *m, int ntarget, const hda_design_target *target,
+                       const int *patch_of, int over_temperature, hda_layout_target *out)
 {
+    double temps[HDA_MAX_TEMPERATURES];
+    const int nt = over_temperature && m->cfg
+                       ? hda_config_temperatures(m->cfg, temps, HDA_MAX_TEMPERATURES) : 1;
     hda_modes *md;
     int rc = hda_modes_solve(m, 100.0, target[0].mode + 1, &md);
     for (int t = 0; !rc && t < ntarget; t++) {
@@ -670,11 +673,23 @@ int hda_layout_targets(const hda_model *m, int ntarget, const hda_design_target 
         hda_half_power hp;
         rc = target_merit(m, patch_of[t], &probe, &hp);
         o->has = !rc;
-        o->eta = rc ? 0 : hp.eta;
+        o->eta = o->eta_worst = rc ? 0 : hp.eta;
         o->f_peak = rc ? 0 : hp.f_peak;
         if (rc == HDA_ENUMERIC) { /* no peak: has = 0, not a failure */
             hda_error_clear();
             rc = HDA_OK;
+        }
+        /* Over a temperature range: the worst half-power eta at its points,
+         * as design ranks candidates (a method's own figure of merit is
+         * taken at the reference temperature only). */
+        const int own_merit = patch_of[t] >= 0 && m->patch[patch_of[t]].method->figure_of_merit;
+        if (!rc && o->has && nt > 1 && !own_merit) {
+            hda_half_power at_t[HDA_MAX_TEMPERATURES];
+            unsigned char ok[HDA_MAX_TEMPERATURES];
+            int worst;
+            rc = hda_response_over_temperature(m, nt, temps, probe.band[0], probe.band[1], at_t, ok);
+            if (!rc)
+                o->eta_worst = hda_worst_over_temperature(nt, at_t, ok, &worst);
         }
     }
     hda_modes_free(md);
@@ -688,7 +703,7 @@ static int verify_targets(hda_design *d)
     int patch_of[HDA_MAX_TARGETS];
     for (int t = 0; t < d->ntarget; t++)
         patch_of[t] = d->result[t].patch;
-    int rc = hda_layout_targets(d->layout, d->ntarget, d->target, patch_of, lt);
+    int rc = hda_layout_targets(d->layout, d->ntarget, d->target, patch_of, 0, lt);
     for (int t = 0; !rc && t < d->ntarget; t++) {
         hda_target_result *tr = &d->result[t];
         tr->f_layout = lt[t].f_layout;

@@ -17,15 +17,17 @@ typedef struct hda_layout_target {
     int has;          /* 0: no half-power peak in its band (eta, f_peak are 0) */
     double eta;       /* half-power loss factor, or the serving method's figure of merit */
     double f_peak;    /* the response's peak in the band, Hz */
+    double eta_worst; /* the worst eta over the config's temperature range (eta without one) */
 } hda_layout_target;
 
 /* The damping of each of ntarget targets (highest mode first, as
  * hda_design's) on layout model m, with bands around m's own modes:
- * patch_of[t] is the index in m of the patch serving target t, or -1.  The
- * one home of "the target loss factors of a layout" for verify, design and
- * optimize.  Returns HDA_OK (a target without a peak is has = 0) or a
- * solver's status. */
-int hda_layout_targets(const hda_model *m, int ntarget, const hda_design_target *target,
-                       const int *patch_of, hda_layout_target *out);
+ * patch_of[t] is the index in m of the patch serving target t, or -1; with
+ * over_temperature, also the worst over m->cfg's temperature range (m's
+ * temperature is restored).  The one home of "the target loss factors of
+ * a layout" for verify, design and optimize.  Returns HDA_OK (a target
+ * without a peak is has = 0) or a solver's status. */
+int hda_layout_targets(hda_model *m, int ntarget, const hda_design_target *target,
+                       const int *patch_of, int over_temperature, hda_layout_target *out);
 
 #endif

@@ -406,7 +406,7 @@ static int evaluate_layout(const optimizer *o, const combo *c, const double *x, 
     }
     hda_layout_target lt[HDA_MAX_TARGETS];
     if (!rc && !over_budget && !(worst_gm < o->min_gm))
-        rc = hda_layout_targets(m, d->ntarget, d->target, patch_of, lt);
+        rc = hda_layout_targets(m, d->ntarget, d->target, patch_of, 1, lt);
     if (rc == HDA_ENUMERIC) { /* unstable, not converged: infeasible */
         hda_error_clear();
         e->value = -1;
@@ -418,7 +418,7 @@ static int evaluate_layout(const optimizer *o, const combo *c, const double *x, 
         e->value = -1 + 0.5 * fmax(worst_gm, 0) / o->min_gm;
     } else if (!rc) {
         for (int t = 0; t < d->ntarget; t++) {
-            e->eta[t] = lt[t].eta;
+            e->eta[t] = lt[t].eta_worst;
             e->has[t] = lt[t].has;
         }
         e->feasible = 1;
@@ -671,18 +671,26 @@ static int verify_text(const optimizer *o, const char *text, hda_config **cfg, h
     return rc;
 }
 
-/* Each target's eta on verified design v, by mode, into eta/has (in d's order). */
-static void etas_of(const hda_design *d, const hda_design *v, double *eta, int *has)
+/* Each target's eta on verified design v (its worst over a temperature
+ * range), by mode, into eta/has in d's order: the same measure as the
+ * search's (hda_layout_targets), on the verification's model. */
+static int etas_of(const hda_design *d, const hda_design *v, double *eta, int *has)
 {
+    hda_layout_target lt[HDA_MAX_TARGETS];
+    int patch_of[HDA_MAX_TARGETS];
+    for (int u = 0; u < v->ntarget; u++)
+        patch_of[u] = v->result[u].patch;
+    int rc = hda_layout_targets(v->layout, v->ntarget, v->target, patch_of, 1, lt);
     for (int t = 0; t < d->ntarget; t++) {
         eta[t] = 0;
         has[t] = 0;
-        for (int u = 0; u < v->ntarget; u++)
-            if (v->result[u].mode == d->target[t].mode && v->result[u].has_hybrid) {
-                eta[t] = v->result[u].eta_hybrid;
+        for (int u = 0; !rc && u < v->ntarget; u++)
+            if (v->target[u].mode == d->target[t].mode && lt[u].has) {
+                eta[t] = lt[u].eta_worst;
                 has[t] = 1;
             }
     }
+    return rc;
 }
 
 /* Whether verified design v fails a rule the optimum must keep: the budget,
@@ -871,10 +879,10 @@ int hda_optimize_run(const hda_config *cfg, const hda_plugins *plugins, const ch
     res->ntarget = rc ? 0 : o.d->ntarget;
     double eta_r[HDA_MAX_TARGETS], eta_o[HDA_MAX_TARGETS];
     int has_r[HDA_MAX_TARGETS], has_o[HDA_MAX_TARGETS];
-    if (!rc) {
-        etas_of(o.d, o.d->verified ? o.d->verified : o.d, eta_r, has_r);
+    if (!rc)
+        rc = etas_of(o.d, o.d->verified ? o.d->verified : o.d, eta_r, has_r);
+    if (!rc)
         res->objective_rules = objective_of(&o, eta_r, has_r);
-    }
     char *best = NULL;
     double best_value;
     /* The search's layouts are trials: what their models warn of (a
@@ -891,8 +899,9 @@ int hda_optimize_run(const hda_config *cfg, const hda_plugins *plugins, const ch
         free(best), best = NULL;
     if (!rc && best && best_value > res->objective_rules) {
         rc = verify_text(&o, best, &res->optimum_cfg, &res->optimum);
+        if (!rc)
+            rc = etas_of(o.d, res->optimum, eta_o, has_o);
         if (!rc) {
-            etas_of(o.d, res->optimum, eta_o, has_o);
             res->objective_optimum = objective_of(&o, eta_o, has_o);
             res->layout_text = best;
             best = NULL;

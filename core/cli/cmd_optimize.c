@@ -124,9 +124,11 @@ static int broken(const hda_rule_outcome *o)
 static void print_json(FILE *out, const hda_optimum *r, const hda_optimize_opts *opts,
                        double seconds)
 {
-    fprintf(out, "{\"objective\": \"%s\", \"ordering_rule\": %s, \"targets\": [",
-            opts->objective == HDA_OBJECTIVE_SUM ? "sum" : "min",
-            opts->ordering_rule ? "true" : "false");
+    double temps[HDA_MAX_TEMPERATURES];
+    fprintf(out, "{\"objective\": \"%s\", \"ordering_rule\": %s, \"temperature_points\": %d, "
+            "\"targets\": [", opts->objective == HDA_OBJECTIVE_SUM ? "sum" : "min",
+            opts->ordering_rule ? "true" : "false",
+            hda_config_temperatures(r->rules->cfg, temps, HDA_MAX_TEMPERATURES));
     for (int t = r->ntarget - 1; t >= 0; t--) {
         const hda_optimum_target *ot = &r->target[t];
         hda_print(out, "%s\n  {\"mode\": %d, \"eta_rules\": %.6g, \"eta_optimum\": %.6g, "
@@ -171,6 +173,11 @@ static void print_text(FILE *out, const hda_optimum *r, const hda_optimize_opts 
     fprintf(out, "Optimize %s: objective %s of the target loss factors, ordering rule %s\n\n",
             cfg->name, opts->objective == HDA_OBJECTIVE_SUM ? "weighted sum" : "smallest",
             opts->ordering_rule ? "kept" : "off");
+    double temps[HDA_MAX_TEMPERATURES];
+    const int nt = hda_config_temperatures(cfg, temps, HDA_MAX_TEMPERATURES);
+    if (nt > 1)
+        hda_print(out, "eta: the worst over %d temperatures from %.1f to %.1f degC\n\n", nt,
+                  temps[0] - 273.15, temps[nt - 1] - 273.15);
     fputs("mode  eta rules  eta optimum  gap\n", out);
     for (int t = r->ntarget - 1; t >= 0; t--) {
         const hda_optimum_target *ot = &r->target[t];

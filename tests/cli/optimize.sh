@@ -96,6 +96,23 @@ assert a["ordering_rule"] is False and b["ordering_rule"] is True and a["choices
 assert a["objective_optimum"] >= a["objective_rules"]
 PY
 
+# A temperature range: every eta is the worst over its points, so at most
+# what hda verify reports at the reference temperature (one of the points).
+sed -e 's/analysis: {modes: 3,/analysis: {modes: 3, temperature: [0 degC, 40 degC],/' \
+    -e 's/cores: \[ISD112\]/cores: [ISD112-master]\n      core_thickness: [0.254 mm]/' -e '/piezo-ad:/,$d' $S >"$T_TMP/range.yaml"
+expect_status 0 hda optimize --json --evaluations 12 -o "$T_TMP/range-opt.yaml" "$T_TMP/range.yaml"
+cp "$OUT" "$T_TMP/range.json"
+expect_status 0 hda verify --json "$T_TMP/range-opt.yaml"
+check "optimize over 0-40 degC: 5 points, each eta_optimum (worst) <= verify's eta at 20 degC" python3 - "$T_TMP/range.json" "$OUT" <<'PY'
+import json, sys
+o = json.load(open(sys.argv[1])); v = json.load(open(sys.argv[2]))
+ref = {m["index"]: m["loss_factor"]["half_power"] for m in v["modes"]}
+assert o["temperature_points"] == 5, o["temperature_points"]
+for t in o["targets"]:
+    print("mode", t["mode"], "worst", t["eta_optimum"], "at 20 degC", ref[t["mode"]])
+    assert 0 < t["eta_optimum"] <= ref[t["mode"]] * (1 + 1e-9)
+PY
+
 # Nothing to search (no method can propose a patch): the rule layout is the
 # optimum, said so, and its -o file verifies.
 expect_status 0 hda optimize --json $N -o "$T_TMP/none.yaml" $C/optimize-no-candidates.yaml
