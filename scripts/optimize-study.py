@@ -248,8 +248,9 @@ Elsewhere it costs nothing measurable with this budget.
 On none of the four beams does switching the rule off raise the weakest
 target's loss factor by more than 1 %%. Where the rule binds (%s: AD at a
 higher target), AD also wins the lower targets in the free search: their
-AD patches outdamp any CLD patch of the same budget, so here the lower modes
-do need AD and the rule only saves the search. Where the optimum uses no
+AD patches outdamp every CLD candidate there is (experiment-2020 has none
+that passes the core-thickness rule), so here the lower modes do need AD
+and the rule only saves the search. Where the optimum uses no
 AD, the rule has nothing to decide. Differences below about 1 %% are within
 what the search finds with this budget (see the budget table: the optimum
 still rises between 120 and 240 evaluations, so the gaps above are lower
