@@ -858,7 +858,9 @@ static void test_broken_kept(void)
     CU_ASSERT_PTR_NOT_NULL_FATAL(b);
     CU_ASSERT_EQUAL(b->abi, HDA_ABI_VERSION + 1);
     CU_ASSERT(strstr(b->file, "/one/x.so") != NULL);
-    CU_ASSERT(strstr(b->reason, "declares hda plugin ABI 3") != NULL);
+    char newer[64]; /* abi-new.so declares the ABI after this one */
+    snprintf(newer, sizeof newer, "declares hda plugin ABI %d", HDA_ABI_VERSION + 1);
+    CU_ASSERT(strstr(b->reason, newer) != NULL);
     CU_ASSERT_PTR_NULL(hda_plugins_broken_for(&set, "test-good"));
 
     hda_doc *doc;
@@ -873,7 +875,7 @@ static void test_broken_kept(void)
     CU_ASSERT_EQUAL(hda_errstatus(), HDA_EPLUGIN);
     CU_ASSERT(says("beam.yaml:2:13: patches[0].method: method 'test-abi-new' is unavailable: "
                    "plugin "));
-    CU_ASSERT(says("declares hda plugin ABI 3"));
+    CU_ASSERT(says(newer));
     CU_ASSERT_EQUAL(hda_plugins_missing(&set, "magnets", m1), HDA_EINPUT);
     CU_ASSERT(says("beam.yaml:3:13: patches[1].method: unknown method 'magnets'; loaded "
                    "methods: test-min"));
