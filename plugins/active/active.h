@@ -386,4 +386,32 @@ PZ_API int pz_patch_retune(hda_patch *pt, const hda_model *m);
 PZ_API int pz_patch_tuning_gap(const hda_patch *pt, const hda_model *m, double *gap, char *derived,
                                size_t size);
 
+/* ---- Proposals (propose.c): what piezo-ad and acld design share --------- */
+
+/* Mass of one transducer as built: the ceramic and its two covers at their
+ * own sizes (the sensor is not counted, §3.3). */
+PZ_API double pz_transducer_mass(const pz_transducer *tr);
+/* Reads library transducer name into tr; at locates the message of an
+ * unknown name. */
+PZ_API int pz_transducer_by_name(const hda_config *cfg, hda_node at, const char *name,
+                                 pz_transducer *tr);
+/* A number of a rule's params, or dflt (also when r is NULL). */
+PZ_API double pz_rule_param(const hda_rule *r, const char *key, double dflt);
+/* The target's peak as a coverage rule reads it: the whole lobe, or its
+ * central energy part when params.peak is "energy". */
+PZ_API void pz_rule_peak(const hda_rule *r, const hda_design_target *t, double span[2]);
+/* Length len (x/L) bounded by the rule: peak_min-peak_max of the peak, or
+ * beam_min-beam_max of the beam for a mode without a peak. */
+PZ_API double pz_rule_length(const hda_rule *r, const hda_design_target *t, double len);
+/* The span of length len for one of the rule's shifts: centred on the
+ * peak's maximum and moved by shift x len, or for a mode without a peak
+ * starting within root_max of the root; kept inside the beam. */
+PZ_API void pz_rule_span(const hda_rule *r, const hda_design_target *t, double len,
+                         double shift, double span[2]);
+/* The coverage verdict (pass or fail) of rule r, with the AD rule's params
+ * (peak, peak_min, peak_max, beam_min, beam_max, root_max), on span sp for
+ * target tg, with the sentence that says it into msg. */
+PZ_API hda_rule_status pz_rule_coverage(const hda_rule *r, const hda_design_target *tg,
+                                        const double sp[2], char *msg, size_t len);
+
 #endif

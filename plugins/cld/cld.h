@@ -30,14 +30,6 @@ typedef struct cld_patch {
     int layer_v, layer_c;     /* model layers, set at assembly (-1 before) */
 } cld_patch;
 
-/* One material `hda design` may use for a layer, with its thicknesses. */
-typedef struct cld_choice {
-    const hda_material *mat; /* owned by the config's library */
-    hda_node node;           /* the entry that named it; absent for a default */
-    int inline_material;
-    int nthickness;
-    double *thickness;       /* nthickness, m; malloc'ed, freed by cld_design_clear */
-} cld_choice;
 
 /* design.methods.cld as parsed (defaults when absent). */
 typedef struct cld_design_opts {

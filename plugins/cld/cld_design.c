@@ -8,12 +8,11 @@
 #include <stdlib.h>
 #include <string.h>
 #include "cld.h"
-#include "cld_rules.h"
+#include "../sandwich/cld_rules.h"
 
-/* The shipped choices when design.methods.cld says nothing: the paper's
- * Table 2 cores under its aluminium constraining layer (§3.1.1), in the
- * thicknesses Fig. 20 varies. */
-static const char *const default_cores[] = {"ISD113", "ISD112", "C-1002-01", "C-1002-03"};
+/* The shipped constraining layer when design.methods.cld names none: the
+ * paper's aluminium (§3.1.1), in the thicknesses Fig. 20 varies (the cores'
+ * defaults are cld_cores_parse's). */
 static const char *const default_constraining = "Al-6082";
 static const double default_cons_thickness[] = {0.25e-3, 0.5e-3, 1e-3};
 #define NDEFAULT_CONS (int)(sizeof default_cons_thickness / sizeof *default_cons_thickness)
@@ -25,112 +24,9 @@ static const double default_cons_thickness[] = {0.25e-3, 0.5e-3, 1e-3};
 
 void cld_design_clear(cld_design_opts *o)
 {
-    for (int i = 0; i < o->ncore; i++)
-        free(o->core[i].thickness);
-    for (int i = 0; i < o->ncons; i++)
-        free(o->cons[i].thickness);
-    free(o->core);
-    free(o->cons);
+    cld_choices_free(o->core, o->ncore);
+    cld_choices_free(o->cons, o->ncons);
     memset(o, 0, sizeof *o);
-}
-
-/* Appends a zeroed choice to *arr (count *n); NULL when out of memory. */
-static cld_choice *push_choice(cld_choice **arr, int *n)
-{
-    cld_choice *grown = realloc(*arr, (size_t)(*n + 1) * sizeof *grown);
-    if (!grown)
-        return NULL;
-    *arr = grown;
-    memset(&grown[*n], 0, sizeof *grown);
-    return &grown[(*n)++];
-}
-
-/* Gives c room for n thicknesses (n >= 1); HDA_OK or HDA_ENOMEM. */
-static int choice_room(const hda_host *h, cld_choice *c, int n)
-{
-    free(c->thickness);
-    c->thickness = malloc((size_t)(n > 0 ? n : 1) * sizeof *c->thickness);
-    c->nthickness = 0;
-    return c->thickness ? HDA_OK
-                        : h->error(HDA_ENOMEM, "cld: out of memory reading design.methods.cld");
-}
-
-/* The length of the list at key of map n (1 for a scalar, 0 when absent):
- * the room a list of numbers needs. */
-static int list_len(const hda_host *h, hda_node n, const char *key)
-{
-    hda_node v = h->node_get(n, key);
-    return h->node_kind(v) == HDA_NODE_SEQ ? h->node_len(v) : h->node_kind(v) != HDA_NODE_NONE;
-}
-
-/* A library material by name for a default choice; at locates the message
- * (the design block, or where it would have been). */
-static int default_material(const hda_host *h, const hda_config *cfg, hda_node at,
-                            const char *name, int viscoelastic, const hda_material **out)
-{
-    if (!HOST_HAS(h, library_material))
-        return h->node_error(at, "this hda cannot look up cld's default materials: give "
-                             "cores: and constraining: {material: ..., thickness: [...]}");
-    const hda_material *m = h->library_material(cfg->lib, name);
-    if (!m)
-        return h->node_error(at, "the default %s '%s' is not in the material library; give "
-                             "%s: explicitly", viscoelastic ? "core" : "constraining layer",
-                             name, viscoelastic ? "cores" : "constraining");
-    if ((m->model != HDA_VE_NONE) != !!viscoelastic)
-        return h->node_error(at, "the library's '%s' is %s, but the default %s needs %s "
-                             "material", name, m->model != HDA_VE_NONE ? "viscoelastic"
-                                                                      : "elastic",
-                             viscoelastic ? "core" : "constraining layer",
-                             viscoelastic ? "a viscoelastic" : "an elastic");
-    *out = m;
-    return HDA_OK;
-}
-
-/* Fills core choice c for material node item (absent: default name): its
- * thicknesses from core_thickness when given, else the library's list, and a
- * check that the core has data at the analysis temperature. */
-static int add_core(const hda_host *h, const hda_config *cfg, cld_design_opts *o, hda_node item,
-                    const char *name, const double *hv, int nhv)
-{
-    cld_choice *c = push_choice(&o->core, &o->ncore);
-    if (!c)
-        return h->error(HDA_ENOMEM, "cld: out of memory reading design.methods.cld");
-    int rc = name ? default_material(h, cfg, o->node, name, 1, &c->mat)
-                  : h->library_resolve(cfg->lib, item, 1, &c->mat);
-    if (rc)
-        return rc;
-    c->node = item;
-    c->inline_material = h->node_kind(item) == HDA_NODE_MAP;
-    hda_node at = name ? o->node : item;
-    if (nhv > 0) {
-        if ((rc = choice_room(h, c, nhv)))
-            return rc;
-        c->nthickness = nhv;
-        memcpy(c->thickness, hv, (size_t)nhv * sizeof *hv);
-    } else if (c->mat->nthickness > 0) {
-        if ((rc = choice_room(h, c, c->mat->nthickness)))
-            return rc;
-        c->nthickness = c->mat->nthickness;
-        memcpy(c->thickness, c->mat->thickness, (size_t)c->nthickness * sizeof *c->thickness);
-    } else {
-        return h->node_error(at, "core '%s' lists no thickness in the material library "
-                             "(thickness: [...] under its entry); give "
-                             "design.methods.cld.core_thickness", c->mat->name);
-    }
-    double complex g;
-    const double f = cld_band_centre(cfg), T = cfg->analysis.temperature;
-    if (h->material_modulus(c->mat, f, T, &g) != HDA_OK) {
-        char why[512];
-        cld_reason(h, c->mat, T, why, sizeof why);
-        return h->node_error(at, "core '%s' cannot be evaluated at the analysis temperature "
-                             "(analysis.temperature, %.4g \u00B0C) and %.4g Hz: %s",
-                             c->mat->name, T - 273.15, f, why);
-    }
-    if (!(creal(g) > 0) || !(cimag(g) >= 0) || !isfinite(creal(g)) || !isfinite(cimag(g)))
-        return h->node_error(at, "core '%s' gives G* = %g + %gi Pa at %.4g Hz and %.4g "
-                             "\u00B0C; a core needs G' > 0 and G'' >= 0", c->mat->name,
-                             creal(g), cimag(g), f, T - 273.15);
-    return HDA_OK;
 }
 
 /* Reads one constraining entry {material, thickness} (absent: the default). */
@@ -138,12 +34,12 @@ static int add_constraining(const hda_host *h, const hda_config *cfg, cld_design
                             hda_node n)
 {
     static const char *const keys[] = {"material", "thickness", NULL};
-    cld_choice *c = push_choice(&o->cons, &o->ncons);
+    cld_choice *c = cld_push_choice(&o->cons, &o->ncons);
     if (!c)
         return h->error(HDA_ENOMEM, "cld: out of memory reading design.methods.cld");
     int rc;
     if (h->node_kind(n) == HDA_NODE_NONE) {
-        if ((rc = default_material(h, cfg, o->node, default_constraining, 0, &c->mat)))
+        if ((rc = cld_default_material(h, cfg, "cld", o->node, default_constraining, 0, &c->mat)))
             return rc;
     } else {
         if ((rc = h->node_check_keys(n, keys)))
@@ -155,14 +51,14 @@ static int add_constraining(const hda_host *h, const hda_config *cfg, cld_design
             return rc;
         c->node = mn;
         c->inline_material = h->node_kind(mn) == HDA_NODE_MAP;
-        const int len = list_len(h, n, "thickness");
-        if ((rc = choice_room(h, c, len)) ||
+        const int len = cld_list_len(h, n, "thickness");
+        if ((rc = cld_choice_room(h, "cld", c, len)) ||
             (rc = h->cfg_numbers_in(n, "thickness", HDA_RANGE_THICKNESS, HDA_POSITIVE,
                                     c->thickness, len, &c->nthickness)))
             return rc;
     }
     if (c->nthickness == 0) {
-        if ((rc = choice_room(h, c, NDEFAULT_CONS)))
+        if ((rc = cld_choice_room(h, "cld", c, NDEFAULT_CONS)))
             return rc;
         c->nthickness = NDEFAULT_CONS;
         memcpy(c->thickness, default_cons_thickness, sizeof default_cons_thickness);
@@ -195,27 +91,8 @@ int cld_design_parse(void *state, const hda_config *cfg, hda_node node)
     hda_node none = node; /* an absent node at the block's path */
     none.id = 0;
 
-    const int lhv = present ? list_len(h, node, "core_thickness") : 0;
-    double *hv = malloc((size_t)(lhv > 0 ? lhv : 1) * sizeof *hv);
-    int nhv = 0;
-    if (!hv)
-        rc = h->error(HDA_ENOMEM, "cld: out of memory reading design.methods.cld");
-    if (!rc && present)
-        rc = h->cfg_numbers_in(node, "core_thickness", HDA_RANGE_THICKNESS, HDA_POSITIVE, hv,
-                               lhv, &nhv);
-
-    hda_node cores = present ? h->node_get(node, "cores") : none;
-    if (!rc && h->node_kind(cores) == HDA_NODE_NONE) {
-        for (size_t i = 0; !rc && i < sizeof default_cores / sizeof *default_cores; i++)
-            rc = add_core(h, cfg, o, cores, default_cores[i], hv, nhv);
-    } else if (!rc && h->node_kind(cores) == HDA_NODE_SEQ) {
-        if (h->node_len(cores) == 0)
-            rc = h->node_error(cores, "needs at least one core material");
-        for (int i = 0; !rc && i < h->node_len(cores); i++)
-            rc = add_core(h, cfg, o, h->node_at(cores, i), NULL, hv, nhv);
-    } else if (!rc) {
-        rc = add_core(h, cfg, o, cores, NULL, hv, nhv); /* one name or mapping */
-    }
+    if (!rc)
+        rc = cld_cores_parse(h, cfg, "cld", node, present, &o->core, &o->ncore);
 
     hda_node cons = present ? h->node_get(node, "constraining") : none;
     if (!rc && h->node_kind(cons) == HDA_NODE_SEQ) {
@@ -227,7 +104,6 @@ int cld_design_parse(void *state, const hda_config *cfg, hda_node node)
         rc = add_constraining(h, cfg, o, cons);
     }
 
-    free(hv);
     hda_node fn = present ? h->node_get(node, "face") : none;
     if (!rc && h->node_kind(fn) != HDA_NODE_NONE) {
         const char *s = h->node_scalar(fn);
@@ -329,15 +205,6 @@ static hda_rule_status coverage_verdict(const coverage_params *c, const hda_desi
 
 /* ---- Proposals ---------------------------------------------------------------- */
 
-/* The core's G' (Pa) at f and T; 0 when the material has no data there. */
-static double storage_modulus(const hda_host *h, const hda_material *m, double f, double T)
-{
-    double complex g;
-    if (h->material_modulus(m, f, T, &g) != HDA_OK || !(creal(g) > 0) || !isfinite(creal(g)))
-        return 0;
-    return creal(g);
-}
-
 /* Whether method m is this plugin (the host copies method tables, so the
  * table's address is not ours; its functions are). */
 static int is_cld(const hda_method *m) { return m && m->patch_free == cld_patch_free; }
@@ -376,7 +243,7 @@ static int chosen_above(const hda_host *h, const hda_rule_ctx *ctx,
             out[n].design.mode = tr->mode;
             out[n].design.span[0] = b->span[0];
             out[n].design.span[1] = b->span[1];
-            out[n].design.shear_modulus = storage_modulus(h, p->core.mat, d->target[u].f_hz,
+            out[n].design.shear_modulus = cld_storage_modulus(h, p->core.mat, d->target[u].f_hz,
                                                           ctx->cfg->analysis.temperature);
             n++;
         }
@@ -679,7 +546,7 @@ int cld_design_propose(void *state, const hda_rule_ctx *ctx, const hda_design_ta
     int ncore = 0;
     for (int i = 0; i < o->ncore; i++) {
         const cld_choice *c = &o->core[i];
-        double g = storage_modulus(h, c->mat, tg->f_hz, T);
+        double g = cld_storage_modulus(h, c->mat, tg->f_hz, T);
         if (!(g > 0)) {
             h->warn("cld: core '%s' has no data at mode %d's %.4g Hz and %.4g \u00B0C; not "
                     "proposed", c->mat->name, tg->mode, tg->f_hz, T - 273.15);
@@ -844,7 +711,7 @@ static int k_shear_order(void *state, const hda_rule_ctx *ctx, const hda_rule *r
         if (!t)
             continue;
         d[n] = (cld_design){t->mode, {m->patch[i].span[0], m->patch[i].span[1]},
-                            storage_modulus(st->host, p->core.mat, t->f_hz, m->temperature)};
+                            cld_storage_modulus(st->host, p->core.mat, t->f_hz, m->temperature)};
         idx[n++] = i;
     }
     int pass = 0;

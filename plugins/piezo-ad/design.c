@@ -31,25 +31,6 @@ int pz_state_new(pz_state **out)
     return *out ? HDA_OK : pz_host->error(HDA_ENOMEM, "out of memory for the piezo-ad state");
 }
 
-/* Mass of one transducer as built: the ceramic and its two covers at their
- * own sizes (the sensor is not counted, §3.3). */
-static double transducer_mass(const pz_transducer *tr)
-{
-    return tr->density * tr->c_length * tr->c_width * tr->c_thickness +
-           2 * tr->cover_density * tr->length * tr->width * tr->cover_thickness;
-}
-
-/* Reads library transducer name into tr; node locates messages. */
-static int transducer_by_name(const hda_config *cfg, hda_node at, const char *name,
-                              pz_transducer *tr)
-{
-    hda_node e = pz_host->library_transducer(cfg ? cfg->lib : NULL, name);
-    if (pz_host->node_kind(e) == HDA_NODE_NONE)
-        return pz_host->node_error(at, "unknown transducer '%s'; known: %s", name,
-                                   pz_host->library_transducer_names(cfg ? cfg->lib : NULL));
-    return pz_transducer_read(e, name, tr);
-}
-
 int pz_design_parse(pz_state *s, const hda_config *cfg, hda_node node)
 {
     static const char *const keys[] = {"transducers", "amplifier", "max_shift", NULL};
@@ -102,10 +83,10 @@ int pz_design_parse(pz_state *s, const hda_config *cfg, hda_node node)
     for (int k = 0; k < s->ntr; k++) {
         pz_transducer tr = {0};
         hda_node at = h->node_kind(node) == HDA_NODE_NONE ? node : h->node_get(node, "transducers");
-        if ((rc = transducer_by_name(cfg, at, s->tr[k], &tr)))
+        if ((rc = pz_transducer_by_name(cfg, at, s->tr[k], &tr)))
             return rc;
         if (k == 0)
-            s->budget_kg = transducer_mass(&tr);
+            s->budget_kg = pz_transducer_mass(&tr);
     }
     s->parsed = 1;
     return HDA_OK;
@@ -145,22 +126,6 @@ static pz_patch *candidate(const pz_state *s, const pz_transducer *tr, int r)
 
 static void free_candidate(void *state, void *patch) { pz_patch_free(patch); }
 
-/* A number of the rule's params, or dflt. */
-static double param(const hda_rule *r, const char *key, double dflt)
-{
-    return r ? pz_host->rule_number(r, key, dflt) : dflt;
-}
-
-/* The target's peak as the rule reads it: the whole lobe, or its central
- * energy part when params.peak is "energy". */
-static void rule_peak(const hda_rule *r, const hda_design_target *t, double span[2])
-{
-    const char *def = r ? pz_host->node_scalar(pz_host->node_get(r->params, "peak")) : NULL;
-    const int energy = def && !strcmp(def, "energy");
-    span[0] = energy ? t->energy_span[0] : t->lobe[0];
-    span[1] = energy ? t->energy_span[1] : t->lobe[1];
-}
-
 int pz_propose(pz_state *s, const hda_rule_ctx *ctx, const hda_design_target *t,
                hda_candidates *out)
 {
@@ -195,7 +160,7 @@ int pz_propose(pz_state *s, const hda_rule_ctx *ctx, const hda_design_target *t,
         snprintf(names[nnames++], sizeof names[0], "%s", s->tr[k]);
     if (s->tr_default) {
         pz_transducer tr0 = {0};
-        if ((rc = transducer_by_name(cfg, s->node, s->tr[0], &tr0)))
+        if ((rc = pz_transducer_by_name(cfg, s->node, s->tr[0], &tr0)))
             goto done;
         while (tr0.width > cfg->beam.width * (1 + 1e-12) && all && *all &&
                nnames < s->ntr + nall) {
@@ -211,7 +176,7 @@ int pz_propose(pz_state *s, const hda_rule_ctx *ctx, const hda_design_target *t,
     int fits = 0;
     for (int k = 0; k < nnames; k++) {
         pz_transducer tr = {0};
-        if ((rc = transducer_by_name(cfg, s->node, names[k], &tr)))
+        if ((rc = pz_transducer_by_name(cfg, s->node, names[k], &tr)))
             goto done;
         /* A transducer wider than the beam is no candidate: the layout
          * would be refused by every command that reads it. */
@@ -220,15 +185,7 @@ int pz_propose(pz_state *s, const hda_rule_ctx *ctx, const hda_design_target *t,
         fits++;
         /* A transducer's patch is as long as the transducer; the rule's
          * coverage bounds it where the two disagree. */
-        double len = tr.length / L, peak[2] = {0, 0};
-        if (t->has_peak) {
-            rule_peak(rule, t, peak);
-            const double lp = peak[1] - peak[0];
-            len = fmin(fmax(len, param(rule, "peak_min", 0.2) * lp), param(rule, "peak_max", 0.4) * lp);
-        } else {
-            len = fmin(fmax(len, param(rule, "beam_min", 0.1)), param(rule, "beam_max", 0.2));
-        }
-        len = fmin(len, 1.0);
+        const double len = pz_rule_length(rule, t, tr.length / L);
         if (!(len > 0))
             continue;
         const double kg = 2 * L * len *
@@ -236,28 +193,7 @@ int pz_propose(pz_state *s, const hda_rule_ctx *ctx, const hda_design_target *t,
                            2 * tr.cover_density * tr.width * tr.cover_thickness);
         for (int q = 0; q < nshift; q++) {
             double span[2];
-            if (t->has_peak) {
-                /* Centred on the peak's maximum, shifted by a fraction of
-                 * the patch length. */
-                const double c = t->peak_max + shifts[q] * len;
-                span[0] = c - 0.5 * len;
-                span[1] = c + 0.5 * len;
-            } else {
-                /* From near the root: starts spread over [0, root_max]. */
-                const double root = param(rule, "root_max", 0.1);
-                const double start = root * fmin(fmax(0.6 + 2.7 * shifts[q], 0.0), 1.0);
-                span[0] = start;
-                span[1] = start + len;
-            }
-            if (span[0] < 0) {
-                span[1] -= span[0];
-                span[0] = 0;
-            }
-            if (span[1] > 1) {
-                span[0] -= span[1] - 1;
-                span[1] = 1;
-            }
-            span[0] = fmax(span[0], 0);
+            pz_rule_span(rule, t, len, shifts[q], span);
             int dup = 0;
             for (int i = 0; i < out->n; i++)
                 dup |= fabs(out->c[i].span[0] - span[0]) < 1e-6 &&
@@ -296,35 +232,14 @@ static int k_coverage(void *state, const hda_rule_ctx *ctx, const hda_rule *rule
 {
     const hda_patch *pt = &ctx->layout->patch[patch];
     const int t = ctx->patch_target ? ctx->patch_target[patch] : -1;
-    const double *sp = pt->span, len = sp[1] - sp[0];
     if (t < 0 || t >= ctx->ntarget) {
         out->status = HDA_RULE_NA;
         snprintf(out->message, sizeof out->message, "patch %d serves no design target",
                  patch + 1);
         return HDA_OK;
     }
-    const hda_design_target *tg = &ctx->target[t];
-    if (tg->has_peak) {
-        double peak[2];
-        rule_peak(rule, tg, peak);
-        const double lp = peak[1] - peak[0];
-        const double cover = lp > 0 ? fmax(0, fmin(sp[1], peak[1]) - fmax(sp[0], peak[0])) / lp : 0;
-        const double lo = param(rule, "peak_min", 0.2), hi = param(rule, "peak_max", 0.4);
-        const int ok = cover >= lo * (1 - 1e-9) && cover <= hi * (1 + 1e-9);
-        out->status = ok ? HDA_RULE_PASS : HDA_RULE_FAIL;
-        snprintf(out->message, sizeof out->message,
-                 "mode %d: x/L %.3f-%.3f covers %.0f %% of its peak %.3f-%.3f (want %.0f-%.0f %%)",
-                 tg->mode, sp[0], sp[1], 100 * cover, peak[0], peak[1], 100 * lo, 100 * hi);
-    } else {
-        const double lo = param(rule, "beam_min", 0.1), hi = param(rule, "beam_max", 0.2);
-        const double root = param(rule, "root_max", 0.1);
-        const int ok = len >= lo * (1 - 1e-9) && len <= hi * (1 + 1e-9) && sp[0] <= root + 1e-9;
-        out->status = ok ? HDA_RULE_PASS : HDA_RULE_FAIL;
-        snprintf(out->message, sizeof out->message,
-                 "mode %d has no strain-energy peak: x/L %.3f-%.3f covers %.0f %% of the beam "
-                 "from %.3f (want %.0f-%.0f %% from at most %.2f)",
-                 tg->mode, sp[0], sp[1], 100 * len, sp[0], 100 * lo, 100 * hi, root);
-    }
+    out->status = pz_rule_coverage(rule, &ctx->target[t], pt->span, out->message,
+                                   sizeof out->message);
     return HDA_OK;
 }
 

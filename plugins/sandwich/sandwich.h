@@ -90,4 +90,39 @@ CLD_INTERNAL void cld_put_layer(FILE *out, const char *key, const cld_layer_spec
 CLD_INTERNAL void cld_json_string(FILE *out, const char *s);
 CLD_INTERNAL const char *cld_model_name(hda_ve_model m);
 
+/* One material `hda design` may use for a layer, with its thicknesses. */
+typedef struct cld_choice {
+    const hda_material *mat; /* owned by the config's library */
+    hda_node node;           /* the entry that named it; absent for a default */
+    int inline_material;
+    int nthickness;
+    double *thickness;       /* nthickness, m; malloc'ed, freed by cld_design_clear */
+} cld_choice;
+
+/* Appends a zeroed choice to *arr (count *n); NULL when out of memory. */
+CLD_INTERNAL cld_choice *cld_push_choice(cld_choice **arr, int *n);
+/* Gives c room for n thicknesses (n >= 1); HDA_OK or HDA_ENOMEM. */
+CLD_INTERNAL int cld_choice_room(const hda_host *h, const char *method, cld_choice *c, int n);
+/* Frees n choices and their thickness lists. */
+CLD_INTERNAL void cld_choices_free(cld_choice *c, int n);
+/* The length of the list at key of map n (1 for a scalar, 0 when absent):
+ * the room a list of numbers needs. */
+CLD_INTERNAL int cld_list_len(const hda_host *h, hda_node n, const char *key);
+/* A library material by name for a default choice of method's design
+ * block; at locates the message (the block, or where it would have been). */
+CLD_INTERNAL int cld_default_material(const hda_host *h, const hda_config *cfg,
+                                      const char *method, hda_node at, const char *name,
+                                      int viscoelastic, const hda_material **out);
+/* Reads the cores (library names or inline materials; absent: the paper's
+ * Table 2 cores) and core_thickness (for every core; absent: each core's
+ * library thicknesses) of design block `block` of method, present when the
+ * block is given, appending to *core (count *ncore; the caller frees them
+ * with cld_choices_free, also on failure).  Every core must have data at the
+ * analysis temperature.  HDA_OK, HDA_EINPUT located, or HDA_ENOMEM. */
+CLD_INTERNAL int cld_cores_parse(const hda_host *h, const hda_config *cfg, const char *method,
+                                 hda_node block, int present, cld_choice **core, int *ncore);
+/* The core's G' (Pa) at f and T; 0 when the material has no data there. */
+CLD_INTERNAL double cld_storage_modulus(const hda_host *h, const hda_material *m, double f,
+                                        double T);
+
 #endif

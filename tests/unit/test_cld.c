@@ -11,7 +11,7 @@
 /* The element and the rules are plain C: compile them in to test them alone. */
 #include "../../plugins/cld/cld.h"
 #include "../../plugins/sandwich/cld_element.c"
-#include "../../plugins/cld/cld_rules.c"
+#include "../../plugins/sandwich/cld_rules.c"
 
 /* The node field the cld plugin reserved for role r (CLD_UC_*). */
 #define UC(m, r) (((const cld_state *)(m)->patch[0].method_state)->uc_field[r])

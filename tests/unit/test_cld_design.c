@@ -9,7 +9,7 @@
 /* The rule functions are plain C: compile them in as an independent check of
  * the proposals; the patch layout is the plugin's private header's. */
 #include "../../plugins/cld/cld.h"
-#include "../../plugins/cld/cld_rules.c"
+#include "../../plugins/sandwich/cld_rules.c"
 
 static hda_plugins plugins;
 static const hda_method *cld;

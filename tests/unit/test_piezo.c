@@ -19,6 +19,7 @@
 #include "../../plugins/active/element.c"
 #include "../../plugins/active/parse.c"
 #include "../../plugins/piezo-ad/parse.c"
+#include "../../plugins/active/propose.c"
 #include "../../plugins/active/report.c"
 #include "../../plugins/active/rom.c"
 #include "../../plugins/active/statespace.c"
