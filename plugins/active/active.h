@@ -386,6 +386,41 @@ PZ_API int pz_patch_retune(hda_patch *pt, const hda_model *m);
 PZ_API int pz_patch_tuning_gap(const hda_patch *pt, const hda_model *m, double *gap, char *derived,
                                size_t size);
 
+/* A transducer's name as a design block (design.methods.piezo-ad or
+ * .acld) lists it. */
+typedef char pz_name[64];
+
+/* What an active method's design block said: transducers, amplifier, the
+ * tuning's peak-shift bound. */
+typedef struct pz_state {
+    int parsed;
+    const char *method;                  /* "piezo-ad" or "acld", for messages */
+    hda_node node;                       /* the design block, for messages */
+    int ntr;
+    pz_name *tr;                         /* ntr transducers to propose (malloc'ed) */
+    pz_amp amp;                          /* v_max 0: the transducer's */
+    double shift_bound;
+    double budget_kg;                    /* mass of the first transducer */
+    int tr_default;                      /* transducers not named: the library's
+                                            others are tried when the default
+                                            does not fit the beam */
+    int every_default;                   /* ... or always (set by the method) */
+} pz_state;
+
+/* Parses design block node of method (absent: the defaults, P-876.A12
+ * through an ideal amplifier at its own v_max) with the allowed keys
+ * (transducers, amplifier, max_shift and the method's own); every named
+ * transducer must be in the library.  HDA_OK or a located HDA_EINPUT. */
+PZ_API int pz_block_parse(pz_state *s, const hda_config *cfg, hda_node node, const char *method,
+                          const char *const *keys);
+/* Frees what pz_block_parse allocated and zeroes s. */
+PZ_API void pz_block_clear(pz_state *s);
+/* The transducers to try: those named, or by default the P-876.A12 and,
+ * when it is wider than the beam (or always, with every_default), every
+ * other transducer of the library (a narrow beam gets a narrower one
+ * rather than none).  *out malloc'ed (the caller frees it), *n names. */
+PZ_API int pz_block_names(const pz_state *s, const hda_config *cfg, pz_name **out, int *n);
+
 /* ---- Proposals (propose.c): what piezo-ad and acld design share --------- */
 
 /* Mass of one transducer as built: the ceramic and its two covers at their

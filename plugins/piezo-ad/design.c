@@ -15,16 +15,6 @@ void pz_state_free(pz_state *s)
     free(s);
 }
 
-/* Room for n transducer names in s->tr; HDA_OK or HDA_ENOMEM. */
-static int tr_room(pz_state *s, int n)
-{
-    pz_name *t = realloc(s->tr, (size_t)(n > 0 ? n : 1) * sizeof *t);
-    if (!t)
-        return pz_host->error(HDA_ENOMEM, "out of memory for the piezo-ad transducers");
-    s->tr = t;
-    return HDA_OK;
-}
-
 int pz_state_new(pz_state **out)
 {
     *out = calloc(1, sizeof **out);
@@ -34,62 +24,7 @@ int pz_state_new(pz_state **out)
 int pz_design_parse(pz_state *s, const hda_config *cfg, hda_node node)
 {
     static const char *const keys[] = {"transducers", "amplifier", "max_shift", NULL};
-    const hda_host *h = pz_host;
-    free(s->tr);
-    memset(s, 0, sizeof *s);
-    s->node = node;
-    s->amp = (pz_amp){1, 0, 1, 0, 0};
-    s->shift_bound = PZ_SHIFT_BOUND;
-    int rc;
-    if (h->node_kind(node) == HDA_NODE_NONE) {
-        if ((rc = tr_room(s, 1)))
-            return rc;
-        snprintf(s->tr[0], sizeof s->tr[0], "P-876.A12");
-        s->ntr = 1;
-        s->tr_default = 1;
-    } else {
-        if ((rc = h->node_check_keys(node, keys)) ||
-            (rc = h->cfg_number(node, "max_shift", HDA_DIM_NONE, HDA_POSITIVE, &s->shift_bound)))
-            return rc;
-        if (s->shift_bound >= 1)
-            return h->node_error(h->node_get(node, "max_shift"), "max_shift is a fraction of the "
-                                                                 "target frequency, below 1");
-        hda_node t = h->node_get(node, "transducers");
-        const int n = h->node_kind(t) == HDA_NODE_SEQ ? h->node_len(t) : 0;
-        if ((rc = tr_room(s, n > 1 ? n : 1)))
-            return rc;
-        if (h->node_kind(t) == HDA_NODE_SCALAR) {
-            snprintf(s->tr[0], sizeof s->tr[0], "%s", h->node_scalar(t));
-            s->ntr = 1;
-        } else if (h->node_kind(t) == HDA_NODE_NONE) {
-            snprintf(s->tr[0], sizeof s->tr[0], "P-876.A12");
-            s->ntr = 1;
-            s->tr_default = 1;
-        } else if (n < 1) {
-            return h->node_error(t, "expected at least one transducer name");
-        }
-        for (int k = 0; k < n; k++) {
-            const char *name = h->node_scalar(h->node_at(t, k));
-            if (!name)
-                return h->node_error(h->node_at(t, k), "expected a transducer name");
-            snprintf(s->tr[k], sizeof s->tr[k], "%s", name);
-            s->ntr = k + 1;
-        }
-        hda_node a = h->node_get(node, "amplifier");
-        if (h->node_kind(a) != HDA_NODE_NONE && (rc = pz_amp_read(a, &s->amp)))
-            return rc;
-    }
-    /* Every named transducer must read, now rather than per candidate. */
-    for (int k = 0; k < s->ntr; k++) {
-        pz_transducer tr = {0};
-        hda_node at = h->node_kind(node) == HDA_NODE_NONE ? node : h->node_get(node, "transducers");
-        if ((rc = pz_transducer_by_name(cfg, at, s->tr[k], &tr)))
-            return rc;
-        if (k == 0)
-            s->budget_kg = pz_transducer_mass(&tr);
-    }
-    s->parsed = 1;
-    return HDA_OK;
+    return pz_block_parse(s, cfg, node, "piezo-ad", keys);
 }
 
 double pz_budget_mass(pz_state *s, const hda_config *cfg)
@@ -139,40 +74,17 @@ int pz_propose(pz_state *s, const hda_rule_ctx *ctx, const hda_design_target *t,
     const int nlisted = rule ? pz_host->rule_list_len(rule, "shifts") : 0;
     int nshift = nlisted > 0 ? nlisted : 3;
     double *shifts = malloc((size_t)nshift * sizeof *shifts);
-    /* The transducers to try: those named, or by default the P-876.A12 and,
-     * when it is wider than the beam, every other transducer of the library
-     * (a narrow beam gets a narrower one rather than none). */
-    const char *all = pz_host->library_transducer_names(cfg->lib);
-    int nall = 1;
-    for (const char *c = all; c && *c; c++)
-        nall += *c == ',';
-    pz_name *names = malloc((size_t)(s->ntr + nall) * sizeof *names);
-    if (!shifts || !names) {
+    pz_name *names = NULL;
+    int nnames = 0;
+    rc = pz_block_names(s, cfg, &names, &nnames);
+    if (rc || !shifts) {
         free(shifts);
         free(names);
-        return pz_host->error(HDA_ENOMEM, "out of memory proposing piezo-ad patches");
+        return rc ? rc : pz_host->error(HDA_ENOMEM, "out of memory proposing piezo-ad patches");
     }
     for (int k = 0; k < nshift; k++)
         shifts[k] = nlisted > 0 ? pz_host->rule_list_number(rule, "shifts", k, 0)
                                 : (const double[]){0, -0.15, 0.15}[k];
-    int nnames = 0;
-    for (int k = 0; k < s->ntr; k++)
-        snprintf(names[nnames++], sizeof names[0], "%s", s->tr[k]);
-    if (s->tr_default) {
-        pz_transducer tr0 = {0};
-        if ((rc = pz_transducer_by_name(cfg, s->node, s->tr[0], &tr0)))
-            goto done;
-        while (tr0.width > cfg->beam.width * (1 + 1e-12) && all && *all &&
-               nnames < s->ntr + nall) {
-            size_t n = strcspn(all, ",");
-            if (n > 0 && n < sizeof names[0] && strncmp(all, s->tr[0], n)) {
-                memcpy(names[nnames], all, n);
-                names[nnames++][n] = '\0';
-            }
-            all += n;
-            all += strspn(all, ", ");
-        }
-    }
     int fits = 0;
     for (int k = 0; k < nnames; k++) {
         pz_transducer tr = {0};

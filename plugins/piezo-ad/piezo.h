@@ -13,23 +13,6 @@ PZ_API void pz_patch_free(pz_patch *p);
 
 /* ---- Design (`hda design`) ------------------------------------------------ */
 
-/* A transducer's name as design.methods.piezo-ad lists it. */
-typedef char pz_name[64];
-
-/* The plugin's state: what design.methods.piezo-ad said. */
-typedef struct pz_state {
-    int parsed;
-    hda_node node;                       /* the design block, for messages */
-    int ntr;
-    pz_name *tr;                         /* ntr transducers to propose (malloc'ed) */
-    pz_amp amp;                          /* v_max 0: the transducer's */
-    double shift_bound;
-    double budget_kg;                    /* mass of the first transducer */
-    int tr_default;                      /* transducers not named: the library's
-                                            others are tried when the default
-                                            does not fit the beam */
-} pz_state;
-
 PZ_API int pz_state_new(pz_state **out);
 PZ_API void pz_state_free(pz_state *s);
 /* Parses design.methods.piezo-ad (an absent node gives the defaults:
