@@ -54,6 +54,36 @@ rules:
     kind: cld-shear-order
     severity: warning
 
+  - id: ACLD-COVERAGE
+    section: "7 (derived)"
+    method: acld
+    text: >-
+      An ACLD patch covers 20-40 % of its target's strain-energy peak, or 10-20 % of the
+      beam starting near the root when the mode has no peak (derived from sweeps in
+      docs/acld.md; the paper gives no ACLD rule).
+    kind: acld-peak-coverage
+    severity: warning
+    params: {peak: lobe, peak_min: 0.20, peak_max: 0.40, beam_min: 0.10, beam_max: 0.20,
+             root_max: 0.10, shifts: [0.0, -0.15, 0.15]}
+
+  - id: ACLD-CORE-THICKNESS
+    section: "3.3"
+    method: acld
+    text: >-
+      The viscoelastic core of an ACLD patch is at least as thick as its piezoelectric
+      constraining layer (h_v >= h_c, the CLD rule).
+    kind: acld-core-thickness
+    severity: error
+
+  - id: ACLD-BUDGET
+    section: "3.3"
+    method: acld
+    text: >-
+      An ACLD patch's core and piezoelectric constraining layer weigh at most the per-patch
+      budget (the sensor is not counted, as for AD).
+    kind: acld-mass-budget
+    severity: error
+
   - id: METHOD-ORDER
     section: "5.1"
     text: >-

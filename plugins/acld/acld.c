@@ -10,10 +10,6 @@
 
 const hda_host *pz_host;
 
-/* Separations below this (x/L) count as one node (the core's mesher merges
- * break points that close). */
-#define ACLD_TOUCH 1e-9
-
 static int acld_init(const hda_host *host, void **state)
 {
     /* field_reserve is the last slot called. */
@@ -37,7 +33,12 @@ static int acld_init(const hda_host *host, void **state)
     return HDA_OK;
 }
 
-static void acld_fini(void *state) { free(state); }
+static void acld_fini(void *state)
+{
+    if (state)
+        acld_design_clear(&((acld_state *)state)->design);
+    free(state);
+}
 
 /* ---- The constraining layer ------------------------------------------------ */
 
@@ -264,7 +265,7 @@ fail:
     return rc;
 }
 
-static void acld_free(void *state, void *patch)
+void acld_free(void *state, void *patch)
 {
     acld_patch *a = patch;
     if (!a)
@@ -615,6 +616,9 @@ static const hda_method method = {
     .patch_gain_margin = acld_gain_margin,
     .patch_faces = acld_faces,
     .patch_tuning_gap = acld_tuning_gap,
+    .design_parse = acld_design_parse,
+    .propose = acld_propose,
+    .rule_kinds = acld_rule_kinds,
 };
 
 __attribute__((visibility("default"))) const hda_method *hda_plugin_entry(void);

@@ -15,9 +15,23 @@
  * so an acld and a cld patch never share a constraining layer. */
 enum { ACLD_UP_TOP = 0, ACLD_UP_BOTTOM, ACLD_NUP }; /* ABI 2: reserved via the host */
 
-/* The plugin's state: the fields of the ACLD_UP_* roles. */
+/* Separations below this (x/L) count as one node (the core's mesher merges
+ * break points that close). */
+#define ACLD_TOUCH 1e-9
+
+/* design.methods.acld as parsed (design.c): the active block's transducers,
+ * amplifier and max_shift, and the cores with their thicknesses. */
+typedef struct acld_design {
+    const hda_config *cfg; /* the config it was parsed from; NULL before */
+    pz_state pz;
+    int ncore;
+    cld_choice *core;      /* malloc'ed, freed by acld_design_clear */
+} acld_design;
+
+/* The plugin's state: the fields of the ACLD_UP_* roles and the design block. */
 typedef struct acld_state {
     int up_field[ACLD_NUP];
+    acld_design design;
 } acld_state;
 
 /* A parsed acld patch.  pz comes first: the shared checks (check.c) read
@@ -45,5 +59,15 @@ typedef struct acld_patch {
  * the ceramic itself. */
 ACLD_API void acld_constraining(const pz_transducer *tr, double *hc, double *bc,
                                 double complex *E, double *rho);
+
+/* From acld.c: the patch destructor. */
+ACLD_API void acld_free(void *state, void *patch);
+
+/* From design.c: the design slots of the method table. */
+ACLD_API int acld_design_parse(void *state, const hda_config *cfg, hda_node node);
+ACLD_API void acld_design_clear(acld_design *d);
+ACLD_API int acld_propose(void *state, const hda_rule_ctx *ctx, const hda_design_target *t,
+                          hda_candidates *out);
+extern ACLD_API const hda_rule_kind acld_rule_kinds[];
 
 #endif
