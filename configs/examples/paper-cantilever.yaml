@@ -29,3 +29,5 @@ design:
     piezo-ad:
       transducers: [P-876.A12]
       amplifier: {bandwidth: 2 kHz, v_max: 100 V}
+    acld:                         # core under a piezo plate, PPF (THEORY §11)
+      amplifier: {bandwidth: 2 kHz, v_max: 100 V}

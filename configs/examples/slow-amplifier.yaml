@@ -30,3 +30,5 @@ design:
     piezo-ad:
       transducers: [P-876.A12]
       amplifier: {bandwidth: 200 Hz, v_max: 100 V}
+    acld:                         # core under a piezo plate, PPF (THEORY §11)
+      amplifier: {bandwidth: 200 Hz, v_max: 100 V}

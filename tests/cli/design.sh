@@ -1,6 +1,7 @@
 #!/bin/sh
-# Acceptance tests of issue 5 on the paper cantilever: the method choice with
-# unlimited hardware, a slow amplifier and a large design amplitude; the rules
+# Acceptance tests of issues 5 and 12 on the paper cantilever: the method
+# choice among cld, piezo-ad and acld with unlimited hardware, a slow
+# amplifier and a large design amplitude; the rules
 # every proposed patch meets; design -> layout -> verify round trip; the
 # hybrid's loss factors against the paper's; recommend and rules.
 . "$(dirname "$0")/lib.sh"
@@ -26,10 +27,33 @@ expect_methods() {
 # ---- the method choice (§3.3, §5.1) ----------------------------------------------
 expect_status 0 hda design --json $C/design-unlimited.yaml
 expect_methods "3:piezo-ad 2:piezo-ad 1:piezo-ad"
+# The paper cantilever lists acld too: its plate over a core beats the
+# P-876.A12 pair on modes 3 and 1 (docs/acld.md); mode 2's acld spans touch
+# mode 3's patch, so piezo-ad fits beside it.
 expect_status 0 hda design --json $EX/paper-cantilever.yaml
-expect_methods "3:piezo-ad 2:piezo-ad 1:piezo-ad"
+expect_methods "3:acld 2:piezo-ad 1:acld"
 cp "$OUT" "$J"
-# With slow hardware CLD takes mode 3 and AD mode 1.  Mode 2 is a near tie
+# three_methods: every target of the last design --json lists one candidate
+# entry per method it evaluated, the three on the highest target (the
+# ordering rule skips cld below an active winner), and the winner is the
+# best of them.
+three_methods() {
+    check "$LAST: cld, piezo-ad and acld on the highest target, each winner its best candidate" \
+        python3 -c '
+import json, sys
+d = json.load(open(sys.argv[1]))
+top = d["layout"][0]
+assert sorted(c["method"] for c in top["candidates"]) == ["acld", "cld", "piezo-ad"], top
+for l in d["layout"]:
+    ms = [c["method"] for c in l["candidates"]]
+    assert "acld" in ms and "piezo-ad" in ms and len(ms) == len(set(ms)), l
+    best = max((c for c in l["candidates"] if "eta" in c), key=lambda c: c["eta"])
+    chosen = [c for c in l["candidates"] if c["chosen"]]
+    assert len(chosen) == 1 and chosen[0] is best and best["method"] == l["method"], l
+' "$OUT"
+}
+three_methods
+# With cld and piezo-ad only and slow hardware CLD takes mode 3 and AD mode 1.  Mode 2 is a near tie
 # (CLD 0.032, AD 0.031 where the AD patch fits beside mode 3's CLD patch), so
 # the test asks for the better of the two, not for a name.
 expect_hybrid() {
@@ -45,16 +69,23 @@ for l in d["layout"]:
     assert chosen is best and chosen["method"] == l["method"], l["candidates"]
 ' "$OUT"
 }
-expect_status 0 hda design --json $EX/slow-amplifier.yaml
+awk '/^    acld:/ { skip = 2; next } skip > 0 { skip--; next } { print }' \
+    $EX/slow-amplifier.yaml > $T_TMP/slow-two.yaml
+expect_status 0 hda design --json $T_TMP/slow-two.yaml
 expect_hybrid
 expect_status 0 hda design --json $C/design-amplitude.yaml
 expect_hybrid
-check "slow amplifier: AD lost mode 3 on damping, not by default" python3 -c '
+# With acld as well, every target of the slow amplifier goes to acld: its
+# core damps where the amplifier cuts the loop, and the loop adds to it.
+expect_status 0 hda design --json $EX/slow-amplifier.yaml
+expect_methods "3:acld 2:acld 1:acld"
+three_methods
+check "slow amplifier: AD lost mode 3 on damping, not by default; acld beats both" python3 -c '
 import json, sys
 d = json.load(open(sys.argv[1]))
 l3 = [l for l in d["layout"] if l["mode"] == 3][0]
 c = {x["method"]: x for x in l3["candidates"]}
-assert c["cld"]["eta"] > c["piezo-ad"]["eta"] > 0, c
+assert c["acld"]["eta"] > c["cld"]["eta"] > c["piezo-ad"]["eta"] > 0, c
 ' "$OUT"
 
 # ---- every proposed patch meets its rules; the report is complete -------------------
@@ -66,15 +97,21 @@ by = {}
 for r in d["rules"]:
     by.setdefault(r["id"], []).append(r["status"])
 for rid in ("AD-COVERAGE", "CLD-COVERAGE", "CLD-CORE-THICKNESS", "BUDGET-TRANSDUCER",
+            "ACLD-COVERAGE", "ACLD-CORE-THICKNESS", "ACLD-BUDGET",
             "NO-OVERLAP", "METHOD-ORDER", "RETUNE-ORDER"):
     assert rid in by and all(s in ("pass", "n/a") for s in by[rid]), (rid, by.get(rid))
 assert all(s != "unchecked" for v in by.values() for s in v)
+assert all(s == "pass" for rid in ("ACLD-CORE-THICKNESS", "ACLD-BUDGET") for s in by[rid])
 for l in d["layout"]:
     assert l["span"][0] < l["span"][1] and l["mass_kg"] > 0 and l["eta_hybrid"] > 0
 ' "$OUT"
 expect_status 0 hda design $EX/slow-amplifier.yaml
-expect_stdout '^  cld, x/L 0\.[0-9]+-0\.[0-9]+ \([0-9.]+-[0-9.]+ mm\), [0-9.]+ g: '
-expect_stdout '^  piezo-ad, x/L .* PPF on mode 1: cut-off [0-9.]+ Hz, gain [0-9.]+, damping'
+expect_stdout '^  acld, x/L 0\.[0-9]+-0\.[0-9]+ \([0-9.]+-[0-9.]+ mm\), [0-9.]+ g: '
+expect_stdout '^  acld, x/L .* core [0-9.]+ mm under PIC255-plate, PPF mode 1: [0-9.]+ Hz, g [0-9.]+, zeta'
+expect_stdout '^  \* acld: best eta [0-9.]+ of [0-9]+ candidates'
+expect_stdout '^    cld: best eta [0-9.]+ of [0-9]+ candidates'
+expect_stdout '^    piezo-ad: best eta [0-9.]+ of [0-9]+ candidates'
+expect_stdout '^  pass +ACLD-BUDGET +§3\.3 +patch 1: core and constraining piezo: '
 expect_stdout 'eta alone [0-9.]+, in the layout [0-9.]+ \(bare beam [0-9.e-]+\); f [0-9.]+ Hz \([+-][0-9.]+ Hz\), peak [0-9.]+ Hz'
 expect_stdout '^  pass +METHOD-ORDER +§5\.1 '
 expect_stdout '^  pass +RETUNE-ORDER .*modes [0-9, ]*1$'
@@ -83,11 +120,16 @@ expect_stdout_count 0 'nan|inf'
 
 # ---- the hybrid's loss factors: within a factor of two of the paper's ------------------
 # THEORY.md 8: AD about 0.12 on modes 1-3 (Table 4), CLD 0.07-0.09 (Table 5).
-check "paper example: every target's hybrid eta within a factor 2 of Table 4's 0.12" python3 -c '
+# An acld target must beat the best AD candidate: the paper has no ACLD.
+check "paper example: every AD target's hybrid eta within a factor 2 of Table 4's 0.12" python3 -c '
 import json, sys
 d = json.load(open(sys.argv[1]))
 for l in d["layout"]:
-    assert 0.06 <= l["eta_hybrid"] <= 0.24, l
+    if l["method"] == "piezo-ad":
+        assert 0.06 <= l["eta_hybrid"] <= 0.24, l
+    else:
+        ad = [c for c in l["candidates"] if c["method"] == "piezo-ad"][0]
+        assert l["eta_hybrid"] > ad["eta"] > 0.06, (l, ad)
 ' "$J"
 
 # ---- design -> layout.yaml -> verify: the same numbers -----------------------------
@@ -111,6 +153,8 @@ expect_status 0 hda verify $T_TMP/layout.yaml
 expect_stdout '^Verify Paper cantilever, slow amplifier'
 
 # verify fails (exit 1) on a layout that breaks a rule: overlapping patches
+# (of cld and piezo-ad: two acld patches on one face are refused as input)
+expect_status 0 hda design -o $T_TMP/layout.yaml $C/design-amplitude.yaml
 awk '/^    target: 1$/ { t = 1 } t && /^    span:/ { print "    span: [0.30, 0.50]"; t = 0; next } { print }' \
     $T_TMP/layout.yaml > $T_TMP/overlap.yaml
 expect_status 1 hda verify $T_TMP/overlap.yaml

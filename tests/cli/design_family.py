@@ -82,6 +82,8 @@ def make_case(seed):
         "    cld: {cores: [ISD112, C-1002-01], constraining: {material: Al-6082, "
         "thickness: [0.25 mm, 0.5 mm]}}",
         "    piezo-ad: {}",
+        # One plate and one core: an acld candidate costs about two cld ones.
+        "    acld: {transducers: [PIC255-plate], cores: [C-1002-01]}",
     ]
     what = (f"seed {seed}: {left}-{right} {length * 1e3:.0f} x {width * 1e3:.0f} x "
             f"{thickness * 1e3:.2f} mm {material}, targets {targets}"
