@@ -487,6 +487,10 @@ static int place_span(const hda_design *d, int t, const double want[2], double o
  *     and a_max/describe read the model and write only their own patch;
  *     report.c's static report_rc serves patch_report, which design never
  *     calls on a worker.
+ *   acld: as piezo-ad (the same shared loop code); its state (fields, design
+ *     block) is written by init and design_parse only, assembly writes its
+ *     own patch's layer indices and masses, and acld.c's report_rc, like
+ *     report.c's, serves patch_report only.
  *   LAPACK (reference LAPACK, as OpenBLAS ships it) keeps no SAVE state
  *     and LAPACKE allocates its work per call; OpenBLAS's pthread build is
  *     thread-safe and is held at one thread of its own

@@ -608,7 +608,8 @@ static const hda_method method = {
     .patch_write = acld_write,
     .patch_check = acld_check,
     .patch_report = acld_report,
-    .flags = HDA_METHOD_ACTIVE,
+    /* Its candidate slots write only their own patch (audit: rules/design.c). */
+    .flags = HDA_METHOD_ACTIVE | HDA_METHOD_CONCURRENT,
     .patch_retune = acld_retune,
     .patch_thickness = acld_thickness,
     .patch_describe = acld_describe,

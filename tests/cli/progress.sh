@@ -24,10 +24,10 @@ frames() { tr '\r' '\n' <"$OUT"; }
 
 on_tty design $EX
 check "$LAST: exit 0" test "$STATUS" -eq 0
-check "$LAST: the bar starts at 0 of 7 steps (3 targets x 2 methods + the layout)" \
-    sh -c "tr '\r' '\n' <'$OUT' | grep -q '^hda design \[ *\] 0/7'"
-check "$LAST: the bar ends full at 7/7" \
-    sh -c "tr '\r' '\n' <'$OUT' | grep -q '^hda design \[#\{30\}\] 7/7'"
+check "$LAST: the bar starts at 0 of 10 steps (3 targets x 3 methods + the layout)" \
+    sh -c "tr '\r' '\n' <'$OUT' | grep -q '^hda design \[ *\] 0/10'"
+check "$LAST: the bar ends full at 10/10" \
+    sh -c "tr '\r' '\n' <'$OUT' | grep -q '^hda design \[#\{30\}\] 10/10'"
 # The bar is blanked before the result: the report's first line starts a
 # line of its own, not glued behind a bar.
 check "$LAST: the result starts on a clean line" \
