@@ -49,10 +49,17 @@ int acld_design_parse(void *state, const hda_config *cfg, hda_node node)
  * are ours). */
 static int is_acld(const hda_method *m) { return m && m->patch_free == acld_free; }
 
+/* The room left between an acld candidate and an acld patch of a higher
+ * target (x/L): their constraining layers must not share a node (one u_p
+ * field per face), and 0.5 % of the beam keeps the element between them
+ * well shaped. */
+#define ACLD_GAP 0.005
+
 /* The spans of the patches chosen so far for higher targets, whatever their
- * method (none outside a design run).  Up to max into out. */
+ * method (none outside a design run), and whether each is an acld patch.
+ * Up to max into out and acld. */
 static int taken_above(const hda_rule_ctx *ctx, const hda_design_target *tg, double (*out)[2],
-                       int max)
+                       int *acld, int max)
 {
     const hda_design *d = ctx->engine;
     if (!d || d->kind != 0 || ctx->target != d->target)
@@ -64,9 +71,43 @@ static int taken_above(const hda_rule_ctx *ctx, const hda_design_target *tg, dou
             continue;
         out[n][0] = tr->best[tr->chosen].span[0];
         out[n][1] = tr->best[tr->chosen].span[1];
+        acld[n] = is_acld(tr->best[tr->chosen].method);
         n++;
     }
     return n;
+}
+
+/* Moves span (its length kept) off the higher targets' patches it overlaps,
+ * to the side of each that its middle lies on: butted against a patch of
+ * another method, ACLD_GAP away from an acld one.  The engine then keeps
+ * it where it is.  Returns 0 when it overlaps nothing (span unchanged), 1
+ * when moved, -1 when no free place is found that way on the beam. */
+static int fit_beside(double span[2], const double (*ob)[2], const int *acld, int n)
+{
+    const double len = span[1] - span[0];
+    int moved = 0;
+    for (int round = 0; round <= 2 * n; round++) {
+        int hit = -1;
+        for (int i = 0; i < n && hit < 0; i++) {
+            const double gap = acld[i] ? ACLD_GAP : 0;
+            if (span[0] < ob[i][1] + gap - 1e-12 && ob[i][0] - gap + 1e-12 < span[1])
+                hit = i;
+        }
+        if (hit < 0)
+            return moved;
+        const double gap = acld[hit] ? ACLD_GAP : 0;
+        if (span[0] + span[1] <= ob[hit][0] + ob[hit][1]) {
+            span[1] = ob[hit][0] - gap;
+            span[0] = span[1] - len;
+        } else {
+            span[0] = ob[hit][1] + gap;
+            span[1] = span[0] + len;
+        }
+        if (span[0] < -1e-12 || span[1] > 1 + 1e-12)
+            return -1;
+        moved = 1;
+    }
+    return -1;
 }
 
 /* The mass the budget counts: core and constraining layer over len metres
@@ -134,6 +175,7 @@ int acld_propose(void *state, const hda_rule_ctx *ctx, const hda_design_target *
     const int nshift = nlisted > 0 ? nlisted : 3;
     double *shifts = malloc((size_t)nshift * sizeof *shifts);
     double(*taken)[2] = malloc(HDA_MAX_TARGETS * sizeof *taken);
+    int taken_acld[HDA_MAX_TARGETS];
     pz_name *names = NULL;
     int nnames = 0;
     rc = pz_block_names(&d->pz, cfg, &names, &nnames);
@@ -144,7 +186,7 @@ int acld_propose(void *state, const hda_rule_ctx *ctx, const hda_design_target *
     for (int k = 0; k < nshift; k++)
         shifts[k] = nlisted > 0 ? h->rule_list_number(rule, "shifts", k, 0)
                                 : (const double[]){0, -0.15, 0.15}[k];
-    const int ntaken = taken_above(ctx, t, taken, HDA_MAX_TARGETS);
+    const int ntaken = taken_above(ctx, t, taken, taken_acld, HDA_MAX_TARGETS);
     acld_tally n = {0};
     for (int k = 0; k < nnames; k++) {
         pz_transducer tr = {0};
@@ -166,6 +208,18 @@ int acld_propose(void *state, const hda_rule_ctx *ctx, const hda_design_target *
         for (int q = 0; q < nshift; q++) {
             double span[2];
             pz_rule_span(rule, t, len, shifts[q], span);
+            /* Fitted beside the higher targets' patches while the coverage
+             * rule still holds; else not offered (the engine would move it
+             * against them, and two acld constraining layers on one face
+             * must stay apart). */
+            const int fit = fit_beside(span, (const double(*)[2])taken, taken_acld, ntaken);
+            char why[512];
+            if (fit < 0 || (fit && pz_rule_coverage(rule, t, span, why, sizeof why) !=
+                                       HDA_RULE_PASS)) {
+                n.spans++;
+                n.taken++;
+                continue;
+            }
             int dup = 0;
             for (int i = 0; i < out->n; i++)
                 dup |= fabs(out->c[i].span[0] - span[0]) < 1e-6 &&
@@ -174,16 +228,6 @@ int acld_propose(void *state, const hda_rule_ctx *ctx, const hda_design_target *
             if (dup)
                 continue;
             n.spans++;
-            /* A span that overlaps or touches a higher target's patch is not
-             * offered: the engine would move it against that patch, and two
-             * acld constraining layers on one face must stay apart. */
-            int hit = 0;
-            for (int i = 0; i < ntaken; i++)
-                hit |= span[0] < taken[i][1] + ACLD_TOUCH && taken[i][0] < span[1] + ACLD_TOUCH;
-            if (hit) {
-                n.taken++;
-                continue;
-            }
             for (int c = 0; c < d->ncore; c++) {
                 const cld_choice *cc = &d->core[c];
                 if (!(cld_storage_modulus(h, cc->mat, t->f_hz, T) > 0)) {
@@ -211,8 +255,8 @@ int acld_propose(void *state, const hda_rule_ctx *ctx, const hda_design_target *
                     }
                     char sum[200];
                     snprintf(sum, sizeof sum, "%s over %s %.4g mm at x/L %.3f-%.3f, PPF on mode "
-                             "%d (tuned)", tr.name, cc->mat->name, 1e3 * hv, span[0], span[1],
-                             t->mode);
+                             "%d (tuned)%s", tr.name, cc->mat->name, 1e3 * hv, span[0], span[1],
+                             t->mode, fit ? ", beside the higher targets' patches" : "");
                     if ((rc = h->candidates_add(out, a, span, kg, sum, acld_free, state)))
                         goto done;
                 }
@@ -226,7 +270,8 @@ int acld_propose(void *state, const hda_rule_ctx *ctx, const hda_design_target *
                      nnames == 1 ? names[0] : "every transducer tried", "is", 1e3 * cfg->beam.width);
         else if (n.spans == n.taken)
             snprintf(out->why, sizeof out->why, "each of the %d span%s the coverage rule allows "
-                     "for mode %d overlaps or touches a higher target's patch", n.spans,
+                     "for mode %d overlaps a higher target's patch, and beside them it breaks the coverage "
+                     "rule or leaves the beam", n.spans,
                      n.spans == 1 ? "" : "s", t->mode);
         else
             snprintf(out->why, sizeof out->why, "of %d core and transducer combinations on "
