@@ -8,6 +8,7 @@ number design ranks by), the best method, and the method design chose.
 
     python3 scripts/acld-study.py            # the Markdown table
     python3 scripts/acld-study.py --json     # the cells as JSON
+    python3 scripts/acld-study.py --json --cell '1|2 kHz|1 mm' ...   # some cells
 
 BUILD names the build tree (default build); HDA_DATADIR is passed on."""
 
@@ -77,8 +78,13 @@ def cell(mode, bandwidth, amplitude):
 
 
 def main():
-    cells = [cell(m, bw, a) for m in MODES for _, bw in AMPLIFIERS for a in AMPLITUDES]
-    if "--json" in sys.argv[1:]:
+    args = sys.argv[1:]
+    picked = [args[i + 1].split("|") for i, a in enumerate(args[:-1]) if a == "--cell"]
+    if picked:
+        cells = [cell(int(m), bw, a) for m, bw, a in picked]
+    else:
+        cells = [cell(m, bw, a) for m in MODES for _, bw in AMPLIFIERS for a in AMPLITUDES]
+    if "--json" in args:
         json.dump({"cells": cells}, sys.stdout, indent=1)
         print()
         return
