@@ -28,8 +28,8 @@ expect_methods() {
 expect_status 0 hda design --json $C/design-unlimited.yaml
 expect_methods "3:piezo-ad 2:piezo-ad 1:piezo-ad"
 # The paper cantilever lists acld too: its plate over a core beats the
-# P-876.A12 pair on modes 3 and 1 (docs/acld.md); mode 2's acld spans touch
-# mode 3's patch, so piezo-ad fits beside it.
+# P-876.A12 pair on modes 3 and 1; on mode 2 the pair, fitted beside mode 3's
+# patch, beats acld (as docs/acld.md's table has it for mode 2 at 0.3 mm).
 expect_status 0 hda design --json $EX/paper-cantilever.yaml
 expect_methods "3:acld 2:piezo-ad 1:acld"
 cp "$OUT" "$J"
