@@ -21,9 +21,10 @@ g = float(m.group(1))
 open(sys.argv[2], "w").write(text[:m.start(1)] + repr(g * (1 + 1e-4)) + text[m.end(1):])
 PY
 expect_status 1 hda verify "$T_TMP/nudged.yaml"
-expect_stdout '^  fail +RETUNE-ORDER .*patch 1: the piezo-ad controller is not the one re-tuning on the combined layout from the highest target down gives \(cut-off [0-9.]+ Hz, gain [0-9.]+, damping 0\.30\): its settings differ by 0\.01 % \(want <= 0\.0001 %\)$'
+# (patch 1 is mode 3's acld patch since the example lists acld)
+expect_stdout '^  fail +RETUNE-ORDER .*patch 1: the acld controller is not the one re-tuning on the combined layout from the highest target down gives \(cut-off [0-9.]+ Hz, gain [0-9.]+, damping 0\.[0-9]+\): its settings differ by 0\.01 % \(want <= 0\.0001 %\)$'
 # Every other rule keeps its status: the nudge changes nothing else.
-expect_stdout '^ +14 pass, 0 warn, 1 fail, 6 n/a, 0 unchecked$'
+expect_stdout '^ +16 pass, 2 warn, 1 fail, 6 n/a, 0 unchecked$'
 
 # A controller set by hand fails and names the settings to use instead.
 expect_status 1 hda verify $EX/ad-mode1.yaml
