@@ -181,9 +181,9 @@ static void test_propose_paper(void)
     hda_config *cfg = NULL;
     int rc = hda_config_load("configs/examples/paper-cantilever.yaml", unit_datadir(), &cfg);
     CU_ASSERT_EQUAL_FATAL(rc, HDA_OK);
-    if (!have_piezo) { /* its piezo-ad block needs the method loaded */
+    if (!have_piezo) { /* its piezo-ad and acld blocks need the methods loaded */
         hda_config_free(cfg);
-        fprintf(stderr, "  (piezo-ad.so not built: paper config skipped)\n");
+        fprintf(stderr, "  (piezo-ad.so or acld.so not built: paper config skipped)\n");
         return;
     }
     hda_design *d = NULL;
@@ -622,11 +622,15 @@ int main(void)
         fprintf(stderr, "test_cld_design: %s\n", hda_errmsg());
         return 1;
     }
-    snprintf(file, sizeof file, "%s/lib/hda/plugins/piezo-ad.so", build);
-    FILE *f = fopen(file, "r");
-    if (f) {
-        fclose(f);
-        have_piezo = hda_plugins_load_file(&plugins, file) == HDA_OK;
+    /* The paper cantilever's design block names piezo-ad and acld too. */
+    static const char *const active[] = {"piezo-ad", "acld"};
+    have_piezo = 1;
+    for (int i = 0; i < 2; i++) {
+        snprintf(file, sizeof file, "%s/lib/hda/plugins/%s.so", build, active[i]);
+        FILE *f = fopen(file, "r");
+        if (f)
+            fclose(f);
+        have_piezo &= f && hda_plugins_load_file(&plugins, file) == HDA_OK;
     }
     cld = hda_plugins_find(&plugins, "cld");
     for (int i = 0; i < plugins.n; i++)
