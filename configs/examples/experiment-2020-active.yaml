@@ -41,7 +41,12 @@ design:
   methods:
     cld:
       cores: [3M-2552-core]
+      core_thickness: [0.127 mm]
       constraining: {material: 3M-2552-foil, thickness: [0.254 mm]}
     piezo-ad:
       transducers: [P-876.A12]
+      amplifier: {bandwidth: 180 Hz, v_max: 100 V}
+    acld:                         # the core under a piezo plate, PPF (THEORY §11)
+      cores: [3M-2552-core]
+      core_thickness: [0.254 mm]  # two plies of the tape: h_v >= the plate's 0.2 mm
       amplifier: {bandwidth: 180 Hz, v_max: 100 V}
