@@ -67,6 +67,9 @@ int cli_int_option(const char *cmd, const char *opt, const char *arg, long lo, l
 
 /* Writes s as a JSON string literal. */
 void cli_json_string(FILE *out, const char *s);
+/* Writes a rule's outcome as a JSON object: id, the section when section is
+ * nonzero, status, patch (1-based, where it concerns one) and message. */
+void cli_rule_outcome_json(FILE *out, const hda_rule_outcome *o, int section);
 
 /* Loss factors over a temperature range (core/cli/temperature.c): the
  * header of a table of n temperatures t (K) after a first column, one row

@@ -63,17 +63,8 @@ static void print_rules_json(FILE *out, const hda_design *d)
 {
     fputs("\"rules\": [", out);
     for (int i = 0; i < d->noutcome; i++) {
-        const hda_rule_outcome *o = &d->outcome[i];
-        fprintf(out, "%s\n  {\"id\": ", i ? "," : "");
-        cli_json_string(out, o->rule->id);
-        fputs(", \"section\": ", out);
-        cli_json_string(out, o->rule->section);
-        fprintf(out, ", \"status\": \"%s\"", hda_rule_status_name(o->status));
-        if (o->patch >= 0)
-            fprintf(out, ", \"patch\": %d", o->patch + 1);
-        fputs(", \"message\": ", out);
-        cli_json_string(out, o->message);
-        fputc('}', out);
+        fputs(i ? ",\n  " : "\n  ", out);
+        cli_rule_outcome_json(out, &d->outcome[i], 1);
     }
     fputs("]", out);
 }

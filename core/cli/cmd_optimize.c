@@ -151,14 +151,8 @@ static void print_json(FILE *out, const hda_optimum *r, const hda_optimize_opts 
         const hda_rule_outcome *o = &r->optimum->outcome[i];
         if (!broken(o))
             continue;
-        fprintf(out, "%s\n  {\"id\": ", any++ ? "," : "");
-        cli_json_string(out, o->rule->id);
-        fprintf(out, ", \"status\": \"%s\"", hda_rule_status_name(o->status));
-        if (o->patch >= 0)
-            fprintf(out, ", \"patch\": %d", o->patch + 1);
-        fputs(", \"message\": ", out);
-        cli_json_string(out, o->message);
-        fputc('}', out);
+        fputs(any++ ? ",\n  " : "\n  ", out);
+        cli_rule_outcome_json(out, o, 0);
     }
     hda_print(out, "],\n \"choices\": %d, \"screened\": %d, \"searched\": %d, \"evaluations\": %d, "
               "\"seconds\": %.4f}\n", r->choices, r->screened, r->searched, r->evaluations,

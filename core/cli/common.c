@@ -195,3 +195,19 @@ void cli_json_string(FILE *out, const char *s)
     }
     fputc('"', out);
 }
+
+void cli_rule_outcome_json(FILE *out, const hda_rule_outcome *o, int section)
+{
+    fputs("{\"id\": ", out);
+    cli_json_string(out, o->rule->id);
+    if (section) {
+        fputs(", \"section\": ", out);
+        cli_json_string(out, o->rule->section);
+    }
+    fprintf(out, ", \"status\": \"%s\"", hda_rule_status_name(o->status));
+    if (o->patch >= 0)
+        fprintf(out, ", \"patch\": %d", o->patch + 1);
+    fputs(", \"message\": ", out);
+    cli_json_string(out, o->message);
+    fputc('}', out);
+}
