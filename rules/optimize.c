@@ -387,6 +387,11 @@ static int evaluate_layout(const optimizer *o, const combo *c, const double *x, 
         rc = hda_model_from_config(cfg, o->plugins, &m);
     if (!rc)
         rc = hda_model_check_patches(m);
+    /* The layout differs from the valid rule layout in its spans alone, so
+     * a refusal is of these spans (two acld layers touching on one face,
+     * say): infeasible, as a layout the model cannot build is. */
+    if (rc == HDA_EINPUT)
+        rc = HDA_ENUMERIC;
     int patch_of[HDA_MAX_TARGETS];
     for (int t = 0; t < d->ntarget; t++)
         patch_of[t] = -1;

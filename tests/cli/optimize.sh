@@ -179,4 +179,11 @@ expect_stderr 'not-elf.so'
 expect_status 2 hda optimize -o $S $S
 check "optimize -o onto its config: the config is unchanged" git diff --quiet -- $S
 
+# A search point the model refuses (two acld layers touching on one face, as
+# the slow amplifier's all-acld layout meets) is infeasible, not an error
+# (it ended with exit 2 and "this acld patch touches patches[1]").
+expect_status 0 hda optimize -q -o "$T_TMP/slow.yaml" configs/examples/slow-amplifier.yaml
+expect_stderr_lines 0
+expect_status 0 hda verify "$T_TMP/slow.yaml"
+
 done_testing
