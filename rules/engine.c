@@ -258,30 +258,34 @@ static int k_hardware(void *state, const hda_rule_ctx *ctx, const hda_rule *rule
         if (patch_active(ctx->layout, tr->patch)) {
             const double a = p->method->patch_a_max ? p->method->patch_a_max(p->method_state, p->state) : 0;
             if (tg->amplitude > 0 && a > 0 && a < tg->amplitude) {
-                snprintf(msg + len, sizeof msg - len, "%smode %d: AD saturates at %.3g mm < %.3g mm "
-                         "(gain reduced)", len ? "; " : "", tg->mode, 1e3 * a, 1e3 * tg->amplitude);
+                snprintf(msg + len, sizeof msg - len, "%smode %d: %s saturates at %.3g mm < %.3g mm "
+                         "(gain reduced)", len ? "; " : "", tg->mode, p->method->name, 1e3 * a,
+                         1e3 * tg->amplitude);
                 st = HDA_RULE_FAIL;
             } else {
-                snprintf(msg + len, sizeof msg - len, "%smode %d: AD within its limits%s", len ? "; " : "",
-                         tg->mode, a > 0 ? "" : "");
+                snprintf(msg + len, sizeof msg - len, "%smode %d: %s within its limits",
+                         len ? "; " : "", tg->mode, p->method->name);
                 if (a > 0) {
                     len = strlen(msg);
                     snprintf(msg + len, sizeof msg - len, " (a_max %.3g mm)", 1e3 * a);
                 }
             }
         } else {
-            /* Passive chosen: say what the active candidate achieved. */
+            /* Passive chosen: say what the best active candidate achieved
+             * (or why the active methods had none). */
             const hda_method_best *ad = NULL;
-            for (int k = 0; k < tr->nmethod; k++)
-                if (is_active(tr->best[k].method))
-                    ad = &tr->best[k];
+            for (int k = 0; k < tr->nmethod; k++) {
+                const hda_method_best *b = &tr->best[k];
+                if (is_active(b->method) && (!ad || (b->ok && (!ad->ok || b->eta > ad->eta))))
+                    ad = b;
+            }
             if (ad && ad->ok)
-                snprintf(msg + len, sizeof msg - len, "%smode %d: passive eta %.3g beats AD %.3g "
+                snprintf(msg + len, sizeof msg - len, "%smode %d: passive eta %.3g beats %s %.3g "
                          "under saturation and bandwidth", len ? "; " : "", tg->mode, tr->eta_alone,
-                         ad->eta);
+                         ad->method->name, ad->eta);
             else if (ad)
-                snprintf(msg + len, sizeof msg - len, "%smode %d: AD not usable (%s)", len ? "; " : "",
-                         tg->mode, ad->why);
+                snprintf(msg + len, sizeof msg - len, "%smode %d: %s not usable (%s)",
+                         len ? "; " : "", tg->mode, ad->method->name, ad->why);
             else
                 snprintf(msg + len, sizeof msg - len, "%smode %d: passive", len ? "; " : "", tg->mode);
         }
