@@ -301,15 +301,18 @@ static int ranked_eta(const hda_config *cfg, hda_model *m, const hda_design_targ
 {
     double t[HDA_MAX_TEMPERATURES];
     const int n = hda_config_temperatures(cfg, t, HDA_MAX_TEMPERATURES);
-    int rc = hda_response_half_power(m, tg->band[0], tg->band[1], hp);
-    if (rc || n < 2)
-        return rc;
+    if (n < 2)
+        return hda_response_half_power(m, tg->band[0], tg->band[1], hp);
+    /* The range's points alone: the middle one is among them when n is
+     * odd, and a temperature without a peak counts as no damping. */
     hda_half_power at_t[HDA_MAX_TEMPERATURES];
     unsigned char ok[HDA_MAX_TEMPERATURES];
-    if ((rc = hda_response_over_temperature(m, n, t, tg->band[0], tg->band[1], at_t, ok)))
+    int rc = hda_response_over_temperature(m, n, t, tg->band[0], tg->band[1], at_t, ok);
+    if (rc)
         return rc;
     int worst;
     hp->eta = hda_worst_over_temperature(n, at_t, ok, &worst);
+    hp->f_peak = ok[worst] ? at_t[worst].f_peak : 0;
     return HDA_OK;
 }
 
