@@ -12,6 +12,7 @@
 #include "hda/print.h"
 #include "hda/progress.h"
 #include "hda/parallel.h"
+#include "hda/master.h"
 
 #define HDA_VERSION "0.1.0"
 
