@@ -1,7 +1,9 @@
-/* The master-curve fit of identified modulus points: WLF shift factors and a
- * fractional Zener model by least squares (NLopt), with the materials entry
- * it writes (see hda/master.h and docs/master-curve.md). */
+/* The master-curve fit of identified modulus points: WLF shift factors by
+ * NLopt over smoothed tables of ln G' and ln eta fitted by penalized linear
+ * least squares, with the materials entry it writes (see hda/master.h and
+ * docs/master-curve.md). */
 #include <complex.h>
+#include <lapacke.h>
 #include <math.h>
 #include <nlopt.h>
 #include <stdlib.h>
@@ -12,39 +14,78 @@
 
 /* Temperatures closer than this count as one (thermocouple resolution). */
 #define SAME_TEMPERATURE_K 0.01
+/* An unshifted fit (one temperature) holds this close to it. */
+#define ONE_TEMPERATURE_K 0.5
 /* The WLF pole T_ref - C2 stays at least this far below the coldest point. */
 #define WLF_MARGIN_K 1.0
-/* Table density and reach of a written entry beyond the reduced range measured. */
-#define TABLE_PER_DECADE 20
-#define TABLE_WIDEN_DECADES 3.0
+/* How far beyond the reduced range measured the curves continue (decades). */
+#define REACH_DECADES 1.0
+/* Node spacing (decades): fine enough for a polymer's transition, which
+ * spans several decades, and on the decade grid published tables use. */
+#define NODE_STEP 0.5
+/* The widest reduced range a fit may span, and so its most nodes. */
+#define MAX_SPAN_DECADES 40.0
+#define MAX_NODES 83 /* MAX_SPAN_DECADES / NODE_STEP + 3 */
+_Static_assert(MAX_NODES >= (int)(MAX_SPAN_DECADES / NODE_STEP) + 3, "MAX_NODES too small");
+/* The weight of the squared second differences of the node values against
+ * the squared ln residuals of the points (see docs/master-curve.md). */
+#define SMOOTHING 0.1
 
 struct hda_master_fit {
     hda_master_params par;
+    double node_x[MAX_NODES], node_g1[MAX_NODES], node_eta[MAX_NODES];
 };
 
 /* ---- The model ------------------------------------------------------------ */
 
-/* log10 a_T of par at t; HDA_EINPUT (not recorded) at or below the WLF pole. */
+/* The curves: nodes every NODE_STEP decades from x0, values in ln. */
+typedef struct table {
+    int n;
+    double x0;
+    const double *g1, *eta;
+} table;
+
+/* log10 a_T under (shifted, c1, c2, t_ref) at t; HDA_EINPUT (not recorded)
+ * at or below the WLF pole, or away from the one temperature of an
+ * unshifted fit. */
 static int wlf_log_shift(const hda_master_params *par, double t, double *log10_at)
 {
+    double d = t - par->t_ref_k;
     if (!par->shifted) {
         *log10_at = 0;
-        return HDA_OK;
+        return fabs(d) <= ONE_TEMPERATURE_K ? HDA_OK : HDA_EINPUT;
     }
-    double d = t - par->t_ref_k;
     if (!(par->c2 + d > 0))
         return HDA_EINPUT;
     *log10_at = -par->c1 * d / (par->c2 + d);
     return HDA_OK;
 }
 
-/* The fractional Zener modulus of par at reduced frequency fr (Hz); the
- * same formula as the library's fractional-zener model (THEORY.md). */
-static double complex zener(const hda_master_params *par, double fr)
+/* ln G' and ln eta of tab at lfr = log10 f_R: linear between nodes, along
+ * the end segments beyond them (G' never falling there). */
+static void curves(const table *tab, double lfr, double *ln_g1, double *ln_eta)
 {
-    double x = pow(2.0 * M_PI * fr * par->tau, par->alpha);
-    double complex z = x * cexp(I * par->alpha * M_PI / 2.0);
-    return (par->g0 + par->g_inf * z) / (1.0 + z);
+    double u = (lfr - tab->x0) / NODE_STEP;
+    int j = (int)floor(u);
+    j = j < 0 ? 0 : j > tab->n - 2 ? tab->n - 2 : j;
+    double t = u - j;
+    double s1 = tab->g1[j + 1] - tab->g1[j];
+    if (t < 0 || t > 1)
+        s1 = fmax(s1, 0);
+    *ln_g1 = t > 1 ? tab->g1[j + 1] + s1 * (t - 1) : tab->g1[j] + s1 * t;
+    *ln_eta = tab->eta[j] + (tab->eta[j + 1] - tab->eta[j]) * t;
+}
+
+static table table_of(const hda_master_fit *fit)
+{
+    return (table){fit->par.nnode, fit->node_x[0], fit->node_g1, fit->node_eta};
+}
+
+/* The reduced range the fit accepts, in log10 Hz. */
+static void reach(const hda_master_params *par, double *lo, double *hi)
+{
+    *lo = log10(par->fr_min_hz) - REACH_DECADES;
+    *hi = log10(par->fr_max_hz) + REACH_DECADES;
 }
 
 /* ---- Input ---------------------------------------------------------------- */
@@ -76,89 +117,138 @@ static int cmp_double(const void *a, const void *b)
 
 /* ---- The fit -------------------------------------------------------------- */
 
-/* Unknowns x: ln G0, ln(Ginf/G0), alpha, ln tau, then C1, C2 when shifted. */
-enum { X_LNG0, X_LNRATIO, X_ALPHA, X_LNTAU, X_C1, X_C2, NX };
-
 typedef struct fit_data {
     const hda_modulus_point *p;
     int n;
-    hda_master_params par; /* shifted and t_ref_k set; the rest from x */
+    hda_master_params par;        /* the shift of the evaluation */
+    double *a, *b, *x;            /* LS matrix, right-hand sides, reduced log10 f */
+    int nnode;                    /* the curves of the last evaluation */
+    double x0, g1[MAX_NODES], eta[MAX_NODES];
+    double lo, hi;                /* reduced range measured, log10 Hz */
+    int failed;                   /* LAPACK refused (out of memory) */
 } fit_data;
 
-static void params_from_x(hda_master_params *par, const double *x)
+/* Fits both tables to the points under d->par's shift; returns the penalized
+ * sum of squares of ln G' and ln eta (HUGE_VAL for a shift spreading the
+ * points over more than MAX_SPAN_DECADES). */
+static double fit_curves(fit_data *d)
 {
-    par->g0 = exp(x[X_LNG0]);
-    par->g_inf = par->g0 * exp(x[X_LNRATIO]);
-    par->alpha = x[X_ALPHA];
-    par->tau = exp(x[X_LNTAU]);
-    par->c1 = par->shifted ? x[X_C1] : 0;
-    par->c2 = par->shifted ? x[X_C2] : 0;
-}
-
-/* Sum of squared residuals of ln G' and ln eta. */
-static double objective(unsigned nx, const double *x, double *grad, void *data)
-{
-    fit_data *d = data;
-    params_from_x(&d->par, x);
-    double s = 0;
-    for (int i = 0; i < d->n; i++) {
+    int n = d->n;
+    double lo = HUGE_VAL, hi = -HUGE_VAL;
+    for (int i = 0; i < n; i++) {
         double la;
         if (wlf_log_shift(&d->par, d->p[i].temp_k, &la))
             return HUGE_VAL; /* the bounds keep the pole away; never reached */
-        double complex g = zener(&d->par, d->p[i].f_hz * pow(10.0, la));
-        double r1 = log(creal(g) / d->p[i].storage);
-        double r2 = log(cimag(g) / creal(g) / d->p[i].eta);
+        d->x[i] = log10(d->p[i].f_hz) + la;
+        lo = fmin(lo, d->x[i]);
+        hi = fmax(hi, d->x[i]);
+    }
+    if (!(hi - lo <= MAX_SPAN_DECADES))
+        return HUGE_VAL;
+    int k0 = (int)floor(lo / NODE_STEP), k1 = (int)ceil(hi / NODE_STEP);
+    if (k1 <= k0)
+        k1 = k0 + 1;
+    int m = k1 - k0 + 1, rows = n + m - 2;
+    double x0 = k0 * NODE_STEP, w = sqrt(SMOOTHING);
+    memset(d->a, 0, (size_t)rows * (size_t)m * sizeof *d->a);
+    for (int i = 0; i < n; i++) {
+        double u = (d->x[i] - x0) / NODE_STEP;
+        int j = (int)floor(u);
+        j = j < 0 ? 0 : j > m - 2 ? m - 2 : j;
+        d->a[i * m + j] = 1 - (u - j);
+        d->a[i * m + j + 1] = u - j;
+        d->b[i * 2] = log(d->p[i].storage);
+        d->b[i * 2 + 1] = log(d->p[i].eta);
+    }
+    for (int j = 1; j < m - 1; j++) {
+        double *r = d->a + (size_t)(n + j - 1) * (size_t)m;
+        r[j - 1] = w;
+        r[j] = -2 * w;
+        r[j + 1] = w;
+        d->b[(n + j - 1) * 2] = d->b[(n + j - 1) * 2 + 1] = 0;
+    }
+    /* SVD least squares: with one reduced frequency only, the minimum-norm
+     * table (flat) rather than a failure.  dgelsd returns the solution in
+     * b's first m rows, so b has max(rows, m) of them. */
+    double sv[MAX_NODES];
+    lapack_int rank;
+    if (LAPACKE_dgelsd(LAPACK_ROW_MAJOR, rows, m, 2, d->a, m, d->b, 2, sv, 1e-12, &rank)) {
+        d->failed = 1;
+        return HUGE_VAL;
+    }
+    d->nnode = m;
+    d->x0 = x0;
+    d->lo = lo;
+    d->hi = hi;
+    for (int k = 0; k < m; k++) {
+        d->g1[k] = d->b[k * 2];
+        d->eta[k] = d->b[k * 2 + 1];
+    }
+    table tab = {m, x0, d->g1, d->eta};
+    double s = 0;
+    for (int i = 0; i < n; i++) {
+        double g1, eta;
+        curves(&tab, d->x[i], &g1, &eta);
+        double r1 = g1 - log(d->p[i].storage), r2 = eta - log(d->p[i].eta);
         s += r1 * r1 + r2 * r2;
+    }
+    for (int k = 1; k < m - 1; k++) {
+        double q1 = d->g1[k - 1] - 2 * d->g1[k] + d->g1[k + 1];
+        double q2 = d->eta[k - 1] - 2 * d->eta[k] + d->eta[k + 1];
+        s += SMOOTHING * (q1 * q1 + q2 * q2);
     }
     return isfinite(s) ? s : HUGE_VAL;
 }
 
-/* One local BOBYQA search from x (updated); returns the objective reached,
- * HUGE_VAL when NLopt failed. */
-static double local_search(fit_data *d, int nx, const double *lo, const double *hi, double *x)
+static double objective(unsigned nx, const double *x, double *grad, void *data)
 {
-    nlopt_opt o = nlopt_create(NLOPT_LN_BOBYQA, (unsigned)nx);
+    fit_data *d = data;
+    d->par.c1 = x[0];
+    d->par.c2 = x[1];
+    return fit_curves(d);
+}
+
+/* One BOBYQA search of C1, C2 from x (updated); returns the objective
+ * reached, HUGE_VAL when NLopt failed. */
+static double search_shift(fit_data *d, const double *lo, const double *hi, double *x)
+{
+    nlopt_opt o = nlopt_create(NLOPT_LN_BOBYQA, 2);
     if (!o)
         return HUGE_VAL;
-    double step[NX];
-    for (int k = 0; k < nx; k++)
-        step[k] = fmin(0.1 * (hi[k] - lo[k]), 1.0);
+    double step[2] = {fmin(0.1 * (hi[0] - lo[0]), 1.0), fmin(0.1 * (hi[1] - lo[1]), 10.0)};
     nlopt_set_lower_bounds(o, lo);
     nlopt_set_upper_bounds(o, hi);
     nlopt_set_min_objective(o, objective, d);
     nlopt_set_initial_step(o, step);
-    nlopt_set_xtol_rel(o, 1e-10);
-    nlopt_set_ftol_abs(o, 1e-16);
-    nlopt_set_maxeval(o, 20000);
+    nlopt_set_xtol_rel(o, 1e-8);
+    nlopt_set_ftol_rel(o, 1e-12);
+    nlopt_set_maxeval(o, 600);
     double f = HUGE_VAL;
     nlopt_result r = nlopt_optimize(o, x, &f);
     nlopt_destroy(o);
     return r > 0 && isfinite(f) ? f : HUGE_VAL;
 }
 
-/* The residual summary of par over the fitted points. */
-static void summarize(hda_master_params *par, const hda_modulus_point *p, int n)
+/* The residual summary of fit over the fitted points. */
+static void summarize(hda_master_fit *fit, const hda_modulus_point *p, int n)
 {
-    double s1 = 0, s2 = 0, m1 = 0, m2 = 0, lo = HUGE_VAL, hi = 0;
+    hda_master_params *par = &fit->par;
+    table tab = table_of(fit);
+    double s1 = 0, s2 = 0, m1 = 0, m2 = 0;
     for (int i = 0; i < n; i++) {
-        double la = 0;
+        double la = 0, g1, eta;
         wlf_log_shift(par, p[i].temp_k, &la); /* inside the bounds: cannot fail */
-        double fr = p[i].f_hz * pow(10.0, la);
-        double complex g = zener(par, fr);
-        double r1 = creal(g) / p[i].storage - 1, r2 = cimag(g) / creal(g) / p[i].eta - 1;
+        curves(&tab, log10(p[i].f_hz) + la, &g1, &eta);
+        double r1 = exp(g1) / p[i].storage - 1, r2 = exp(eta) / p[i].eta - 1;
         s1 += r1 * r1;
         s2 += r2 * r2;
         m1 = fmax(m1, fabs(r1));
         m2 = fmax(m2, fabs(r2));
-        lo = fmin(lo, fr);
-        hi = fmax(hi, fr);
     }
     par->rms_storage = sqrt(s1 / n);
     par->rms_eta = sqrt(s2 / n);
     par->max_storage = m1;
     par->max_eta = m2;
-    par->fr_min_hz = lo;
-    par->fr_max_hz = hi;
 }
 
 int hda_master_fit_points(const hda_modulus_point *p, int n, double t_ref_k,
@@ -190,87 +280,101 @@ int hda_master_fit_points(const hda_modulus_point *p, int n, double t_ref_k,
     double t_min = t[0], t_max = t[nt - 1], t_mid = t[(nt - 1) / 2];
     free(t);
 
-    fit_data d = {.p = p, .n = n};
-    d.par.shifted = nt > 1;
-    d.par.t_ref_k = nt == 1 ? t_min : t_ref_k > 0 ? t_ref_k : t_mid;
-    d.par.n = n;
-    d.par.t_min_k = t_min;
-    d.par.t_max_k = t_max;
+    hda_master_params par = {0};
+    par.shifted = nt > 1;
+    par.t_ref_k = !par.shifted ? t_min : t_ref_k > 0 ? t_ref_k : t_mid;
+    par.smoothing = SMOOTHING;
+    par.n = n;
+    par.t_min_k = t_min;
+    par.t_max_k = t_max;
     const hda_range tr = HDA_RANGE_TEMPERATURE;
-    if (d.par.t_ref_k < tr.lo || d.par.t_ref_k > tr.hi)
+    if (par.t_ref_k < tr.lo || par.t_ref_k > tr.hi)
         return hda_error(HDA_EINPUT, "master curve: reference temperature %g K lies outside "
-                         "%g to %g K", d.par.t_ref_k, tr.lo, tr.hi);
-    int nx = d.par.shifted ? NX : X_C1;
-    if (n < nx)
-        return hda_error(HDA_EINPUT, "master curve: %d modulus point%s for %d unknowns (%s); "
-                         "give at least %d", n, n == 1 ? "" : "s", nx,
-                         d.par.shifted ? "G0, Ginf, alpha, tau, C1, C2"
-                                       : "G0, Ginf, alpha, tau at one temperature",
-                         nx);
+                         "%g to %g K", par.t_ref_k, tr.lo, tr.hi);
+    /* Per curve a line's two unknowns (the smoothing fixes the rest), and
+     * the shift's two constants. */
+    int need = par.shifted ? 4 : 2;
+    if (n < need)
+        return hda_error(HDA_EINPUT, "master curve: %d modulus point%s for %d unknowns per "
+                         "curve (%s); give at least %d", n, n == 1 ? "" : "s", need,
+                         par.shifted ? "its slope and level, C1, C2"
+                                     : "its slope and level at one temperature",
+                         need);
 
-    double smin = HUGE_VAL, smax = 0, fmin_ = HUGE_VAL, fmax_ = 0;
-    for (int i = 0; i < n; i++) {
-        smin = fmin(smin, p[i].storage);
-        smax = fmax(smax, p[i].storage);
-        fmin_ = fmin(fmin_, p[i].f_hz);
-        fmax_ = fmax(fmax_, p[i].f_hz);
+    fit_data d = {.p = p, .n = n, .par = par};
+    size_t rows = (size_t)n + MAX_NODES;
+    d.a = malloc(rows * MAX_NODES * sizeof *d.a);
+    d.b = malloc(rows * 2 * sizeof *d.b);
+    d.x = malloc((size_t)n * sizeof *d.x);
+    if (!d.a || !d.b || !d.x) {
+        rc = hda_error(HDA_ENOMEM, "out of memory fitting a master curve");
+        goto done;
     }
-    /* Bounds: the library's ranges (modulus, relaxation time, WLF constants)
-     * so that the written entry loads; the WLF pole below every point. */
-    const hda_range mr = HDA_RANGE_MODULUS, rt = HDA_RANGE_RELAXATION_TIME;
-    double lo[NX] = {log(fmax(smin * 1e-4, mr.lo)), 1e-3, 0.02, log(rt.lo), 1e-6,
-                     fmax(d.par.t_ref_k - t_min, 0) + WLF_MARGIN_K};
-    double hi[NX] = {log(smax), log(mr.hi / smax), 0.98, log(rt.hi), 100, 1000};
-    if (!(hi[X_LNG0] > lo[X_LNG0]) || !(hi[X_LNRATIO] > lo[X_LNRATIO]) ||
-        (d.par.shifted && !(hi[X_C2] > lo[X_C2])))
-        return hda_error(HDA_EINPUT, "master curve: the points lie outside the moduli "
-                         "(%g to %g Pa) and temperatures a material may have",
-                         mr.lo, mr.hi);
 
-    /* Several starts: the relaxation time over the measured decades and
-     * beyond, two fractional orders, three WLF shapes (BOBYQA is local). */
-    static const double alphas[] = {0.3, 0.6};
-    static const double wlfs[][2] = {{3, 60}, {10, 100}, {17.4, 51.6}};
-    double best[NX], fbest = HUGE_VAL;
-    double lf0 = log10(fmin_) - 4, lf1 = log10(fmax_) + 4;
-    for (int it = 0; it <= 8; it++)
-        for (int ia = 0; ia < 2; ia++)
-            for (int iw = 0; iw < (d.par.shifted ? 3 : 1); iw++) {
-                double lf = lf0 + (lf1 - lf0) * it / 8.0;
-                double x[NX] = {log(smin / 2), log(20 * smax / smin), alphas[ia],
-                                -lf * M_LN10 - log(2 * M_PI), wlfs[iw][0],
-                                fmax(wlfs[iw][1], lo[X_C2] + 10)};
-                for (int k = 0; k < nx; k++)
-                    x[k] = fmin(fmax(x[k], lo[k]), hi[k]);
-                double f = local_search(&d, nx, lo, hi, x);
+    double fbest = HUGE_VAL, best[2] = {0, 0};
+    if (!par.shifted) {
+        fbest = fit_curves(&d);
+    } else {
+        /* WLF constants within the library's ranges, so that the written
+         * entry loads, and the pole below every point; several starts, as
+         * BOBYQA is local. */
+        double lo[2] = {1e-6, fmax(par.t_ref_k - t_min, 0) + WLF_MARGIN_K}, hi[2] = {100, 1000};
+        if (!(hi[1] > lo[1])) {
+            rc = hda_error(HDA_EINPUT, "master curve: the coldest point lies %g K below "
+                           "T_ref, beyond any WLF constant C2 up to %g K",
+                           par.t_ref_k - t_min, hi[1]);
+            goto done;
+        }
+        static const double c1s[] = {1, 4, 10, 20}, c2s[] = {5, 50, 120, 300};
+        for (int i = 0; i < 4; i++)
+            for (int j = 0; j < 4; j++) {
+                double x[2] = {c1s[i], fmin(fmax(c2s[j], lo[1] + 5), hi[1])};
+                double f = search_shift(&d, lo, hi, x);
                 if (f < fbest) {
                     fbest = f;
                     memcpy(best, x, sizeof best);
                 }
             }
-    /* A restart from the best point, which BOBYQA's shrunken trust region
-     * may have left short of the minimum. */
-    if (isfinite(fbest)) {
-        double x[NX];
-        memcpy(x, best, sizeof x);
-        double f = local_search(&d, nx, lo, hi, x);
-        if (f < fbest) {
-            fbest = f;
-            memcpy(best, x, sizeof best);
-        }
+        d.par.c1 = best[0];
+        d.par.c2 = best[1];
+        if (isfinite(fbest))
+            fbest = fit_curves(&d); /* the curves of the best shift */
     }
-    if (!isfinite(fbest))
-        return hda_error(HDA_ENUMERIC, "master curve: the least-squares fit did not converge "
-                         "from any start");
-
+    if (d.failed) {
+        rc = hda_error(HDA_ENOMEM, "out of memory in the master curve's least squares");
+        goto done;
+    }
+    if (!isfinite(fbest)) {
+        rc = hda_error(HDA_ENUMERIC, "master curve: the least-squares fit found no shift "
+                       "that keeps the points within %g decades of reduced frequency",
+                       MAX_SPAN_DECADES);
+        goto done;
+    }
     hda_master_fit *fit = calloc(1, sizeof *fit);
-    if (!fit)
-        return hda_error(HDA_ENOMEM, "out of memory fitting a master curve");
+    if (!fit) {
+        rc = hda_error(HDA_ENOMEM, "out of memory fitting a master curve");
+        goto done;
+    }
     fit->par = d.par;
-    params_from_x(&fit->par, best);
-    summarize(&fit->par, p, n);
+    fit->par.nnode = d.nnode;
+    for (int k = 0; k < d.nnode; k++) {
+        fit->node_x[k] = d.x0 + k * NODE_STEP;
+        fit->node_g1[k] = d.g1[k];
+        fit->node_eta[k] = d.eta[k];
+    }
+    fit->par.node_log10_hz = fit->node_x;
+    fit->par.node_ln_storage = fit->node_g1;
+    fit->par.node_ln_eta = fit->node_eta;
+    fit->par.fr_min_hz = pow(10.0, d.lo);
+    fit->par.fr_max_hz = pow(10.0, d.hi);
+    summarize(fit, p, n);
     *out = fit;
-    return HDA_OK;
+    rc = HDA_OK;
+done:
+    free(d.a);
+    free(d.b);
+    free(d.x);
+    return rc;
 }
 
 void hda_master_fit_free(hda_master_fit *fit) { free(fit); }
@@ -283,24 +387,49 @@ int hda_master_fit_log_shift(const hda_master_fit *fit, double temp_k, double *l
         return hda_error(HDA_EINPUT, "master curve: no fit given");
     if (!isfinite(temp_k))
         return hda_error(HDA_EINPUT, "master curve: temperature is not a number");
-    if (wlf_log_shift(&fit->par, temp_k, log10_at))
+    if (wlf_log_shift(&fit->par, temp_k, log10_at)) {
+        if (!fit->par.shifted)
+            return hda_error(HDA_EINPUT, "master curve: temperature %g K lies more than %g K "
+                             "from %g K, the only temperature measured", temp_k,
+                             ONE_TEMPERATURE_K, fit->par.t_ref_k);
         return hda_error(HDA_EINPUT, "master curve: temperature %g K is at or below the WLF "
                          "limit T_ref - C2 = %g K", temp_k, fit->par.t_ref_k - fit->par.c2);
+    }
     return HDA_OK;
+}
+
+void hda_master_fit_range(const hda_master_fit *fit, double *fr_lo_hz, double *fr_hi_hz)
+{
+    double lo = 0, hi = 0;
+    if (fit)
+        reach(&fit->par, &lo, &hi);
+    if (fr_lo_hz)
+        *fr_lo_hz = fit ? pow(10.0, lo) : 0;
+    if (fr_hi_hz)
+        *fr_hi_hz = fit ? pow(10.0, hi) : 0;
 }
 
 int hda_master_fit_modulus(const hda_master_fit *fit, double f_hz, double temp_k,
                            double complex *g)
 {
     int rc;
-    double la;
+    double la, lo, hi;
     if (!g)
         return hda_error(HDA_EINPUT, "master curve: no result pointer given");
     if (!(isfinite(f_hz) && f_hz > 0))
         return hda_error(HDA_EINPUT, "master curve: frequency %g Hz must be positive", f_hz);
     if ((rc = hda_master_fit_log_shift(fit, temp_k, &la)))
         return rc;
-    *g = zener(&fit->par, f_hz * pow(10.0, la));
+    double lfr = log10(f_hz) + la, g1, eta;
+    reach(&fit->par, &lo, &hi);
+    if (lfr < lo - 1e-9 || lfr > hi + 1e-9)
+        return hda_error(HDA_EINPUT, "master curve: reduced frequency %.4g Hz (%g Hz at %g K) "
+                         "lies beyond the fit's %.4g to %.4g Hz, the range measured and %g "
+                         "decade each side", pow(10.0, lfr), f_hz, temp_k, pow(10.0, lo),
+                         pow(10.0, hi), REACH_DECADES);
+    table tab = table_of(fit);
+    curves(&tab, fmin(fmax(lfr, lo), hi), &g1, &eta);
+    *g = exp(g1) * (1.0 + I * exp(eta));
     return HDA_OK;
 }
 
@@ -338,9 +467,10 @@ int hda_master_fit_param(const hda_master_fit *fit, int i, const char **name, do
     const struct {
         const char *name, *unit;
         double value;
-    } all[] = {{"c1", "", q->c1},     {"c2", "K", q->c2},        {"t_ref", "K", q->t_ref_k},
-               {"g0", "Pa", q->g0},   {"g_inf", "Pa", q->g_inf}, {"alpha", "", q->alpha},
-               {"tau", "s", q->tau}};
+    } all[] = {{"c1", "", q->c1},
+               {"c2", "K", q->c2},
+               {"t_ref", "K", q->t_ref_k},
+               {"smoothing", "", q->smoothing}};
     if (i < 0 || i >= (int)(sizeof all / sizeof *all))
         return HDA_EINPUT; /* the end of a loop, no error */
     if (name)
@@ -378,7 +508,7 @@ static void write_list(FILE *out, const char *key, const double (*row)[3], int n
 {
     fprintf(out, "    %s: [", key);
     for (int i = 0; i < nrow; i++)
-        fprintf(out, "%s%.9g %s", i ? (i % 5 ? ", " : ",\n      ") : "", row[i][k], unit);
+        fprintf(out, "%s%.12g %s", i ? (i % 4 ? ", " : ",\n      ") : "", row[i][k], unit);
     fputs("]\n", out);
 }
 
@@ -400,46 +530,49 @@ int hda_master_fit_write_material(const hda_master_fit *fit, const char *name,
         return hda_error(HDA_EINPUT, "master curve: density %g kg/m^3 lies outside %g to %g",
                          density, dr.lo, dr.hi);
 
-    /* The table: the reduced range measured widened on both sides, cut where
-     * the library's modulus or reduced-frequency range would refuse it. */
+    /* The rows: the ends of the fit's range and the nodes between, which the
+     * library interpolates (ln-ln linear) exactly as the fit does; then the
+     * longest run inside the library's modulus range. */
     const hda_master_params *q = &fit->par;
-    const hda_range mr = HDA_RANGE_MODULUS, fr = HDA_RANGE_REDUCED_FREQUENCY;
-    double l0 = floor((log10(q->fr_min_hz) - TABLE_WIDEN_DECADES) * TABLE_PER_DECADE);
-    double l1 = ceil((log10(q->fr_max_hz) + TABLE_WIDEN_DECADES) * TABLE_PER_DECADE);
-    int cap = (int)(l1 - l0) + 1, nrow = 0;
-    double(*row)[3] = malloc((size_t)cap * sizeof *row);
-    if (!row)
-        return hda_error(HDA_ENOMEM, "out of memory writing material '%s'", name);
-    for (int i = 0; i < cap; i++) {
-        double f = pow(10.0, (l0 + i) / TABLE_PER_DECADE);
-        double complex g = zener(q, f);
-        int ok = f >= fr.lo && f <= fr.hi && creal(g) >= mr.lo && creal(g) <= mr.hi &&
-                 cimag(g) >= mr.lo && cimag(g) <= mr.hi;
-        if (ok) {
-            row[nrow][0] = f;
-            row[nrow][1] = creal(g);
-            row[nrow][2] = cimag(g);
-            nrow++;
-        } else if (nrow > 0) {
-            break; /* G' rises and G'' has one peak: the valid rows are one run */
-        }
+    const hda_range mr = HDA_RANGE_MODULUS;
+    table tab = table_of(fit);
+    double lo, hi, x[MAX_NODES + 2];
+    reach(q, &lo, &hi);
+    int nx = 0;
+    x[nx++] = lo;
+    for (int k = 0; k < q->nnode; k++)
+        if (fit->node_x[k] > lo + 1e-9 && fit->node_x[k] < hi - 1e-9)
+            x[nx++] = fit->node_x[k];
+    x[nx++] = hi;
+    double row[MAX_NODES + 2][3];
+    int start = 0, best = 0;
+    for (int i = 0, run = 0; i < nx; i++) {
+        double g1, eta;
+        curves(&tab, x[i], &g1, &eta);
+        row[i][0] = pow(10.0, x[i]);
+        row[i][1] = exp(g1);
+        row[i][2] = exp(g1 + eta);
+        int ok = row[i][1] >= mr.lo && row[i][1] <= mr.hi && row[i][2] >= mr.lo &&
+                 row[i][2] <= mr.hi;
+        run = ok ? run + 1 : 0;
+        if (run > best)
+            best = run, start = i - run + 1;
     }
-    if (nrow < 2) {
-        free(row);
+    if (best < 2)
         return hda_error(HDA_ENUMERIC, "master curve: material '%s' would have fewer than 2 "
                          "table rows inside the library's modulus range", name);
-    }
 
     fprintf(out, "  %s:\n    model: master-curve\n    density: %.9g kg/m^3\n", name, density);
-    write_list(out, "frequency", (const double(*)[3])row, nrow, 0, "Hz");
-    write_list(out, "storage_modulus", (const double(*)[3])row, nrow, 1, "Pa");
-    write_list(out, "loss_modulus", (const double(*)[3])row, nrow, 2, "Pa");
-    free(row);
+    const double(*rows)[3] = (const double(*)[3])(row + start);
+    write_list(out, "frequency", rows, best, 0, "Hz");
+    write_list(out, "storage_modulus", rows, best, 1, "Pa");
+    write_list(out, "loss_modulus", rows, best, 2, "Pa");
     if (q->shifted)
-        fprintf(out, "    wlf: {c1: %.9g, c2: %.9g, t_ref: %.9g K}\n", q->c1, q->c2, q->t_ref_k);
+        fprintf(out, "    wlf: {c1: %.12g, c2: %.12g, t_ref: %.12g K}\n", q->c1, q->c2,
+                q->t_ref_k);
     else
-        fprintf(out, "    shift: {temperature: [%.9g K, %.9g K], a_T: [1, 1]}\n",
-                q->t_ref_k - 0.5, q->t_ref_k + 0.5);
+        fprintf(out, "    shift: {temperature: [%.12g K, %.12g K], a_T: [1, 1]}\n",
+                q->t_ref_k - ONE_TEMPERATURE_K, q->t_ref_k + ONE_TEMPERATURE_K);
     fputs("    source: ", out);
     yaml_quoted(out, source);
     fputc('\n', out);
