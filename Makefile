@@ -114,7 +114,10 @@ $(BUILD)/tests/plugins/truncated.so: $(BUILD)/tests/plugins/good.so
 # Suites may compile a plugin's pure functions in, so they depend on its sources.
 $(BUILD)/tests/%: tests/unit/%.c tests/unit/unit.h $(LIBHDA) $(wildcard plugins/*/*.c plugins/*/*.h) $(wildcard rules/*.c)
 	@mkdir -p $(dir $@)
-	$(CC) $(CPPFLAGS) $(ALLCFLAGS) $< -o $@ -L$(BUILD)/lib -lhda -Wl,-rpath,'$$ORIGIN/../lib' -lcunit -llapacke -lm -pthread $(NLOPT_LIBS)
+	$(CC) $(CPPFLAGS) $(ALLCFLAGS) $< $(TEST_EXTRA) -o $@ -L$(BUILD)/lib -lhda -Wl,-rpath,'$$ORIGIN/../lib' -lcunit -llapacke -lm -pthread $(NLOPT_LIBS)
+# test_master draws a master curve: the command's plotter and cairo linked in.
+$(BUILD)/tests/test_master: $(BUILD)/obj/core/cli/plot.o
+$(BUILD)/tests/test_master: TEST_EXTRA = $(BUILD)/obj/core/cli/plot.o $(CAIRO_LIBS)
 
 check: all $(UNIT_BIN) $(TPLUG_SO)
 	@sh tests/run.sh $(BUILD)

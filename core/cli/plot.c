@@ -955,3 +955,96 @@ int plot_layout_write(const plot_layout *l, const char *file, int width, int hei
     free(bot);
     return canvas_close(&cv);
 }
+
+/* ---- Master curve ------------------------------------------------------- */
+
+#define MASTER_SAMPLES 201
+#define MASTER_MAX_TEMPERATURES ((PLOT_MAX_CURVES - 2) / 2)
+
+int cli_plot_master(const hda_master_fit *fit, const hda_modulus_point *p, int n,
+                    const char *file)
+{
+    if (!fit || n < 0 || (n > 0 && !p))
+        return hda_error(HDA_EINPUT, "plot: no master curve or points given");
+    hda_master_params q;
+    hda_master_fit_params(fit, &q);
+    double t[MASTER_MAX_TEMPERATURES];
+    int nt = 0, rc = HDA_OK;
+    for (int i = 0; i < n; i++) {
+        int k = 0;
+        while (k < nt && fabs(p[i].temp_k - t[k]) > HDA_MASTER_SAME_TEMPERATURE_K)
+            k++;
+        if (k == nt) {
+            if (nt == MASTER_MAX_TEMPERATURES)
+                return hda_error(HDA_EINPUT, "plot: a master curve shows at most %d "
+                                 "temperatures", MASTER_MAX_TEMPERATURES);
+            t[nt++] = p[i].temp_k;
+        }
+    }
+    /* The fit's samples, then each temperature's points as x, G', eta with
+     * a gap (NaN) after each point, so that the dots stand alone. */
+    double *buf = malloc(((size_t)3 * MASTER_SAMPLES + (size_t)6 * (size_t)n) * sizeof *buf);
+    if (!buf)
+        return hda_error(HDA_ENOMEM, "out of memory plotting a master curve");
+    double *fx = buf, *fg = fx + MASTER_SAMPLES, *fe = fg + MASTER_SAMPLES;
+    double *px = fe + MASTER_SAMPLES, *pg = px + 2 * n, *pe = pg + 2 * n;
+    double lo, hi;
+    hda_master_fit_range(fit, &lo, &hi);
+    for (int i = 0; i < MASTER_SAMPLES && !rc; i++) {
+        /* At T_ref a_T = 1, so the frequency is the reduced one; the ends
+         * are nudged inside the range against rounding. */
+        double complex g;
+        double s = (1e-6 + i * (1 - 2e-6) / (MASTER_SAMPLES - 1));
+        fx[i] = lo * pow(hi / lo, s);
+        if (!(rc = hda_master_fit_modulus(fit, fx[i], q.t_ref_k, &g))) {
+            fg[i] = creal(g);
+            fe[i] = cimag(g) / creal(g);
+        }
+    }
+    plot_line pl = {0};
+    if (q.shifted)
+        snprintf(pl.title, sizeof pl.title, "Master curve at %.4g \u00B0C (WLF C1 %.4g, C2 "
+                 "%.4g K), %d points", q.t_ref_k - 273.15, q.c1, q.c2, n);
+    else
+        snprintf(pl.title, sizeof pl.title, "Master curve at %.4g \u00B0C (one temperature), "
+                 "%d points", q.t_ref_k - 273.15, n);
+    snprintf(pl.x.label, sizeof pl.x.label, "reduced frequency f a_T [Hz]");
+    snprintf(pl.y.label, sizeof pl.y.label, "storage modulus G' [Pa]");
+    snprintf(pl.y2.label, sizeof pl.y2.label, "loss factor \u03B7");
+    pl.x.log = pl.y.log = pl.y2.log = 1;
+    pl.curve[0] = (plot_curve){.x = fx, .y = fg, .n = MASTER_SAMPLES, .color = PLOT_BLACK,
+                               .label = "G' fit"};
+    pl.curve[1] = (plot_curve){.x = fx, .y = fe, .n = MASTER_SAMPLES, .color = PLOT_BLACK,
+                               .dashed = 1, .right = 1, .label = "\u03B7 fit"};
+    pl.ncurve = 2;
+    int used = 0;
+    for (int k = 0; k < nt && !rc; k++) {
+        double *x = px + used, *g = pg + used, *e = pe + used;
+        int m = 0;
+        for (int i = 0; i < n; i++) {
+            double la;
+            if (fabs(p[i].temp_k - t[k]) > HDA_MASTER_SAME_TEMPERATURE_K)
+                continue;
+            if ((rc = hda_master_fit_log_shift(fit, p[i].temp_k, &la)))
+                break;
+            x[m] = x[m + 1] = p[i].f_hz * pow(10.0, la);
+            g[m] = p[i].storage;
+            e[m] = p[i].eta;
+            g[m + 1] = e[m + 1] = NAN;
+            m += 2;
+        }
+        used += m;
+        plot_curve *c = &pl.curve[pl.ncurve];
+        c[0] = (plot_curve){.x = x, .y = g, .n = m, .color = k % PLOT_NCOLOR_CYCLE, .markers = 1};
+        snprintf(c[0].label, sizeof c[0].label, "G' at %.4g \u00B0C", t[k] - 273.15);
+        c[1] = c[0];
+        c[1].y = e;
+        c[1].right = 1;
+        snprintf(c[1].label, sizeof c[1].label, "\u03B7 at %.4g \u00B0C", t[k] - 273.15);
+        pl.ncurve += 2;
+    }
+    if (!rc)
+        rc = plot_line_write(&pl, file, 960, 600);
+    free(buf);
+    return rc;
+}

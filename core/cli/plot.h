@@ -6,6 +6,7 @@
 
 #include "hda/config.h"
 #include "hda/error.h"
+#include "hda/master.h"
 
 #define PLOT_MAX_CURVES 16
 #define PLOT_MAX_BANDS 32
@@ -105,5 +106,14 @@ void plot_cleanup(void);
  * order (file names, sorted) gives each method its colour, so a layout's
  * colours name no method. */
 int plot_method_color(int k);
+
+/* Writes the master curve of fit to file (.svg or .png, 960 x 600): G' (left
+ * axis) and eta (right axis, dashed) against reduced frequency f a_T, both
+ * log, over the fit's range (hda_master_fit_range), with the n points p as
+ * dots in one colour per temperature (at most 7 temperatures).  Returns as
+ * plot_line_write(), or HDA_EINPUT for more temperatures or a point the fit
+ * cannot shift (hda_master_fit_log_shift). */
+int cli_plot_master(const hda_master_fit *fit, const hda_modulus_point *p, int n,
+                    const char *file);
 
 #endif

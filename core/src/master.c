@@ -12,8 +12,6 @@
 #include "hda/error.h"
 #include "hda/master.h"
 
-/* Temperatures closer than this count as one (thermocouple resolution). */
-#define SAME_TEMPERATURE_K 0.01
 /* An unshifted fit (one temperature) holds this close to it. */
 #define ONE_TEMPERATURE_K 0.5
 /* The WLF pole T_ref - C2 stays at least this far below the coldest point. */
@@ -93,12 +91,14 @@ static void reach(const hda_master_params *par, double *lo, double *hi)
 /* Checks point i; records the error. */
 static int check_point(const hda_modulus_point *q, int i)
 {
+    const hda_range tr = HDA_RANGE_TEMPERATURE;
     const char *what = NULL;
     double v = 0;
     if (!(isfinite(q->f_hz) && q->f_hz > 0))
         what = "frequency f_hz", v = q->f_hz;
-    else if (!(isfinite(q->temp_k) && q->temp_k > 0))
-        what = "temperature temp_k", v = q->temp_k;
+    else if (!(q->temp_k >= tr.lo && q->temp_k <= tr.hi))
+        return hda_error(HDA_EINPUT, "modulus point %d: temperature temp_k must lie within "
+                         "%g to %g K, got %g", i + 1, tr.lo, tr.hi, q->temp_k);
     else if (!(isfinite(q->storage) && q->storage > 0))
         what = "storage modulus", v = q->storage;
     else if (!(isfinite(q->eta) && q->eta > 0))
@@ -275,7 +275,7 @@ int hda_master_fit_points(const hda_modulus_point *p, int n, double t_ref_k,
     qsort(t, (size_t)n, sizeof *t, cmp_double);
     int nt = 1;
     for (int i = 1; i < n; i++)
-        if (t[i] - t[nt - 1] > SAME_TEMPERATURE_K)
+        if (t[i] - t[nt - 1] > HDA_MASTER_SAME_TEMPERATURE_K)
             t[nt++] = t[i];
     double t_min = t[0], t_max = t[nt - 1], t_mid = t[(nt - 1) / 2];
     free(t);
@@ -318,13 +318,8 @@ int hda_master_fit_points(const hda_modulus_point *p, int n, double t_ref_k,
         /* WLF constants within the library's ranges, so that the written
          * entry loads, and the pole below every point; several starts, as
          * BOBYQA is local. */
+        /* (The temperatures' range, 700 K, keeps lo[1] below hi[1].) */
         double lo[2] = {1e-6, fmax(par.t_ref_k - t_min, 0) + WLF_MARGIN_K}, hi[2] = {100, 1000};
-        if (!(hi[1] > lo[1])) {
-            rc = hda_error(HDA_EINPUT, "master curve: the coldest point lies %g K below "
-                           "T_ref, beyond any WLF constant C2 up to %g K",
-                           par.t_ref_k - t_min, hi[1]);
-            goto done;
-        }
         static const double c1s[] = {1, 4, 10, 20}, c2s[] = {5, 50, 120, 300};
         for (int i = 0; i < 4; i++)
             for (int j = 0; j < 4; j++) {

@@ -43,6 +43,10 @@ typedef struct hda_modulus_point {
 
 typedef struct hda_master_fit hda_master_fit;
 
+/* Points whose temperatures lie closer than this [K] share one temperature
+ * (thermocouple resolution): for the fit, and for grouping them in a plot. */
+#define HDA_MASTER_SAME_TEMPERATURE_K 0.01
+
 /* Every parameter and figure of merit of a fit, for reports. */
 typedef struct hda_master_params {
     int shifted;          /* 1: C1, C2 fitted; 0: one temperature, a_T = 1 */
@@ -63,7 +67,7 @@ typedef struct hda_master_params {
 
 /* Fits shift factors and the curves to the n points p.  t_ref_k <= 0
  * chooses the median of the distinct measured temperatures (the lower of the
- * two middle ones for an even count); temperatures within 0.01 K are one.
+ * two middle ones for an even count); see HDA_MASTER_SAME_TEMPERATURE_K.
  * Unknowns per curve: its slope and level, plus C1, C2 with more than one
  * temperature (the nodes beyond a line are the smoothing's); n must be at
  * least that: 2 points, or 4 over temperatures.  A fit whose reduced range
