@@ -251,6 +251,26 @@ static void summarize(hda_master_fit *fit, const hda_modulus_point *p, int n)
     par->max_eta = m2;
 }
 
+/* Refuses a shift that leaves more than REACH_DECADES between neighbouring
+ * reduced frequencies (d->x, as last fitted; d->a is scratch): the curve
+ * across the gap rests on no point, and the points do not fix the shift
+ * (moving one temperature's points away costs the fit next to nothing). */
+static int check_overlap(fit_data *d)
+{
+    double *x = d->a, widest = 0, gap_lo = 0;
+    memcpy(x, d->x, (size_t)d->n * sizeof *x);
+    qsort(x, (size_t)d->n, sizeof *x, cmp_double);
+    for (int i = 1; i < d->n; i++)
+        if (x[i] - x[i - 1] > widest)
+            widest = x[i] - x[i - 1], gap_lo = x[i - 1];
+    if (widest > REACH_DECADES)
+        return hda_error(HDA_ENUMERIC, "master curve: no point between reduced frequencies "
+                         "%.4g and %.4g Hz (%.2g decades, at most %g allowed), so the shift "
+                         "is not determined; measure at temperatures closer together",
+                         pow(10.0, gap_lo), pow(10.0, gap_lo + widest), widest, REACH_DECADES);
+    return HDA_OK;
+}
+
 int hda_master_fit_points(const hda_modulus_point *p, int n, double t_ref_k,
                           hda_master_fit **out)
 {
@@ -345,6 +365,8 @@ int hda_master_fit_points(const hda_modulus_point *p, int n, double t_ref_k,
                        MAX_SPAN_DECADES);
         goto done;
     }
+    if (par.shifted && (rc = check_overlap(&d)))
+        goto done;
     hda_master_fit *fit = calloc(1, sizeof *fit);
     if (!fit) {
         rc = hda_error(HDA_ENOMEM, "out of memory fitting a master curve");

@@ -400,7 +400,7 @@ static int count(const char *s, const char *what)
     return k;
 }
 
-/* The plot: a well-formed SVG (xmllint) with a dot per point and
+/* The plot: a well-formed SVG with a dot per point and
  * temperature and the two fitted curves; PNG too; bad input refused. */
 static void test_plot(void)
 {
@@ -408,7 +408,7 @@ static void test_plot(void)
     hda_modulus_point p[12];
     int n;
     isd112_fit(&fit, p, &n);
-    char dir[] = "/tmp/hda-master-XXXXXX", svg[64], png[64], cmd[200];
+    char dir[] = "/tmp/hda-master-XXXXXX", svg[64], png[64], cmd[256];
     CU_ASSERT_PTR_NOT_NULL_FATAL(mkdtemp(dir));
     snprintf(svg, sizeof svg, "%s/master.svg", dir);
     snprintf(png, sizeof png, "%s/master.png", dir);
@@ -416,7 +416,10 @@ static void test_plot(void)
     if (rc)
         fprintf(stderr, "  %s\n", hda_errmsg());
     CU_ASSERT_EQUAL(rc, HDA_OK);
-    snprintf(cmd, sizeof cmd, "xmllint --noout %s", svg);
+    /* Well-formed XML, by Python's parser as the CLI tests check SVG. */
+    snprintf(cmd, sizeof cmd,
+             "python3 -c 'import sys, xml.dom.minidom; xml.dom.minidom.parse(sys.argv[1])' %s",
+             svg);
     CU_ASSERT_EQUAL(system(cmd), 0);
     char *s = slurp(svg);
     CU_ASSERT_PTR_NOT_NULL_FATAL(s);
@@ -518,6 +521,16 @@ static void test_errors(void)
     REFUSED(hda_master_fit_points(ok, 6, NAN, &fit), HDA_EINPUT, "not a number");
     REFUSED(hda_master_fit_points(ok, 6, 1000, &fit), HDA_EINPUT,
             "reference temperature 1000 K lies outside");
+
+    /* Two temperatures whose G' ranges do not meet: the fit would shift
+     * them decades apart, where no point fixes the curve or the shift. */
+    hda_master_fit *apart = NULL;
+    static const hda_modulus_point far[6] = {
+        {100, 283.15, 2e6, 0.7},   {400, 283.15, 4e6, 0.5},   {1000, 283.15, 6e6, 0.4},
+        {100, 303.15, 5e5, 0.95}, {400, 303.15, 1e6, 0.9}, {1000, 303.15, 1.5e6, 0.85}};
+    REFUSED(hda_master_fit_points(far, 6, 0, &apart), HDA_ENUMERIC,
+            "so the shift is not determined");
+    CU_ASSERT_PTR_NULL(apart);
 
     CU_ASSERT_EQUAL_FATAL(hda_master_fit_points(ok, 6, 0, &fit), HDA_OK);
     double complex g;
