@@ -125,7 +125,7 @@ typedef struct fit_data {
     int nnode;                    /* the curves of the last evaluation */
     double x0, g1[MAX_NODES], eta[MAX_NODES];
     double lo, hi;                /* reduced range measured, log10 Hz */
-    int failed;                   /* LAPACK refused (out of memory) */
+    int failed;                   /* dgelsd's nonzero status, 0 when it never failed */
 } fit_data;
 
 /* Fits both tables to the points under d->par's shift; returns the penalized
@@ -172,8 +172,10 @@ static double fit_curves(fit_data *d)
      * b's first m rows, so b has max(rows, m) of them. */
     double sv[MAX_NODES];
     lapack_int rank;
-    if (LAPACKE_dgelsd(LAPACK_ROW_MAJOR, rows, m, 2, d->a, m, d->b, 2, sv, 1e-12, &rank)) {
-        d->failed = 1;
+    lapack_int info = LAPACKE_dgelsd(LAPACK_ROW_MAJOR, rows, m, 2, d->a, m, d->b, 2, sv,
+                                     1e-12, &rank);
+    if (info) {
+        d->failed = (int)info;
         return HUGE_VAL;
     }
     d->nnode = m;
@@ -356,7 +358,10 @@ int hda_master_fit_points(const hda_modulus_point *p, int n, double t_ref_k,
             fbest = fit_curves(&d); /* the curves of the best shift */
     }
     if (d.failed) {
-        rc = hda_error(HDA_ENOMEM, "out of memory in the master curve's least squares");
+        rc = d.failed == LAPACK_WORK_MEMORY_ERROR
+                 ? hda_error(HDA_ENOMEM, "out of memory in the master curve's least squares")
+                 : hda_error(HDA_ENUMERIC, "master curve: LAPACK's least squares (dgelsd) "
+                             "failed with status %d", d.failed);
         goto done;
     }
     if (!isfinite(fbest)) {

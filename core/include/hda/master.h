@@ -74,8 +74,10 @@ typedef struct hda_master_params {
  * would span more than 40 decades is refused.  Returns HDA_OK and *out
  * (free with hda_master_fit_free()), HDA_EINPUT for too few points, a
  * non-finite or non-positive value, or a T_ref outside the library's
- * temperatures (73.15 to 773.15 K), and HDA_ENUMERIC when the optimizer
- * fails (each with hda_errmsg()). */
+ * temperatures (73.15 to 773.15 K) for a point or T_ref, and HDA_ENUMERIC
+ * when the optimizer fails or the shifted points leave more than a decade
+ * between neighbouring reduced frequencies (the points do not determine
+ * the shift); each with hda_errmsg(). */
 int hda_master_fit_points(const hda_modulus_point *p, int n, double t_ref_k,
                           hda_master_fit **out);
 
