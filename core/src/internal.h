@@ -23,6 +23,12 @@ int hda_energy_terms(const hda_model *m, double f_hz, const double *u, double *U
 int hda_stiffness_form(const hda_model *m, double f_hz, const double complex *x,
                        double complex *out);
 
+/* Reads file, or standard input for "-", whole into a new NUL-terminated
+ * *text (caller frees) of *len bytes, refusing what is no regular file or
+ * larger than HDA_MAX_INPUT_BYTES; what names the expected content
+ * ("config file") in messages (yamlnode.c). */
+int hda_read_input(const char *file, const char *what, char **text, size_t *len);
+
 /* The warnings of one task of the worker pool, as hda_warn() would have
  * printed them; lost is set when one could not be kept (out of memory). */
 typedef struct hda_warn_buf {

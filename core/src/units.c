@@ -110,6 +110,17 @@ static const unit units[] = {
     {"Ns/m", HDA_DIM_DAMPING, 1, 0},
     {"N\u00B7s/m", HDA_DIM_DAMPING, 1, 0},
     {"kg/s", HDA_DIM_DAMPING, 1, 0},
+
+    {"m/N", HDA_DIM_RECEPTANCE, 1, 0},
+    {"mm/N", HDA_DIM_RECEPTANCE, 1e-3, 0},
+    {"um/N", HDA_DIM_RECEPTANCE, 1e-6, 0},
+    {MICRO "m/N", HDA_DIM_RECEPTANCE, 1e-6, 0},
+    {MU "m/N", HDA_DIM_RECEPTANCE, 1e-6, 0},
+    {"nm/N", HDA_DIM_RECEPTANCE, 1e-9, 0},
+
+    {"rad", HDA_DIM_ANGLE, 1, 0},
+    {"deg", HDA_DIM_ANGLE, PI_ / 180.0, 0},
+    {"\u00B0", HDA_DIM_ANGLE, PI_ / 180.0, 0},
 };
 #define NUNITS (sizeof units / sizeof units[0])
 
@@ -136,6 +147,8 @@ static const struct {
     [HDA_DIM_CURRENT] = {"A", "current"},
     [HDA_DIM_STIFFNESS] = {"N/m", "stiffness"},
     [HDA_DIM_DAMPING] = {"N*s/m", "damping coefficient"},
+    [HDA_DIM_RECEPTANCE] = {"m/N", "receptance"},
+    [HDA_DIM_ANGLE] = {"rad", "angle"},
 };
 
 /* Returns the SI unit symbol of dim ("" for a plain number, "?" for an
@@ -327,7 +340,7 @@ static const char *const display_units[] = {
     "nm", "um", "mm", "m", "Pa", "kPa", "MPa", "GPa", "kg/m^3", "Hz", "kHz", "MHz",
     "pF", "nF", "uF", "F", "mg", "g", "kg", "mV", "V", "kV", "ns", "us", "ms", "s",
     "pC/N", "C/N", "m^2/N", "mV*m/N", "V*m/N", "g/m^2", "kg/m^2", "mA", "A",
-    "N/m", "kN/m", "MN/m", "N*s/m",
+    "N/m", "kN/m", "MN/m", "N*s/m", "nm/N", "um/N", "mm/N", "m/N", "deg", "rad",
 };
 #define NDISPLAY (sizeof display_units / sizeof display_units[0])
 

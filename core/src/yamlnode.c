@@ -14,6 +14,7 @@
 #include <yaml.h>
 #include "hda/config.h"
 #include "hda/error.h"
+#include "internal.h"
 
 struct hda_doc {
     yaml_document_t doc;
@@ -401,11 +402,14 @@ static int load_text(const char *text, size_t len, const char *name, hda_doc **o
     return HDA_OK;
 }
 
-/* What a file that is not a regular one is, for "cannot read" messages. */
-static const char *file_kind(mode_t mode)
+/* What a file that is not a regular one is, for "cannot read" messages;
+ * what names the file expected ("config file"), for a directory. */
+static const char *file_kind(mode_t mode, const char *what, char *buf, size_t len)
 {
-    if (S_ISDIR(mode))
-        return "is a directory, expected a config file";
+    if (S_ISDIR(mode)) {
+        snprintf(buf, len, "is a directory, expected a %s", what);
+        return buf;
+    }
     if (S_ISFIFO(mode))
         return "is a named pipe (FIFO), expected a regular file (read a pipe as '-', "
                "standard input)";
@@ -422,7 +426,7 @@ static const char *file_kind(mode_t mode)
  * frees it) of *len bytes, refusing more than HDA_MAX_INPUT_BYTES: standard
  * input may be endless (/dev/zero), so the bound is kept while reading.
  * name is for messages.  Returns HDA_OK, HDA_EINPUT or HDA_ENOMEM. */
-static int read_bounded(int fd, const char *name, char **text, size_t *len)
+static int read_bounded(int fd, const char *name, const char *what, char **text, size_t *len)
 {
     size_t cap = 4096, n = 0;
     char *buf = malloc(cap + 1);
@@ -445,9 +449,10 @@ static int read_bounded(int fd, const char *name, char **text, size_t *len)
         if (got < 0) {
             int e = errno;
             free(buf);
-            return hda_error(HDA_EINPUT, "cannot read '%s': %s", name,
-                             e == EISDIR ? "is a directory, expected a config file"
-                                         : strerror(e));
+            if (e == EISDIR)
+                return hda_error(HDA_EINPUT, "cannot read '%s': is a directory, expected a %s",
+                                 name, what);
+            return hda_error(HDA_EINPUT, "cannot read '%s': %s", name, strerror(e));
         }
         if (got == 0)
             break;
@@ -465,16 +470,17 @@ static int read_bounded(int fd, const char *name, char **text, size_t *len)
     return HDA_OK;
 }
 
-/* Loads and checks file, or standard input when file is "-" (named
- * "<stdin>" in messages).  Only regular files are opened: a FIFO would
- * block and a device never end.  Returns HDA_OK and *out, which the caller
- * frees with hda_doc_free(); HDA_EINPUT when the file cannot be read, is
- * larger than HDA_MAX_INPUT_BYTES or is not valid YAML (message
- * "file:line:col: YAML syntax error: ..."). */
-int hda_doc_load(const char *file, hda_doc **out)
+/* Reads file, or standard input when file is "-" (named "<stdin>" in
+ * messages), into a new NUL-terminated buffer *text (the caller frees it)
+ * of *len bytes; what names the expected content ("config file") for
+ * messages.  Only regular files are opened: a FIFO would block and a device
+ * never end.  Returns HDA_OK; HDA_EINPUT when the file cannot be read or is
+ * larger than HDA_MAX_INPUT_BYTES; HDA_ENOMEM. */
+int hda_read_input(const char *file, const char *what, char **text, size_t *len)
 {
     const int is_stdin = !strcmp(file, "-");
     const char *name = is_stdin ? "<stdin>" : file;
+    char kind[96];
     /* O_NONBLOCK: opening a FIFO without a writer returns at once, so that
      * fstat() below can refuse it. */
     int fd = is_stdin ? STDIN_FILENO : open(file, O_RDONLY | O_NONBLOCK | O_CLOEXEC);
@@ -484,24 +490,34 @@ int hda_doc_load(const char *file, hda_doc **out)
     int rc = HDA_OK;
     if (fstat(fd, &st) != 0)
         rc = hda_error(HDA_EINPUT, "cannot read '%s': %s", name, strerror(errno));
-    else if (is_stdin && S_ISDIR(st.st_mode))
-        rc = hda_error(HDA_EINPUT, "cannot read '%s': %s", name, file_kind(st.st_mode));
-    else if (!is_stdin && !S_ISREG(st.st_mode))
-        rc = hda_error(HDA_EINPUT, "cannot read '%s': %s", name, file_kind(st.st_mode));
+    else if ((is_stdin && S_ISDIR(st.st_mode)) || (!is_stdin && !S_ISREG(st.st_mode)))
+        rc = hda_error(HDA_EINPUT, "cannot read '%s': %s", name,
+                       file_kind(st.st_mode, what, kind, sizeof kind));
     else if (S_ISREG(st.st_mode) && st.st_size > HDA_MAX_INPUT_BYTES)
         rc = hda_error(HDA_EINPUT, "cannot read '%s': it holds %.1f MiB, more than the %d "
                        "KiB hda reads of one file (docs/user-guide.md, \"Limits and bad "
                        "input\")", name, (double)st.st_size / (1024.0 * 1024.0),
                        HDA_MAX_INPUT_BYTES / 1024);
-    char *text = NULL;
-    size_t len = 0;
     if (!rc)
-        rc = read_bounded(fd, name, &text, &len);
+        rc = read_bounded(fd, name, what, text, len);
     if (!is_stdin)
         close(fd);
+    return rc;
+}
+
+/* Loads and checks file, or standard input when file is "-" (see
+ * hda_read_input()).  Returns HDA_OK and *out, which the caller frees with
+ * hda_doc_free(); HDA_EINPUT when the file cannot be read, is larger than
+ * HDA_MAX_INPUT_BYTES or is not valid YAML (message "file:line:col: YAML
+ * syntax error: ..."). */
+int hda_doc_load(const char *file, hda_doc **out)
+{
+    char *text = NULL;
+    size_t len = 0;
+    int rc = hda_read_input(file, "config file", &text, &len);
     if (rc)
         return rc;
-    rc = load_text(text, len, name, out);
+    rc = load_text(text, len, !strcmp(file, "-") ? "<stdin>" : file, out);
     free(text);
     return rc;
 }

@@ -5,7 +5,8 @@ leaves them, array sizes expanded) is compared with tests/abi/layout.txt.
 
 Under the same HDA_ABI_VERSION a type may not change, except that the two
 tables, hda_host and hda_method, may grow at their end (the host reads a slot
-only when the plugin's size covers it).  Anything else needs a new
+only when the plugin's size covers it) and hda_dim may gain dimensions just
+before its count HDA_DIM_COUNT_.  Anything else needs a new
 HDA_ABI_VERSION and `tests/abi/check.py --update`, which records the new
 layout; --update refuses to record an incompatible change under the old
 number.  Exit status 0 when the layout is compatible, 1 otherwise."""
@@ -19,6 +20,10 @@ ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__)
 INCLUDE = os.environ.get("HDA_ABI_INCLUDE", os.path.join(ROOT, "core", "include"))
 STORED = os.environ.get("HDA_ABI_LAYOUT", os.path.join(ROOT, "tests", "abi", "layout.txt"))
 GROWABLE = {"struct hda_host", "struct hda_method"}
+# Enums that may gain members just before their last, a count sentinel: a
+# plugin built before passes only the older values, and a host refuses a
+# value at or past its own count with a message (hda_dim: units.c).
+GROWABLE_ENUMS = {"enum hda_dim"}
 
 
 def preprocessed():
@@ -75,6 +80,11 @@ def incompatible(old, new):
             o, n = members(body), members(new[name])
             if name in GROWABLE and n[:len(o)] == o:
                 continue  # grown at the end
+            if name in GROWABLE_ENUMS:
+                oe = [x.strip() for x in body.split(",")]
+                ne = [x.strip() for x in new[name].split(",")]
+                if len(ne) > len(oe) and ne[:len(oe) - 1] == oe[:-1] and ne[-1] == oe[-1]:
+                    continue  # grown before its count
             first = next((k for k in range(min(len(o), len(n))) if o[k] != n[k]), None)
             if first is None:
                 why.append("%s lost members at its end" % name if len(n) < len(o) else

@@ -41,6 +41,19 @@ sed -i 's/^    int (\*build_mass)(hda_build \*b, double kg);/    int (*early)(vo
 expect_status 1 guard
 expect_stdout 'struct hda_host changed at member'
 
+# A dimension added just before HDA_DIM_COUNT_ is compatible: recorded
+# by --update; one inserted among the others renumbers them and is not.
+restore
+sed -i 's/^    HDA_DIM_COUNT_$/    HDA_DIM_LATER,\n&/' "$T_TMP/inc/hda/config.h"
+expect_status 1 guard
+expect_stdout '^compatible additions not yet recorded \(enum hda_dim\)'
+expect_status 0 guard --update
+expect_status 0 guard
+restore
+sed -i 's/^    HDA_DIM_LENGTH, .*/    HDA_DIM_EARLY,\n&/' "$T_TMP/inc/hda/config.h"
+expect_status 1 guard
+expect_stdout 'enum hda_dim changed at member 1'
+
 # A new number without a new record: the guard asks for --update, which
 # records it; the record then holds the new number.
 restore

@@ -157,6 +157,30 @@ static void test_plain_numbers(void)
     PARSES("90e-9", HDA_DIM_CAPACITANCE, 90e-9);
 }
 
+/* A measured FRF's magnitude and phase (hda frf --measured). */
+static void test_receptance_angle(void)
+{
+    PARSES("2.385e-5 m/N", HDA_DIM_RECEPTANCE, 2.385e-5);
+    PARSES("2.385 mm/N", HDA_DIM_RECEPTANCE, 2.385e-3);
+    PARSES("2.385 um/N", HDA_DIM_RECEPTANCE, 2.385e-6);
+    PARSES("2.385 \u00B5m/N", HDA_DIM_RECEPTANCE, 2.385e-6);
+    PARSES("2.385 \u03BCm/N", HDA_DIM_RECEPTANCE, 2.385e-6);
+    PARSES("2.385 nm/N", HDA_DIM_RECEPTANCE, 2.385e-9);
+    PARSES("-90 deg", HDA_DIM_ANGLE, -1.5707963267948966);
+    PARSES("180 \u00B0", HDA_DIM_ANGLE, 3.14159265358979323846);
+    PARSES("2.385 rad", HDA_DIM_ANGLE, 2.385);
+    REFUSES("2 m/V", HDA_DIM_RECEPTANCE, "unit 'm/V' is a charge per force, expected a receptance");
+    REFUSES("2 m/N", HDA_DIM_COMPLIANCE, "unit 'm/N' is a receptance, expected a compliance");
+    REFUSES("2 rad/s", HDA_DIM_ANGLE, "unit 'rad/s' is a frequency, expected an angle");
+    REFUSES("2 M/N", HDA_DIM_RECEPTANCE, "did you mean 'm/N'");
+    REFUSES("2 grad", HDA_DIM_ANGLE, "an angle takes rad, deg");
+    char buf[64];
+    CU_ASSERT_STRING_EQUAL(hda_unit_format(2.385e-6, HDA_DIM_RECEPTANCE, buf, sizeof buf),
+                           "2.385 um/N");
+    CU_ASSERT_STRING_EQUAL(hda_unit_format(3.14159265358979323846 / 4, HDA_DIM_ANGLE, buf,
+                                           sizeof buf), "45 deg");
+}
+
 static void test_wrong_dimension(void)
 {
     REFUSES("286.8 mm", HDA_DIM_FREQUENCY, "unit 'mm' is a length, expected a frequency");
@@ -244,6 +268,7 @@ int main(void)
         {"electrical", test_electrical},
         {"mass and areal density", test_mass},
         {"piezo constants", test_piezo_constants},
+        {"receptance and angle", test_receptance_angle},
         {"plain numbers are SI", test_plain_numbers},
         {"wrong dimension", test_wrong_dimension},
         {"bad text", test_bad_text},

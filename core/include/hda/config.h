@@ -32,6 +32,8 @@ typedef enum hda_dim {
     HDA_DIM_CURRENT,     /* A */
     HDA_DIM_STIFFNESS,   /* N/m: a spring, e.g. of a point absorber */
     HDA_DIM_DAMPING,     /* N*s/m: a dashpot */
+    HDA_DIM_RECEPTANCE,  /* m/N: a displacement FRF */
+    HDA_DIM_ANGLE,       /* rad: a phase */
     HDA_DIM_COUNT_
 } hda_dim;
 

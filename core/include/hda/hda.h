@@ -13,6 +13,7 @@
 #include "hda/progress.h"
 #include "hda/parallel.h"
 #include "hda/master.h"
+#include "hda/table.h"
 
 #define HDA_VERSION "0.1.0"
 
