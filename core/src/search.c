@@ -290,3 +290,98 @@ int hda_half_power_search(hda_magnitude_fn mag, void *data, double f_lo, double 
 {
     return search_run(mag, data, f_lo, f_hi, grid, &hda_search_tight, 1, out);
 }
+
+/* ---- Measured samples ------------------------------------------------------ */
+
+/* The magnitude between samples, for the search above: ln|H| linear in ln f
+ * between neighbouring samples, except on the two intervals around the
+ * largest sample k of the band, where the parabola in ln f through samples
+ * k - 1, k and k + 1 stands for the peak the sampling straddles. */
+typedef struct sampled {
+    const double *u, *y; /* ln f and ln|H| of n samples, u increasing */
+    int n, k;            /* the peak's sample, 0 < k < n - 1 */
+    double c0, c1, c2;   /* the peak's parabola: c0 + c1 (u - u_k) + c2 (u - u_k)^2 */
+} sampled;
+
+static int sampled_mag(void *data, double f, double *mag)
+{
+    const sampled *s = data;
+    const double u = log(f);
+    double y;
+    if (u >= s->u[s->k - 1] && u <= s->u[s->k + 1]) {
+        const double d = u - s->u[s->k];
+        y = s->c0 + d * (s->c1 + d * s->c2);
+    } else {
+        int lo = 0, hi = s->n - 1; /* u[lo] <= u <= u[hi] */
+        while (hi - lo > 1) {
+            const int mid = (lo + hi) / 2;
+            if (s->u[mid] <= u)
+                lo = mid;
+            else
+                hi = mid;
+        }
+        const double t = (u - s->u[lo]) / (s->u[hi] - s->u[lo]);
+        y = s->y[lo] + t * (s->y[hi] - s->y[lo]);
+    }
+    *mag = exp(y);
+    return HDA_OK;
+}
+
+int hda_half_power_sampled(const double *f, const double *mag, int n, double f_lo, double f_hi,
+                           hda_half_power *out)
+{
+    *out = (hda_half_power){0};
+    if (!(f_lo > 0 && f_hi > f_lo))
+        return hda_error(HDA_EINPUT, "half-power band [%g, %g] Hz is not increasing", f_lo, f_hi);
+    for (int i = 0; i < n; i++)
+        if (!(isfinite(f[i]) && f[i] > 0 && isfinite(mag[i]) && mag[i] > 0) ||
+            (i && !(f[i] > f[i - 1])))
+            return hda_error(HDA_EINPUT, "sample %d: frequencies must increase and be "
+                             "positive, magnitudes positive and finite", i + 1);
+    /* The samples inside the band, with one neighbour beyond each end so
+     * that the curve reaches the band's edges; the band shrinks to the
+     * samples where they stop short of it. */
+    int a = 0, b = n - 1;
+    while (a < n - 1 && f[a + 1] <= f_lo)
+        a++;
+    while (b > 0 && f[b - 1] >= f_hi)
+        b--;
+    const double lo = fmax(f_lo, f[a]), hi = fmin(f_hi, f[b]);
+    int k = -1, inside = 0;
+    for (int i = a; i <= b; i++)
+        if (f[i] >= lo && f[i] <= hi) {
+            inside++;
+            if (k < 0 || mag[i] > mag[k])
+                k = i;
+        }
+    if (inside < 3 || !(hi > lo))
+        return hda_error(HDA_ENUMERIC, "%d measured point%s inside %.4g-%.4g Hz, too few for "
+                         "a peak", inside, inside == 1 ? "" : "s", f_lo, f_hi);
+    if (k == a || k == b || !(f[k - 1] >= lo && f[k + 1] <= hi))
+        return hda_error(HDA_ENUMERIC, "no resonance peak inside %.4g-%.4g Hz (the measured "
+                         "response is largest at the band's edge)", f_lo, f_hi);
+    const int m = b - a + 1;
+    double *u = malloc(2 * (size_t)m * sizeof *u);
+    if (!u)
+        return hda_error(HDA_ENOMEM, "out of memory for the measured half-power points");
+    double *y = u + m;
+    for (int i = 0; i < m; i++) {
+        u[i] = log(f[a + i]);
+        y[i] = log(mag[a + i]);
+    }
+    sampled s = {u, y, m, k - a, 0, 0, 0};
+    /* Divided differences of the three samples around the peak (concave,
+     * as the middle one is the largest), expanded about u_k. */
+    const double h0 = u[s.k] - u[s.k - 1], h1 = u[s.k + 1] - u[s.k];
+    const double d0 = (y[s.k] - y[s.k - 1]) / h0, d1 = (y[s.k + 1] - y[s.k]) / h1;
+    s.c2 = (d1 - d0) / (h0 + h1);
+    s.c1 = d0 + s.c2 * h0;
+    s.c0 = y[s.k];
+    /* A grid finer than the sampling, so that the search sees every
+     * sample's interval; the rule of the peak and its half-power points is
+     * then the search's, as for a model. */
+    const int grid = 4 * inside + 48;
+    int rc = hda_half_power_search(sampled_mag, &s, lo, hi, grid, out);
+    free(u);
+    return rc;
+}

@@ -181,6 +181,93 @@ static void test_half_power_two_modes(void)
     UNIT_REL(hp.eta, 0.02, 0.02);
 }
 
+/* An SDOF sampled on a log grid of q points per half-power bandwidth
+ * (spacing eta / q in ln f), shifted at random against f0, into f and mag
+ * (n points over [f0 / 2, 2 f0]); noise: a relative normal error of that
+ * standard deviation on each magnitude (Box-Muller). */
+static int sample_sdof(sdof *s, double q, double noise, double *f, double *mag, int max)
+{
+    const double du = s->eta / q, u0 = log(s->f0 / 2) + uniform(0, du);
+    int n = 0;
+    for (double u = u0; u < log(2 * s->f0) && n < max; u += du, n++) {
+        f[n] = exp(u);
+        sdof_mag(s, f[n], &mag[n]);
+        if (noise > 0) {
+            const double g = sqrt(-2 * log(uniform(1e-300, 1))) * cos(2 * M_PI * uniform(0, 1));
+            mag[n] *= 1 + noise * g;
+        }
+    }
+    return n;
+}
+
+/* Sampled SDOF receptances, seeded: the peak and eta from the samples
+ * against the closed form, noise-free at 3 to 20 samples per half-power
+ * bandwidth, and with 1 % noise at 8 to 20.  Each half-power point takes
+ * the noise of the two samples around it, so 1 % noise costs up to about
+ * 9 % of eta where the clean samples give 4 % (the worst of seeds 1-60:
+ * eta 3.7 % clean, 8.6 % noisy; f_peak 0.022 eta clean, 0.115 eta noisy). */
+static void test_half_power_sampled(void)
+{
+    rng_state = seed_of_env() + 2;
+    enum { MAX = 20000 };
+    double *f = malloc(2 * MAX * sizeof *f), *mag = f + MAX;
+    double worst_f[2] = {0}, worst_eta[2] = {0};
+    for (int k = 0; k < 400; k++) {
+        const int noisy = k % 2;
+        sdof s = {exp(uniform(log(2.0), log(5000.0))), exp(uniform(log(0.005), log(0.2))),
+                  exp(uniform(log(1e2), log(1e8))), 0, 0, 0};
+        const double q = noisy ? uniform(8, 20) : uniform(3, 20);
+        const int n = sample_sdof(&s, q, noisy ? 0.01 : 0, f, mag, MAX);
+        hda_half_power hp;
+        const int rc = hda_half_power_sampled(f, mag, n, s.f0 / 1.6, s.f0 * 1.6, &hp);
+        const double want = sqrt(1 + s.eta) - sqrt(1 - s.eta);
+        const double ef = fabs(hp.f_peak / s.f0 - 1), ee = fabs(hp.eta / want - 1);
+        const double tol_f = (noisy ? 0.15 : 0.03) * s.eta, tol_eta = noisy ? 0.1 : 0.045;
+        if (rc || !(ef <= tol_f) || !(ee <= tol_eta))
+            fprintf(stderr, "  seed %llu case %d: f0 %.6g eta %.4g q %.3g noise %d: rc %d, "
+                    "f_peak %.8g (rel %.3g), eta %.6g want %.6g (rel %.3g)\n",
+                    seed_of_env() + 2, k, s.f0, s.eta, q, noisy, rc, hp.f_peak, ef, hp.eta,
+                    want, ee);
+        CU_ASSERT_EQUAL(rc, HDA_OK);
+        CU_ASSERT(ef <= tol_f);
+        CU_ASSERT(ee <= tol_eta);
+        worst_f[noisy] = fmax(worst_f[noisy], ef / s.eta);
+        worst_eta[noisy] = fmax(worst_eta[noisy], ee);
+    }
+    if (getenv("HDA_SEARCH_VERBOSE"))
+        fprintf(stderr, "  sampled: worst f_peak error / eta %.3g clean, %.3g noisy; worst eta "
+                "error %.3g clean, %.3g noisy\n", worst_f[0], worst_f[1], worst_eta[0],
+                worst_eta[1]);
+    free(f);
+}
+
+static void test_half_power_sampled_errors(void)
+{
+    hda_half_power hp;
+    double f[256], mag[256];
+    sdof s = {100, 0.05, 1e4, 0, 0, 0};
+    rng_state = 7;
+    const int n = sample_sdof(&s, 5, 0, f, mag, 256);
+    CU_ASSERT_EQUAL(hda_half_power_sampled(f, mag, n, 70, 140, &hp), HDA_OK);
+    /* The band beyond the samples shrinks to them. */
+    CU_ASSERT_EQUAL(hda_half_power_sampled(f, mag, n, 1, 1e4, &hp), HDA_OK);
+    UNIT_REL(hp.f_peak, 100, 2e-3);
+    CU_ASSERT_EQUAL(hda_half_power_sampled(f, mag, n, 110, 190, &hp), HDA_ENUMERIC);
+    CU_ASSERT_PTR_NOT_NULL(strstr(hda_errmsg(), "no resonance peak inside 110-190 Hz"));
+    CU_ASSERT_EQUAL(hda_half_power_sampled(f, mag, n, 99, 104, &hp), HDA_ENUMERIC);
+    CU_ASSERT_PTR_NOT_NULL(strstr(hda_errmsg(), "half-power points of the peak"));
+    CU_ASSERT_EQUAL(hda_half_power_sampled(f, mag, n, 300, 400, &hp), HDA_ENUMERIC);
+    CU_ASSERT_PTR_NOT_NULL(strstr(hda_errmsg(), "0 measured points inside 300-400 Hz"));
+    CU_ASSERT_EQUAL(hda_half_power_sampled(f, mag, n, 140, 70, &hp), HDA_EINPUT);
+    mag[3] = 0;
+    CU_ASSERT_EQUAL(hda_half_power_sampled(f, mag, n, 70, 140, &hp), HDA_EINPUT);
+    CU_ASSERT_PTR_NOT_NULL(strstr(hda_errmsg(), "sample 4:"));
+    mag[3] = 1;
+    f[5] = f[4];
+    CU_ASSERT_EQUAL(hda_half_power_sampled(f, mag, n, 70, 140, &hp), HDA_EINPUT);
+    CU_ASSERT_PTR_NOT_NULL(strstr(hda_errmsg(), "sample 6: frequencies must increase"));
+}
+
 int main(void)
 {
     static const unit_test tests[] = {
@@ -188,6 +275,8 @@ int main(void)
         {"half-power of a hysteretic SDOF, seeded family", test_half_power_sdof},
         {"half-power errors", test_half_power_errors},
         {"half-power with two modes in the band", test_half_power_two_modes},
+        {"half-power of sampled SDOFs, seeded family", test_half_power_sampled},
+        {"half-power of samples: errors", test_half_power_sampled_errors},
         {NULL, NULL},
     };
     return unit_run("search", tests);
