@@ -5,9 +5,11 @@
 #include <stdlib.h>
 #include <string.h>
 #include "cli.h"
+#include "measured.h"
 
 #define USAGE                                                                                \
     "Usage: hda frf [--csv|--json] [--points N] [--band LO HI] [--open] [-o FILE] beam.yaml\n" \
+    "       hda frf --measured FILE.csv [--csv|--json] [-o FILE] beam.yaml\n"                   \
     "\nReceptance w(response_at) / F(force_at) in m/N on a logarithmic grid over\n"          \
     "analysis.band, with every active loop closed unless --open.  CSV columns:\n"            \
     "frequency_hz, magnitude_m_per_n, phase_deg.\n"                                          \
@@ -15,12 +17,18 @@
     "  --band LO HI  override analysis.band, in Hz (units allowed: '2 kHz')\n"               \
     "  --open        open loop (controllers off)\n"                                          \
     "  --json        {\"frf\": [{\"frequency_hz\", \"magnitude_m_per_n\", \"phase_deg\"}]}\n"   \
+    "  --measured FILE.csv  a measured FRF (header 'frequency [Hz], magnitude [m/N],\n"   \
+    "                phase [deg]', phase optional) set against this receptance, loops\n"    \
+    "                closed: each target mode's peak and half-power eta, model and\n"       \
+    "                measured, and their differences (text table, --csv rows, or the\n"     \
+    "                JSON member \"measured\" beside \"frf\")\n"                              \
     "  -o FILE       write to FILE\n"
 
 typedef struct frf_opts {
     long points;
     int open;
     const char *band[2];
+    const char *measured; /* --measured FILE.csv, or NULL */
     int argc; /* the command line, for --band's second value */
     char **argv;
 } frf_opts;
@@ -30,6 +38,10 @@ static int frf_opt(hda_cli *cli, int opt, const char *arg, void *data)
     frf_opts *o = data;
     if (opt == 'n')
         return cli_int_option("frf", "--points", arg, 2, CLI_MAX_CURVE_POINTS, &o->points);
+    if (opt == 'M') {
+        o->measured = arg;
+        return 0;
+    }
     if (opt == 'O') {
         o->open = 1;
         return 0;
@@ -50,10 +62,11 @@ static int frf_opt(hda_cli *cli, int opt, const char *arg, void *data)
 
 int cmd_frf(hda_cli *cli, int argc, char **argv)
 {
-    frf_opts o = {400, 0, {NULL, NULL}, argc, argv};
+    frf_opts o = {400, 0, {NULL, NULL}, NULL, argc, argv};
     static const struct option extra[] = {{"points", required_argument, NULL, 'n'},
                                           {"open", no_argument, NULL, 'O'},
                                           {"band", required_argument, NULL, 'b'},
+                                          {"measured", required_argument, NULL, 'M'},
                                           {NULL, 0, NULL, 0}};
     int first = cli_parse_file(cli, argc, argv, USAGE, extra, "", frf_opt, &o);
     if (first < 0)
@@ -63,12 +76,21 @@ int cmd_frf(hda_cli *cli, int argc, char **argv)
     int rc = cli_begin_output(cli, argv[first], cli->output, &in, &doc);
     if (rc)
         return rc;
+    cli_measured meas = {0};
+    if (o.measured && ((rc = cli_inputs_add(&in, o.measured)) ||
+                       (cli->output && (rc = cli_inputs_refuse(&in, cli->output, "the output"))) ||
+                       (rc = cli_measured_load(o.measured, &meas)))) {
+        cli_out_abort(&doc);
+        cli_inputs_free(&in);
+        return cli_fail(rc);
+    }
     double band[2];
     hda_config *cfg;
     hda_model *m;
     if ((rc = cli_load_model(cli, argv[first], &cfg, &m))) {
         cli_out_abort(&doc);
         cli_inputs_free(&in);
+        cli_measured_free(&meas);
         return rc;
     }
     band[0] = cfg->analysis.band[0];
@@ -104,7 +126,16 @@ int cmd_frf(hda_cli *cli, int argc, char **argv)
         if (rc)
             rc = cli_fail(rc);
     }
-    if (!rc) {
+    cli_peak_pair pairs[HDA_MAX_DESIGN_TARGETS];
+    int npairs = 0;
+    if (!rc && o.measured && (rc = cli_measured_compare(cli, cfg, &meas, pairs, &npairs)))
+        rc = cli_fail(rc);
+    if (!rc && o.measured && !cli->json) {
+        rc = cli->csv ? cli_measured_csv(doc.fp, pairs, npairs)
+                      : cli_measured_text(doc.fp, cfg, &meas, pairs, npairs);
+        if (rc)
+            rc = cli_fail(rc);
+    } else if (!rc) {
         FILE *out = doc.fp;
         if (cli->json)
             fputs("{\"frf\": [", out);
@@ -118,13 +149,20 @@ int cmd_frf(hda_cli *cli, int argc, char **argv)
             else
                 hda_print_named(out, "a CSV row", "%.9g,%.9g,%.6g\n", f[k], mag, ph);
         }
-        if (cli->json)
+        if (cli->json && o.measured) {
+            fputs("],\n", out);
+            if ((rc = cli_measured_json(out, &meas, pairs, npairs)))
+                rc = cli_fail(rc);
+            fputs("}\n", out);
+        } else if (cli->json) {
             fputs("]}\n", out);
+        }
     }
     rc = cli_end_output(rc, &doc);
     cli_inputs_free(&in);
     free(f);
     free(H);
+    cli_measured_free(&meas);
     hda_model_free(m);
     hda_config_free(cfg);
     return rc;

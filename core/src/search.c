@@ -294,23 +294,30 @@ int hda_half_power_search(hda_magnitude_fn mag, void *data, double f_lo, double 
 /* ---- Measured samples ------------------------------------------------------ */
 
 /* The magnitude between samples, for the search above: ln|H| linear in ln f
- * between neighbouring samples, except on the two intervals around the
- * largest sample k of the band, where the parabola in ln f through samples
- * k - 1, k and k + 1 stands for the peak the sampling straddles. */
+ * between neighbouring samples, except over the peak's window of samples
+ * [w0, w1] around the band's largest one, where the least-squares parabola
+ * in ln f through them stands for the peak the sampling straddles.  The
+ * window's end samples take the parabola's values, so that the curve is
+ * continuous. */
 typedef struct sampled {
     const double *u, *y; /* ln f and ln|H| of n samples, u increasing */
-    int n, k;            /* the peak's sample, 0 < k < n - 1 */
-    double c0, c1, c2;   /* the peak's parabola: c0 + c1 (u - u_k) + c2 (u - u_k)^2 */
+    int n, w0, w1;       /* the peak's window, 0 < w0 < w1 < n - 1 */
+    double uc, c0, c1, c2; /* the parabola: c0 + c1 (u - uc) + c2 (u - uc)^2 */
 } sampled;
+
+static double parabola(const sampled *s, double u)
+{
+    const double d = u - s->uc;
+    return s->c0 + d * (s->c1 + d * s->c2);
+}
 
 static int sampled_mag(void *data, double f, double *mag)
 {
     const sampled *s = data;
     const double u = log(f);
     double y;
-    if (u >= s->u[s->k - 1] && u <= s->u[s->k + 1]) {
-        const double d = u - s->u[s->k];
-        y = s->c0 + d * (s->c1 + d * s->c2);
+    if (u >= s->u[s->w0] && u <= s->u[s->w1]) {
+        y = parabola(s, u);
     } else {
         int lo = 0, hi = s->n - 1; /* u[lo] <= u <= u[hi] */
         while (hi - lo > 1) {
@@ -320,11 +327,57 @@ static int sampled_mag(void *data, double f, double *mag)
             else
                 hi = mid;
         }
-        const double t = (u - s->u[lo]) / (s->u[hi] - s->u[lo]);
-        y = s->y[lo] + t * (s->y[hi] - s->y[lo]);
+        const double ylo = lo == s->w1 ? parabola(s, s->u[lo]) : s->y[lo];
+        const double yhi = hi == s->w0 ? parabola(s, s->u[hi]) : s->y[hi];
+        y = ylo + (u - s->u[lo]) / (s->u[hi] - s->u[lo]) * (yhi - ylo);
     }
     *mag = exp(y);
     return HDA_OK;
+}
+
+/* The peak's window: the contiguous samples around k within PEAK_WINDOW of
+ * its magnitude, at least k - 1 to k + 1, inside [lo, hi].  Over that top
+ * a resonance's ln|H| is a parabola in ln f to within a few parts in a
+ * thousand of its curvature (1 - |H|/|H|max up to 0.1), and fitting all its
+ * samples averages their noise: the largest of many noisy samples alone
+ * lies above the peak, which narrowed eta by 6 % at 1 % noise. */
+#define PEAK_WINDOW 0.9
+
+/* Least squares of the parabola through the window's samples into s
+ * (about the middle sample, which keeps the normal equations well
+ * conditioned); 0, or -1 when the samples give no concave parabola. */
+static int fit_peak(sampled *s, int k)
+{
+    s->uc = s->u[k];
+    double m[3][4] = {{0}};
+    for (int i = s->w0; i <= s->w1; i++) {
+        const double d = s->u[i] - s->uc, p[3] = {1, d, d * d};
+        for (int r = 0; r < 3; r++) {
+            for (int c = 0; c < 3; c++)
+                m[r][c] += p[r] * p[c];
+            m[r][3] += p[r] * s->y[i];
+        }
+    }
+    /* Gaussian elimination on the 3 x 3 normal equations (positive
+     * definite: at least three distinct abscissae). */
+    for (int c = 0; c < 3; c++) {
+        if (!(fabs(m[c][c]) > 0))
+            return -1;
+        for (int r = c + 1; r < 3; r++) {
+            const double t = m[r][c] / m[c][c];
+            for (int j = c; j < 4; j++)
+                m[r][j] -= t * m[c][j];
+        }
+    }
+    double x[3];
+    for (int r = 2; r >= 0; r--) {
+        double v = m[r][3];
+        for (int j = r + 1; j < 3; j++)
+            v -= m[r][j] * x[j];
+        x[r] = v / m[r][r];
+    }
+    s->c0 = x[0], s->c1 = x[1], s->c2 = x[2];
+    return s->c2 < 0 && isfinite(s->c0) && isfinite(s->c1) ? 0 : -1;
 }
 
 int hda_half_power_sampled(const double *f, const double *mag, int n, double f_lo, double f_hi,
@@ -369,14 +422,17 @@ int hda_half_power_sampled(const double *f, const double *mag, int n, double f_l
         u[i] = log(f[a + i]);
         y[i] = log(mag[a + i]);
     }
-    sampled s = {u, y, m, k - a, 0, 0, 0};
-    /* Divided differences of the three samples around the peak (concave,
-     * as the middle one is the largest), expanded about u_k. */
-    const double h0 = u[s.k] - u[s.k - 1], h1 = u[s.k + 1] - u[s.k];
-    const double d0 = (y[s.k] - y[s.k - 1]) / h0, d1 = (y[s.k + 1] - y[s.k]) / h1;
-    s.c2 = (d1 - d0) / (h0 + h1);
-    s.c1 = d0 + s.c2 * h0;
-    s.c0 = y[s.k];
+    sampled s = {u, y, m, k - a - 1, k - a + 1, 0, 0, 0, 0};
+    const double top = log(PEAK_WINDOW) + y[k - a];
+    while (s.w0 > 0 && f[a + s.w0 - 1] >= lo && y[s.w0 - 1] >= top)
+        s.w0--;
+    while (s.w1 < m - 1 && f[a + s.w1 + 1] <= hi && y[s.w1 + 1] >= top)
+        s.w1++;
+    if (fit_peak(&s, k - a)) {
+        free(u);
+        return hda_error(HDA_ENUMERIC, "no resonance peak inside %.4g-%.4g Hz (the measured "
+                         "samples around the largest give no peak)", f_lo, f_hi);
+    }
     /* A grid finer than the sampling, so that the search sees every
      * sample's interval; the rule of the peak and its half-power points is
      * then the search's, as for a model. */

@@ -204,8 +204,8 @@ static int sample_sdof(sdof *s, double q, double noise, double *f, double *mag, 
  * against the closed form, noise-free at 3 to 20 samples per half-power
  * bandwidth, and with 1 % noise at 8 to 20.  Each half-power point takes
  * the noise of the two samples around it, so 1 % noise costs up to about
- * 9 % of eta where the clean samples give 4 % (the worst of seeds 1-60:
- * eta 3.7 % clean, 8.6 % noisy; f_peak 0.022 eta clean, 0.115 eta noisy). */
+ * 7 % of eta where the clean samples give 4 % (the worst of seeds 1-60:
+ * eta 3.7 % clean, 6.8 % noisy; f_peak 0.022 eta clean, 0.10 eta noisy). */
 static void test_half_power_sampled(void)
 {
     rng_state = seed_of_env() + 2;

@@ -73,13 +73,15 @@ int hda_half_power_search(hda_magnitude_fn mag, void *data, double f_lo, double 
 
 /* hda_half_power_search on n measured samples (f increasing, Hz; mag > 0,
  * any unit) in [f_lo, f_hi], on the curve through them that is linear in
- * (ln f, ln|H|) between samples and, around the band's largest sample, the
- * parabola in ln f through it and its two neighbours: the peak interpolated
- * between samples, each half-power point by linear interpolation in ln f.
- * A band the samples stop short of shrinks to them.  HDA_EINPUT for
- * samples out of order or not positive; HDA_ENUMERIC when the band holds
- * fewer than three samples, its largest is at an edge, or a half-power
- * point lies beyond it; out->evaluations counts interpolant evaluations. */
+ * (ln f, ln|H|) between samples and, over the samples around the band's
+ * largest within 10 % of it (at least it and its two neighbours), the
+ * least-squares parabola in ln f: the peak interpolated between samples
+ * with their noise averaged, each half-power point by linear interpolation
+ * in ln f.  A band the samples stop short of shrinks to them.  HDA_EINPUT
+ * for samples out of order or not positive; HDA_ENUMERIC when the band
+ * holds fewer than three samples, its largest is at an edge, or a
+ * half-power point lies beyond it; out->evaluations counts interpolant
+ * evaluations. */
 int hda_half_power_sampled(const double *f, const double *mag, int n, double f_lo, double f_hi,
                            hda_half_power *out);
 
