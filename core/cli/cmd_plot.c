@@ -7,11 +7,12 @@
 #include <stdlib.h>
 #include <string.h>
 #include "cli.h"
+#include "measured.h"
 #include "plot.h"
 
 #define USAGE                                                                                 \
     "Usage: hda plot [--dir DIR] [--format svg|png|both] [--only LIST] [--modes N]\n"         \
-    "                [--points N] [--size WxH] [--json] beam.yaml\n"                          \
+    "                [--points N] [--size WxH] [--measured FILE.csv] [--json] beam.yaml\n"    \
     "\nWrites into DIR (default: the current directory; created when missing):\n"             \
     "  frf.EXT           receptance |w/F| (m/N, log-log) between analysis.force_at and\n"     \
     "                    response_at: the bare beam, each patch alone, all patches (loops\n"  \
@@ -30,6 +31,8 @@
     "  --points N       frequency points of the FRF grid (default 600), refined at each\n"   \
     "                   resonance\n"                                                         \
     "  --size WxH       pixels (points in SVG), default 960x600\n"                           \
+    "  --measured FILE.csv  a measured FRF drawn as dots on frf.EXT (the columns of hda\n"   \
+    "                   frf --measured)\n"                                                   \
     "  --json           list the files as {\"plots\": [{\"file\", \"kind\", \"curves\" or\n"    \
     "                   \"patches\"}]}\n"
 
@@ -47,6 +50,8 @@ typedef struct plot_job {
     int json;
     int listed;    /* files listed so far (JSON commas) */
     int step, steps; /* the progress bar: models computed of all */
+    const char *measured_file;  /* --measured FILE.csv, or NULL */
+    const cli_measured *measured; /* its samples, drawn on frf.EXT */
 } plot_job;
 
 /* One more model of the job computed, on the progress bar. */
@@ -113,6 +118,9 @@ static int plot_opt(hda_cli *cli, int opt, const char *arg, void *data)
     }
     case 'p':
         return cli_int_option("plot", "--points", arg, 10, CLI_MAX_CURVE_POINTS, &j->points);
+    case 'M':
+        j->measured_file = arg;
+        return 0;
     case 's': {
         long w = strtol(arg, &end, 10), h = 0;
         if (*end == 'x')
@@ -318,7 +326,7 @@ static int plot_frf(hda_cli *cli, const hda_config *cfg, plot_job *j)
 {
     const int np = cfg->npatch;
     const int nvar = 1 + (np > 1 ? np : 0) + (np > 0);
-    if (nvar > PLOT_MAX_CURVES)
+    if (nvar + (j->measured != NULL) > PLOT_MAX_CURVES)
         return hda_error(HDA_EINPUT, "an FRF plot shows at most %d patches one by one; this "
                          "config has %d", PLOT_MAX_CURVES - 2, np);
     plot_line *p = calloc(1, sizeof *p);
@@ -382,6 +390,18 @@ static int plot_frf(hda_cli *cli, const hda_config *cfg, plot_job *j)
     }
     if (!rc) {
         p->ncurve = nvar;
+        if (j->measured) {
+            /* Dots, not a line: the samples as measured, noise and all. */
+            plot_curve *c = &p->curve[p->ncurve++];
+            const char *base = strrchr(hda_table_file(j->measured->table), '/');
+            c->x = j->measured->f;
+            c->y = j->measured->mag;
+            c->n = j->measured->n;
+            c->color = PLOT_VERMILLION;
+            c->markers = PLOT_MARKERS_ONLY;
+            snprintf(c->label, sizeof c->label, "measured (%.60s)",
+                     base ? base + 1 : hda_table_file(j->measured->table));
+        }
         const double L = cfg->beam.length;
         snprintf(p->title, sizeof p->title, "Receptance w(%.1f mm) / F(%.1f mm)%s",
                  1e3 * cfg->analysis.response_at * L, 1e3 * cfg->analysis.force_at * L,
@@ -873,10 +893,16 @@ int cmd_plot(hda_cli *cli, int argc, char **argv)
                                           {"modes", required_argument, NULL, 'n'},
                                           {"points", required_argument, NULL, 'p'},
                                           {"size", required_argument, NULL, 's'},
+                                          {"measured", required_argument, NULL, 'M'},
                                           {NULL, 0, NULL, 0}};
     int first = cli_parse_file(cli, argc, argv, USAGE, extra, "", plot_opt, &j);
     if (first < 0)
         return cli->status;
+    if (j.measured_file && !(j.want & WANT_FRF)) {
+        fprintf(stderr, "hda plot: --measured draws on the FRF plot, which --only leaves "
+                "out\n%s", USAGE);
+        return HDA_EINPUT;
+    }
     if (cli->csv) {
         fprintf(stderr, "hda plot: --csv does not apply; the plots are files\n%s", USAGE);
         return HDA_EINPUT;
@@ -886,6 +912,16 @@ int cmd_plot(hda_cli *cli, int argc, char **argv)
     int rc = cli_begin_output(cli, argv[first], cli->output, &in, &list);
     if (rc)
         return rc;
+    cli_measured meas = {0};
+    if (j.measured_file && ((rc = cli_inputs_add(&in, j.measured_file)) ||
+                            (cli->output && (rc = cli_inputs_refuse(&in, cli->output,
+                                                                    "the listing"))) ||
+                            (rc = cli_measured_load(j.measured_file, &meas)))) {
+        cli_out_abort(&list);
+        cli_inputs_free(&in);
+        return cli_fail(rc);
+    }
+    j.measured = j.measured_file ? &meas : NULL;
     /* Loading the whole model first reports config and plugin errors exactly
      * as the other commands do, before any file is written. */
     hda_config *cfg = NULL;
@@ -909,6 +945,7 @@ int cmd_plot(hda_cli *cli, int argc, char **argv)
     rc = cli_plot_end(rc, &d, &in);
     rc = cli_end_output(rc, &list);
     cli_inputs_free(&in);
+    cli_measured_free(&meas);
     hda_config_free(cfg);
     return rc;
 }

@@ -445,12 +445,13 @@ static void draw_curve_path(cairo_t *cr, const plot_curve *cv, const frame *f, c
 static void draw_markers(cairo_t *cr, const plot_curve *cv, const frame *f, const scale *sx,
                          const scale *sy)
 {
+    const double radius = cv->markers == PLOT_MARKERS_ONLY ? 1.6 : 3.2;
     for (int i = 0; i < cv->n; i++) {
         if (!usable(sx, sy, cv->x[i], cv->y[i]))
             continue;
         cairo_new_sub_path(cr);
-        cairo_arc(cr, clampd(px_of(f, sx, cv->x[i])), clampd(py_of(f, sy, cv->y[i])), 3.2, 0,
-                  2 * M_PI);
+        cairo_arc(cr, clampd(px_of(f, sx, cv->x[i])), clampd(py_of(f, sy, cv->y[i])), radius,
+                  0, 2 * M_PI);
     }
     cairo_fill(cr);
 }
@@ -480,11 +481,19 @@ static void draw_legend(cairo_t *cr, const plot_line *p, const legend *lg)
          * their stroke width never count a swatch. */
         cairo_set_line_width(cr, 2.5);
         set_dash(cr, p->curve[c].dashed);
-        cairo_move_to(cr, x, y);
-        cairo_line_to(cr, x + SWATCH - 6, y);
-        cairo_stroke(cr);
+        if (p->curve[c].markers == PLOT_MARKERS_ONLY) {
+            for (int d = 0; d < 4; d++) {
+                cairo_new_sub_path(cr);
+                cairo_arc(cr, x + d * (SWATCH - 6) / 3.0, y, 1.6, 0, 2 * M_PI);
+            }
+            cairo_fill(cr);
+        } else {
+            cairo_move_to(cr, x, y);
+            cairo_line_to(cr, x + SWATCH - 6, y);
+            cairo_stroke(cr);
+        }
         set_dash(cr, 0);
-        if (p->curve[c].markers) {
+        if (p->curve[c].markers == 1) {
             cairo_arc(cr, x + 0.5 * (SWATCH - 6), y, 3.2, 0, 2 * M_PI);
             cairo_fill(cr);
         }
@@ -619,8 +628,10 @@ int plot_line_write(const plot_line *p, const char *file, int width, int height)
         const plot_curve *k = &p->curve[c];
         set_color(cr, k->color, 1);
         set_dash(cr, k->dashed);
-        draw_curve_path(cr, k, &f, sx, k->right ? sy2 : sy);
-        cairo_stroke(cr);
+        if (k->markers != PLOT_MARKERS_ONLY) {
+            draw_curve_path(cr, k, &f, sx, k->right ? sy2 : sy);
+            cairo_stroke(cr);
+        }
         if (k->markers)
             draw_markers(cr, k, &f, sx, k->right ? sy2 : sy);
     }

@@ -50,8 +50,13 @@ typedef struct plot_curve {
     int color;           /* PLOT_BLUE ... PLOT_BLACK */
     int dashed;
     int right;           /* drawn against the right-hand axis y2 */
-    int markers;         /* a dot at each point as well (filled, never stroked) */
+    int markers;         /* a dot at each point as well (filled, never stroked);
+                            PLOT_MARKERS_ONLY: small dots and no line */
 } plot_curve;
+
+/* plot_curve.markers for dense samples drawn as they are (a measured FRF):
+ * no line joins them, so they are no curve to the tests that count curves. */
+#define PLOT_MARKERS_ONLY 2
 
 /* A shaded span of the abscissa behind the curves (patches on the beam). */
 typedef struct plot_band {
