@@ -404,7 +404,7 @@ int hda_table_column(const hda_table *t, const char *name, hda_dim dim, unsigned
             return located(t->file, line, at, "column '%s': %s", col->name, why);
         /* The cell as written, for the messages below. */
         char cell[160];
-        snprintf(cell, sizeof cell, "%.17g%s%s", t->cell[k], *col->unit ? " " : "",
+        snprintf(cell, sizeof cell, "%.15g%s%s", t->cell[k], *col->unit ? " " : "",
                  col->unit);
         if (!isfinite(v))
             return located(t->file, line, at, "column '%s': %s is beyond the range of a "
