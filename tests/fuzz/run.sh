@@ -9,7 +9,7 @@ cd "$(dirname "$0")/../.." || exit 1
 BUILD=${1:?usage: run.sh BUILD SECONDS [HARNESS...]}
 SECONDS_EACH=${2:?usage: run.sh BUILD SECONDS [HARNESS...]}
 shift 2
-HARNESSES=${*:-config rulebook plugin_elf model design}
+HARNESSES=${*:-config rulebook plugin_elf model design table}
 
 ART=$BUILD/fuzz-artifacts
 mkdir -p "$ART"
