@@ -178,7 +178,7 @@ static void test_round_trip_seeded(void)
         CU_ASSERT_EQUAL(hda_table_rows(t), nrows);
         int bad = 0;
         for (int c = 0; c < ncols; c++) {
-            char name[8];
+            char name[16];
             snprintf(name, sizeof name, "C%d", c);
             const double *v = NULL;
             CU_ASSERT_EQUAL(hda_table_column(t, name, units[which[c]].dim, 0, &v), HDA_OK);
