@@ -29,6 +29,7 @@ typedef struct frf_opts {
     int open;
     const char *band[2];
     const char *measured; /* --measured FILE.csv, or NULL */
+    int shaped;           /* --points or --band given */
     int argc; /* the command line, for --band's second value */
     char **argv;
 } frf_opts;
@@ -36,6 +37,8 @@ typedef struct frf_opts {
 static int frf_opt(hda_cli *cli, int opt, const char *arg, void *data)
 {
     frf_opts *o = data;
+    if (opt == 'n' || opt == 'b')
+        o->shaped = 1;
     if (opt == 'n')
         return cli_int_option("frf", "--points", arg, 2, CLI_MAX_CURVE_POINTS, &o->points);
     if (opt == 'M') {
@@ -62,7 +65,7 @@ static int frf_opt(hda_cli *cli, int opt, const char *arg, void *data)
 
 int cmd_frf(hda_cli *cli, int argc, char **argv)
 {
-    frf_opts o = {400, 0, {NULL, NULL}, NULL, argc, argv};
+    frf_opts o = {400, 0, {NULL, NULL}, NULL, 0, argc, argv};
     static const struct option extra[] = {{"points", required_argument, NULL, 'n'},
                                           {"open", no_argument, NULL, 'O'},
                                           {"band", required_argument, NULL, 'b'},
@@ -71,6 +74,18 @@ int cmd_frf(hda_cli *cli, int argc, char **argv)
     int first = cli_parse_file(cli, argc, argv, USAGE, extra, "", frf_opt, &o);
     if (first < 0)
         return cli->status;
+    if (o.measured && o.open) {
+        fprintf(stderr, "hda frf: --open does not apply to --measured, which compares with "
+                "the receptance with the loops closed\n%s", USAGE);
+        return HDA_EINPUT;
+    }
+    if (o.measured && o.shaped && !cli->json) {
+        fprintf(stderr, "hda frf: --points and --band shape the model's curve, which "
+                "--measured prints only with --json\n%s", USAGE);
+        return HDA_EINPUT;
+    }
+    /* With --measured the text and CSV outputs are the comparison alone. */
+    const int curve = !o.measured || cli->json;
     cli_inputs in;
     cli_out doc;
     int rc = cli_begin_output(cli, argv[first], cli->output, &in, &doc);
@@ -108,13 +123,13 @@ int cmd_frf(hda_cli *cli, int argc, char **argv)
     }
     double *f = NULL;
     double complex *H = NULL;
-    if (!rc) {
+    if (!rc && curve) {
         f = malloc((size_t)o.points * sizeof *f);
         H = malloc((size_t)o.points * sizeof *H);
         if (!f || !H)
             rc = cli_fail(hda_error(HDA_ENOMEM, "out of memory for %ld points", o.points));
     }
-    if (!rc) {
+    if (!rc && curve) {
         for (long k = 0; k < o.points; k++)
             f[k] = band[0] * pow(band[1] / band[0], (double)k / (o.points - 1));
         const double L = cfg->beam.length;
@@ -133,8 +148,9 @@ int cmd_frf(hda_cli *cli, int argc, char **argv)
     if (!rc && o.measured && !cli->json) {
         rc = cli->csv ? cli_measured_csv(doc.fp, pairs, npairs)
                       : cli_measured_text(doc.fp, cfg, &meas, pairs, npairs);
+        /* A refused number: the commit below says so and drops the output. */
         if (rc)
-            rc = cli_fail(rc);
+            rc = hda_print_refused() ? 0 : cli_fail(rc);
     } else if (!rc) {
         FILE *out = doc.fp;
         if (cli->json)
@@ -152,7 +168,7 @@ int cmd_frf(hda_cli *cli, int argc, char **argv)
         if (cli->json && o.measured) {
             fputs("],\n", out);
             if ((rc = cli_measured_json(out, &meas, pairs, npairs)))
-                rc = cli_fail(rc);
+                rc = hda_print_refused() ? 0 : cli_fail(rc);
             fputs("}\n", out);
         } else if (cli->json) {
             fputs("]}\n", out);

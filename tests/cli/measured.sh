@@ -85,6 +85,22 @@ expect_status 2 hda frf --measured "$T_TMP/m.csv" -o "$T_TMP/m.csv" $EX/beam.yam
 expect_stderr "cannot write the output: it is the same file as the input .*m\.csv"
 check "the measured file is unchanged" cmp -s "$T_TMP/m.csv" $M
 
+# Options that shape or open the curve: with --json they shape its "frf";
+# else the comparison alone is printed and they are refused, not ignored.
+expect_status 0 hda frf --measured $M --json --points 10 --band 10 500 $EX/beam.yaml
+check "--points and --band shape the JSON curve; the peaks stay" python3 - "$OUT" "$T_TMP/frf.json" <<'PY'
+import json, sys
+a, b = (json.load(open(f)) for f in sys.argv[1:3])
+assert len(a["frf"]) == 10 and a["frf"][0]["frequency_hz"] == 10 and a["frf"][-1]["frequency_hz"] == 500, a["frf"]
+assert a["measured"] == b["measured"]
+PY
+expect_status 2 hda frf --measured $M --points 10 $EX/beam.yaml
+expect_stderr "^hda frf: --points and --band shape the model's curve, which --measured prints only with --json$"
+expect_status 2 hda frf --measured $M --csv --band 10 500 $EX/beam.yaml
+expect_stderr "^hda frf: --points and --band shape"
+expect_status 2 hda frf --measured $M --open --json $EX/beam.yaml
+expect_stderr "^hda frf: --open does not apply to --measured, which compares with the receptance with the loops closed$"
+
 # A mode whose band holds no measured peak gets a note, not a NaN: the
 # measurement stops at 150 Hz, inside mode 2's band and below mode 3's.
 awk -F, '/^#/ || /^frequency/ || $1 + 0 <= 150' $M >"$T_TMP/short.csv"
