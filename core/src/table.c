@@ -381,6 +381,10 @@ int hda_table_column(const hda_table *t, const char *name, hda_dim dim, unsigned
     const int db = !strncmp(unit, DB_PREFIX, sizeof DB_PREFIX - 1);
     if (db)
         unit += sizeof DB_PREFIX - 1;
+    if (!db && !strncmp(unit, "dB", 2) && (!unit[2] || unit[2] == ' '))
+        return located(t->file, t->header_line, col->unit_col, "column '%s': a level in dB "
+                       "needs its reference, e.g. '%s [" DB_PREFIX "%s]'", col->name, col->name,
+                       dim != HDA_DIM_NONE ? hda_dim_unit(dim) : "m/N");
     if (dim != HDA_DIM_NONE && !*unit)
         return located(t->file, t->header_line, col->name_col, "column '%s' has no unit, "
                        "expected %s %s with its unit in the header, e.g. '%s [%s]'",

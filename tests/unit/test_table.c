@@ -254,6 +254,10 @@ static void test_column_refusals(void)
                    "unknown unit 'furlong/N' in '1 furlong/N'; a receptance takes m/N, mm/N");
     COLUMN_REFUSED("f [Hz], m [dB re 1 mm]\n1, 2\n", "m", HDA_DIM_RECEPTANCE, 0, "1:12",
                    "unit 'mm' is a length, expected a receptance");
+    COLUMN_REFUSED("f [Hz], m [dB]\n1, 2\n", "m", HDA_DIM_RECEPTANCE, 0, "1:12",
+                   "column 'm': a level in dB needs its reference, e.g. 'm [dB re 1 m/N]'");
+    COLUMN_REFUSED("f [Hz], m [dB re 2 m/N]\n1, 2\n", "m", HDA_DIM_RECEPTANCE, 0, "1:12",
+                   "column 'm': a level in dB needs its reference");
     COLUMN_REFUSED("E [GPa]\n1e300\n", "e", HDA_DIM_PRESSURE, 0, "2:1",
                    "1e+300 GPa is beyond the range of a double in Pa");
     COLUMN_REFUSED("f [Hz]\n1\n", "f", (hda_dim)99, 0, "", "invalid dimension 99");
