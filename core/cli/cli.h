@@ -112,6 +112,7 @@ int cmd_plugins(hda_cli *cli, int argc, char **argv);
 int cmd_plot(hda_cli *cli, int argc, char **argv);
 int cmd_sweep(hda_cli *cli, int argc, char **argv);
 int cmd_optimize(hda_cli *cli, int argc, char **argv);
+int cmd_identify(hda_cli *cli, int argc, char **argv);
 
 /* The --plot DIR option of other commands: every plot of `hda plot` (SVG
  * and PNG).  cli_plot_begin() opens DIR before the computation, refusing a

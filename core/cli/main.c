@@ -24,6 +24,7 @@ static const command commands[] = {
     {"optimize", cmd_optimize, "the best layout under the same budget, and the rules' gap to it"},
     {"sweep", cmd_sweep, "loss factors against a patch's length, position, layer or core"},
     {"rules", cmd_rules, "the rulebook: every rule, its source section, its parameters"},
+    {"identify", cmd_identify, "a core's G*(f, T) from measured resonances, and a master curve"},
     {NULL, NULL, NULL}};
 
 static void usage(FILE *out)

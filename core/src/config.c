@@ -631,7 +631,9 @@ static void default_name(const char *path, char *buf, size_t len)
 static int config_from_doc(hda_doc *doc, const char *datadir, hda_config **out)
 {
     static const char *const keys[] = {"hda", "name", "materials", "transducers", "beam",
-                                       "mesh", "analysis", "patches", "design", NULL};
+                                       "mesh", "analysis", "patches", "design",
+                                       /* the specimen of `hda identify` (identify.c) */
+                                       "identify", "measured", NULL};
     hda_config *cfg = calloc(1, sizeof *cfg);
     if (!cfg) {
         hda_doc_free(doc);

@@ -135,7 +135,12 @@ int hda_loss_complex(const hda_model *m, double f0, const double *phi0, double *
             goto done;
         double complex lam = num / xmx(m, x, tmp, re, im);
         double fn = sqrt(fmax(creal(lam), 0.0)) / (2 * M_PI);
-        if (it > 0 && cabs(lam - lambda) <= 1e-12 * cabs(lam) && fabs(fn - f) <= 1e-9 * fn)
+        /* 1e-12 in lambda, or 1e-10 after 30 iterations: a low mode of a
+         * model with stiff axial terms (an Oberst beam's bonded free layer)
+         * has eigenvalues whose rounding floor lies above 1e-12 of its own,
+         * and the iteration then wanders there without settling. */
+        const double tol = it < 30 ? 1e-12 : 1e-10;
+        if (it > 0 && cabs(lam - lambda) <= tol * cabs(lam) && fabs(fn - f) <= 1e-9 * fn)
             converged = 1;
         lambda = lam;
         f = fn;
