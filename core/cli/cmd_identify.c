@@ -6,14 +6,13 @@
 #include <stdlib.h>
 #include <string.h>
 #include "cli.h"
-#include "plot.h"
 #include "hda/identify.h"
 #include "hda/master.h"
 #include "hda/table.h"
 
 #define USAGE                                                                                 \
     "Usage: hda identify [--measured FILE.csv] [--json] [-o FILE] [--material-out FILE]\n"    \
-    "                    [--name NAME] [--plot FILE.svg] specimen.yaml\n"                     \
+    "                    [--name NAME] specimen.yaml\n"                                      \
     "\nThe complex modulus of the specimen's identified layer (identify: {patch, layer,\n"   \
     "fit}; by default patch 1's core) at each measured point (measured: or --measured),\n"  \
     "two ways: ASTM E756's closed forms (standard specimens only) and the FE inversion\n"   \
@@ -26,12 +25,11 @@
     "                    loss_factor\n"                                                    \
     "  --material-out FILE  write the identified material as a materials entry\n"          \
     "  --name NAME       its name (default: the specimen's file name + '-identified')\n"     \
-    "  --plot FILE       the master curve and the points, SVG or PNG\n"                     \
     "  --json            machine output\n  -o FILE           write to FILE\n"              \
     "\nExit status 3 when a point does not converge (each one named in a note).\n"
 
 typedef struct identify_opts {
-    const char *measured, *material_out, *name, *plot;
+    const char *measured, *material_out, *name;
 } identify_opts;
 
 static int identify_opt(hda_cli *cli, int opt, const char *arg, void *data)
@@ -41,7 +39,6 @@ static int identify_opt(hda_cli *cli, int opt, const char *arg, void *data)
     case 'm': o->measured = arg; return 0;
     case 'M': o->material_out = arg; return 0;
     case 'N': o->name = arg; return 0;
-    case 'P': o->plot = arg; return 0;
     default: return -1;
     }
 }
@@ -129,11 +126,13 @@ static int fit_points(const hda_identify_spec *spec, const hda_identify_result *
 static void text_points(FILE *out, const hda_identify_spec *spec, const hda_identify_result *res)
 {
     const char *G = modulus_name(spec);
+    char astm[32], fe_head[32], diff[32];
+    snprintf(astm, sizeof astm, "ASTM %s' [Pa]", G);
+    snprintf(fe_head, sizeof fe_head, "FE %s' [Pa]", G);
+    snprintf(diff, sizeof diff, "dASTM %s'", G);
     fprintf(out, "%4s %8s %10s %10s %8s | %12s %8s | %12s %8s %3s %9s | %8s %8s\n", "mode",
-            "T [degC]", "bare [Hz]", "f [Hz]", "eta", "ASTM ", "eta_v", "FE ", "eta_v", "it",
-            "residual", "ASTM-FE", "");
-    fprintf(out, "%4s %8s %10s %10s %8s | %11s' %8s | %11s' %8s %3s %9s | %7s' %8s\n", "", "",
-            "", "", "", G, "", G, "", "", "", G, "eta_v");
+            "T [degC]", "bare [Hz]", "f [Hz]", "eta", astm, "eta_v", fe_head, "eta_v", "it",
+            "residual", diff, "d eta_v");
     for (int i = 0; i < res->npoint; i++) {
         const hda_measured *p = &spec->point[i];
         const hda_astm_point *a = &res->astm[i];
@@ -360,7 +359,7 @@ static int master_part(FILE *out, int json, const identify_opts *o, const char *
     if (rc) {
         /* Too few points for a curve is no failure of the identification,
          * unless a material was asked for. */
-        if (!mat_out && !o->plot && rc == HDA_EINPUT) {
+        if (!mat_out && rc == HDA_EINPUT) {
             if (json) {
                 fputs(",\n \"master_curve\": {\"note\": ", out);
                 cli_json_string(out, hda_errmsg());
@@ -383,8 +382,6 @@ static int master_part(FILE *out, int json, const identify_opts *o, const char *
         text_master(out, fit, mp, n, rs, re);
     if (!rc && mat_out)
         rc = hda_master_fit_write_material(fit, name, source, res->density, mat_out);
-    if (!rc && o->plot)
-        rc = cli_plot_master(fit, mp, n, o->plot);
     hda_master_fit_free(fit);
     return rc ? cli_fail(rc) : 0;
 }
@@ -395,7 +392,6 @@ int cmd_identify(hda_cli *cli, int argc, char **argv)
     static const struct option extra[] = {{"measured", required_argument, NULL, 'm'},
                                           {"material-out", required_argument, NULL, 'M'},
                                           {"name", required_argument, NULL, 'N'},
-                                          {"plot", required_argument, NULL, 'P'},
                                           {NULL, 0, NULL, 0}};
     int first = cli_parse_file(cli, argc, argv, USAGE, extra, "", identify_opt, &o);
     if (first < 0)
@@ -410,8 +406,6 @@ int cmd_identify(hda_cli *cli, int argc, char **argv)
     if (o.measured && (rc = cli_inputs_add(&in, o.measured)))
         rc = cli_fail(rc);
     if (!rc && o.material_out && (rc = cli_out_open(&mat, o.material_out, &in)))
-        rc = cli_fail(rc);
-    if (!rc && o.plot && (rc = cli_inputs_refuse(&in, o.plot, "the plot")))
         rc = cli_fail(rc);
     hda_config *cfg = NULL;
     hda_identify_spec *spec = calloc(1, sizeof *spec);
