@@ -137,12 +137,17 @@ materials:
 
   3M-2552-core:
     model: constant
-    shear_modulus: 1 MPa
-    loss_factor: 1.0
+    shear_modulus: 171.9 kPa
+    loss_factor: 7.57
     density: 1130 kg/m^3
     source: >-
       The 0.127 mm viscoelastic layer of 3M damping foil 2552 (0.83 kg/m^2 in all with
       its 0.254 mm aluminium, THEORY.md 9). Density 1130 kg/m^3 follows from that
-      total: (0.83 - 0.254e-3 * 2700) / 0.127e-3. No modulus data in the sources: G 1
-      MPa and eta 1.0 are assumed, of the order of ISD112 at 20 degC and 100 Hz
-      (G' 1.0 MPa, eta 0.98). Replace with datasheet values when known.
+      total: (0.83 - 0.254e-3 * 2700) / 0.127e-3. G and eta identified by hda identify
+      (configs/examples/identify/paper-2020-foil.yaml: constant fit, complex eigenvalue)
+      from the paper's Table 7 numerical passive loss factors, 0.073 (mode 1) and 0.069
+      (mode 2), on the full-foil layout x/L 0.06-0.92 of Table 9, at 20 degC. eta 7.57
+      is no plausible material value: hda's Mead-Markus model of this thin foil
+      reaches 0.073 on mode 1 only with such a core (0.063 at most with eta 2), so
+      the entry reproduces the paper's passive beam, not the polymer
+      (docs/identify.md). It replaces the assumption G 1 MPa, eta 1.0.

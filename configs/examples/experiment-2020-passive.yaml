@@ -18,7 +18,7 @@ analysis:
   band: [1 Hz, 250 Hz]
 patches:
   - method: cld
-    span: [0.06, 0.94]
+    span: [0.06, 0.92]                # Table 9, passive
     core: {material: 3M-2552-core, thickness: 0.127 mm}
     constraining: {material: 3M-2552-foil, thickness: 0.254 mm}
 design:

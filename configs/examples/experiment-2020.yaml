@@ -36,7 +36,7 @@ patches:
     amplifier: {gain: 1, bandwidth: 180 Hz, order: 1, v_max: 100 V}
   - method: cld
     target: 2
-    span: [0.38, 0.64]
+    span: [0.28, 0.72]                # Table 9, hybrid: the foil
     core: {material: 3M-2552-core, thickness: 0.127 mm}
     constraining: {material: 3M-2552-foil, thickness: 0.254 mm}
 design:
