@@ -40,6 +40,17 @@ static hda_config *load(const char *file)
     return cfg;
 }
 
+/* The specimen's identify: block, and its measured: one where it has one
+ * (the tests replace the points with their own). */
+static int spec_read(const hda_config *cfg, hda_identify_spec *spec)
+{
+    const int has = hda_node_present(hda_node_get(hda_doc_root(cfg->doc), "measured"));
+    int rc = hda_identify_spec_read(cfg, has, spec);
+    if (rc)
+        fprintf(stderr, "  %s\n", hda_errmsg());
+    return rc;
+}
+
 /* A synthetic campaign: 3 temperatures x 4 modes of cfg's specimen with the
  * identified layer's modulus that of ISD112-master times scale (3 for a
  * free layer's E = 3 G), the loss factors with relative errors uniform in
@@ -128,7 +139,7 @@ static int recover(const char *file, double scale, const double T_c[3], uint64_t
     hda_identify_result *res = calloc(1, sizeof *res);
     double complex truth[HDA_MAX_MEASURED];
     memset(rv, 0, sizeof *rv);
-    int rc = hda_identify_spec_read(cfg, 0, spec);
+    int rc = spec_read(cfg, spec);
     if (!rc)
         rc = synthesize(cfg, spec, scale, T_c, seed, sd_eta, sd_f, truth);
     if (!rc)
@@ -224,7 +235,7 @@ static void test_astm_algebra(void)
 {
     hda_config *cfg = load(SANDWICH);
     hda_identify_spec spec;
-    CU_ASSERT_EQUAL_FATAL(hda_identify_spec_read(cfg, 0, &spec), HDA_OK);
+    CU_ASSERT_EQUAL_FATAL(spec_read(cfg, &spec), HDA_OK);
     const double L = 0.18, h1 = 1e-3, h2 = 0.254e-3, h1o = 0.5e-3, E1 = 70e9, rho1 = 2700, rho2 = 1000;
     const double kL[4] = {1.875104, 4.694091, 7.854757, 10.995541};
     uint64_t s = 7;
@@ -251,7 +262,7 @@ static void test_astm_algebra(void)
     }
     hda_config_free(cfg);
     cfg = load(OBERST);
-    CU_ASSERT_EQUAL_FATAL(hda_identify_spec_read(cfg, 0, &spec), HDA_OK);
+    CU_ASSERT_EQUAL_FATAL(spec_read(cfg, &spec), HDA_OK);
     const double h2o = 3e-3, T = h2o / h1o, D = 1000.0 / 2700;
     for (int k = 0; k < 20; k++) {
         const int r = 1 + k % 4;
@@ -302,7 +313,7 @@ static void test_unreachable(void)
     hda_config *cfg = load(SANDWICH);
     hda_identify_spec spec;
     hda_identify_result *res = calloc(1, sizeof *res);
-    CU_ASSERT_EQUAL_FATAL(hda_identify_spec_read(cfg, 0, &spec), HDA_OK);
+    CU_ASSERT_EQUAL_FATAL(spec_read(cfg, &spec), HDA_OK);
     spec.npoint = 1;
     spec.point[0] = (hda_measured){.mode = 1, .temp_k = 293.15, .bare_hz = 25.39,
                                    .f_hz = 45.9, .eta = 2.5, .where = "here.yaml:3:5"};
@@ -371,6 +382,41 @@ static void test_bad_blocks(void)
     hda_config_free(base);
 }
 
+/* An Oberst beam on a stiff thin bond (1 GPa, 10 um): its mode 1's complex
+ * eigenvalue wandered at 1e-12 of itself and failed for E' = 13.5 MPa
+ * before the complex eigenvalue accepted 1e-10 after 30 iterations. */
+static void test_stiff_bond(void)
+{
+    static const char *yaml =
+        "hda: 1\n"
+        "materials:\n"
+        "  bond: {model: constant, shear_modulus: 1 GPa, loss_factor: 0.02, density: 1200}\n"
+        "  layer: {youngs_modulus: 30 MPa, loss_factor: 0.5, density: 1000}\n"
+        "beam: {length: 180 mm, width: 10 mm, thickness: 1 mm, material: Al-6082,\n"
+        "       boundary: clamped-free}\n"
+        "analysis: {modes: 2, temperature: 0 degC}\n"
+        "patches:\n"
+        "  - {method: cld, span: [0, 1], core: {material: bond, thickness: 0.01 mm},\n"
+        "     constraining: {material: layer, thickness: 3 mm}}\n"
+        "identify: {layer: free-layer}\n";
+    hda_config *cfg = NULL;
+    CU_ASSERT_EQUAL_FATAL(hda_config_load_string(yaml, "stiff.yaml", unit_datadir(), &cfg),
+                          HDA_OK);
+    hda_identify_spec spec;
+    CU_ASSERT_EQUAL_FATAL(spec_read(cfg, &spec), HDA_OK);
+    int failed = 0;
+    for (double g = 6e6; g < 1e8; g *= 1.5) {
+        double f, eta;
+        int rc = hda_identify_forward(cfg, &plugins, &spec, 1, 263.15, NULL, 1, g * (1 + 0.53 * I),
+                                      20, &f, &eta);
+        if (rc)
+            fprintf(stderr, "  E' %.4g Pa: %s\n", g, hda_errmsg());
+        failed += rc != HDA_OK;
+    }
+    CU_ASSERT_EQUAL(failed, 0);
+    hda_config_free(cfg);
+}
+
 /* A patch with no such layer, and the wrong layer for a method. */
 static void test_no_layer(void)
 {
@@ -406,7 +452,7 @@ static int print_measured(char **argv, int csv)
     const double T[3] = {atof(argv[3]), atof(argv[4]), atof(argv[5])};
     int rc = hda_config_load(argv[1], unit_datadir(), &cfg);
     if (!rc)
-        rc = hda_identify_spec_read(cfg, 0, spec);
+        rc = spec_read(cfg, spec);
     if (!rc)
         rc = synthesize(cfg, spec, atof(argv[2]), T, strtoull(argv[6], NULL, 10), 0.01, 0.001,
                         truth);
@@ -456,6 +502,7 @@ int main(int argc, char **argv)
         {"an unreachable loss factor: a located note, no NaN", test_unreachable},
         {"bad identify: and measured: blocks, located", test_bad_blocks},
         {"a patch without the layer", test_no_layer},
+        {"a stiff bond's mode 1: the complex eigenvalue settles", test_stiff_bond},
         {NULL, NULL}};
     int rc = unit_run("identify", tests);
     hda_plugins_unload(&plugins);
