@@ -17,7 +17,7 @@
     "fit}; by default patch 1's core) at each measured point (measured: or --measured),\n"  \
     "two ways: ASTM E756's closed forms (standard specimens only) and the FE inversion\n"   \
     "(hda's complex eigenvalue matched to the measured frequency and loss factor by\n"     \
-    "Newton's method).  Then a master curve (WLF shift, fractional Zener) through the\n"    \
+    "Newton's method).  Then a master curve (WLF shift, smoothed table) through the\n"    \
     "inverted points, with its residuals; `identify: {fit: constant}` gives one modulus\n"  \
     "from all the loss factors instead.\n"                                                  \
     "\n  --measured FILE   the points from a CSV with units in its header: mode,\n"         \
@@ -205,14 +205,14 @@ static void text_master(FILE *out, const hda_master_fit *fit, const hda_modulus_
 {
     hda_master_params pr;
     hda_master_fit_params(fit, &pr);
-    fputs("\nMaster curve (WLF shift, fractional Zener) through the FE points:\n", out);
+    fputs("\nMaster curve (WLF shift, smoothed table) through the FE points:\n", out);
     if (pr.shifted)
         hda_print(out, "  WLF: C1 = %.4g, C2 = %.4g K, T_ref = %.2f degC\n", pr.c1, pr.c2,
                   pr.t_ref_k - 273.15);
     else
         hda_print(out, "  one temperature (%.2f degC): no shift fitted\n", pr.t_ref_k - 273.15);
-    hda_print(out, "  G0 = %.5g Pa, Ginf = %.5g Pa, alpha = %.4g, tau = %.4g s\n", pr.g0,
-              pr.g_inf, pr.alpha, pr.tau);
+    hda_print(out, "  smoothed table: %d nodes a half decade apart, smoothing %.3g\n", pr.nnode,
+              pr.smoothing);
     hda_print(out, "  reduced frequencies %.3g to %.3g Hz\n", pr.fr_min_hz, pr.fr_max_hz);
     fprintf(out, "  %8s %10s %9s %9s\n", "T [degC]", "f [Hz]", "dG' [%]", "deta [%]");
     for (int i = 0; i < n; i++)
@@ -430,7 +430,7 @@ int cmd_identify(hda_cli *cli, int argc, char **argv)
                  "of the complex-eigenvalue frequency and loss factor%s.", spec->source,
                  cfg->name, spec->fit == HDA_IDENTIFY_CONSTANT
                                 ? ", one constant modulus from the loss factors"
-                                : ", fitted by a WLF-shifted fractional Zener master curve");
+                                : ", fitted by a WLF-shifted smoothed master curve");
         FILE *out = doc.fp;
         if (cli->json)
             json_report(out, cfg, spec, res);

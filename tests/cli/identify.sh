@@ -25,7 +25,7 @@ fe_storage() {
 # ---- The sandwich specimen, text and JSON -------------------------------
 expect_status 0 hda identify $SW
 expect_stdout '^ASTM E756: sandwich specimen$'
-expect_stdout '^Master curve \(WLF shift, fractional Zener\)'
+expect_stdout '^Master curve \(WLF shift, smoothed table\)'
 expect_stdout 'residuals: G'"'"' rms [0-9.]+ %, max'
 expect_stdout_count 12 '^ +[1-4] +(0|20|40)\.00 '
 if grep -E -qiw 'nan|inf' "$OUT"; then not_ok "sandwich: no NaN or inf"; else ok "sandwich: no NaN or inf"; fi
@@ -39,7 +39,7 @@ p = d["points"]
 assert len(p) == 12 and all(x["fe"]["converged"] for x in p), p
 assert all("storage_pa" in x["astm"] and "astm_minus_fe" in x for x in p)
 m = d["master_curve"]
-assert set(m["parameters"]) >= {"c1", "c2", "t_ref", "g0", "g_inf", "alpha", "tau"}, m
+assert set(m["parameters"]) >= {"c1", "c2", "t_ref"} and m["max_storage"] < 0.05, m
 assert len(m["residuals"]) == 12
 ' "$OUT"
 cp "$OUT" "$T_TMP/yaml.json"
