@@ -397,16 +397,22 @@ int cmd_identify(hda_cli *cli, int argc, char **argv)
     if (first < 0)
         return cli->status;
     const char *file = argv[first];
-    cli_inputs in;
-    cli_out doc, mat = {0};
-    mat.fd = -1;
-    int rc = cli_begin_output(cli, file, cli->output, &in, &doc);
-    if (rc)
-        return rc;
-    if (o.measured && (rc = cli_inputs_add(&in, o.measured)))
-        rc = cli_fail(rc);
-    if (!rc && o.material_out && (rc = cli_out_open(&mat, o.material_out, &in)))
-        rc = cli_fail(rc);
+    cli_inputs in = {0};
+    cli_out doc = {0}, mat = {0};
+    doc.fd = mat.fd = -1;
+    /* The measurement file is an input too: neither output may replace it. */
+    int rc = cli_inputs_of(cli, file, &in);
+    if (!rc && o.measured)
+        rc = cli_inputs_add(&in, o.measured);
+    if (!rc)
+        rc = cli_out_open(&doc, cli->output, &in);
+    if (!rc && o.material_out)
+        rc = cli_out_open(&mat, o.material_out, &in);
+    if (rc) {
+        cli_out_abort(&doc);
+        cli_inputs_free(&in);
+        return cli_fail(rc);
+    }
     hda_config *cfg = NULL;
     hda_identify_spec *spec = calloc(1, sizeof *spec);
     hda_identify_result *res = calloc(1, sizeof *res);

@@ -141,6 +141,10 @@ assert p["converged"] is False and "measured[4]" in p["note"], p
 expect_status 2 hda identify "$T_TMP/piezo.yaml"
 expect_stderr 'patch 1 \(piezo-ad\) has no viscoelastic layer'
 expect_status 2 hda identify $SW --material-out $SW
+expect_stderr 'sandwich\.yaml'
+cp $E/sandwich.csv "$T_TMP/points.csv"
+expect_status 2 hda identify --measured "$T_TMP/points.csv" $E/sandwich-specimen.yaml -o "$T_TMP/points.csv"
+check "the CSV is not written over" cmp -s $E/sandwich.csv "$T_TMP/points.csv"
 expect_status 2 hda identify $SW --bogus
 expect_status 2 hda identify
 expect_status 0 hda identify --help
