@@ -463,7 +463,7 @@ int cmd_identify(hda_cli *cli, int argc, char **argv)
         rc = cli_end_output(rc, &doc);
     if (o.material_out) {
         if (!rc) {
-            if (!cli->quiet && cli->output)
+            if (!cli->quiet)
                 fprintf(stderr, "hda identify: material '%s' written to %s\n", name,
                         o.material_out);
             rc = cli_end_output(rc, &mat);

@@ -671,6 +671,62 @@ static int invert(newton_target *t, double x[2], hda_fe_point *out)
     return rc;
 }
 
+/* The constant fit: one modulus for every point's loss factor. */
+static int run_constant(specimen *s, const hda_identify_spec *spec, hda_identify_result *res)
+{
+    if (spec->npoint < 2)
+        return hda_error(HDA_EINPUT, "%s: a constant fit has two unknowns (G' and eta) and "
+                         "needs at least two measured loss factors, got %d", spec->source,
+                         spec->npoint);
+    double f_model[HDA_MAX_MEASURED] = {0}, eta_model[HDA_MAX_MEASURED] = {0};
+    newton_target t = {s, spec->npoint, spec->point, 0, f_model, eta_model};
+    double x[2];
+    start_of(s, spec, &spec->point[0], &res->astm[0], x);
+    hda_fe_point common = {0};
+    int rc = invert(&t, x, &common);
+    for (int i = 0; !rc && i < spec->npoint; i++) {
+        res->fe[i] = common;
+        res->fe[i].f_model = f_model[i];
+        res->fe[i].eta_model = eta_model[i];
+        if (common.status != HDA_OK)
+            snprintf(res->fe[i].note, sizeof res->fe[i].note, "%.255s: %.300s",
+                     spec->point[i].where, common.note);
+    }
+    res->nfailed = !rc && common.status != HDA_OK ? spec->npoint : 0;
+    return rc;
+}
+
+/* The pointwise inversion of point i into res->fe[i]; a point that does not
+ * converge gets a located note and counts in res->nfailed. */
+static int run_point(specimen *s, const hda_identify_spec *spec, int i, hda_identify_result *res)
+{
+    double f_model = 0, eta_model = 0, x[2];
+    newton_target t = {s, 1, &spec->point[i], 1, &f_model, &eta_model};
+    start_of(s, spec, &spec->point[i], &res->astm[i], x);
+    hda_fe_point *fe = &res->fe[i];
+    int rc = invert(&t, x, fe);
+    if (rc == HDA_ENUMERIC) {
+        /* The model itself failed at some trial modulus: a note on the
+         * point, not the end of the run. */
+        snprintf(fe->note, sizeof fe->note, "%s", hda_errmsg());
+        hda_error_clear();
+        fe->status = HDA_ENUMERIC;
+        rc = HDA_OK;
+    }
+    if (rc)
+        return rc;
+    fe->f_model = f_model;
+    fe->eta_model = eta_model;
+    if (fe->status != HDA_OK) {
+        char note[sizeof fe->note];
+        snprintf(note, sizeof note, "%.255s: mode %d at %.4g degC: %.300s", spec->point[i].where,
+                 spec->point[i].mode, spec->point[i].temp_k - 273.15, fe->note);
+        memcpy(fe->note, note, sizeof note);
+        res->nfailed++;
+    }
+    return HDA_OK;
+}
+
 int hda_identify_run(const hda_config *cfg, const struct hda_plugins *plugins,
                      const hda_identify_spec *spec, hda_identify_result *res)
 {
@@ -680,15 +736,13 @@ int hda_identify_run(const hda_config *cfg, const struct hda_plugins *plugins,
     int rc = specimen_open(cfg, plugins, spec, &s);
     if (rc)
         return rc;
-    {
-        const hda_material *mat;
-        double h;
-        const hda_node pn = cfg->patch[spec->patch].node;
-        if (!patch_layer(cfg, pn, spec->layer == HDA_IDENTIFY_CORE ? "core" : "constraining",
-                         spec->layer == HDA_IDENTIFY_CORE, &h, &mat))
-            res->density = mat->density;
-        hda_error_clear();
-    }
+    const hda_material *mat;
+    double h;
+    if (!patch_layer(cfg, cfg->patch[spec->patch].node,
+                     spec->layer == HDA_IDENTIFY_CORE ? "core" : "constraining",
+                     spec->layer == HDA_IDENTIFY_CORE, &h, &mat))
+        res->density = mat->density;
+    hda_error_clear();
     for (int i = 0; i < spec->npoint; i++) {
         const char *kind = NULL;
         if (hda_identify_astm(cfg, spec, &spec->point[i], &res->astm[i], &kind,
@@ -697,57 +751,10 @@ int hda_identify_run(const hda_config *cfg, const struct hda_plugins *plugins,
         else
             snprintf(res->astm[i].why, sizeof res->astm[i].why, "not a standard specimen");
     }
-    double f_model[HDA_MAX_MEASURED] = {0}, eta_model[HDA_MAX_MEASURED] = {0};
-    if (spec->fit == HDA_IDENTIFY_CONSTANT) {
-        if (spec->npoint < 2) {
-            specimen_close(&s);
-            return hda_error(HDA_EINPUT, "%s: a constant fit has two unknowns (G' and eta) and "
-                             "needs at least two measured loss factors, got %d", spec->source,
-                             spec->npoint);
-        }
-        newton_target t = {&s, spec->npoint, spec->point, 0, f_model, eta_model};
-        double x[2];
-        start_of(&s, spec, &spec->point[0], res->astm[0].ok ? &res->astm[0] : NULL, x);
-        hda_fe_point common = {0};
-        rc = invert(&t, x, &common);
-        for (int i = 0; !rc && i < spec->npoint; i++) {
-            res->fe[i] = common;
-            res->fe[i].f_model = f_model[i];
-            res->fe[i].eta_model = eta_model[i];
-            if (common.status != HDA_OK)
-                snprintf(res->fe[i].note, sizeof res->fe[i].note, "%.255s: %.300s", spec->point[i].where,
-                         common.note);
-        }
-        res->nfailed = !rc && common.status != HDA_OK ? spec->npoint : 0;
-    } else {
-        for (int i = 0; !rc && i < spec->npoint; i++) {
-            newton_target t = {&s, 1, &spec->point[i], 1, &f_model[i], &eta_model[i]};
-            double x[2];
-            start_of(&s, spec, &spec->point[i], &res->astm[i], x);
-            hda_fe_point *fe = &res->fe[i];
-            rc = invert(&t, x, fe);
-            if (rc == HDA_ENUMERIC) {
-                /* The model itself failed at some trial modulus: a note on
-                 * the point, not the end of the run. */
-                snprintf(fe->note, sizeof fe->note, "%s", hda_errmsg());
-                hda_error_clear();
-                fe->status = HDA_ENUMERIC;
-                rc = HDA_OK;
-            }
-            if (!rc) {
-                fe->f_model = f_model[i];
-                fe->eta_model = eta_model[i];
-                if (fe->status != HDA_OK) {
-                    char note[sizeof fe->note];
-                    snprintf(note, sizeof note, "%.255s: mode %d at %.4g degC: %.300s",
-                             spec->point[i].where, spec->point[i].mode,
-                             spec->point[i].temp_k - 273.15, fe->note);
-                    memcpy(fe->note, note, sizeof note);
-                    res->nfailed++;
-                }
-            }
-        }
-    }
+    if (spec->fit == HDA_IDENTIFY_CONSTANT)
+        rc = run_constant(&s, spec, res);
+    for (int i = 0; spec->fit == HDA_IDENTIFY_POINTWISE && !rc && i < spec->npoint; i++)
+        rc = run_point(&s, spec, i, res);
     specimen_close(&s);
     return rc;
 }

@@ -132,6 +132,10 @@ import json, sys
 p = json.load(open(sys.argv[1]))["points"][4]["fe"]
 assert p["converged"] is False and "measured[4]" in p["note"], p
 ' "$OUT"
+# A constant fit needs two loss factors for its two unknowns.
+sed '/mode: 2, temperature: 20 degC, loss_factor: 0.069/d' $E/paper-2020-foil.yaml >"$T_TMP/one.yaml"
+expect_status 2 hda identify "$T_TMP/one.yaml"
+expect_stderr 'needs at least two measured loss factors, got 1'
 # A patch without the layer asked for.
 {
     sed -n '/^hda:/,/^patches:/p' $SW | sed 's/width: 10 mm/width: 40 mm/'
