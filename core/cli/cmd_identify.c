@@ -6,13 +6,14 @@
 #include <stdlib.h>
 #include <string.h>
 #include "cli.h"
+#include "plot.h"
 #include "hda/identify.h"
 #include "hda/master.h"
 #include "hda/table.h"
 
 #define USAGE                                                                                 \
     "Usage: hda identify [--measured FILE.csv] [--json] [-o FILE] [--material-out FILE]\n"    \
-    "                    [--name NAME] specimen.yaml\n"                                      \
+    "                    [--name NAME] [--plot FILE.svg] specimen.yaml\n"                     \
     "\nThe complex modulus of the specimen's identified layer (identify: {patch, layer,\n"   \
     "fit}; by default patch 1's core) at each measured point (measured: or --measured),\n"  \
     "two ways: ASTM E756's closed forms (standard specimens only) and the FE inversion\n"   \
@@ -25,11 +26,13 @@
     "                    loss_factor\n"                                                    \
     "  --material-out FILE  write the identified material as a materials entry\n"          \
     "  --name NAME       its name (default: the specimen's file name + '-identified')\n"     \
+    "  --plot FILE       G' and eta of the master curve against reduced frequency, with\n"   \
+    "                    the points, SVG or PNG (by the extension)\n"                         \
     "  --json            machine output\n  -o FILE           write to FILE\n"              \
     "\nExit status 3 when a point does not converge (each one named in a note).\n"
 
 typedef struct identify_opts {
-    const char *measured, *material_out, *name;
+    const char *measured, *material_out, *name, *plot;
 } identify_opts;
 
 static int identify_opt(hda_cli *cli, int opt, const char *arg, void *data)
@@ -39,6 +42,7 @@ static int identify_opt(hda_cli *cli, int opt, const char *arg, void *data)
     case 'm': o->measured = arg; return 0;
     case 'M': o->material_out = arg; return 0;
     case 'N': o->name = arg; return 0;
+    case 'P': o->plot = arg; return 0;
     default: return -1;
     }
 }
@@ -188,6 +192,10 @@ static void text_report(FILE *out, const hda_config *cfg, const hda_identify_spe
                       res->fe[i].eta_model);
     } else {
         text_points(out, spec, res);
+        if (res->standard)
+            fputs("(ASTM's closed forms take the bare beam's mode shape, pure shear in the core "
+                  "and a massless perfect bond; the FE inversion keeps the specimen's real shear "
+                  "field: they part where shear is high, docs/identify.md)\n", out);
         for (int i = 0; i < res->npoint; i++)
             if (!res->astm[i].ok && res->standard)
                 fprintf(out, "note: point %d: ASTM n/a: %s\n", i + 1, res->astm[i].why);
@@ -359,7 +367,7 @@ static int master_part(FILE *out, int json, const identify_opts *o, const char *
     if (rc) {
         /* Too few points for a curve is no failure of the identification,
          * unless a material was asked for. */
-        if (!mat_out && rc == HDA_EINPUT) {
+        if (!mat_out && !o->plot && rc == HDA_EINPUT) {
             if (json) {
                 fputs(",\n \"master_curve\": {\"note\": ", out);
                 cli_json_string(out, hda_errmsg());
@@ -382,6 +390,8 @@ static int master_part(FILE *out, int json, const identify_opts *o, const char *
         text_master(out, fit, mp, n, rs, re);
     if (!rc && mat_out)
         rc = hda_master_fit_write_material(fit, name, source, res->density, mat_out);
+    if (!rc && o->plot)
+        rc = cli_plot_master(fit, mp, n, o->plot);
     hda_master_fit_free(fit);
     return rc ? cli_fail(rc) : 0;
 }
@@ -392,6 +402,7 @@ int cmd_identify(hda_cli *cli, int argc, char **argv)
     static const struct option extra[] = {{"measured", required_argument, NULL, 'm'},
                                           {"material-out", required_argument, NULL, 'M'},
                                           {"name", required_argument, NULL, 'N'},
+                                          {"plot", required_argument, NULL, 'P'},
                                           {NULL, 0, NULL, 0}};
     int first = cli_parse_file(cli, argc, argv, USAGE, extra, "", identify_opt, &o);
     if (first < 0)
@@ -408,8 +419,11 @@ int cmd_identify(hda_cli *cli, int argc, char **argv)
         rc = cli_out_open(&doc, cli->output, &in);
     if (!rc && o.material_out)
         rc = cli_out_open(&mat, o.material_out, &in);
+    if (!rc && o.plot)
+        rc = cli_inputs_refuse(&in, o.plot, "the plot");
     if (rc) {
         cli_out_abort(&doc);
+        cli_out_abort(&mat);
         cli_inputs_free(&in);
         return cli_fail(rc);
     }

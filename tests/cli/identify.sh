@@ -76,6 +76,17 @@ check "the entry is a master-curve material with its source" grep -q 'source: .*
 expect_status 0 hda analyze "$T_TMP/uses.yaml"
 expect_stdout '^ +2 +125\.335 '
 
+# ---- The master curve's plot ---------------------------------------------
+expect_status 0 hda identify $SW --plot "$T_TMP/master.svg" -o "$T_TMP/r.txt"
+check "the plot is well-formed SVG with the 12 points' 24 markers or more" python3 -c '
+import sys, xml.etree.ElementTree as ET
+root = ET.parse(sys.argv[1]).getroot()
+assert root.tag.endswith("svg")
+n = sum(1 for e in root.iter() if e.tag.split("}")[-1] in ("circle", "path", "use"))
+assert n >= 24, n
+' "$T_TMP/master.svg"
+expect_status 2 hda identify $SW --plot $SW
+
 # ---- The paper's §4: a constant fit from two loss factors ---------------
 P=$E/paper-2020-foil.yaml
 expect_status 0 hda identify $P --material-out "$T_TMP/foil.yaml" --name foil-core
