@@ -141,13 +141,9 @@ materials:
     loss_factor: 7.57
     density: 1130 kg/m^3
     source: >-
-      The 0.127 mm viscoelastic layer of 3M damping foil 2552 (0.83 kg/m^2 in all with
-      its 0.254 mm aluminium, THEORY.md 9). Density 1130 kg/m^3 follows from that
-      total: (0.83 - 0.254e-3 * 2700) / 0.127e-3. G and eta identified by hda identify
-      (configs/examples/identify/paper-2020-foil.yaml: constant fit, complex eigenvalue)
-      from the paper's Table 7 numerical passive loss factors, 0.073 (mode 1) and 0.069
-      (mode 2), on the full-foil layout x/L 0.06-0.92 of Table 9, at 20 degC. eta 7.57
-      is no plausible material value: hda's Mead-Markus model of this thin foil
-      reaches 0.073 on mode 1 only with such a core (0.063 at most with eta 2), so
-      the entry reproduces the paper's passive beam, not the polymer
-      (docs/identify.md). It replaces the assumption G 1 MPa, eta 1.0.
+      3M damping foil 2552's 0.127 mm core; density from its 0.83 kg/m^2 with the
+      0.254 mm aluminium (THEORY.md 9). G and eta identified by hda identify
+      (examples/identify/paper-2020-foil.yaml, constant fit) from the paper's Table 7
+      passive loss factors 0.073 and 0.069 on the Table 9 full foil, x/L 0.06-0.92.
+      eta 7.57 fits hda's model of that beam, not a real polymer (docs/identify.md);
+      it replaces the assumed G 1 MPa, eta 1.0.
