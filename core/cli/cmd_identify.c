@@ -390,8 +390,10 @@ static int master_part(FILE *out, int json, const identify_opts *o, const char *
         text_master(out, fit, mp, n, rs, re);
     if (!rc && mat_out)
         rc = hda_master_fit_write_material(fit, name, source, res->density, mat_out);
-    if (!rc && o->plot)
+    if (!rc && o->plot) {
         rc = cli_plot_master(fit, mp, n, o->plot);
+        plot_cleanup(); /* the one plot of the run: release cairo's caches */
+    }
     hda_master_fit_free(fit);
     return rc ? cli_fail(rc) : 0;
 }
