@@ -14,6 +14,7 @@
 #include "hda/parallel.h"
 #include "hda/master.h"
 #include "hda/table.h"
+#include "hda/identify.h"
 
 #define HDA_VERSION "0.1.0"
 
