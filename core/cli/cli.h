@@ -3,6 +3,7 @@
 #define HDA_CLI_H
 
 #include "hda/hda.h"
+#include "hda/document.h"
 #include "outfile.h"
 
 typedef struct hda_cli {
@@ -58,18 +59,13 @@ int cli_end_output(int rc, cli_out *out);
 
 /* The most points of a curve hda frf and hda plot compute: one response
  * solve each, 0.1 ms at 120 elements and 0.7 ms at HDA_MAX_ELEMENTS. */
-#define CLI_MAX_CURVE_POINTS 2000
+#define CLI_MAX_CURVE_POINTS HDA_DOCUMENT_MAX_POINTS
 
 /* Parses a whole number option in [lo, hi] into *out; on a bad value prints
  * "hda CMD: --OPT expects a whole number from LO to HI, got 'ARG'" and
  * returns -1 (the option handler's usage error), else 0. */
 int cli_int_option(const char *cmd, const char *opt, const char *arg, long lo, long hi, long *out);
 
-/* Writes s as a JSON string literal. */
-void cli_json_string(FILE *out, const char *s);
-/* Writes a rule's outcome as a JSON object: id, the section when section is
- * nonzero, status, patch (1-based, where it concerns one) and message. */
-void cli_rule_outcome_json(FILE *out, const hda_rule_outcome *o, int section);
 
 /* Loss factors over a temperature range (core/cli/temperature.c): the
  * header of a table of n temperatures t (K) after a first column, one row
@@ -79,8 +75,6 @@ void cli_rule_outcome_json(FILE *out, const hda_rule_outcome *o, int section);
 void cli_temperature_header(FILE *out, const char *first, const double *t, int n);
 void cli_temperature_row(FILE *out, int mode, const double *t, const hda_half_power *hp,
                          const unsigned char *ok, int n);
-void cli_temperature_json(FILE *out, const double *t, const hda_half_power *hp,
-                          const unsigned char *ok, int n);
 
 /* Parses the options every command shares (--json, --csv, -o, --help and
  * the global ones: --plugin-dir, --plugin, -q, -v) plus extra ones, GNU

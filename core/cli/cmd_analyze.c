@@ -45,69 +45,6 @@ static int energy_width(const char *name)
     return n < 8 ? 8 : n;
 }
 
-/* The --json document: modes, masses, each patch's report; returns the
- * first failing report's status. */
-static int write_json(FILE *out, hda_model *m, const hda_analysis *an,
-                      const hda_analysis_result *res)
-{
-    int rc = HDA_OK;
-    fputs("{\"modes\": [", out);
-    for (int r = 1; r <= res->nmodes; r++) {
-        const hda_mode_result *mr = &res->mode[r - 1];
-        hda_print(out, "%s\n  {\"index\": %d, \"kind\": \"bending\", \"frequency_hz\": %.9g, "
-                  "\"bare_frequency_hz\": %.9g, \"delta_f_hz\": %.6g, \"loss_factor\": "
-                  "{\"mse\": %.6g", r > 1 ? "," : "", r, mr->f, mr->f_bare, mr->f - mr->f_bare,
-                  mr->mse);
-        if (mr->has_complex)
-            hda_print(out, ", \"complex\": %.6g", mr->complex_eta);
-        if (mr->has_hp)
-            hda_print(out, ", \"half_power\": %.6g", mr->hp.eta);
-        fputs("}", out);
-        if (mr->has_complex)
-            hda_print(out, ", \"complex_frequency_hz\": %.9g", mr->f_complex);
-        if (mr->has_hp)
-            hda_print(out, ", \"peak_hz\": %.9g, \"half_power_peak_hz\": %.9g", mr->hp.f_peak,
-                      mr->hp.f_peak);
-        const double *t;
-        const hda_half_power *hp;
-        const unsigned char *ok;
-        const int nt = hda_analysis_over_temperature(an, r, &t, &hp, &ok);
-        if (nt) {
-            fputs(", ", out);
-            cli_temperature_json(out, t, hp, ok, nt);
-        }
-        fputs(", \"energy\": {", out);
-        for (int k = 0; k < res->nlayer_names; k++) {
-            fprintf(out, "%s", k ? ", " : "");
-            cli_json_string(out, res->layer_name[k]);
-            hda_print_named(out, "energy", ": %.6g", mr->energy[k]);
-        }
-        fputs("}}", out);
-    }
-    hda_print(out, "],\n \"mass\": {\"beam_kg\": %.6g, \"patches_kg\": [", m->beam_mass);
-    for (int p = 0; p < m->npatch; p++)
-        hda_print_named(out, "patches_kg", "%s%.6g", p ? ", " : "", m->patch[p].mass);
-    fputs("]}", out);
-    if (m->npatch) {
-        fputs(",\n \"patches\": [", out);
-        for (int p = 0; p < m->npatch && !rc; p++) {
-            hda_patch *pt = &m->patch[p];
-            fprintf(out, "%s\n  {\"method\": ", p ? "," : "");
-            cli_json_string(out, pt->method->name);
-            hda_print(out, ", \"span\": [%.6g, %.6g], \"mass_kg\": %.6g", pt->span[0],
-                      pt->span[1], pt->mass);
-            if (pt->method->patch_report) {
-                fputs(", ", out);
-                rc = pt->method->patch_report(pt->method_state, pt, m, out, 1);
-            }
-            fputc('}', out);
-        }
-        fputs("]", out);
-    }
-    fputs("}\n", out);
-    return rc;
-}
-
 /* The text report: the modes' table and notes, masses, each patch's
  * report; returns the first failing report's status. */
 static int write_text(FILE *out, const hda_config *cfg, hda_model *m, const hda_analysis *an,
@@ -221,7 +158,7 @@ int cmd_analyze(hda_cli *cli, int argc, char **argv)
     if (rc) {
         rc = cli_fail(rc);
     } else if (cli->json) {
-        rc = write_json(out, m, an, res);
+        rc = hda_document_analyze(out, an);
     } else {
         rc = write_text(out, cfg, m, an, res);
     }

@@ -59,16 +59,6 @@ static const char *provider(const hda_plugins *plugins, const char *kind)
     return owner ? owner->name : "core";
 }
 
-static void print_rules_json(FILE *out, const hda_design *d)
-{
-    fputs("\"rules\": [", out);
-    for (int i = 0; i < d->noutcome; i++) {
-        fputs(i ? ",\n  " : "\n  ", out);
-        cli_rule_outcome_json(out, &d->outcome[i], 1);
-    }
-    fputs("]", out);
-}
-
 static void print_rules_text(FILE *out, const hda_design *d)
 {
     fputs("\nrules:\n", out);
@@ -212,93 +202,6 @@ static void print_design_text(FILE *out, const hda_design *d, const design_temps
         hda_print(out, "\n%d candidate models evaluated in %.0f ms\n", d->evaluated, 1e3 * seconds);
 }
 
-static void print_design_json(FILE *out, const hda_design *d, const design_temps *dt,
-                              double seconds)
-{
-    const double L = d->cfg->beam.length;
-    fputs("{\"modes\": [", out);
-    int first = 1;
-    for (int t = d->ntarget - 1; t >= 0; t--) {
-        const hda_target_result *tr = &d->result[t];
-        hda_print(out, "%s\n  {\"index\": %d, \"kind\": \"bending\", \"bare_frequency_hz\": %.9g, "
-                  "\"frequency_hz\": %.9g, \"bare_loss_factor\": %.6g", first ? "" : ",", tr->mode,
-                  tr->f_bare, tr->f_layout, tr->eta_bare);
-        const hda_method *pm = tr->patch >= 0 ? d->layout->patch[tr->patch].method : NULL;
-        if (tr->has_hybrid && pm && pm->merit_name)
-            hda_print(out, ", \"peak_hz\": %.9g, \"loss_factor\": {\"figure_of_merit\": %.6g}"
-                      ", \"figure_of_merit\": \"%s\"", tr->f_hybrid, tr->eta_hybrid,
-                      pm->merit_name);
-        else if (tr->has_hybrid)
-            hda_print(out, ", \"peak_hz\": %.9g, \"loss_factor\": {\"half_power\": %.6g}",
-                      tr->f_hybrid, tr->eta_hybrid);
-        fputc('}', out);
-        first = 0;
-    }
-    hda_print(out, "],\n \"mass\": {\"beam_kg\": %.6g, \"patches_kg\": [", d->layout->beam_mass);
-    for (int p = 0; p < d->layout->npatch; p++)
-        hda_print_named(out, "patches_kg", "%s%.6g", p ? ", " : "", d->layout->patch[p].mass);
-    fputs("]},\n \"layout\": [", out);
-    first = 1;
-    for (int t = 0; t < d->ntarget; t++) {
-        const hda_target_result *tr = &d->result[t];
-        if (tr->patch < 0)
-            continue;
-        const hda_patch *p = &d->layout->patch[tr->patch];
-        char desc[256];
-        describe(p, desc, sizeof desc);
-        fprintf(out, "%s\n  {\"mode\": %d, \"method\": ", first ? "" : ",", tr->mode);
-        cli_json_string(out, p->method->name);
-        hda_print(out, ", \"span\": [%.6g, %.6g], \"span_mm\": [%.6g, %.6g], \"mass_kg\": %.6g",
-                  p->span[0], p->span[1], 1e3 * L * p->span[0], 1e3 * L * p->span[1], p->mass);
-        if (tr->eta_alone > 0)
-            hda_print(out, ", \"eta_alone\": %.6g", tr->eta_alone);
-        hda_print(out, ", \"frequency_hz\": %.9g, \"delta_f_hz\": %.6g", tr->f_layout,
-                  tr->f_layout - tr->f_bare);
-        if (tr->has_hybrid)
-            hda_print(out, ", \"eta_hybrid\": %.6g, \"peak_hz\": %.9g", tr->eta_hybrid,
-                      tr->f_hybrid);
-        if (tr->a_max > 0)
-            hda_print(out, ", \"a_max_m\": %.6g", tr->a_max);
-        if (tr->gain_margin > 0)
-            hda_print(out, ", \"controller\": {\"gain_margin\": %.6g}", tr->gain_margin);
-        if (dt->n[t]) {
-            fputs(", ", out);
-            cli_temperature_json(out, dt->t, dt->hp[t], dt->ok[t], dt->n[t]);
-        }
-        if (d->kind == 0 && tr->chosen >= 0 && *tr->best[tr->chosen].placed) {
-            fputs(", \"placed\": ", out);
-            cli_json_string(out, tr->best[tr->chosen].placed);
-        }
-        fputs(", \"description\": ", out);
-        cli_json_string(out, desc);
-        if (d->kind == 0) {
-            fputs(", \"candidates\": [", out);
-            for (int k = 0; k < tr->nmethod; k++) {
-                const hda_method_best *b = &tr->best[k];
-                fprintf(out, "%s{\"method\": ", k ? ", " : "");
-                cli_json_string(out, b->method->name);
-                fprintf(out, ", \"evaluated\": %d, \"chosen\": %s", b->evaluated,
-                        k == tr->chosen ? "true" : "false");
-                if (b->ok)
-                    hda_print(out, ", \"eta\": %.6g", b->eta);
-                else {
-                    fputs(", \"why\": ", out);
-                    cli_json_string(out, b->why);
-                }
-                fputc('}', out);
-            }
-            fputc(']', out);
-        }
-        fputc('}', out);
-        first = 0;
-    }
-    fputs("],\n ", out);
-    print_rules_json(out, d);
-    if (d->kind == 0)
-        hda_print(out, ",\n \"evaluated\": %d, \"seconds\": %.4f", d->evaluated, seconds);
-    fputs("}\n", out);
-}
-
 /* The options of design beyond the shared ones. */
 typedef struct design_opts {
     const char *plot_dir; /* --plot DIR, or NULL */
@@ -384,30 +287,7 @@ static int run_design(hda_cli *cli, int argc, char **argv, int kind)
     } else if (kind == 2) {
         const double L = cfg->beam.length;
         if (cli->json) {
-            fputs("{\"targets\": [", out);
-            for (int t = 0; t < d->ntarget; t++) {
-                const hda_design_target *tg = &d->target[t];
-                hda_print(out, "%s\n  {\"mode\": %d, \"frequency_hz\": %.9g, \"has_peak\": %s, "
-                          "\"lobe\": [%.6g, %.6g], \"energy_span\": [%.6g, %.6g], \"peak_max\": "
-                          "%.6g, \"budget_kg\": %.6g, \"proposals\": [", t ? "," : "", tg->mode,
-                          tg->f_hz, tg->has_peak ? "true" : "false", tg->lobe[0], tg->lobe[1],
-                          tg->energy_span[0], tg->energy_span[1], tg->peak_max, tg->budget_kg);
-                int any = 0;
-                for (int k = 0; k < d->nmethods; k++)
-                    for (int i = 0; i < hda_design_cands(d, t, k)->n; i++) {
-                        const hda_candidate *c = &hda_design_cands(d, t, k)->c[i];
-                        fprintf(out, "%s{\"method\": ", any++ ? ", " : "");
-                        cli_json_string(out, d->cand_method[k]->name);
-                        hda_print(out, ", \"span\": [%.6g, %.6g], \"mass_kg\": %.6g, \"summary\": ",
-                                  c->span[0], c->span[1], c->mass_kg);
-                        cli_json_string(out, c->summary);
-                        fputc('}', out);
-                    }
-                fputs("]}", out);
-            }
-            fputs("],\n ", out);
-            print_rules_json(out, d);
-            fputs("}\n", out);
+            hda_document_recommend(out, d);
         } else {
             fprintf(out, "Recommendations for %s (rulebook %s, no optimisation)\n", cfg->name,
                     d->rules->name);
@@ -441,16 +321,19 @@ static int run_design(hda_cli *cli, int argc, char **argv, int kind)
     } else {
         /* The loss factors over a temperature range, computed once for
          * either report. */
-        design_temps *dt = calloc(1, sizeof *dt);
-        if (!dt)
-            rc = cli_fail(hda_error(HDA_ENOMEM, "out of memory for the temperature range"));
-        else if ((rc = design_temps_of(d, dt)))
-            rc = cli_fail(rc);
-        else if (cli->json)
-            print_design_json(out, d, dt, seconds);
-        else
-            print_design_text(out, d, dt, seconds);
-        free(dt);
+        if (cli->json) {
+            if ((rc = hda_document_design(out, d, seconds)))
+                rc = cli_fail(rc);
+        } else {
+            design_temps *dt = calloc(1, sizeof *dt);
+            if (!dt)
+                rc = cli_fail(hda_error(HDA_ENOMEM, "out of memory for the temperature range"));
+            else if ((rc = design_temps_of(d, dt)))
+                rc = cli_fail(rc);
+            else
+                print_design_text(out, d, dt, seconds);
+            free(dt);
+        }
     }
     if (!rc && layout.fp && (rc = hda_design_write_layout(d, layout.fp)) && !hda_print_refused())
         rc = cli_fail(rc);
@@ -510,7 +393,7 @@ int cmd_rules(hda_cli *cli, int argc, char **argv)
     FILE *out = doc.fp;
     if (cli->json) {
         fputs("{\"rulebook\": ", out);
-        cli_json_string(out, rb->name);
+        hda_json_string(out, rb->name);
         fputs(", \"rules\": [", out);
     } else {
         fprintf(out, "rulebook %s (%s)\n\n", rb->name, rb->file);
@@ -520,19 +403,19 @@ int cmd_rules(hda_cli *cli, int argc, char **argv)
         const char *who = provider(&cli->plugins, r->kind);
         if (cli->json) {
             fprintf(out, "%s\n  {\"id\": ", i ? "," : "");
-            cli_json_string(out, r->id);
+            hda_json_string(out, r->id);
             fputs(", \"section\": ", out);
-            cli_json_string(out, r->section);
+            hda_json_string(out, r->section);
             fprintf(out, ", \"severity\": \"%s\", \"kind\": ", r->error ? "error" : "warning");
-            cli_json_string(out, r->kind);
+            hda_json_string(out, r->kind);
             fputs(", \"checked_by\": ", out);
-            cli_json_string(out, who);
+            hda_json_string(out, who);
             if (*r->method) {
                 fputs(", \"method\": ", out);
-                cli_json_string(out, r->method);
+                hda_json_string(out, r->method);
             }
             fputs(", \"text\": ", out);
-            cli_json_string(out, r->text);
+            hda_json_string(out, r->text);
             fputc('}', out);
         } else {
             fprintf(out, "%-19s §%-11s %-7s %-18s checked by %s%s%s\n    %s\n", r->id, r->section,

@@ -130,14 +130,8 @@ int cmd_frf(hda_cli *cli, int argc, char **argv)
             rc = cli_fail(hda_error(HDA_ENOMEM, "out of memory for %ld points", o.points));
     }
     if (!rc && curve) {
-        for (long k = 0; k < o.points; k++)
-            f[k] = band[0] * pow(band[1] / band[0], (double)k / (o.points - 1));
-        const double L = cfg->beam.length;
-        rc = hda_frf_point(m, !o.open, cfg->analysis.force_at * L, cfg->analysis.response_at * L,
-                           (int)o.points, f, H);
-        for (long k = 0; !rc && k < o.points; k++)
-            if (!isfinite(cabs(H[k])))
-                rc = hda_error(HDA_ENUMERIC, "the response at %g Hz is not finite", f[k]);
+        hda_frf_log_grid(band[0], band[1], (int)o.points, f);
+        rc = hda_frf_response(m, !o.open, (int)o.points, f, H);
         if (rc)
             rc = cli_fail(rc);
     }
@@ -153,25 +147,20 @@ int cmd_frf(hda_cli *cli, int argc, char **argv)
             rc = hda_print_refused() ? 0 : cli_fail(rc);
     } else if (!rc) {
         FILE *out = doc.fp;
-        if (cli->json)
-            fputs("{\"frf\": [", out);
-        else
-            fputs("frequency_hz,magnitude_m_per_n,phase_deg\n", out);
-        for (long k = 0; k < o.points; k++) {
-            double mag = cabs(H[k]), ph = carg(H[k]) * 180 / M_PI;
-            if (cli->json)
-                hda_print(out, "%s\n  {\"frequency_hz\": %.9g, \"magnitude_m_per_n\": %.9g, "
-                          "\"phase_deg\": %.6g}", k ? "," : "", f[k], mag, ph);
-            else
-                hda_print_named(out, "a CSV row", "%.9g,%.9g,%.6g\n", f[k], mag, ph);
-        }
         if (cli->json && o.measured) {
-            fputs("],\n", out);
+            /* The model's curve, then the member "measured" beside it. */
+            hda_document_frf_curve(out, (int)o.points, f, H);
+            fputs(",\n", out);
             if ((rc = cli_measured_json(out, &meas, pairs, npairs)))
                 rc = hda_print_refused() ? 0 : cli_fail(rc);
             fputs("}\n", out);
         } else if (cli->json) {
-            fputs("]}\n", out);
+            hda_document_frf(out, (int)o.points, f, H);
+        } else {
+            fputs("frequency_hz,magnitude_m_per_n,phase_deg\n", out);
+            for (long k = 0; k < o.points; k++)
+                hda_print_named(out, "a CSV row", "%.9g,%.9g,%.6g\n", f[k], cabs(H[k]),
+                                carg(H[k]) * 180 / M_PI);
         }
     }
     rc = cli_end_output(rc, &doc);

@@ -77,43 +77,6 @@ static void print_text(FILE *out, const hda_config *cfg, const hda_model *m, con
     }
 }
 
-static void print_json(FILE *out, const hda_modes *md, hda_lobe **lobes, const int *nl)
-{
-    fputs("{\"modes\": [", out);
-    int index = 0;
-    for (int i = 0; i < md->n; i++) {
-        fprintf(out, "%s\n  {", i ? "," : "");
-        if (md->kind[i] == HDA_MODE_BENDING)
-            fprintf(out, "\"index\": %d, ", ++index);
-        hda_print(out, "\"kind\": \"%s\", \"frequency_hz\": %.9g", hda_mode_kind_name(md->kind[i]),
-                  md->freq_hz[i]);
-        if (md->kind[i] == HDA_MODE_BENDING && lobes[i]) {
-            fputs(", \"lobes\": [", out);
-            for (int k = 0; k < nl[i]; k++) {
-                const hda_lobe *lb = &lobes[i][k];
-                hda_print(out, "%s{\"span\": [%.6g, %.6g], \"max_at\": %.6g, \"energy\": %.6g, "
-                          "\"boundary\": %s}", k ? ", " : "", lb->x0, lb->x1, lb->x_max,
-                          lb->energy, lb->boundary ? "true" : "false");
-            }
-            fputs("], \"peaks\": [", out);
-            int first = 1;
-            for (int rank = 1; rank <= nl[i]; rank++)
-                for (int k = 0; k < nl[i]; k++) {
-                    const hda_lobe *lb = &lobes[i][k];
-                    if (lb->boundary || lb->rank != rank)
-                        continue;
-                    hda_print(out, "%s{\"rank\": %d, \"span\": [%.6g, %.6g], \"max_at\": %.6g, "
-                              "\"energy\": %.6g}", first ? "" : ", ", rank, lb->peak[0],
-                              lb->peak[1], lb->x_max, lb->energy);
-                    first = 0;
-                }
-            fputc(']', out);
-        }
-        fputc('}', out);
-    }
-    fputs("]}\n", out);
-}
-
 int cmd_modes(hda_cli *cli, int argc, char **argv)
 {
     modes_opts o = {0, -1};
@@ -135,38 +98,18 @@ int cmd_modes(hda_cli *cli, int argc, char **argv)
         cli_inputs_free(&in);
         return rc;
     }
-    const int nmodes = o.modes ? o.modes : cfg->analysis.modes;
     const hda_peak_def def = o.peak_def >= 0 ? (hda_peak_def)o.peak_def : cfg->analysis.peak_def;
-    /* The moduli are evaluated at the first mode's own frequency (they matter only
-     * with frequency-dependent cores; `hda analyze` iterates per mode). */
-    hda_modes *md = NULL;
-    double f1 = 0;
-    double *phi = malloc((size_t)m->ndof * sizeof *phi);
-    rc = phi ? hda_mode_at_own_frequency(m, 1, 0, &f1, phi) : hda_error(HDA_ENOMEM, "out of memory");
-    if (!rc)
-        rc = hda_modes_solve(m, f1, nmodes, &md);
-    free(phi);
-    hda_lobe **lobes = md ? calloc((size_t)md->n, sizeof *lobes) : NULL;
-    int *nl = md ? calloc((size_t)md->n, sizeof *nl) : NULL;
-    if (!rc && (!lobes || !nl))
-        rc = hda_error(HDA_ENOMEM, "out of memory");
-    for (int i = 0; !rc && i < md->n; i++)
-        if (md->kind[i] == HDA_MODE_BENDING)
-            rc = hda_mode_lobes(m, md->f_ref, md->phi + (size_t)i * m->ndof, def,
-                                cfg->analysis.peak_energy, &lobes[i], &nl[i]);
+    hda_mode_table t;
+    rc = hda_mode_table_solve(m, o.modes, def, &t);
     if (!rc && cli->json)
-        print_json(doc.fp, md, lobes, nl);
+        hda_document_modes(doc.fp, &t);
     else if (!rc)
-        print_text(doc.fp, cfg, m, md, lobes, nl);
+        print_text(doc.fp, cfg, m, t.modes, t.lobes, t.nlobes);
     else
         rc = cli_fail(rc);
     rc = cli_end_output(rc, &doc);
     cli_inputs_free(&in);
-    for (int i = 0; md && lobes && i < md->n; i++)
-        free(lobes[i]);
-    free(lobes);
-    free(nl);
-    hda_modes_free(md);
+    hda_mode_table_free(&t);
     hda_model_free(m);
     hda_config_free(cfg);
     return rc;

@@ -141,7 +141,7 @@ static void print_json(FILE *out, const hda_optimum *r, const hda_optimize_opts 
     const hda_model *m = r->optimum->layout;
     for (int p = 0; m && p < m->npatch; p++) {
         fprintf(out, "%s\n  {\"mode\": %d, \"method\": ", p ? "," : "", m->patch[p].target);
-        cli_json_string(out, m->patch[p].method->name);
+        hda_json_string(out, m->patch[p].method->name);
         hda_print(out, ", \"span\": [%.6g, %.6g], \"mass_kg\": %.6g}", m->patch[p].span[0],
                   m->patch[p].span[1], m->patch[p].mass);
     }
@@ -152,7 +152,7 @@ static void print_json(FILE *out, const hda_optimum *r, const hda_optimize_opts 
         if (!broken(o))
             continue;
         fputs(any++ ? ",\n  " : "\n  ", out);
-        cli_rule_outcome_json(out, o, 0);
+        hda_json_rule_outcome(out, o, 0);
     }
     hda_print(out, "],\n \"choices\": %d, \"screened\": %d, \"searched\": %d, \"evaluations\": %d, "
               "\"seconds\": %.4f}\n", r->choices, r->screened, r->searched, r->evaluations,

@@ -149,11 +149,11 @@ static void list_file(plot_job *j, const char *file, const char *kind, const cha
     if (j->json) {
         fputs(j->listed ? ",\n  " : "\n  ", j->list);
         fputs("{\"file\": ", j->list);
-        cli_json_string(j->list, file);
+        hda_json_string(j->list, file);
         fprintf(j->list, ", \"kind\": \"%s\", \"%s\": [", kind, noun);
         for (int i = 0; i < n; i++) {
             fputs(i ? ", " : "", j->list);
-            cli_json_string(j->list, labels[i]);
+            hda_json_string(j->list, labels[i]);
         }
         fputs("]}", j->list);
     } else {

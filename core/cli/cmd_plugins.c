@@ -30,13 +30,13 @@ static void print_json(FILE *out, const hda_plugins *set)
         const hda_plugin *p = &set->plugin[i];
         fputs(i ? ",\n  {" : "\n  {", out);
         fputs("\"name\": ", out);
-        cli_json_string(out, p->method->name);
+        hda_json_string(out, p->method->name);
         fputs(", \"version\": ", out);
-        cli_json_string(out, p->method->version);
+        hda_json_string(out, p->method->version);
         fprintf(out, ", \"abi\": %u, \"file\": ", p->method->abi);
-        cli_json_string(out, p->file);
+        hda_json_string(out, p->file);
         fputs(", \"summary\": ", out);
-        cli_json_string(out, p->method->summary);
+        hda_json_string(out, p->method->summary);
         fputc('}', out);
     }
     fputs(set->n ? "\n], \"broken\": [" : "], \"broken\": [", out);
@@ -44,14 +44,14 @@ static void print_json(FILE *out, const hda_plugins *set)
         const hda_plugin_broken *b = &set->broken[i];
         fputs(i ? ",\n  {" : "\n  {", out);
         fputs("\"name\": ", out);
-        cli_json_string(out, b->method);
+        hda_json_string(out, b->method);
         /* An ABI number only when the file declared one. */
         if (b->abi)
             fprintf(out, ", \"abi\": %u", b->abi);
         fputs(", \"file\": ", out);
-        cli_json_string(out, b->file);
+        hda_json_string(out, b->file);
         fputs(", \"reason\": ", out);
-        cli_json_string(out, b->reason);
+        hda_json_string(out, b->reason);
         fputc('}', out);
     }
     fputs(set->nbroken ? "\n]}\n" : "]}\n", out);

@@ -215,24 +215,24 @@ static void write_csv(const hda_sweep *s, FILE *out)
 static void write_json(const hda_sweep *s, const hda_config *cfg, FILE *out)
 {
     fputs("{\"sweep\": {\"param\": ", out);
-    cli_json_string(out, s->param);
+    hda_json_string(out, s->param);
     if (s->kind == HDA_SWEEP_SET) {
         fputs(", \"key\": ", out);
-        cli_json_string(out, s->key);
+        hda_json_string(out, s->key);
     }
     if (s->layer) {
         fputs(", \"layer\": ", out);
-        cli_json_string(out, s->layer);
+        hda_json_string(out, s->layer);
     }
     if (s->scale) {
         fputs(", \"scale\": ", out);
-        cli_json_string(out, s->scale);
+        hda_json_string(out, s->scale);
     }
     fputs(", \"unit\": ", out);
-    cli_json_string(out, s->kind == HDA_SWEEP_SET ? "" : s->unit);
+    hda_json_string(out, s->kind == HDA_SWEEP_SET ? "" : s->unit);
     if (s->method) {
         fprintf(out, ", \"patch\": %d, \"method\": ", s->patch + 1);
-        cli_json_string(out, s->method);
+        hda_json_string(out, s->method);
     }
     fputs(", \"points\": [", out);
     for (int i = 0; i < s->nvalue; i++) {
@@ -240,7 +240,7 @@ static void write_json(const hda_sweep *s, const hda_config *cfg, FILE *out)
         const hda_sweep_point *pt = &s->point[i];
         fputs(i ? ",\n  {\"value\": " : "\n  {\"value\": ", out);
         if (IS_NAMES(s) || s->kind == HDA_SWEEP_SET)
-            cli_json_string(out, v->text);
+            hda_json_string(out, v->text);
         else
             hda_print_named(out, "value", "%.10g", v->x);
         if (s->kind == HDA_SWEEP_LENGTH || s->kind == HDA_SWEEP_POSITION)
@@ -257,7 +257,7 @@ static void write_json(const hda_sweep *s, const hda_config *cfg, FILE *out)
                 hda_print(out, ", \"mse\": %.6g", c->mse);
             if (c->has_t) {
                 fputs(", ", out);
-                cli_temperature_json(out, s->temp, c->hp_t, c->ok_t, s->ntemp);
+                hda_json_over_temperature(out, s->temp, c->hp_t, c->ok_t, s->ntemp);
             }
             fputc('}', out);
         }

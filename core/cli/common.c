@@ -175,39 +175,3 @@ int cli_int_option(const char *cmd, const char *opt, const char *arg, long lo, l
     *out = v;
     return 0;
 }
-
-void cli_json_string(FILE *out, const char *s)
-{
-    fputc('"', out);
-    for (const unsigned char *p = (const unsigned char *)s; p && *p; p++) {
-        switch (*p) {
-        case '"': fputs("\\\"", out); break;
-        case '\\': fputs("\\\\", out); break;
-        case '\n': fputs("\\n", out); break;
-        case '\t': fputs("\\t", out); break;
-        case '\r': fputs("\\r", out); break;
-        default:
-            if (*p < 0x20)
-                fprintf(out, "\\u%04x", *p);
-            else
-                fputc(*p, out);
-        }
-    }
-    fputc('"', out);
-}
-
-void cli_rule_outcome_json(FILE *out, const hda_rule_outcome *o, int section)
-{
-    fputs("{\"id\": ", out);
-    cli_json_string(out, o->rule->id);
-    if (section) {
-        fputs(", \"section\": ", out);
-        cli_json_string(out, o->rule->section);
-    }
-    fprintf(out, ", \"status\": \"%s\"", hda_rule_status_name(o->status));
-    if (o->patch >= 0)
-        fprintf(out, ", \"patch\": %d", o->patch + 1);
-    fputs(", \"message\": ", out);
-    cli_json_string(out, o->message);
-    fputc('}', out);
-}

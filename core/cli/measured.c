@@ -220,7 +220,7 @@ static int json_side(FILE *out, const char *name, int has, const hda_half_power 
     fprintf(out, "\"%s\": ", name);
     if (!has) {
         fputs("{\"note\": ", out);
-        cli_json_string(out, note);
+        hda_json_string(out, note);
         fputc('}', out);
         return HDA_OK;
     }
@@ -232,7 +232,7 @@ static int json_side(FILE *out, const char *name, int has, const hda_half_power 
 int cli_measured_json(FILE *out, const cli_measured *meas, const cli_peak_pair *p, int n)
 {
     fputs("\"measured\": {\"file\": ", out);
-    cli_json_string(out, hda_table_file(meas->table));
+    hda_json_string(out, hda_table_file(meas->table));
     int rc = hda_print(out, ", \"points\": %d, \"range_hz\": [%.9g, %.9g], \"phase\": %s, "
                        "\"peaks\": [", meas->n, meas->f[0], meas->f[meas->n - 1],
                        meas->phase ? "true" : "false");

@@ -25,22 +25,3 @@ void cli_temperature_row(FILE *out, int mode, const double *t, const hda_half_po
     const double worst = hda_worst_over_temperature(n, hp, ok, &at);
     hda_print_named(out, "worst eta", " %6.4g at %g \u00B0C\n", worst, t[at] - 273.15);
 }
-
-void cli_temperature_json(FILE *out, const double *t, const hda_half_power *hp,
-                          const unsigned char *ok, int n)
-{
-    /* One object per temperature: a point without a peak has no loss
-     * factor, and a key that does not apply is absent, never null. */
-    fputs("\"over_temperature\": {\"points\": [", out);
-    for (int k = 0; k < n; k++) {
-        hda_print(out, "%s{\"temperature_c\": %.6g", k ? ", " : "", t[k] - 273.15);
-        if (ok[k])
-            hda_print(out, ", \"half_power\": %.6g, \"peak_hz\": %.9g}", hp[k].eta,
-                      hp[k].f_peak);
-        else
-            fputs(", \"note\": \"no peak in the mode's band\"}", out);
-    }
-    int at;
-    const double worst = hda_worst_over_temperature(n, hp, ok, &at);
-    hda_print(out, "], \"worst\": %.6g, \"worst_temperature_c\": %.6g}", worst, t[at] - 273.15);
-}
