@@ -478,32 +478,37 @@ static int acld_report(void *state, hda_patch *pt, const hda_model *m, FILE *out
     const char *face = p->act_face > 0 ? "top" : "bottom";
     const char *sensor = !a->has_sensor ? "none" : p->sen_face > 0 ? "top" : "bottom";
     if (json) {
+        /* Each layer names its face; the loop's members (transducer,
+         * controller, amplifier, poles, voltages) follow at the same level,
+         * as piezo-ad gives them. */
+        const char *sface = !a->has_sensor ? face : sensor;
         put(out, "\"face\": \"%s\", \"sensor_face\": \"%s\", \"energy_mode\": %d, "
                  "\"energy_mode_hz\": %.6g, \"layers\": [", face, sensor, r, f);
         fputs("{\"name\": \"viscoelastic\", \"material\": ", out);
         cld_json_string(out, a->core.mat->name);
         put(out, ", \"model\": \"%s\", \"thickness_m\": %.6g, \"width_m\": %.6g, \"mass_kg\": %.6g, "
-                 "\"energy_fraction\": %.6g}", cld_model_name(a->core.mat->model),
-            a->core.thickness, a->bc, a->mass_core, frac[0]);
-        fputs(", {\"name\": \"piezo-constraining\", \"piezo\": ", out);
+                 "\"energy_fraction\": %.6g, \"face\": \"%s\"}", cld_model_name(a->core.mat->model),
+            a->core.thickness, a->bc, a->mass_core, frac[0], face);
+        fputs(", {\"name\": \"piezo-constraining\", \"material\": ", out);
         cld_json_string(out, p->tr.name);
         put(out, ", \"thickness_m\": %.6g, \"width_m\": %.6g, \"modulus_pa\": %.6g, "
-                 "\"loss_factor\": %.6g, \"density\": %.6g, \"mass_kg\": %.6g, "
-                 "\"energy_fraction\": %.6g}", a->hc, a->bc, creal(a->E_c),
-            cimag(a->E_c) / creal(a->E_c), a->rho_c, a->mass_cons, frac[1]);
+                 "\"loss_factor\": %.6g, \"density_kg_per_m3\": %.6g, \"mass_kg\": %.6g, "
+                 "\"energy_fraction\": %.6g, \"face\": \"%s\"}", a->hc, a->bc, creal(a->E_c),
+            cimag(a->E_c) / creal(a->E_c), a->rho_c, a->mass_cons, frac[1], face);
         if (a->has_sensor) {
-            put(out, ", {\"name\": \"piezo-sensor\", \"mass_kg\": %.6g, \"energy_fraction\": "
-                     "%.6g}", a->mass_sensor, frac[2]);
+            put(out, ", {\"name\": \"piezo-sensor\", \"material\": \"%s\", \"mass_kg\": %.6g, "
+                     "\"energy_fraction\": %.6g, \"face\": \"%s\"}", p->tr.name, a->mass_sensor,
+                frac[2], sface);
             if (a->layer_cover >= 0)
-                put(out, ", {\"name\": \"sensor-cover\", \"energy_fraction\": %.6g}", frac[3]);
+                put(out, ", {\"name\": \"sensor-cover\", \"energy_fraction\": %.6g, "
+                         "\"face\": \"%s\"}", frac[3], sface);
         }
         fputs("]", out);
         if (a->has_sensor) {
-            fputs(", \"control\": {", out);
+            fputs(", ", out);
             pz_patch_figures(p, m);
             if ((rc = pz_report(p, m, out, 1)))
                 return rc;
-            fputs("}", out);
         }
     } else {
         put(out, "  layers       %s face: core %s (%s) %.4g mm, %.3g g; constraining %s %.4g mm "

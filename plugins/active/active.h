@@ -371,6 +371,9 @@ PZ_API int pz_tune(pz_ctx *c, pz_patch *p);
 PZ_API int pz_retune(pz_ctx *c);
 /* Writes the report block (text, or JSON members without braces). */
 PZ_API int pz_report(const pz_patch *p, const hda_model *m, FILE *out, int json);
+/* Writes the JSON member "layers": the actuator and the sensor, each with
+ * its transducer (material), thickness_m, width_m and face. */
+PZ_API int pz_layers_json(const pz_patch *p, FILE *out);
 
 /* The loop's gain margin after patch_check (see hda_method), 0 before or
  * when another loop makes it unstable. */

@@ -112,18 +112,21 @@ static void report_json(const pz_patch *p, const hda_model *m, FILE *out)
     pz_print(out, ", \"response_at\": %.6g", response_at(m));
     if (isfinite(r->a_max) && r->a_max > 0)
         pz_print(out, ", \"a_max_m\": %.6g", r->a_max);
-    pz_print(out, ", \"sensor_v_per_mm\": %.6g, \"actuator_v_per_mm\": %.6g", r->v_sensor_mm,
-             r->v_actuator_mm);
-    fputs(", \"sensor_v_per_mm_by_mode\": [", out);
+    /* Volts per metre of amplitude: the internal figures are per mm, the
+     * document is SI. */
+    pz_print(out, ", \"sensor_v_per_m\": %.6g, \"actuator_v_per_m\": %.6g", 1e3 * r->v_sensor_mm,
+             1e3 * r->v_actuator_mm);
+    fputs(", \"sensor_v_per_m_by_mode\": [", out);
     for (int k = 0; k < r->nv; k++)
-        pz_print_named(out, "sensor_v_per_mm_by_mode", "%s%.6g", k ? ", " : "", r->v_sen_mode[k]);
-    fputs("], \"actuator_v_per_mm_by_mode\": [", out);
+        pz_print_named(out, "sensor_v_per_m_by_mode", "%s%.6g", k ? ", " : "",
+                       1e3 * r->v_sen_mode[k]);
+    fputs("], \"actuator_v_per_m_by_mode\": [", out);
     for (int k = 0; k < r->nv; k++)
-        pz_print_named(out, "actuator_v_per_mm_by_mode", "%s%.6g", k ? ", " : "",
-                       r->v_act_mode[k]);
+        pz_print_named(out, "actuator_v_per_m_by_mode", "%s%.6g", k ? ", " : "",
+                       1e3 * r->v_act_mode[k]);
     fputs("]", out);
     if (r->v_drive_mm > 0)
-        pz_print(out, ", \"drive_v_per_mm\": %.6g", r->v_drive_mm);
+        pz_print(out, ", \"drive_v_per_m\": %.6g", 1e3 * r->v_drive_mm);
     if (r->note[0])
         fprintf(out, ", \"note\": \"%s\"", r->note);
     if (r->amplitude > 0) {
@@ -230,6 +233,24 @@ static void report_text(const pz_patch *p, const hda_model *m, FILE *out)
                  r->v_drive_mm, c->mode);
     if (r->note[0])
         fprintf(out, "  note         %s\n", r->note);
+}
+
+int pz_layers_json(const pz_patch *p, FILE *out)
+{
+    report_rc = HDA_OK;
+    static const char *const role[2] = {"actuator", "sensor"};
+    const int faces[2] = {p->act_face, p->sen_face};
+    fputs("\"layers\": [", out);
+    for (int k = 0; k < 2; k++) {
+        /* The transducer's name is the layer's material: its ceramic,
+         * covers and electrodes come from the transducer library. */
+        fprintf(out, "%s{\"name\": \"%s\", \"material\": \"%s\"", k ? ", " : "", role[k],
+                p->tr.name);
+        pz_print(out, ", \"thickness_m\": %.6g, \"width_m\": %.6g, \"face\": \"%s\"}",
+                 p->tr.thickness, p->tr.width, face(faces[k]));
+    }
+    fputs("]", out);
+    return report_rc;
 }
 
 int pz_report(const pz_patch *p, const hda_model *m, FILE *out, int json)

@@ -353,6 +353,21 @@ static int cld_patch_report(void *state, hda_patch *patch, const hda_model *m, F
         cld_json_string(out, p->constraining.mat->name);
         cld_print(&o, ", \"thickness_m\": %.6g, \"mass_kg\": %.6g}", p->constraining.thickness,
                   mc);
+        /* The same two layers as a list, the shape every method's report
+         * gives its layers in (design's layout[] entries copy it). */
+        const struct {
+            const char *name;
+            const cld_layer_spec *l;
+            double mass;
+        } layer[2] = {{"core", &p->core, mv}, {"constraining", &p->constraining, mc}};
+        fputs(", \"layers\": [", out);
+        for (int k = 0; k < 2; k++) {
+            fprintf(out, "%s{\"name\": \"%s\", \"material\": ", k ? ", " : "", layer[k].name);
+            cld_json_string(out, layer[k].l->mat->name);
+            cld_print(&o, ", \"thickness_m\": %.6g, \"width_m\": %.6g, \"mass_kg\": %.6g, "
+                      "\"face\": \"%s\"}", layer[k].l->thickness, p->width, layer[k].mass, face);
+        }
+        fputs("]", out);
     } else {
         cld_print(&o, "  core          %s (%s), %.4g mm, %.3g g\n", p->core.mat->name,
                   cld_model_name(p->core.mat->model), p->core.thickness * 1e3, mv * 1e3);

@@ -130,6 +130,11 @@ static int pz_report_slot(void *state, hda_patch *pt, const hda_model *m, FILE *
     if (p->prepared != m && (rc = pz_prepare(m, pt->method)))
         return rc;
     pz_patch_figures(p, m);
+    if (json) {
+        if ((rc = pz_layers_json(p, out)))
+            return rc;
+        fputs(", ", out);
+    }
     return pz_report(p, m, out, json);
 }
 
