@@ -297,6 +297,51 @@ static void candidates_json(FILE *out, const hda_target_result *tr)
     fputc(']', out);
 }
 
+/* A layout entry's structured members, copied from the method's own JSON
+ * patch report on the layout (the object analyze gives the patch, so one
+ * home writes them): "layers", "transducer" and "controller" where the
+ * report has them.  A method without a report, or whose report has no
+ * controller, gets {"gain_margin"} from the design when its loop has one. */
+static int layout_structure_json(FILE *out, const hda_design *d, hda_patch *p,
+                                 const hda_target_result *tr)
+{
+    static const char *const members[] = {"layers", "transducer", "controller"};
+    char *text = NULL;
+    size_t n = 0;
+    hda_doc *doc = NULL;
+    int rc = HDA_OK, has_controller = 0;
+    if (p->method->patch_report) {
+        FILE *rep = open_memstream(&text, &n);
+        if (!rep)
+            return hda_error(HDA_ENOMEM, "out of memory for a patch report");
+        fputc('{', rep);
+        rc = p->method->patch_report(p->method_state, p, d->layout, rep, 1);
+        fputc('}', rep);
+        if (fclose(rep) && !rc)
+            rc = hda_error(HDA_ENOMEM, "out of memory for a patch report");
+        if (!rc && hda_print_refused())
+            rc = HDA_ENUMERIC; /* the refused number is the document's failure */
+        /* The report is JSON, which the YAML reader reads; a method whose
+         * report does not parse is a plugin error, named. */
+        if (!rc && hda_doc_load_string(text, p->method->name, &doc))
+            rc = hda_error(HDA_EPLUGIN, "%s: its JSON patch report does not parse: %s",
+                           p->method->name, hda_errmsg());
+        for (size_t k = 0; !rc && k < sizeof members / sizeof *members; k++) {
+            hda_node v = hda_node_get(hda_doc_root(doc), members[k]);
+            size_t a, b;
+            if (!hda_node_present(v) || hda_node_source_range(v, &a, &b))
+                continue;
+            fprintf(out, ", \"%s\": %.*s", members[k], (int)(b - a), hda_doc_source(doc, NULL) + a);
+            has_controller |= k == 2;
+        }
+    }
+    if (!rc && !has_controller && tr->gain_margin > 0)
+        hda_print(out, ", \"controller\": {\"gain_margin\": %.6g}", tr->gain_margin);
+    hda_doc_free(doc);
+    free(text);
+    return rc;
+}
+
 static int design_json(FILE *out, hda_design *d, const design_temps *dt, double seconds)
 {
     const double L = d->cfg->beam.length;
@@ -345,8 +390,6 @@ static int design_json(FILE *out, hda_design *d, const design_temps *dt, double 
                       tr->f_hybrid);
         if (tr->a_max > 0)
             hda_print(out, ", \"a_max_m\": %.6g", tr->a_max);
-        if (tr->gain_margin > 0)
-            hda_print(out, ", \"gain_margin\": %.6g", tr->gain_margin);
         if (dt->n[t]) {
             fputs(", ", out);
             hda_json_over_temperature(out, dt->t, dt->hp[t], dt->ok[t], dt->n[t]);
@@ -357,14 +400,8 @@ static int design_json(FILE *out, hda_design *d, const design_temps *dt, double 
         }
         fputs(", \"description\": ", out);
         hda_json_string(out, desc);
-        /* The structured layers and controller: the method's own patch
-         * report on the layout, the object analyze gives the patch (a
-         * method without a report gives none). */
-        if (p->method->patch_report) {
-            fputs(", \"patch\": {", out);
-            rc = p->method->patch_report(p->method_state, p, d->layout, out, 1);
-            fputc('}', out);
-        }
+        if (!rc)
+            rc = layout_structure_json(out, d, p, tr);
         if (d->kind == 0)
             candidates_json(out, tr);
         fputc('}', out);

@@ -80,6 +80,21 @@ expect_stdout '^  \* tmd: best peak-equivalent loss factor 0\.[0-9]+ of 2 candid
 check "the layout places the absorber at a point" grep -q '^    at: ' "$T_TMP/layout.yaml"
 expect_status 0 $TH analyze "$T_TMP/layout.yaml"
 expect_stdout '^patch 1: tmd'
+# A third-party method's layout entry: valid JSON by the schema, and without
+# the layers and controller a method gives only in its own report's terms.
+expect_status 0 $TH design --json "$T_TMP/design.yaml"
+cp "$OUT" "$T_TMP/design.json"
+check "tmd design --json: valid against docs/schema/design.schema.json" \
+    "${HDA_DEBIAN_PYTHON:-/usr/bin/python3}" tests/cli/schema_check.py --validate design "$T_TMP/design.json"
+check "tmd design --json: a layout entry without layers, transducer or controller" python3 -c '
+import json, sys
+e = json.load(open(sys.argv[1]))["layout"][0]
+assert e["method"] == "tmd" and not {"layers", "transducer", "controller"} & set(e), e
+' "$T_TMP/design.json"
+expect_status 0 $TH analyze --json "$T_TMP/layout.yaml"
+cp "$OUT" "$T_TMP/layout-analyze.json"
+check "tmd analyze --json: valid (a third-party report's members are its own)" \
+    "${HDA_DEBIAN_PYTHON:-/usr/bin/python3}" tests/cli/schema_check.py --validate analyze "$T_TMP/layout-analyze.json"
 
 # ---- sweep: a point patch moves along the beam, and has no length to vary --------
 expect_status 0 $TH sweep --param position --values 0.6,0.8,1.0 --modes 1 $EX
