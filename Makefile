@@ -119,14 +119,29 @@ $(BUILD)/tests/%: tests/unit/%.c tests/unit/unit.h $(LIBHDA) $(wildcard plugins/
 $(BUILD)/tests/test_master: $(BUILD)/obj/core/cli/plot.o
 $(BUILD)/tests/test_master: TEST_EXTRA = $(BUILD)/obj/core/cli/plot.o $(CAIRO_LIBS)
 
-check: all $(UNIT_BIN) $(TPLUG_SO)
+check: all $(UNIT_BIN) $(TPLUG_SO) python-venv
 	@sh tests/run.sh $(BUILD)
+
+# The Python package (python/) installed into a venv over Debian's python3, so
+# that it sees Debian's numpy and pytest; pip builds it with Debian's
+# setuptools from a copy in the build tree, without PyPI or network.
+DEBIAN_PYTHON ?= /usr/bin/python3
+VENV := $(BUILD)/venv
+PYTHON_SRC := $(wildcard python/pyproject.toml python/hda/*.py)
+.PHONY: python-venv
+python-venv: $(VENV)/.installed
+$(VENV)/.installed: $(PYTHON_SRC)
+	rm -rf $(VENV) $(BUILD)/python
+	$(DEBIAN_PYTHON) -m venv --system-site-packages $(VENV)
+	mkdir -p $(BUILD)/python && cp -R python/pyproject.toml python/hda $(BUILD)/python/
+	$(VENV)/bin/pip install --quiet --no-build-isolation --no-index $(BUILD)/python
+	touch $@
 
 check-asan:
 	@$(MAKE) --no-print-directory BUILD=build-asan OPT=-O1 \
 	  SANITIZE="-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined" check
 
-check-valgrind: all $(UNIT_BIN) $(TPLUG_SO)
+check-valgrind: all $(UNIT_BIN) $(TPLUG_SO) python-venv
 	@HDA_VALGRIND=1 sh tests/run.sh $(BUILD)
 
 # ---- fuzz: libFuzzer harnesses (tests/fuzz) over a clang ASan+UBSan build ----

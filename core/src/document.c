@@ -496,24 +496,24 @@ static int doc_opts_parse(const char *command, const char *options_json, doc_opt
     if ((rc = hda_node_expect_map(root, "the options")) || (rc = hda_node_check_keys(root, keys)))
         goto done;
     long v;
-    const char *s;
+    const char *s = NULL;
     if (!(rc = hda_cfg_int(root, "modes", 0, &v)) && hda_node_present(hda_node_get(root, "modes"))) {
         if (v < 1 || v > HDA_MAX_MODES)
-            rc = hda_node_error(hda_node_get(root, "modes"), "modes: expected a whole number from 1 "
+            rc = hda_node_error(hda_node_get(root, "modes"), "expected a whole number from 1 "
                                 "to %d, got %ld", HDA_MAX_MODES, v);
         o->modes = v;
     }
     if (!rc && !(rc = hda_cfg_int(root, "points", 0, &v)) &&
         hda_node_present(hda_node_get(root, "points"))) {
         if (v < 2 || v > HDA_DOCUMENT_MAX_POINTS)
-            rc = hda_node_error(hda_node_get(root, "points"), "points: expected a whole number "
+            rc = hda_node_error(hda_node_get(root, "points"), "expected a whole number "
                                 "from 2 to %d, got %ld", HDA_DOCUMENT_MAX_POINTS, v);
         o->points = v;
     }
     if (!rc && !(rc = hda_cfg_int(root, "jobs", 0, &v)) &&
         hda_node_present(hda_node_get(root, "jobs"))) {
         if (v < 1 || v > HDA_MAX_JOBS)
-            rc = hda_node_error(hda_node_get(root, "jobs"), "jobs: expected a whole number from 1 "
+            rc = hda_node_error(hda_node_get(root, "jobs"), "expected a whole number from 1 "
                                 "to %d, got %ld", HDA_MAX_JOBS, v);
         o->jobs = v;
     }
@@ -524,7 +524,7 @@ static int doc_opts_parse(const char *command, const char *options_json, doc_opt
         else if (!strcmp(s, "energy"))
             o->peaks = HDA_PEAK_ENERGY;
         else
-            rc = hda_node_error(hda_node_get(root, "peaks"), "peaks: expected lobe or energy, "
+            rc = hda_node_error(hda_node_get(root, "peaks"), "expected lobe or energy, "
                                 "got '%s'", s);
     }
     if (!rc)
@@ -532,18 +532,18 @@ static int doc_opts_parse(const char *command, const char *options_json, doc_opt
     hda_node band = hda_node_get(root, "band");
     if (!rc && hda_node_present(band)) {
         if (hda_node_kind_of(band) != HDA_NODE_SEQ || hda_node_len(band) != 2)
-            rc = hda_node_error(band, "band: expected two frequencies [LO, HI]");
+            rc = hda_node_error(band, "expected two frequencies [LO, HI]");
         for (int k = 0; !rc && k < 2; k++)
             rc = hda_node_number_in(hda_node_at(band, k), HDA_RANGE_FREQUENCY, 0, &o->band[k]);
         if (!rc && !(o->band[1] > o->band[0]))
-            rc = hda_node_error(band, "band: %g Hz is not below %g Hz", o->band[0], o->band[1]);
+            rc = hda_node_error(band, "%g Hz is not below %g Hz", o->band[0], o->band[1]);
         o->has_band = 1;
     }
     hda_node fq = hda_node_get(root, "frequencies_hz");
     if (!rc && hda_node_present(fq)) {
         const int n = hda_node_kind_of(fq) == HDA_NODE_SEQ ? hda_node_len(fq) : 0;
         if (n < 1 || n > HDA_DOCUMENT_MAX_POINTS)
-            rc = hda_node_error(fq, "frequencies_hz: expected a list of 1 to %d frequencies",
+            rc = hda_node_error(fq, "expected a list of 1 to %d frequencies",
                                 HDA_DOCUMENT_MAX_POINTS);
         else if (!(o->freq = malloc((size_t)n * sizeof *o->freq)))
             rc = hda_error(HDA_ENOMEM, "out of memory for %d frequencies", n);
@@ -660,7 +660,12 @@ int hda_document_json(const char *command, const char *config_file, const char *
         rc = hda_error(HDA_ENOMEM, "out of memory for the document");
     if (!rc) {
         hda_print_reset();
+        /* OpenBLAS at one thread, as the hda command holds it for its whole
+         * run: its split of a call changes the rounding, and the document
+         * must be the command's to the last digit. */
+        hda_blas_serial_begin();
         rc = document_of(command, cfg, &plugins, datadir, &o, out);
+        hda_blas_serial_end();
         /* A number refused by hda_print fails the document, as it fails
          * the command: no document with a number missing. */
         if (hda_print_refused() && (!rc || rc == HDA_ERULES))
