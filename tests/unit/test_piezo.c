@@ -1497,7 +1497,7 @@ static void test_report(void)
             CU_ASSERT(strstr(buf, "\"gain_margin\": ") != NULL);
             CU_ASSERT(strstr(buf, "\"loss_factor_half_power\": ") != NULL);
             CU_ASSERT(strstr(buf, "\"a_max_m\": ") != NULL);
-            CU_ASSERT(strstr(buf, "\"sensor_v_per_mm\": ") != NULL);
+            CU_ASSERT(strstr(buf, "\"sensor_v_per_m\": ") != NULL);
             CU_ASSERT(strstr(buf, "\"saturated\": true") != NULL);
             CU_ASSERT(buf[0] == '"' && buf[len - 1] != '}');
         } else {
