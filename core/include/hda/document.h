@@ -6,9 +6,9 @@
 #include <complex.h>
 #include <stddef.h>
 #include <stdio.h>
+#include "hda/run.h" /* before design.h, which uses hda_half_power */
 #include "hda/design.h"
 #include "hda/model.h"
-#include "hda/run.h"
 
 #ifdef __cplusplus
 extern "C" {
