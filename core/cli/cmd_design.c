@@ -322,7 +322,8 @@ static int run_design(hda_cli *cli, int argc, char **argv, int kind)
         /* The loss factors over a temperature range, computed once for
          * either report. */
         if (cli->json) {
-            if ((rc = hda_document_design(out, d, seconds)))
+            /* A refused number is the commit's to report (below). */
+            if ((rc = hda_document_design(out, d, seconds)) && !hda_print_refused())
                 rc = cli_fail(rc);
         } else {
             design_temps *dt = calloc(1, sizeof *dt);

@@ -4,6 +4,7 @@
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
 #include <time.h>
 #include "hda/hda.h"
 #include "hda/design.h"
@@ -626,6 +627,24 @@ static int document_of(const char *command, hda_config *cfg, const hda_plugins *
     return rc;
 }
 
+/* Loads each entry of the colon-separated path: a file as `hda --plugin`
+ * loads one (its failure fails the call), a directory as --plugin-dir does. */
+static int load_plugins(hda_plugins *set, const char *path)
+{
+    char *copy = strdup(path);
+    if (!copy)
+        return hda_error(HDA_ENOMEM, "out of memory for the plugin path");
+    int rc = HDA_OK;
+    char *save = NULL;
+    for (char *e = strtok_r(copy, ":", &save); e && !rc; e = strtok_r(NULL, ":", &save)) {
+        struct stat st;
+        rc = !stat(e, &st) && S_ISREG(st.st_mode) ? hda_plugins_load_file(set, e)
+                                                  : hda_plugins_load_dirs(set, e);
+    }
+    free(copy);
+    return rc;
+}
+
 int hda_document_json(const char *command, const char *config_file, const char *config_text,
                       const char *datadir, const char *plugin_path, const char *options_json,
                       char **json_out, size_t *len)
@@ -648,7 +667,7 @@ int hda_document_json(const char *command, const char *config_file, const char *
     hda_plugins plugins = {0};
     hda_config *cfg = NULL;
     if (!rc && plugin_path && *plugin_path)
-        rc = hda_plugins_load_dirs(&plugins, plugin_path);
+        rc = load_plugins(&plugins, plugin_path);
     if (!rc)
         rc = config_text ? hda_config_load_string(config_text, config_file ? config_file : "<string>",
                                                   datadir, &cfg)

@@ -123,6 +123,29 @@ static void test_documents(void)
     free(f);
 }
 
+/* A plugin whose report holds a NaN: the document is refused as the command
+ * refuses it (exit status 3, the number named), with nothing written. */
+static void test_refused_number(void)
+{
+    const char *build = getenv("HDA_BUILD") ? getenv("HDA_BUILD") : "build";
+    char dir[1024];
+    snprintf(dir, sizeof dir, "%s/tests/plugins/nan-report.so", build);
+    static const char *const cfg =
+        "hda: 1\nname: A report with a NaN\n"
+        "beam: {length: 286.8 mm, width: 40 mm, thickness: 2 mm, material: Al-6082, "
+        "boundary: clamped-free}\nmesh: {elements: 40}\nanalysis: {modes: 2}\n"
+        "patches:\n  - method: test-nan-report\n    span: [0.2, 0.4]\n";
+    char *out = (char *)"untouched";
+    size_t len = 1;
+    const int rc = hda_document_json("analyze", "nan.yaml", cfg, unit_datadir(), dir, NULL, &out, &len);
+    if (rc != HDA_ENUMERIC)
+        fprintf(stderr, "  nan-report: status %d (%s)\n", rc, hda_errmsg());
+    CU_ASSERT_EQUAL(rc, HDA_ENUMERIC);
+    CU_ASSERT_STRING_EQUAL(hda_errmsg(), "internal error: ratio is not finite");
+    CU_ASSERT_PTR_NULL(out);
+    CU_ASSERT_EQUAL(len, 0);
+}
+
 int main(void)
 {
     hda_set_verbosity(-1);
@@ -130,6 +153,7 @@ int main(void)
         {"refused calls: status, located message, nothing written", test_refused_calls},
         {"frf at given frequencies: the CLI's writer's bytes", test_frf_at_given_frequencies},
         {"analyze, modes, recommend, frf documents with options", test_documents},
+        {"a number that is not finite refuses the document", test_refused_number},
         {NULL, NULL}};
     return unit_run("document", tests);
 }
