@@ -790,11 +790,14 @@ static void test_report(void)
     const double mv = plen * 0.040 * 0.254e-3 * 1000, mc = plen * 0.040 * 0.5e-3 * 2700;
     UNIT_REL(mv + mc, p->mass, 1e-12);
     CU_ASSERT(cp->width == 0.040);
-    char want[512];
+    char want[1024];
     snprintf(want, sizeof want, "{\"face\": \"top\", \"width_m\": 0.04, \"core\": {\"material\": "
              "\"ISD112\", \"model\": \"constant\", \"thickness_m\": 0.000254, \"mass_kg\": %.6g}, "
              "\"constraining\": {\"material\": \"Al-6082\", \"thickness_m\": 0.0005, "
-             "\"mass_kg\": %.6g}}", mv, mc);
+             "\"mass_kg\": %.6g}, \"layers\": [{\"name\": \"core\", \"material\": \"ISD112\", "
+             "\"thickness_m\": 0.000254, \"width_m\": 0.04, \"mass_kg\": %.6g, \"face\": \"top\"}, "
+             "{\"name\": \"constraining\", \"material\": \"Al-6082\", \"thickness_m\": 0.0005, "
+             "\"width_m\": 0.04, \"mass_kg\": %.6g, \"face\": \"top\"}]}", mv, mc, mv, mc);
     if (strcmp(text, want))
         fprintf(stderr, "  report\n    %s\n  want\n    %s\n", text, want);
     CU_ASSERT_STRING_EQUAL(text, want);
