@@ -250,7 +250,7 @@ static void json_points(FILE *out, const hda_identify_spec *spec, const hda_iden
                 hda_print(out, "\"storage_pa\": %.6g, \"eta\": %.6g}", a->storage, a->eta);
             else {
                 fputs("\"note\": ", out);
-                cli_json_string(out, a->why);
+                hda_json_string(out, a->why);
                 fputc('}', out);
             }
             hda_print(out, ", \"fe\": {\"converged\": %s, \"storage_pa\": %.6g, \"eta\": %.6g, "
@@ -259,7 +259,7 @@ static void json_points(FILE *out, const hda_identify_spec *spec, const hda_iden
                       fe->iterations, fe->residual);
             if (fe->status != HDA_OK) {
                 fputs(", \"note\": ", out);
-                cli_json_string(out, fe->note);
+                hda_json_string(out, fe->note);
             }
             fputc('}', out);
             if (a->ok && fe->status == HDA_OK)
@@ -278,9 +278,9 @@ static void json_report(FILE *out, const hda_config *cfg, const hda_identify_spe
                         const hda_identify_result *res)
 {
     fputs("{\"specimen\": ", out);
-    cli_json_string(out, cfg->name);
+    hda_json_string(out, cfg->name);
     fputs(", \"source\": ", out);
-    cli_json_string(out, spec->source);
+    hda_json_string(out, spec->source);
     fprintf(out, ", \"patch\": %d, \"layer\": \"%s\", \"modulus\": \"%s\", \"fit\": \"%s\"",
             spec->patch + 1, spec->layer == HDA_IDENTIFY_CORE ? "core" : "free-layer",
             modulus_name(spec), spec->fit == HDA_IDENTIFY_CONSTANT ? "constant" : "pointwise");
@@ -288,7 +288,7 @@ static void json_report(FILE *out, const hda_config *cfg, const hda_identify_spe
         fprintf(out, ",\n \"astm_specimen\": \"%s\"", res->standard);
     else {
         fputs(",\n \"astm_not_applicable\": ", out);
-        cli_json_string(out, res->not_standard);
+        hda_json_string(out, res->not_standard);
     }
     if (spec->fit == HDA_IDENTIFY_CONSTANT) {
         const hda_fe_point *fe = &res->fe[0];
@@ -298,7 +298,7 @@ static void json_report(FILE *out, const hda_config *cfg, const hda_identify_spe
                   fe->residual);
         if (fe->status != HDA_OK) {
             fputs(", \"note\": ", out);
-            cli_json_string(out, fe->note);
+            hda_json_string(out, fe->note);
         }
         fputc('}', out);
     }
@@ -315,7 +315,7 @@ static void json_master(FILE *out, const hda_master_fit *fit, const double *rs, 
     double v;
     for (int i = 0; hda_master_fit_param(fit, i, &name, &v, &unit) == HDA_OK; i++) {
         fprintf(out, "%s", i ? ", " : "");
-        cli_json_string(out, name);
+        hda_json_string(out, name);
         hda_print_named(out, name, ": %.6g", v);
     }
     hda_error_clear();
@@ -339,7 +339,7 @@ static int write_constant_material(FILE *out, const char *name, const char *sour
     hda_print(out, "    shear_modulus: %.6g Pa\n    loss_factor: %.6g\n    density: %.6g "
               "kg/m^3\n", res->fe[0].storage / s, res->fe[0].eta, res->density);
     fputs("    source: ", out);
-    cli_json_string(out, source); /* a JSON string is a YAML double-quoted scalar */
+    hda_json_string(out, source); /* a JSON string is a YAML double-quoted scalar */
     fputc('\n', out);
     return HDA_OK;
 }
@@ -370,7 +370,7 @@ static int master_part(FILE *out, int json, const identify_opts *o, const char *
         if (!mat_out && !o->plot && rc == HDA_EINPUT) {
             if (json) {
                 fputs(",\n \"master_curve\": {\"note\": ", out);
-                cli_json_string(out, hda_errmsg());
+                hda_json_string(out, hda_errmsg());
                 fputc('}', out);
             } else {
                 fprintf(out, "\nMaster curve: n/a: %s\n", hda_errmsg());
