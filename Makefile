@@ -23,6 +23,8 @@ LDFLAGS += $(SANITIZE)
 # fontconfig (a dependency of cairo's) is named so that the plots can free its caches.
 CAIRO_CFLAGS := $(shell pkg-config --cflags cairo fontconfig 2>/dev/null)
 CAIRO_LIBS   := $(shell pkg-config --libs cairo fontconfig 2>/dev/null || echo -lcairo -lfontconfig)
+# nettle hashes the config for the HTML report's provenance (hda --report).
+NETTLE_LIBS  := $(shell pkg-config --libs nettle 2>/dev/null || echo -lnettle)
 
 CORE_SRC := $(wildcard core/src/*.c) $(wildcard rules/*.c)
 CLI_SRC  := $(wildcard core/cli/*.c)
@@ -65,7 +67,7 @@ $(LIBHDA): $(CORE_OBJ)
 
 $(HDA): $(CLI_OBJ) $(LIBHDA)
 	@mkdir -p $(dir $@)
-	$(CC) $(LDFLAGS) $(CLI_OBJ) -o $@ -L$(BUILD)/lib -lhda -Wl,-rpath,'$$ORIGIN/../lib' $(CAIRO_LIBS) -lm
+	$(CC) $(LDFLAGS) $(CLI_OBJ) -o $@ -L$(BUILD)/lib -lhda -Wl,-rpath,'$$ORIGIN/../lib' $(CAIRO_LIBS) $(NETTLE_LIBS) -lm
 $(BUILD)/obj/core/cli/plot.o: CPPFLAGS += $(CAIRO_CFLAGS)
 
 # Each plugin is every .c in its directory, linked as one shared object that

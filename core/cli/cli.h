@@ -117,5 +117,11 @@ int cmd_identify(hda_cli *cli, int argc, char **argv);
 int cli_plot_begin(const hda_config *cfg, const char *dir, const cli_inputs *in, cli_outdir *d);
 int cli_plot_all(hda_cli *cli, const hda_config *cfg, cli_outdir *d);
 int cli_plot_end(int rc, cli_outdir *d, const cli_inputs *in);
+/* Every plot of `hda plot` for cfg, drawn as an SVG document in memory and
+ * handed to sink with its file stem ("frf", "energy-mode1", "layout",
+ * "temperature"), in hda plot's order; no file is written.  Returns an hda
+ * status (sink's, or the first failing plot's). */
+typedef int (*cli_plot_sink)(void *ctx, const char *stem, const char *svg, size_t len);
+int cli_plot_svg(hda_cli *cli, const hda_config *cfg, cli_plot_sink sink, void *ctx);
 
 #endif

@@ -6,6 +6,7 @@
 #include <stdlib.h>
 #include <string.h>
 #include "cli.h"
+#include "report.h"
 
 #define USAGE                                                                                 \
     "Usage: hda analyze [--json] [--modes N] [--plot DIR] [-o FILE] beam.yaml\n"               \
@@ -22,6 +23,7 @@
 typedef struct analyze_opts {
     int modes;
     const char *plot_dir; /* --plot DIR */
+    const char *report;   /* --report FILE */
 } analyze_opts;
 
 static int analyze_opt(hda_cli *cli, int opt, const char *arg, void *data)
@@ -29,6 +31,10 @@ static int analyze_opt(hda_cli *cli, int opt, const char *arg, void *data)
     analyze_opts *o = data;
     if (opt == 'p') {
         o->plot_dir = arg;
+        return 0;
+    }
+    if (opt == 'R') {
+        o->report = arg;
         return 0;
     }
     long v;
@@ -118,9 +124,10 @@ static int write_text(FILE *out, const hda_config *cfg, hda_model *m, const hda_
 
 int cmd_analyze(hda_cli *cli, int argc, char **argv)
 {
-    analyze_opts opts = {0, NULL};
+    analyze_opts opts = {0, NULL, NULL};
     static const struct option extra[] = {{"modes", required_argument, NULL, 'n'},
                                           {"plot", required_argument, NULL, 'p'},
+                                          {"report", required_argument, NULL, 'R'},
                                           {NULL, 0, NULL, 0}};
     int first = cli_parse_file(cli, argc, argv, USAGE, extra, "", analyze_opt, &opts);
     int nmodes = opts.modes;
@@ -130,6 +137,7 @@ int cmd_analyze(hda_cli *cli, int argc, char **argv)
     cli_inputs in;
     cli_out doc;
     cli_outdir plots = {0};
+    cli_report html = {.path = opts.report};
     int rc = cli_begin_output(cli, argv[first], cli->output, &in, &doc);
     if (rc)
         return rc;
@@ -143,7 +151,10 @@ int cmd_analyze(hda_cli *cli, int argc, char **argv)
         rc = cli_fail(rc);
     else if (opts.plot_dir)
         rc = cli_plot_begin(cfg, opts.plot_dir, &in, &plots);
+    if (!rc)
+        rc = cli_report_begin(&html, &in);
     if (rc) {
+        cli_plot_end(rc, &plots, &in);
         cli_out_abort(&doc);
         cli_inputs_free(&in);
         hda_analysis_free(an);
@@ -168,6 +179,9 @@ int cmd_analyze(hda_cli *cli, int argc, char **argv)
         rc = hda_print_refused() ? 0 : cli_fail(rc);
     if (!rc && opts.plot_dir && !hda_print_refused())
         rc = cli_plot_all(cli, cfg, &plots);
+    if (!rc && !hda_print_refused())
+        rc = cli_report_analysis(&html, cli, argv[first], cfg, an);
+    rc = cli_report_end(rc, &html);
     rc = cli_end_output(rc, &doc);
     rc = cli_plot_end(rc, &plots, &in);
     cli_inputs_free(&in);

@@ -6,6 +6,7 @@
 #include <string.h>
 #include <time.h>
 #include "cli.h"
+#include "report.h"
 
 #define DESIGN_USAGE                                                                           \
     "Usage: hda design [--json] [-o layout.yaml] [--plot DIR] [-j N] beam.yaml\n"                           \
@@ -206,6 +207,7 @@ static void print_design_text(FILE *out, const hda_design *d, const design_temps
 typedef struct design_opts {
     const char *plot_dir; /* --plot DIR, or NULL */
     long jobs;            /* -j N; 0: one per processor */
+    const char *report;   /* --report FILE, or NULL */
 } design_opts;
 
 static int design_opt(hda_cli *cli, int opt, const char *arg, void *data)
@@ -213,6 +215,10 @@ static int design_opt(hda_cli *cli, int opt, const char *arg, void *data)
     design_opts *o = data;
     if (opt == 'p') {
         o->plot_dir = arg;
+        return 0;
+    }
+    if (opt == 'R') {
+        o->report = arg;
         return 0;
     }
     if (opt == 'j')
@@ -230,12 +236,16 @@ static int plot_layout(hda_cli *cli, const hda_design *d, cli_outdir *dir)
 static int run_design(hda_cli *cli, int argc, char **argv, int kind)
 {
     const char *usage = kind == 0 ? DESIGN_USAGE : kind == 1 ? VERIFY_USAGE : RECOMMEND_USAGE;
-    design_opts opts = {NULL, 0};
+    design_opts opts = {NULL, 0, NULL};
     static const struct option extra[] = {{"plot", required_argument, NULL, 'p'},
                                           {"jobs", required_argument, NULL, 'j'},
+                                          {"report", required_argument, NULL, 'R'},
                                           {NULL, 0, NULL, 0}};
-    int first = cli_parse_file(cli, argc, argv, usage, kind == 0 ? extra : NULL,
-                               kind == 0 ? "j:" : "", kind == 0 ? design_opt : NULL, &opts);
+    static const struct option verify_extra[] = {{"report", required_argument, NULL, 'R'},
+                                                 {NULL, 0, NULL, 0}};
+    int first = cli_parse_file(cli, argc, argv, usage,
+                               kind == 0 ? extra : kind == 1 ? verify_extra : NULL,
+                               kind == 0 ? "j:" : "", kind < 2 ? design_opt : NULL, &opts);
     if (first < 0)
         return cli->status;
     const char *plot_dir = opts.plot_dir;
@@ -260,6 +270,7 @@ static int run_design(hda_cli *cli, int argc, char **argv, int kind)
     cli_inputs in = {0};
     cli_out report = {.fd = -1}, layout = {.fd = -1};
     cli_outdir plots = {0};
+    cli_report html = {.path = opts.report};
     /* The config's rulebook is read too when it is a file of its own. */
     if ((rc = cli_inputs_of(cli, argv[first], &in)) ||
         (rc = cli_inputs_add(&in, cfg->design.rulebook)) ||
@@ -268,7 +279,10 @@ static int run_design(hda_cli *cli, int argc, char **argv, int kind)
         rc = cli_fail(rc);
     if (!rc && plot_dir)
         rc = cli_plot_begin(cfg, plot_dir, &in, &plots);
+    if (!rc)
+        rc = cli_report_begin(&html, &in);
     if (rc) {
+        cli_plot_end(rc, &plots, &in);
         cli_out_abort(&report);
         cli_out_abort(&layout);
         cli_inputs_free(&in);
@@ -342,10 +356,13 @@ static int run_design(hda_cli *cli, int argc, char **argv, int kind)
         rc = 0; /* the commit says which number and drops the documents */
     if (!rc && plot_dir && !hda_print_refused())
         rc = plot_layout(cli, d, &plots);
+    if (!rc && !hda_print_refused())
+        rc = cli_report_design(&html, cli, argv[first], d);
     /* The files first, the report last: it describes them. */
     if (!rc && layout.fp)
         rc = cli_end_output(rc, &layout);
     rc = cli_plot_end(rc, &plots, &in);
+    rc = cli_report_end(rc, &html);
     rc = cli_end_output(rc, &report);
     cli_out_abort(&layout);
     cli_inputs_free(&in);

@@ -52,6 +52,8 @@ typedef struct plot_job {
     int step, steps; /* the progress bar: models computed of all */
     const char *measured_file;  /* --measured FILE.csv, or NULL */
     const cli_measured *measured; /* its samples, drawn on frf.EXT */
+    cli_plot_sink sink; /* not NULL: every plot goes to it as SVG, no file */
+    void *sink_ctx;
 } plot_job;
 
 /* One more model of the job computed, on the progress bar. */
@@ -177,9 +179,30 @@ static const char *plot_file(plot_job *j, const char *stem, int f, char *listed,
     return cli_outdir_file(j->out, name);
 }
 
+/* Draws the line plot p or else the layout l as an SVG document in memory
+ * and hands it to the job's sink. */
+static int emit_svg(plot_job *j, const char *stem, const plot_line *p, const plot_layout *l)
+{
+    char *svg = NULL;
+    size_t len = 0;
+    FILE *mem = open_memstream(&svg, &len);
+    if (!mem)
+        return hda_error(HDA_ENOMEM, "out of memory drawing %s", stem);
+    int rc = p ? plot_line_svg(p, mem, j->width, j->height)
+               : plot_layout_svg(l, mem, j->width, j->height);
+    if (fclose(mem) && !rc)
+        rc = hda_error(HDA_ENOMEM, "out of memory drawing %s", stem);
+    if (!rc)
+        rc = j->sink(j->sink_ctx, stem, svg, len);
+    free(svg);
+    return rc;
+}
+
 /* Writes a line plot in each chosen format as DIR/stem.EXT and lists it. */
 static int emit_line(plot_job *j, const char *stem, const char *kind, const plot_line *p)
 {
+    if (j->sink)
+        return emit_svg(j, stem, p, NULL);
     const char *labels[PLOT_MAX_CURVES];
     for (int c = 0; c < p->ncurve; c++)
         labels[c] = p->curve[c].label;
@@ -705,8 +728,8 @@ static int plot_layout_file(hda_cli *cli, const hda_config *cfg, plot_job *j)
     plot_layout lay = {.length = L, .bc = {cfg->beam.bc[0], cfg->beam.bc[1]}, .npatch = np,
                        .patch = pt};
     snprintf(lay.title, sizeof lay.title, "%.120s: layout", cfg->name);
-    int rc = HDA_OK;
-    for (int f = 0; f < 2 && !rc; f++) {
+    int rc = j->sink ? emit_svg(j, "layout", NULL, &lay) : HDA_OK;
+    for (int f = 0; f < 2 && !rc && !j->sink; f++) {
         if (!(f == 0 ? j->svg : j->png))
             continue;
         char file[1200];
@@ -871,6 +894,14 @@ int cli_plot_all(hda_cli *cli, const hda_config *cfg, cli_outdir *d)
     j.out = d;
     int rc = plot_config(cli, cfg, &j);
     return rc ? cli_fail(rc) : 0;
+}
+
+int cli_plot_svg(hda_cli *cli, const hda_config *cfg, cli_plot_sink sink, void *ctx)
+{
+    plot_job j = default_job(NULL);
+    j.sink = sink;
+    j.sink_ctx = ctx;
+    return plot_config(cli, cfg, &j);
 }
 
 int cli_plot_end(int rc, cli_outdir *d, const cli_inputs *in)

@@ -58,17 +58,23 @@ typedef struct canvas {
     cairo_surface_t *surface;
     cairo_t *cr;
     int png;
-    const char *file;
+    const char *file;   /* the file written, or "the report" for a stream */
 } canvas;
 
-/* Opens a surface for file by its extension and paints it white.  Returns
- * HDA_OK, HDA_EINPUT for another extension or size, or HDA_ENUMERIC for a
- * surface cairo cannot open. */
-static int canvas_open(canvas *c, const char *file, int width, int height)
+/* cairo's write function of an SVG drawn into a stream. */
+static cairo_status_t stream_write(void *closure, const unsigned char *data, unsigned int len)
+{
+    return fwrite(data, 1, len, closure) == len ? CAIRO_STATUS_SUCCESS : CAIRO_STATUS_WRITE_ERROR;
+}
+
+/* Opens a surface for file by its extension (an SVG into stream when stream
+ * is not NULL) and paints it white.  Returns HDA_OK, HDA_EINPUT for another
+ * extension or size, or HDA_ENUMERIC for a surface cairo cannot open. */
+static int canvas_open(canvas *c, const char *file, FILE *stream, int width, int height)
 {
     memset(c, 0, sizeof *c);
-    c->file = file;
-    const char *dot = strrchr(file, '.');
+    c->file = stream ? "the report" : file;
+    const char *dot = stream ? ".svg" : strrchr(file, '.');
     if (dot && !strcasecmp(dot, ".png"))
         c->png = 1;
     else if (!dot || strcasecmp(dot, ".svg"))
@@ -77,14 +83,19 @@ static int canvas_open(canvas *c, const char *file, int width, int height)
     if (width < 200 || height < 150 || width > 10000 || height > 10000)
         return hda_error(HDA_EINPUT, "a plot of %d x %d pixels is outside 200 x 150 to "
                          "10000 x 10000", width, height);
-    c->surface = c->png ? cairo_image_surface_create(CAIRO_FORMAT_RGB24, width, height)
-                        : cairo_svg_surface_create(file, width, height);
+    if (c->png)
+        c->surface = cairo_image_surface_create(CAIRO_FORMAT_RGB24, width, height);
+    else if (stream)
+        c->surface = cairo_svg_surface_create_for_stream(stream_write, stream, width, height);
+    else
+        c->surface = cairo_svg_surface_create(file, width, height);
     cairo_status_t st = cairo_surface_status(c->surface);
     if (st != CAIRO_STATUS_SUCCESS) {
         cairo_surface_destroy(c->surface);
         c->surface = NULL;
         /* The directory was checked before the computation: an I/O failure. */
-        return hda_error(HDA_ENUMERIC, "cannot write %s: %s", file, cairo_status_to_string(st));
+        return hda_error(HDA_ENUMERIC, "cannot write %s: %s", c->file,
+                         cairo_status_to_string(st));
     }
     c->cr = cairo_create(c->surface);
     cairo_set_source_rgb(c->cr, 1, 1, 1);
@@ -502,7 +513,8 @@ static void draw_legend(cairo_t *cr, const plot_line *p, const legend *lg)
     }
 }
 
-int plot_line_write(const plot_line *p, const char *file, int width, int height)
+/* plot_line_write() into file, or as SVG into stream when it is not NULL. */
+static int line_draw(const plot_line *p, const char *file, FILE *stream, int width, int height)
 {
     if (p->ncurve < 1 || p->ncurve > PLOT_MAX_CURVES)
         return hda_error(HDA_EINPUT, "a plot needs 1 to %d curves, got %d", PLOT_MAX_CURVES,
@@ -526,7 +538,7 @@ int plot_line_write(const plot_line *p, const char *file, int width, int height)
         rc = scale_make(&p->y2, lo, hi, 6, sy2);
     }
     canvas cv;
-    if (rc || (rc = canvas_open(&cv, file, width, height))) {
+    if (rc || (rc = canvas_open(&cv, file, stream, width, height))) {
         free(sc);
         return rc;
     }
@@ -590,10 +602,11 @@ int plot_line_write(const plot_line *p, const char *file, int width, int height)
     if (f.x1 - f.x0 < 60 || f.y1 - f.y0 < 60) {
         cairo_destroy(cr);
         cairo_surface_destroy(cv.surface);
-        remove(file); /* an SVG surface has already created it */
+        if (!stream)
+            remove(file); /* an SVG surface has already created it */
         free(sc);
         return hda_error(HDA_EINPUT, "%d x %d pixels leave no room for the plot of %s", width,
-                         height, file);
+                         height, cv.file);
     }
 
     /* Patch spans behind everything. */
@@ -805,12 +818,14 @@ static int assign_rows(label_box *b, int n)
     return rows;
 }
 
-int plot_layout_write(const plot_layout *l, const char *file, int width, int height)
+/* plot_layout_write() into file, or as SVG into stream when it is not NULL. */
+static int layout_draw(const plot_layout *l, const char *file, FILE *stream, int width,
+                       int height)
 {
     if (!(l->length > 0))
         return hda_error(HDA_EINPUT, "a layout needs a beam of positive length");
     canvas cv;
-    int rc = canvas_open(&cv, file, width, height);
+    int rc = canvas_open(&cv, file, stream, width, height);
     if (rc)
         return rc;
     cairo_t *cr = cv.cr;
@@ -1058,4 +1073,24 @@ int cli_plot_master(const hda_master_fit *fit, const hda_modulus_point *p, int n
         rc = plot_line_write(&pl, file, 960, 600);
     free(buf);
     return rc;
+}
+
+int plot_line_write(const plot_line *p, const char *file, int width, int height)
+{
+    return line_draw(p, file, NULL, width, height);
+}
+
+int plot_line_svg(const plot_line *p, FILE *out, int width, int height)
+{
+    return line_draw(p, NULL, out, width, height);
+}
+
+int plot_layout_write(const plot_layout *l, const char *file, int width, int height)
+{
+    return layout_draw(l, file, NULL, width, height);
+}
+
+int plot_layout_svg(const plot_layout *l, FILE *out, int width, int height)
+{
+    return layout_draw(l, NULL, out, width, height);
 }

@@ -4,6 +4,7 @@
 #ifndef HDA_CLI_PLOT_H
 #define HDA_CLI_PLOT_H
 
+#include <stdio.h>
 #include "hda/config.h"
 #include "hda/error.h"
 #include "hda/master.h"
@@ -101,6 +102,11 @@ typedef struct plot_layout {
  * its method's colour, labelled with method and span in mm, to file (.svg
  * or .png).  Returns as plot_line_write(). */
 int plot_layout_write(const plot_layout *l, const char *file, int width, int height);
+
+/* plot_line_write() and plot_layout_write() as an SVG document written to
+ * out instead of a file (the HTML report inlines its plots). */
+int plot_line_svg(const plot_line *p, FILE *out, int width, int height);
+int plot_layout_svg(const plot_layout *l, FILE *out, int width, int height);
 
 /* Releases the caches cairo and fontconfig keep between plots, so that
  * leak checkers see a clean exit; call once no more plots will be drawn

@@ -1,4 +1,5 @@
 /* The single error path of libhda: every failure records its sentence here. */
+#include <pthread.h>
 #include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -13,6 +14,11 @@ static _Thread_local int last_status;
 static int verbosity;
 /* Where this thread's warnings go instead of stderr (a task of the pool). */
 static _Thread_local hda_warn_buf *warn_sink;
+/* Who sees every warning written to stderr (hda_warn_observe), under a lock
+ * because any thread may write one. */
+static hda_warn_observer observer;
+static void *observer_ctx;
+static pthread_mutex_t observer_lock = PTHREAD_MUTEX_INITIALIZER;
 
 int hda_error(int status, const char *fmt, ...)
 {
@@ -79,22 +85,39 @@ static void warn_append(hda_warn_buf *buf, const char *fmt, va_list ap)
     buf->text[buf->len] = '\0';
 }
 
+void hda_warn_observe(hda_warn_observer fn, void *ctx)
+{
+    pthread_mutex_lock(&observer_lock);
+    observer = fn;
+    observer_ctx = ctx;
+    pthread_mutex_unlock(&observer_lock);
+}
+
+/* Writes whole warning lines to stderr, the one place they reach it, and
+ * shows them to the observer. */
+static void warn_emit(const char *text, size_t len)
+{
+    if (!len)
+        return;
+    hda_progress(NULL, 0, 0); /* a progress bar makes room for the line */
+    fwrite(text, 1, len, stderr);
+    pthread_mutex_lock(&observer_lock);
+    if (observer)
+        observer(observer_ctx, text, len);
+    pthread_mutex_unlock(&observer_lock);
+}
+
 void hda_warn(const char *fmt, ...)
 {
     if (verbosity < 0)
         return;
     va_list ap;
     va_start(ap, fmt);
-    if (warn_sink) {
-        warn_append(warn_sink, fmt, ap);
-        va_end(ap);
-        return;
-    }
-    hda_progress(NULL, 0, 0); /* a progress bar makes room for the line */
-    fputs(WARN_PREFIX, stderr);
-    vfprintf(stderr, fmt, ap);
-    fputc('\n', stderr);
+    hda_warn_buf line = {0};
+    warn_append(warn_sink ? warn_sink : &line, fmt, ap);
     va_end(ap);
+    warn_emit(line.text, line.len);
+    free(line.text);
 }
 
 void hda_warn_capture(hda_warn_buf *buf) { warn_sink = buf; }
@@ -114,21 +137,15 @@ static void line_append(hda_warn_buf *buf, const char *line)
 
 void hda_warn_line(const char *line)
 {
-    if (warn_sink) {
-        line_append(warn_sink, line);
-        return;
-    }
-    hda_progress(NULL, 0, 0);
-    fputs(line, stderr);
-    fputc('\n', stderr);
+    hda_warn_buf one = {0};
+    line_append(warn_sink ? warn_sink : &one, line);
+    warn_emit(one.text, one.len);
+    free(one.text);
 }
 
 void hda_warn_replay(hda_warn_buf *buf)
 {
-    if (buf->len) {
-        hda_progress(NULL, 0, 0);
-        fwrite(buf->text, 1, buf->len, stderr);
-    }
+    warn_emit(buf->text, buf->len);
     free(buf->text);
     *buf = (hda_warn_buf){0};
 }

@@ -2,6 +2,8 @@
 #ifndef HDA_ERROR_H
 #define HDA_ERROR_H
 
+#include <stddef.h>
+
 #ifdef __cplusplus
 extern "C" {
 #endif
@@ -32,6 +34,13 @@ void hda_error_clear(void);
 
 /* Prints "hda: warning: ..." on stderr unless verbosity is below 0. */
 void hda_warn(const char *fmt, ...) __attribute__((format(printf, 1, 2)));
+
+/* Has fn(ctx, text, len) called with every warning as it is written to
+ * stderr (whole "hda: warning: ..." lines with their newlines), so that a
+ * report can list the warnings hda printed; fn NULL stops it.  One observer
+ * per process; called under a lock, from whichever thread warns. */
+typedef void (*hda_warn_observer)(void *ctx, const char *text, size_t len);
+void hda_warn_observe(hda_warn_observer fn, void *ctx);
 
 /* -1 quiet, 0 normal, 1 verbose. */
 void hda_set_verbosity(int level);
