@@ -9,7 +9,7 @@
 #include "report.h"
 
 #define USAGE                                                                                 \
-    "Usage: hda analyze [--json] [--modes N] [--plot DIR] [-o FILE] beam.yaml\n"               \
+    "Usage: hda analyze [--json] [--modes N] [--plot DIR] [--report FILE] [-o FILE] beam.yaml\n"               \
     "\nFor each bending mode: the bare beam's frequency, the patched beam's, their\n"         \
     "difference, the loss factor three ways (MSE: modal strain energy; complex: complex\n"    \
     "eigenvalue, iterated until the frequency used for frequency-dependent moduli\n"          \
@@ -18,6 +18,7 @@
     "per layer.  Then the mass of the beam and of each patch, and each patch's report.\n"     \
     "\n  --modes N   bending modes (default analysis.modes)\n  --json      machine output\n"  \
     "  --plot DIR  also write the plots of `hda plot` (SVG and PNG) into DIR\n"              \
+    "  --report FILE  also write the report as one self-contained HTML page with its plots\n" \
     "  -o FILE     write to FILE\n"
 
 typedef struct analyze_opts {

@@ -9,7 +9,7 @@
 #include "report.h"
 
 #define DESIGN_USAGE                                                                           \
-    "Usage: hda design [--json] [-o layout.yaml] [--plot DIR] [-j N] beam.yaml\n"                           \
+    "Usage: hda design [--json] [-o layout.yaml] [--plot DIR] [--report FILE] [-j N] beam.yaml\n"                           \
     "\nRuns the paper's flowchart (§5.1): for each of design.targets from the highest mode\n"  \
     "down, each method's rule-bounded candidates are evaluated with the FE model and the\n"   \
     "best half-power loss factor within the mass budget wins; once an active method wins,\n"  \
@@ -18,17 +18,21 @@
     "rule of design.rulebook.  Exit status 1 when a rule fails.\n"                            \
     "\n  -o FILE    write the layout as a config (the input of hda verify)\n"                   \
     "  --plot DIR also write the plots of `hda plot` for the layout (SVG and PNG) into DIR\n" \
+    "  --report FILE\n"                                                                        \
+    "             also write the report as one self-contained HTML page with its plots\n"  \
     "  --json     machine output\n"                                                             \
     "  -j N, --jobs N\n"                                                                       \
     "             evaluate each method's candidates on N threads, 1 to 256 (default: the\n"   \
     "             number of processors); the design and its report are the same for any N\n"
 
 #define VERIFY_USAGE                                                                          \
-    "Usage: hda verify [--json] [-o FILE] layout.yaml\n"                                                \
+    "Usage: hda verify [--json] [-o FILE] [--report FILE] layout.yaml\n"                                                \
     "\nChecks the patches of a layout (a config, as hda design -o writes) against every\n"   \
     "rule of design.rulebook and the FE model: each target's half-power loss factor and\n"  \
     "frequency on the combined layout.  Exit status 1 when a rule fails.\n"                  \
-    "\n  --json     machine output\n  -o FILE    write the report to FILE\n"
+    "\n  --json     machine output\n  -o FILE    write the report to FILE\n"                      \
+    "  --report FILE\n"                                                                        \
+    "             also write the report as one self-contained HTML page with its plots\n"
 
 #define RECOMMEND_USAGE                                                                       \
     "Usage: hda recommend [--json] [-o FILE] beam.yaml\n"                                               \
