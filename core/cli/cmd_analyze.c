@@ -153,7 +153,7 @@ int cmd_analyze(hda_cli *cli, int argc, char **argv)
     else if (opts.plot_dir)
         rc = cli_plot_begin(cfg, opts.plot_dir, &in, &plots);
     if (!rc)
-        rc = cli_report_begin(&html, &in);
+        rc = cli_report_begin(&html, &in, &doc);
     if (rc) {
         cli_plot_end(rc, &plots, &in);
         cli_out_abort(&doc);

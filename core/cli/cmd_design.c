@@ -284,7 +284,7 @@ static int run_design(hda_cli *cli, int argc, char **argv, int kind)
     if (!rc && plot_dir)
         rc = cli_plot_begin(cfg, plot_dir, &in, &plots);
     if (!rc)
-        rc = cli_report_begin(&html, &in);
+        rc = cli_report_begin(&html, &in, kind == 0 ? &layout : &report);
     if (rc) {
         cli_plot_end(rc, &plots, &in);
         cli_out_abort(&report);

@@ -2,9 +2,12 @@
  * their text reports print (hda_design, hda_analysis_result). */
 #include "report.h"
 #include <errno.h>
+#include <libgen.h>
+#include <limits.h>
 #include <nettle/sha2.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
 #include <time.h>
 
 /* No request may leave the page: everything it needs is inline, and the
@@ -675,7 +678,29 @@ static void write_rules(FILE *out, const hda_design *d)
 
 /* ---- The page ------------------------------------------------------------ */
 
-int cli_report_begin(cli_report *r, const cli_inputs *in)
+/* The directory of path, resolved, and its last component: what two names
+ * of one file not yet created share. */
+static int resolved_place(const char *path, char *dir, char *base)
+{
+    char a[PATH_MAX], b[PATH_MAX];
+    snprintf(a, sizeof a, "%s", path);
+    snprintf(b, sizeof b, "%s", path);
+    snprintf(base, NAME_MAX + 1, "%s", basename(b));
+    return realpath(dirname(a), dir) ? 0 : -1;
+}
+
+/* Whether the output targets a and b (links followed) are one file. */
+static int same_output(const char *a, const char *b)
+{
+    struct stat sa, sb;
+    if (stat(a, &sa) == 0 && stat(b, &sb) == 0)
+        return sa.st_dev == sb.st_dev && sa.st_ino == sb.st_ino;
+    char da[PATH_MAX], db[PATH_MAX], ba[NAME_MAX + 1], bb[NAME_MAX + 1];
+    return !resolved_place(a, da, ba) && !resolved_place(b, db, bb) && !strcmp(da, db) &&
+           !strcmp(ba, bb);
+}
+
+int cli_report_begin(cli_report *r, const cli_inputs *in, const cli_out *other)
 {
     r->out = (cli_out){.fd = -1};
     if (!r->path)
@@ -687,6 +712,10 @@ int cli_report_begin(cli_report *r, const cli_inputs *in)
                  : report_date(&r->date);
     if (!rc)
         rc = cli_out_open(&r->out, r->path, in);
+    if (!rc && other && other->target && r->out.target &&
+        same_output(other->target, r->out.target))
+        rc = hda_error(HDA_EINPUT, "cannot write the report %s: it is the same file as the "
+                       "output %s", r->path, other->name);
     if (!rc && !(r->warnings = open_memstream(&r->warn_text, &r->warn_len)))
         rc = hda_error(HDA_ENOMEM, "out of memory for the report's warnings");
     if (rc) {

@@ -16,10 +16,11 @@ typedef struct cli_report {
 } cli_report;
 
 /* Opens r->path before the computation, refusing one of in (the config
- * among them) and a malformed SOURCE_DATE_EPOCH, and starts collecting the
- * warnings hda prints.  Does nothing when r->path is NULL.  Returns an exit
- * status, after a message on failure. */
-int cli_report_begin(cli_report *r, const cli_inputs *in);
+ * among them), the file of the command's other output (-o; other may be
+ * NULL or unopened) and a malformed SOURCE_DATE_EPOCH, and starts
+ * collecting the warnings hda prints.  Does nothing when r->path is NULL.
+ * Returns an exit status, after a message on failure. */
+int cli_report_begin(cli_report *r, const cli_inputs *in, const cli_out *other);
 
 /* Writes the report of a design (d->kind 0) or verification (1) of the
  * config file config: its plots are those of d's layout.  Returns an exit
