@@ -23,7 +23,7 @@
     "margin-top:1.6em}h3{font-size:1.05em}\n"                                                 \
     "table{border-collapse:collapse;margin:.5em 0}th,td{border:1px solid #bbb;"              \
     "padding:2px 6px;text-align:left;vertical-align:top}\n"                                   \
-    "th{background:#eee}td.n{text-align:right;font-variant-numeric:tabular-nums}\n"          \
+    "th{background:#eee}td.n{text-align:right;font-variant-numeric:tabular-nums;white-space:nowrap}\n"          \
     ".verdict{padding:.5em 1em;font-weight:bold;border:2px solid}\n"                          \
     ".verdict.pass{border-color:#2a7;background:#e8f6ee}"                                    \
     ".verdict.fail{border-color:#c33;background:#fbe9e9}\n"                                   \

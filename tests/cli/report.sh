@@ -123,6 +123,18 @@ for c in verify analyze; do
     check "$c failing: the old report is kept" grep -qx old "$T/keep/r.html"
     check "$c failing: no temporary file left" test "$(ls -A "$T/keep")" = r.html
 done
+# A number that is not finite (tests/plugins/nan-report.c's patch report):
+# exit 3 naming it once, and no page.
+printf 'hda: 1\nname: NaN\nbeam: {length: 286.8 mm, width: 40 mm, thickness: 2 mm, material: Al-6082, boundary: clamped-free}\nmesh: {elements: 40}\nanalysis: {modes: 2}\npatches:\n  - {method: test-nan-report, span: [0.2, 0.4]}\n' >"$T/nan.yaml"
+for json in "" --json; do
+    # shellcheck disable=SC2086 # an optional word
+    expect_status 3 hda --plugin "$BUILD/tests/plugins/nan-report.so" analyze $json \
+        --report "$T/keep/r.html" "$T/nan.yaml"
+    expect_stderr_text "hda: internal error: ratio is not finite"
+    expect_stderr_lines 1
+    check "NaN$json: the old report is kept" grep -qx old "$T/keep/r.html"
+    check "NaN$json: no temporary file left" test "$(ls -A "$T/keep")" = r.html
+done
 # A device the page cannot be written to: exit 3 at the commit.
 expect_status 3 hda analyze --report /dev/full tests/cli/configs/plot-bare.yaml
 expect_stderr_text "/dev/full"
