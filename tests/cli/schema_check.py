@@ -3,7 +3,8 @@
 (draft 2020-12, Debian's python3-jsonschema): analyze, modes, frf, recommend,
 design and verify (on design's -o layout) on every shipped example, sweep on
 the sweep-*.yaml (each with its header's command line, on 3 points), optimize
-and plot on two examples, rules and plugins.  Then seeded mutations of real
+and plot on two examples, identify on its shipped specimens, frf --measured
+on the measured example, rules and plugins.  Then seeded mutations of real
 documents (a key added, a required key removed, a number mistyped) that each
 schema must refuse, so that the schemas cannot silently accept anything.
 
@@ -144,6 +145,16 @@ def jobs(tmp):
                     (0, 1), None))
         out.append((c, "plot", ["plot", "--json", "--points", "50", "--dir",
                                 os.path.join(tmp, os.path.basename(c) + ".plots"), c], (0,), None))
+    for c in sorted(glob.glob("configs/examples/identify/*.yaml")):
+        if os.path.basename(c) == "sandwich-specimen.yaml":  # its points come from the CSV
+            args = ["identify", "--json", "--measured", "configs/examples/identify/sandwich.csv", c]
+        else:
+            args = ["identify", "--json", c]
+        out.append((c, "identify", args, (0,), None))
+    out.append(("configs/examples/measured/beam.yaml", "frf",
+                ["frf", "--json", "--points", "40", "--measured",
+                 "configs/examples/measured/measured.csv", "configs/examples/measured/beam.yaml"],
+                (0,), None))
     out.append(("the default rulebook", "rules", ["rules", "--json"], (0,), None))
     out.append(("the build's plugins", "plugins", ["plugins", "--json"], (0,), None))
     return out
@@ -196,8 +207,9 @@ def at(doc, path):
     return doc
 
 
-# Objects whose keys are data, not a fixed set: a mode's energy per layer name.
-OPEN = {"energy"}
+# Objects whose keys are data, not a fixed set: a mode's energy per layer
+# name, a master curve's parameters by name.
+OPEN = {"energy", "parameters"}
 
 
 def mutations(docs, seed):
@@ -240,6 +252,7 @@ REQUIRED = {
     "sweep": ["sweep", "param", "points"],
     "optimize": ["objective", "layout", "rules_broken", "seconds"],
     "plot": ["plots", "file", "kind"],
+    "identify": ["points", "fit", "converged", "storage_pa"],
 }
 
 
