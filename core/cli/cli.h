@@ -38,6 +38,13 @@ void cli_progress_clear(void);
 /* Prints "hda: <message>" for the last error and returns the exit status. */
 int cli_fail(int status);
 
+/* Prints "hda CMD: <message>" and the usage text on stderr; returns exit
+ * status 2.  Every usage error of every command words itself this way. */
+int cli_usage_error(const char *cmd, const char *usage, const char *fmt, ...)
+    __attribute__((format(printf, 3, 4)));
+/* Prints "hda VERSION (plugin ABI N)" (-V and --version, anywhere). */
+void cli_print_version(void);
+
 /* Loads the config file and builds its model with the loaded plugins, calling
  * each patch's check.  Returns an exit status; on success the caller frees
  * *cfg and *model (hda_model_free, hda_config_free). */
@@ -79,8 +86,10 @@ void cli_temperature_row(FILE *out, int mode, const double *t, const hda_half_po
 /* Parses the options every command shares (--json, --csv, -o, --help and
  * the global ones: --plugin-dir, --plugin, -q, -v) plus extra ones, GNU
  * style: options anywhere, `--` ends them; handler gets the extra options.
- * Then finds the data and loads the plugins.  Returns the index of the
- * first operand, or -1 with cli->status the exit status: 0 after --help, 2
+ * POSIXLY_CORRECT does not change this.  -V/--version prints the version;
+ * --json with --csv, and --csv on a command without CSV output, are usage
+ * errors.  Then finds the data and loads the plugins.  Returns the index of
+ * the first operand, or -1 with cli->status the exit status: 0 after --help, 2
  * after a usage message, 4 when a plugin fails to load. */
 typedef int (*cli_opt_handler)(hda_cli *cli, int opt, const char *arg, void *data);
 struct option;

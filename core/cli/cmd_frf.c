@@ -8,13 +8,14 @@
 #include "measured.h"
 
 #define USAGE                                                                                \
-    "Usage: hda frf [--csv|--json] [--points N] [--band LO HI] [--open] [-o FILE] beam.yaml\n" \
+    "Usage: hda frf [--csv|--json] [--points N] [--band LO:HI] [--open] [-o FILE] beam.yaml\n" \
     "       hda frf --measured FILE.csv [--csv|--json] [-o FILE] beam.yaml\n"                   \
     "\nReceptance w(response_at) / F(force_at) in m/N on a logarithmic grid over\n"          \
     "analysis.band, with every active loop closed unless --open.  CSV columns:\n"            \
     "frequency_hz, magnitude_m_per_n, phase_deg.\n"                                          \
     "\n  --points N   grid points (default 400, at most 2000)\n"                          \
-    "  --band LO HI  override analysis.band, in Hz (units allowed: '2 kHz')\n"               \
+    "  --band LO:HI  override analysis.band: two frequencies joined by ':' or ',',\n"       \
+    "                in Hz or with units ('10:500', '10 Hz:2 kHz', '5,1e3')\n"             \
     "  --open        open loop (controllers off)\n"                                          \
     "  --json        {\"frf\": [{\"frequency_hz\", \"magnitude_m_per_n\", \"phase_deg\"}]}\n"   \
     "  --measured FILE.csv  a measured FRF (header 'frequency [Hz], magnitude [m/N],\n"   \
@@ -27,12 +28,44 @@
 typedef struct frf_opts {
     long points;
     int open;
-    const char *band[2];
+    int has_band;         /* --band given */
+    double band[2];       /* its frequencies, Hz */
     const char *measured; /* --measured FILE.csv, or NULL */
     int shaped;           /* --points or --band given */
-    int argc; /* the command line, for --band's second value */
-    char **argv;
 } frf_opts;
+
+/* Parses --band's "LO:HI" (or "LO,HI"), each a frequency with or without
+ * a unit, into band[] in Hz.  One argument, so that --band takes no word
+ * from the operands.  Returns 0, or HDA_EINPUT after a message. */
+static int parse_band(const char *text, double band[2])
+{
+    const char *sep = strpbrk(text, ":,");
+    if (!sep || strpbrk(sep + 1, ":,")) {
+        fprintf(stderr, "hda frf: --band expects LO:HI, two frequencies joined by ':' or ',' "
+                "(e.g. 10:500 or '10 Hz:2 kHz'), got '%s'\n", text);
+        return HDA_EINPUT;
+    }
+    char part[2][128];
+    if ((size_t)(sep - text) >= sizeof part[0] || strlen(sep + 1) >= sizeof part[1]) {
+        fprintf(stderr, "hda frf: --band: a frequency of more than %zu characters in '%.40s...'\n",
+                sizeof part[0] - 1, text);
+        return HDA_EINPUT;
+    }
+    snprintf(part[0], sizeof part[0], "%.*s", (int)(sep - text), text);
+    snprintf(part[1], sizeof part[1], "%s", sep + 1);
+    for (int k = 0; k < 2; k++) {
+        char why[400] = "";
+        if (hda_unit_parse_in(part[k], HDA_RANGE_FREQUENCY, 0, &band[k], why, sizeof why)) {
+            fprintf(stderr, "hda frf: --band: %s (its %s, in '%s')\n", why, k ? "HI" : "LO", text);
+            return HDA_EINPUT;
+        }
+    }
+    if (!(band[1] > band[0])) {
+        fprintf(stderr, "hda frf: --band: %g Hz is not below %g Hz\n", band[0], band[1]);
+        return HDA_EINPUT;
+    }
+    return 0;
+}
 
 static int frf_opt(hda_cli *cli, int opt, const char *arg, void *data)
 {
@@ -50,22 +83,15 @@ static int frf_opt(hda_cli *cli, int opt, const char *arg, void *data)
         return 0;
     }
     if (opt == 'b') {
-        /* The second value is the next word, taken as getopt takes an
-         * option's argument, so that --band may stand anywhere. */
-        if (optind >= o->argc) {
-            fprintf(stderr, "hda frf: --band needs two frequencies\n");
-            return -1;
-        }
-        o->band[0] = arg;
-        o->band[1] = o->argv[optind++];
-        return 0;
+        o->has_band = 1;
+        return parse_band(arg, o->band) ? -1 : 0;
     }
     return -1;
 }
 
 int cmd_frf(hda_cli *cli, int argc, char **argv)
 {
-    frf_opts o = {400, 0, {NULL, NULL}, NULL, 0, argc, argv};
+    frf_opts o = {400, 0, 0, {0, 0}, NULL, 0};
     static const struct option extra[] = {{"points", required_argument, NULL, 'n'},
                                           {"open", no_argument, NULL, 'O'},
                                           {"band", required_argument, NULL, 'b'},
@@ -110,17 +136,8 @@ int cmd_frf(hda_cli *cli, int argc, char **argv)
     }
     band[0] = cfg->analysis.band[0];
     band[1] = cfg->analysis.band[1];
-    for (int k = 0; k < 2 && o.band[0]; k++) {
-        char why[400] = "";
-        if (hda_unit_parse_in(o.band[k], HDA_RANGE_FREQUENCY, 0, &band[k], why, sizeof why)) {
-            fprintf(stderr, "hda frf: --band: %s\n", why);
-            rc = HDA_EINPUT;
-        }
-    }
-    if (!rc && !(band[1] > band[0])) {
-        fprintf(stderr, "hda frf: --band: %g Hz is not below %g Hz\n", band[0], band[1]);
-        rc = HDA_EINPUT;
-    }
+    if (o.has_band)
+        memcpy(band, o.band, sizeof band);
     double *f = NULL;
     double complex *H = NULL;
     if (!rc && curve) {

@@ -934,10 +934,6 @@ int cmd_plot(hda_cli *cli, int argc, char **argv)
                 "out\n%s", USAGE);
         return HDA_EINPUT;
     }
-    if (cli->csv) {
-        fprintf(stderr, "hda plot: --csv does not apply; the plots are files\n%s", USAGE);
-        return HDA_EINPUT;
-    }
     cli_inputs in;
     cli_out list;
     int rc = cli_begin_output(cli, argv[first], cli->output, &in, &list);

@@ -90,7 +90,7 @@ static int sweep_opt(hda_cli *cli, int opt, const char *arg, void *data)
     switch (opt) {
     case 'P': o->param = arg; return 0;
     case 'N': o->patch = arg; return 0;
-    case 'V': o->values = arg; return 0;
+    case 'W': o->values = arg; return 0;
     case 'F': o->from = arg; return 0;
     case 'T': o->to = arg; return 0;
     case 'K': o->points = arg; return 0;
@@ -491,7 +491,7 @@ int cmd_sweep(hda_cli *cli, int argc, char **argv)
     sweep_opts o = {0};
     static const struct option extra[] = {{"param", required_argument, NULL, 'P'},
                                           {"patch", required_argument, NULL, 'N'},
-                                          {"values", required_argument, NULL, 'V'},
+                                          {"values", required_argument, NULL, 'W'},
                                           {"from", required_argument, NULL, 'F'},
                                           {"to", required_argument, NULL, 'T'},
                                           {"points", required_argument, NULL, 'K'},
@@ -510,8 +510,6 @@ int cmd_sweep(hda_cli *cli, int argc, char **argv)
         return cli->status;
     if (argc - first != 1)
         return usage_error("expected one config file");
-    if (cli->json && cli->csv)
-        return usage_error("--csv and --json exclude each other");
 
     /* Everything about the options that needs no config, before loading it. */
     hda_sweep_spec spec = {.param = o.param, .layer = o.layer, .key = o.key, .scale = o.scale,

@@ -40,11 +40,39 @@ static void usage(FILE *out)
           "  -q, --quiet       no warnings\n"
           "  -v, --verbose     more detail\n"
           "  --json, --csv     machine output, where the command has it\n"
-          "  --version         print the version\n"
-          "\n`hda COMMAND --help` describes a command.  Exit status: 0 success, 1 failing\n"
+          "  -h, --help        print this help\n"
+          "  -V, --version     print the version\n"
+          "\n`hda help COMMAND` or `hda COMMAND --help` describes a command.  Options go\n"
+          "before or after the file; `--` ends them.  Exit status: 0 success, 1 failing\n"
           "rules, 2 bad input or usage (an unwritable output included), 3 numerical\n"
           "failure or a failed write, 4 plugin load or ABI error.\n",
           out);
+}
+
+static const command *find_command(const char *name)
+{
+    for (const command *c = commands; c->name; c++)
+        if (!strcmp(c->name, name))
+            return c;
+    return NULL;
+}
+
+/* "unknown command 'desing'; did you mean 'design'?" (or an unknown
+ * option); returns exit status 2. */
+static int unknown_command(const char *who, const char *name)
+{
+    const char *names[sizeof commands / sizeof commands[0]];
+    int n = 0;
+    for (const command *c = commands; c->name; c++)
+        names[n++] = c->name;
+    const char *near = name[0] == '-' ? NULL : hda_suggest(name, names, n);
+    if (near)
+        fprintf(stderr, "%s: unknown command '%s'; did you mean '%s'? (try 'hda --help')\n", who,
+                name, near);
+    else
+        fprintf(stderr, "%s: unknown %s '%s'; try 'hda --help'\n", who,
+                name[0] == '-' ? "option" : "command", name);
+    return HDA_EINPUT;
 }
 
 /* Reads the global options before the command's name into cli (after it,
@@ -99,22 +127,32 @@ int main(int argc, char **argv)
     cli_progress_install(&cli);
     int rc = HDA_OK;
     const command *cmd = NULL;
+    char *help_argv[3] = {NULL, "--help", NULL};
+    int cmd_argc = argc - at;
+    char **cmd_argv = argv + at;
     if (at >= argc) {
         usage(stderr);
         rc = HDA_EINPUT;
     } else if (!strcmp(argv[at], "--help") || !strcmp(argv[at], "-h") ||
-               !strcmp(argv[at], "help")) {
+               (!strcmp(argv[at], "help") && at + 1 >= argc)) {
         usage(stdout);
-    } else if (!strcmp(argv[at], "--version")) {
-        printf("hda %s (plugin ABI %d)\n", HDA_VERSION, HDA_ABI_VERSION);
+    } else if (!strcmp(argv[at], "--version") || !strcmp(argv[at], "-V")) {
+        cli_print_version();
+    } else if (!strcmp(argv[at], "help") && at + 2 < argc) {
+        fprintf(stderr, "hda help: expected one command, got '%s' and '%s'; try 'hda --help'\n",
+                argv[at + 1], argv[at + 2]);
+        rc = HDA_EINPUT;
     } else {
-        for (const command *c = commands; c->name; c++)
-            if (!strcmp(c->name, argv[at]))
-                cmd = c;
+        /* `hda help CMD` is `hda CMD --help`. */
+        const int help = !strcmp(argv[at], "help");
+        const char *name = argv[at + help];
+        cmd = find_command(name);
         if (!cmd) {
-            fprintf(stderr, "hda: unknown %s '%s'; try 'hda --help'\n",
-                    argv[at][0] == '-' ? "option" : "command", argv[at]);
-            rc = HDA_EINPUT;
+            rc = unknown_command(help ? "hda help" : "hda", name);
+        } else if (help) {
+            help_argv[0] = argv[at + 1];
+            cmd_argc = 2;
+            cmd_argv = help_argv;
         }
     }
     /* The command finds the data and loads the plugins once it has read its
@@ -124,7 +162,7 @@ int main(int argc, char **argv)
      * same rounding, so that their numbers agree with design's. */
     hda_blas_serial_begin();
     if (cmd)
-        rc = cmd->run(&cli, argc - at, argv + at);
+        rc = cmd->run(&cli, cmd_argc, cmd_argv);
     hda_blas_serial_end();
     hda_plugins_unload(&cli.plugins);
     const int written = cli_close_stdout();

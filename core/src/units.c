@@ -307,8 +307,15 @@ static int parse_text(const char *text, hda_dim dim, double *si, int *plain, cha
             return fail(why, whylen, "unknown unit '%s' in '%s' (units are case-sensitive: "
                         "did you mean '%s'?)", sym, text, nocase->symbol);
         list_units(dim, known, sizeof known);
-        return fail(why, whylen, "unknown unit '%s' in '%s'; %s %s takes %s", sym, text,
-                    article(dims[dim].name), dims[dim].name, known);
+        const char *symbols[NUNITS];
+        int nsym = 0;
+        for (size_t i = 0; i < NUNITS; i++)
+            if (units[i].dim == dim)
+                symbols[nsym++] = units[i].symbol;
+        const char *near = hda_suggest(sym, symbols, nsym);
+        return fail(why, whylen, "unknown unit '%s' in '%s'; %s %s takes %s%s%s%s", sym, text,
+                    article(dims[dim].name), dims[dim].name, known,
+                    near ? " (did you mean '" : "", near ? near : "", near ? "'?)" : "");
     }
     if (found->dim != dim)
         return fail(why, whylen, "unit '%s' is %s %s, expected %s %s", sym,

@@ -46,7 +46,7 @@ expect_status 0 hda frf --points 50 $EX
 expect_stdout_count 1 '^frequency_hz,magnitude_m_per_n,phase_deg$'
 expect_stdout_count 50 '^[0-9.e+-]+,[0-9.e+-]+,[0-9.e+-]+$'
 expect_no_stdout 'nan|inf'
-expect_status 0 hda frf --points 3 --band 10 '2 kHz' $EX
+expect_status 0 hda frf --points 3 --band '10:2 kHz' $EX
 expect_stdout '^10,'
 expect_stdout '^2000,'
 expect_status 0 hda frf --json --points 4 $EX
@@ -59,9 +59,9 @@ assert all(p["magnitude_m_per_n"] > 0 for p in d)
 ' "$OUT"
 fi
 expect_status 2 hda frf --points 1 $EX
-expect_status 2 hda frf --band 100 10 $EX
+expect_status 2 hda frf --band 100:10 $EX
 expect_stderr 'is not below'
-expect_status 2 hda frf --band 100 '3 mm' $EX
+expect_status 2 hda frf --band '100:3 mm' $EX
 expect_stderr "--band: unit 'mm' is a length, expected a frequency"
 
 # ---- analyze ------------------------------------------------------------------

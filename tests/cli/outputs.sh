@@ -242,7 +242,7 @@ expect_status 2 hda design -o "$A/out.txt" "$C/bad-key.yaml"
 unchanged "$A/out.txt" "$OLD_SUM"
 expect_status 2 hda sweep --param length --values 0.1 -o "$A/out.txt" "$C/bad-key.yaml"
 unchanged "$A/out.txt" "$OLD_SUM"
-expect_status 2 hda frf --band 10 5 -o "$A/out.txt" "$T/in.yaml"
+expect_status 2 hda frf --band 10:5 -o "$A/out.txt" "$T/in.yaml"
 unchanged "$A/out.txt" "$OLD_SUM"
 no_temps "$A"
 
@@ -463,10 +463,10 @@ same_output "options after the file" "analyze $T/in.yaml --modes 2 --json" \
     "analyze --json --modes 2 $T/in.yaml"
 same_output "options after the file" "modes $T/in.yaml --peaks energy --modes 2" \
     "modes --peaks energy --modes 2 $T/in.yaml"
-same_output "--band's two values after the file" "frf $T/in.yaml --band 10 100 --points 7 --csv" \
-    "frf --band 10 100 --points 7 --csv $T/in.yaml"
-same_output "--band between options" "frf --points 7 $T/in.yaml --band 10 100 --csv" \
-    "frf --band 10 100 --points 7 --csv $T/in.yaml"
+same_output "--band after the file" "frf $T/in.yaml --band 10:100 --points 7 --csv" \
+    "frf --band 10:100 --points 7 --csv $T/in.yaml"
+same_output "--band between options" "frf --points 7 $T/in.yaml --band 10:100 --csv" \
+    "frf --band 10:100 --points 7 --csv $T/in.yaml"
 same_output "options after the file" "verify $T/in.yaml --json" "verify --json $T/in.yaml"
 same_output "options after the file" "recommend $T/in.yaml -q --json" "recommend --json $T/in.yaml"
 same_output "options after the file" \

@@ -49,7 +49,7 @@ print("2-DOF", want, "modes", md[0]["frequency_hz"], md[1]["frequency_hz"], file
 sed 's/    tune: 1 .*/    stiffness: 11.42 N\/m\n    damping: 0.0005 N*s\/m/' $EX >"$T_TMP/light.yaml"
 expect_status 0 $TH analyze --json "$T_TMP/light.yaml"
 cp "$OUT" "$T_TMP/light-analyze.json"
-expect_status 0 $TH frf --json --band 12 30 --points 2000 "$T_TMP/light.yaml"
+expect_status 0 $TH frf --json --band 12:30 --points 2000 "$T_TMP/light.yaml"
 check "light: the FRF peaks at both 2-DOF frequencies within 1 %, as analyze has them" python3 -c '
 import json, math, sys
 an = json.load(open(sys.argv[1])); frf = json.load(open(sys.argv[2]))["frf"]

@@ -257,6 +257,41 @@ static void test_si_symbols_round_trip(void)
     }
 }
 
+/* The nearest word: typos (a change, an insertion, a deletion, two letters
+ * swapped) within a third of the word's length are found; far words and
+ * near ties resolve as documented; and a unit typo gets the hint. */
+static void test_suggest(void)
+{
+    static const char *const cmds[] = {"design", "recommend", "verify", "analyze", "modes",
+                                       "frf", "plugins", "plot", "optimize", "sweep", "rules"};
+    const int n = (int)(sizeof cmds / sizeof cmds[0]);
+    static const struct {
+        const char *word, *want;
+    } cases[] = {
+        {"desing", "design"},  {"desgn", "design"},    {"verfy", "verify"},
+        {"analyse", "analyze"}, {"mode", "modes"},      {"plugin", "plugins"},
+        {"swep", "sweep"},     {"optimise", "optimize"}, {"design", "design"},
+        {"xyz", NULL},         {"", NULL},             {"completelyunrelated", NULL},
+        {"fr", "frf"},         {"plto", "plot"},
+    };
+    for (size_t i = 0; i < sizeof cases / sizeof cases[0]; i++) {
+        const char *got = hda_suggest(cases[i].word, cmds, n);
+        const int same = got && cases[i].want ? !strcmp(got, cases[i].want) : got == cases[i].want;
+        if (!same)
+            fprintf(stderr, "  test_units.c: hda_suggest(\"%s\") = %s, want %s\n", cases[i].word,
+                    got ? got : "NULL", cases[i].want ? cases[i].want : "NULL");
+        CU_ASSERT(same);
+    }
+    /* A word longer than the distance table is far from everything. */
+    char longword[100];
+    memset(longword, 'a', sizeof longword - 1);
+    longword[sizeof longword - 1] = '\0';
+    CU_ASSERT_PTR_NULL(hda_suggest(longword, cmds, n));
+    CU_ASSERT_PTR_NULL(hda_suggest("design", cmds, 0));
+    REFUSES("5 mmm", HDA_DIM_LENGTH, "(did you mean 'mm'?)");
+    REFUSES("5 furlongs", HDA_DIM_LENGTH, "um");
+}
+
 int main(void)
 {
     static const unit_test tests[] = {
@@ -275,6 +310,7 @@ int main(void)
         {"no reason buffer", test_no_reason_buffer},
         {"dimension names", test_dim_names},
         {"SI symbols round trip", test_si_symbols_round_trip},
+        {"nearest word", test_suggest},
         {NULL, NULL},
     };
     return unit_run("units", tests);

@@ -47,6 +47,12 @@ int hda_unit_parse(const char *text, hda_dim dim, double *si, char *why, size_t 
 const char *hda_dim_unit(hda_dim dim);
 const char *hda_dim_name(hda_dim dim);
 
+/* The word of known[0..n) nearest to word (a typo of it: at most a third of
+ * its letters changed, moved or missing, at least one), the first of the
+ * nearest on a tie; NULL when none is that near.  Unit symbols and the
+ * command names of hda share it. */
+const char *hda_suggest(const char *word, const char *const *known, int n);
+
 /* ---- Located YAML nodes ----------------------------------------------- */
 
 typedef struct hda_doc hda_doc; /* one loaded YAML file */
