@@ -398,8 +398,8 @@ int cmd_rules(hda_cli *cli, int argc, char **argv)
     if (first < 0)
         return cli->status;
     if (first != argc) {
-        fprintf(stderr, "hda rules: takes no file\n%s", RULES_USAGE);
-        return HDA_EINPUT;
+        return cli_usage_error("rules", RULES_USAGE, "unexpected argument '%s': rules takes no "
+                               "file", argv[first]);
     }
     hda_rulebook *rb;
     int rc = hda_rulebook_load(book, cli->datadir, &rb);

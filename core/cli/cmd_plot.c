@@ -12,7 +12,8 @@
 
 #define USAGE                                                                                 \
     "Usage: hda plot [--dir DIR] [--format svg|png|both] [--only LIST] [--modes N]\n"         \
-    "                [--points N] [--size WxH] [--measured FILE.csv] [--json] beam.yaml\n"    \
+    "                [--points N] [--size WxH] [--measured FILE.csv] [--json] [-o FILE]\n"  \
+    "                beam.yaml\n"                                                            \
     "\nWrites into DIR (default: the current directory; created when missing):\n"             \
     "  frf.EXT           receptance |w/F| (m/N, log-log) between analysis.force_at and\n"     \
     "                    response_at: the bare beam, each patch alone, all patches (loops\n"  \
@@ -34,7 +35,8 @@
     "  --measured FILE.csv  a measured FRF drawn as dots on frf.EXT (the columns of hda\n"   \
     "                   frf --measured)\n"                                                   \
     "  --json           list the files as {\"plots\": [{\"file\", \"kind\", \"curves\" or\n"    \
-    "                   \"patches\"}]}\n"
+    "                   \"patches\"}]}\n"                                                  \
+    "  -o FILE          write that listing to FILE\n"
 
 enum { WANT_FRF = 1, WANT_ENERGY = 2, WANT_LAYOUT = 4, WANT_TEMPERATURE = 8, WANT_ALL = 15 };
 

@@ -16,7 +16,6 @@
     "\"summary\"}],\n"                                                                    \
     "                \"broken\": [{\"name\", \"abi\", \"file\", \"reason\"}]}\n"               \
     "  -o FILE       write the listing to FILE instead of standard output\n"              \
-    "  -h, --help    print this help\n"                                                   \
     "\n"                                                                                  \
     "Plugins are searched in --plugin FILE, --plugin-dir DIR, HDA_PLUGIN_PATH\n"          \
     "(colon-separated) and the lib/hda/plugins directory beside hda's bin/; a file\n"     \
@@ -123,9 +122,8 @@ int cmd_plugins(hda_cli *cli, int argc, char **argv)
     if (first < 0)
         return cli->status;
     if (first < argc) {
-        fprintf(stderr, "hda plugins: unexpected argument %s\n", argv[first]);
-        fputs(USAGE "Run 'hda plugins --help' for details.\n", stderr);
-        return HDA_EINPUT;
+        return cli_usage_error("plugins", USAGE, "unexpected argument '%s': plugins takes no file",
+                               argv[first]);
     }
     cli_inputs in;
     cli_out out;
@@ -138,7 +136,7 @@ int cmd_plugins(hda_cli *cli, int argc, char **argv)
         print_table(out.fp, &cli->plugins);
     if (cli->plugins.n == 0 && cli->plugins.nbroken == 0 && !cli->quiet && !cli->json) {
         char *path = cli_plugin_path(cli);
-        fprintf(stderr, "hda: no plugins found in %s\n", path ? path : "the plugin path");
+        hda_warn("no plugins found in %s", path ? path : "the plugin path");
         free(path);
     }
     rc = cli_end_output(0, &out);

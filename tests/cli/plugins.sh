@@ -57,7 +57,7 @@ expect_stderr "unknown option '--bogus'"
 expect_stderr '^Usage: '
 expect_stdout_empty
 expect_status 2 hda --plugin-dir "$GOOD" plugins extra
-expect_stderr 'unexpected argument extra'
+expect_stderr "^hda plugins: unexpected argument 'extra': plugins takes no file$"
 
 # ---- Search path ----------------------------------------------------------
 # A missing directory in HDA_PLUGIN_PATH is skipped silently, and a file
@@ -236,6 +236,6 @@ cp "$HDA_BIN" "$TREE/bin/hda"
 cp "$BUILD/lib/libhda.so" "$TREE/lib/"
 expect_status 0 env -u HDA_PLUGIN_PATH HDA_DATADIR="$BUILD/share/hda" $HDA_RUN "$TREE/bin/hda" plugins
 expect_stderr_lines 1
-expect_stderr "^hda: no plugins found in [^:]*$TREE/lib/hda/plugins\$"
+expect_stderr "^hda: warning: no plugins found in [^:]*$TREE/lib/hda/plugins\$"
 
 done_testing
