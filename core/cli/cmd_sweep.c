@@ -163,9 +163,26 @@ static void csv_field(FILE *out, const char *t)
     fputc('"', out);
 }
 
+/* A point's notes on one line, "; "-separated (truncated to len): why
+ * its cells are empty. */
+static const char *point_note(const hda_sweep_point *pt, char *buf, size_t len)
+{
+    size_t n = 0;
+    for (const char *p = pt->notes ? pt->notes : ""; *p && n + 3 < len; p++) {
+        if (*p != '\n')
+            buf[n++] = *p;
+        else if (p[1]) {
+            buf[n++] = ';';
+            buf[n++] = ' ';
+        }
+    }
+    buf[n] = '\0';
+    return buf;
+}
+
 static void write_csv(const hda_sweep *s, FILE *out)
 {
-    char col[160];
+    char col[160], note[2048];
     value_column(s, col, sizeof col);
     csv_field(out, col);
     for (int k = 0; k < s->nmode; k++) {
@@ -176,7 +193,7 @@ static void write_csv(const hda_sweep *s, FILE *out)
         if (s->ntemp > 1)
             fprintf(out, ",eta_hp_worst_mode%d", s->mode[k]);
     }
-    fputs(",mass_kg\n", out);
+    fputs(",mass_kg,note\n", out);
     for (int i = 0; i < s->nvalue; i++) {
         const hda_sweep_value *v = &s->value[i];
         if (IS_NAMES(s) || s->kind == HDA_SWEEP_SET)
@@ -208,6 +225,9 @@ static void write_csv(const hda_sweep *s, FILE *out)
         fputc(',', out);
         if (pt->has_mass)
             hda_print_named(out, "mass_kg", "%.6g", pt->mass);
+        fputc(',', out);
+        if (pt->notes)
+            csv_field(out, point_note(pt, note, sizeof note));
         fputc('\n', out);
     }
 }
@@ -264,6 +284,11 @@ static void write_json(const hda_sweep *s, const hda_config *cfg, FILE *out)
         fputc(']', out);
         if (pt->has_mass)
             hda_print(out, ", \"mass_kg\": %.6g", pt->mass);
+        if (pt->notes) {
+            char note[2048];
+            fputs(", \"note\": ", out);
+            cli_json_string(out, point_note(pt, note, sizeof note));
+        }
         fputc('}', out);
     }
     fputs("]}}\n", out);

@@ -879,7 +879,13 @@ static int point_build(const sweep_batch *b, int i, hda_config **cfg, hda_analys
     const int checked = rc ? HDA_OK : hda_analysis_check(*a);
     hda_warn_capture(sink);
     free(quiet.text);
-    if (rc == HDA_ENUMERIC || (checked && checked != HDA_ENOMEM)) {
+    /* A length or position sweep changes the span alone, whose other
+     * inputs the original config passed: a refusal of the config or model
+     * (this span overlaps another patch on its face, say) is one of the
+     * value, an empty point as documented, not a failed sweep. */
+    const int span_only = s->kind == HDA_SWEEP_LENGTH || s->kind == HDA_SWEEP_POSITION;
+    if (rc == HDA_ENUMERIC || (rc == HDA_EINPUT && span_only) ||
+        (checked && checked != HDA_ENOMEM)) {
         char why[HDA_NOTE_LEN * 4];
         snprintf(why, sizeof why, "%s", hda_errmsg());
         hda_error_clear();

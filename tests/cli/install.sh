@@ -92,7 +92,7 @@ for m in json.load(open(sys.argv[1]))["modes"]:
 # damps more, the first value's point is the config's own analysis, and
 # cld's layers mean nothing to a fld patch.
 expect_status 0 $IHDA sweep --csv --param thickness --values 0.5mm,1mm --modes 1 docs/examples/fld/beam.yaml
-expect_stdout '^thickness_m,eta_hp_mode1,eta_mse_mode1,mass_kg$'
+expect_stdout '^thickness_m,eta_hp_mode1,eta_mse_mode1,mass_kg,note$'
 cp "$OUT" "$T_TMP/fld-sweep.csv"
 expect_status 0 $IHDA analyze --json docs/examples/fld/beam.yaml
 check "fld sweep: 0.5 mm is analyze's MSE, 1 mm damps more" python3 -c '

@@ -41,7 +41,7 @@ for c in cols:
 # ---- length: CSV -----------------------------------------------------------------
 expect_status 0 hda sweep --csv --param length --from 0.1 --to 0.4 --points 4 --modes 2,3 $CLD
 expect_stderr_empty
-expect_stdout '^length_xL,eta_hp_mode2,eta_mse_mode2,eta_hp_mode3,eta_mse_mode3,mass_kg$'
+expect_stdout '^length_xL,eta_hp_mode2,eta_mse_mode2,eta_hp_mode3,eta_mse_mode3,mass_kg,note$'
 cp "$OUT" "$T_TMP/length.csv"
 check "length CSV: 4 points, monotone, loss factors and mass change" \
     csv_check "$T_TMP/length.csv" 4 eta_hp_mode2 eta_mse_mode2 eta_hp_mode3 mass_kg
@@ -118,11 +118,11 @@ assert len(set(eta)) == 3, eta
 expect_status 0 hda sweep --csv --param set --key 'patches[0].controller.gain' \
     --values 1,2,4 --modes 1 $AD
 expect_stderr_empty
-expect_stdout '^patches\[0\]\.controller\.gain,eta_hp_mode1,eta_mse_mode1,mass_kg$'
+expect_stdout '^patches\[0\]\.controller\.gain,eta_hp_mode1,eta_mse_mode1,mass_kg,note$'
 cp "$OUT" "$T_TMP/gain.csv"
 check "gain sweep: the loss factor grows with the gain" csv_check "$T_TMP/gain.csv" 3 eta_hp_mode1
 check "an active loop leaves the MSE cells empty" \
-    sh -c "sed -n 2p '$T_TMP/gain.csv' | grep -Eq '^1,[0-9.e-]+,,[0-9.e-]+$'"
+    sh -c "sed -n 2p '$T_TMP/gain.csv' | grep -Eq '^1,[0-9.e-]+,,[0-9.e-]+,$'"
 # amplifier: is absent from the config: the key is added (block mapping),
 # controller.tune to a flow mapping.
 expect_status 0 hda sweep --json --param set --key 'patches[0].amplifier.bandwidth' \
@@ -176,7 +176,7 @@ expect_stderr 'must name a number in the config'
 expect_status 0 hda sweep --csv --param set --key 'patches[0].controller.gain' --values 4,60 \
     --modes 1,2 $AD
 expect_stderr 'note: patches\[0\]\.controller\.gain 60: .*unstable at gain 60'
-expect_stdout '^60,,,,,[0-9.e-]+$'
+expect_stdout '^60,,,,,[0-9.e-]+,"patch 1 \(piezo-ad.*unstable at gain 60.*"$'
 check "no NaN in a sweep with a failed point" sh -c "! grep -qi 'nan' '$OUT'"
 expect_status 0 hda -q sweep --csv --param set --key 'patches[0].controller.gain' --values 4,60 \
     --modes 1 $AD
