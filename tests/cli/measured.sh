@@ -87,7 +87,7 @@ check "the measured file is unchanged" cmp -s "$T_TMP/m.csv" $M
 
 # Options that shape or open the curve: with --json they shape its "frf";
 # else the comparison alone is printed and they are refused, not ignored.
-expect_status 0 hda frf --measured $M --json --points 10 --band 10 500 $EX/beam.yaml
+expect_status 0 hda frf --measured $M --json --points 10 --band 10:500 $EX/beam.yaml
 check "--points and --band shape the JSON curve; the peaks stay" python3 - "$OUT" "$T_TMP/frf.json" <<'PY'
 import json, sys
 a, b = (json.load(open(f)) for f in sys.argv[1:3])
@@ -96,7 +96,7 @@ assert a["measured"] == b["measured"]
 PY
 expect_status 2 hda frf --measured $M --points 10 $EX/beam.yaml
 expect_stderr "^hda frf: --points and --band shape the model's curve, which --measured prints only with --json$"
-expect_status 2 hda frf --measured $M --csv --band 10 500 $EX/beam.yaml
+expect_status 2 hda frf --measured $M --csv --band 10:500 $EX/beam.yaml
 expect_stderr "^hda frf: --points and --band shape"
 expect_status 2 hda frf --measured $M --open --json $EX/beam.yaml
 expect_stderr "^hda frf: --open does not apply to --measured, which compares with the receptance with the loops closed$"
