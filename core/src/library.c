@@ -230,24 +230,62 @@ static int parse_master(hda_node e, hda_material *m)
 static int modulus_eval(const hda_material *m, double f, double t, double complex *out,
                         char *why, size_t len);
 
+/* Reads the optional `name:` of an inline material entry e into *name
+ * (unchanged when absent): a non-empty string, short enough, and not a
+ * library material's name, which reports would confuse with this one.  A
+ * library entry is named by its key and may not carry one.  Returns HDA_OK
+ * or HDA_EINPUT naming the key. */
+static int inline_name(const hda_library *lib, hda_node e, int is_inline, const char **name)
+{
+    hda_node n = hda_node_get(e, "name");
+    if (!hda_node_present(n))
+        return HDA_OK;
+    if (!is_inline)
+        return hda_node_error(n, "a library material is named by its key; 'name:' is for an "
+                              "inline material");
+    const char *text;
+    int rc = hda_cfg_string(e, "name", 0, &text);
+    if (rc)
+        return rc;
+    if (!text[strspn(text, " \t")])
+        return hda_node_error(n, "an empty name; give the material a name reports can show, "
+                              "or leave 'name:' out");
+    if (strlen(text) >= NAME_MAX_)
+        return hda_node_error(n, "material name '%s' is longer than %d characters", text,
+                              NAME_MAX_ - 1);
+    if (lib && hda_library_material(lib, text))
+        return hda_node_error(n, "'%s' is the name of a library material; give this inline "
+                              "one a name of its own, or use the library's by name", text);
+    *name = text;
+    return HDA_OK;
+}
+
 /* Parses a material entry e called name into a new material *out (freed
- * with material_free()).  need_source makes `source:` compulsory. */
-static int material_parse(hda_node e, const char *name, int need_source, hda_material **out)
+ * with material_free()).  need_source makes `source:` compulsory; lib,
+ * non-NULL for an inline entry, lets its `name:` replace name. */
+static int material_parse(const hda_library *lib, hda_node e, const char *name, int need_source,
+                          hda_material **out)
 {
     static const char *const elastic_keys[] = {"youngs_modulus", "density", "loss_factor",
-                                               "poisson", "source", NULL};
+                                               "poisson", "source", "name", NULL};
     static const char *const constant_keys[] = {"model", "density", "source",
                                                 "youngs_modulus", "shear_modulus",
-                                                "loss_factor", "thickness", NULL};
+                                                "loss_factor", "thickness", "name", NULL};
     static const char *const master_keys[] = {"model", "density", "source",
                                               "youngs_modulus", "frequency",
                                               "storage_modulus", "loss_modulus", "shift",
-                                              "wlf", "thickness", NULL};
+                                              "wlf", "thickness", "name", NULL};
     static const char *const zener_keys[] = {"model", "density", "source", "youngs_modulus",
-                                             "g0", "g_inf", "alpha", "tau", "thickness", NULL};
+                                             "g0", "g_inf", "alpha", "tau", "thickness",
+                                             "name", NULL};
     int rc;
     if ((rc = hda_node_expect_map(e, "a material entry (a mapping)")))
         return rc;
+    const char *given = NULL;
+    if ((rc = inline_name(lib, e, lib != NULL, &given)))
+        return rc;
+    if (given)
+        name = given;
     if (strlen(name) >= NAME_MAX_)
         return hda_node_error(e, "material name '%s' is longer than %d characters", name,
                               NAME_MAX_ - 1);
@@ -256,6 +294,7 @@ static int material_parse(hda_node e, const char *name, int need_source, hda_mat
     if (!m)
         return hda_error(HDA_ENOMEM, "out of memory reading material '%s'", name);
     snprintf(m->name, sizeof m->name, "%s", name);
+    m->named = given != NULL;
 
     const char *model = NULL, *source = NULL;
     if ((rc = hda_cfg_string(e, "model", 0, &model)))
@@ -454,7 +493,7 @@ int hda_library_add_materials(hda_library *lib, hda_node map, int need_source)
         hda_node e;
         const char *name = hda_node_key_at(map, i, &e);
         hda_material *m;
-        if ((rc = material_parse(e, name, need_source, &m)))
+        if ((rc = material_parse(NULL, e, name, need_source, &m)))
             return rc;
         int at = find_material(lib, name);
         if (at >= 0) {
@@ -642,7 +681,7 @@ int hda_library_resolve(const hda_library *lib, hda_node value, int want_viscoel
         p += plen - (sizeof name - 1); /* keep the informative tail of the path */
     memcpy(name, p, strlen(p) + 1);
     hda_material *m;
-    int rc = material_parse(value, name, 0, &m);
+    int rc = material_parse(lib, value, name, 0, &m);
     if (rc)
         return rc;
     if ((rc = check_kind(lib, value, m, want_viscoelastic, 1))) {
