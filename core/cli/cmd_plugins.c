@@ -9,7 +9,7 @@
 
 #define HELP                                                                              \
     USAGE                                                                                 \
-    "List the damping-method plugins hda loaded: name, version, plugin ABI and file,\n"  \
+    "\nList the damping-method plugins hda loaded: name, version, plugin ABI and file,\n"  \
     "and those it could not load (version \"broken\"; exit status 4).\n"                  \
     "\n"                                                                                  \
     "  --json        print {\"plugins\": [{\"name\", \"version\", \"abi\", \"file\", "         \
