@@ -294,7 +294,6 @@ static int material_parse(const hda_library *lib, hda_node e, const char *name, 
     if (!m)
         return hda_error(HDA_ENOMEM, "out of memory reading material '%s'", name);
     snprintf(m->name, sizeof m->name, "%s", name);
-    m->named = given != NULL;
 
     const char *model = NULL, *source = NULL;
     if ((rc = hda_cfg_string(e, "model", 0, &model)))

@@ -136,12 +136,11 @@ static void put_list(FILE *out, const double *v, int n, int raw, const char *uni
 static void put_material(FILE *out, const hda_material *mt, int ind)
 {
     const int i = ind;
-    if (mt->named) {
-        /* Its `name:`, so that verify's report names it as design's did. */
-        fprintf(out, "%*sname: ", i, "");
-        cld_json_string(out, mt->name); /* a JSON string is a YAML double-quoted one */
-        fputc('\n', out);
-    }
+    /* Its name (the `name:` it was given, else the key path it was read
+     * at), so that verify's report names it as design's did. */
+    fprintf(out, "%*sname: ", i, "");
+    cld_json_string(out, mt->name); /* a JSON string is a YAML double-quoted one */
+    fputc('\n', out);
     switch (mt->model) {
     case HDA_VE_NONE:
         fprintf(out, "%*syoungs_modulus: %.15g Pa\n%*sloss_factor: %.15g\n", i, "",

@@ -240,10 +240,6 @@ typedef struct hda_material {
      * product comes in, for design proposals; nthickness 0 when not given. */
     int nthickness;
     double thickness[8];
-    /* An inline entry's name came from its `name:` key (else name is the
-     * entry's key path, e.g. "beam.material"); last, so that plugins built
-     * before it read the fields above unchanged. */
-    int named;
 } hda_material;
 
 /* Complex Young's modulus E(1 + i eta) of an elastic material, or complex
