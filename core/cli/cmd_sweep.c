@@ -287,7 +287,7 @@ static void write_json(const hda_sweep *s, const hda_config *cfg, FILE *out)
         if (pt->notes) {
             char note[2048];
             fputs(", \"note\": ", out);
-            cli_json_string(out, point_note(pt, note, sizeof note));
+            hda_json_string(out, point_note(pt, note, sizeof note));
         }
         fputc('}', out);
     }
