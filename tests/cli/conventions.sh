@@ -248,6 +248,8 @@ assert "note" not in p[0] and p[0]["modes"][0]["half_power"] > 0, p[0]
 assert "overlaps patches[0]" in p[1]["note"], p[1]
 assert "half_power" not in p[1]["modes"][0] and "mass_kg" not in p[1], p[1]
 ' "$OUT"
+check "sweep --json with an empty point is valid by docs/schema/sweep.schema.json" \
+    "${HDA_DEBIAN_PYTHON:-/usr/bin/python3}" tests/cli/schema_check.py --validate sweep "$OUT"
 # A value a set sweep cannot use is still the sweep's failure (exit 2).
 expect_status 2 hda sweep --param set --key 'patches[1].span' --values '[0.2, 3]' --modes 1 "$T_TMP/sweep.yaml"
 
