@@ -328,6 +328,16 @@ int hda_design_over_temperature(hda_design *d, int t, double *temps, hda_half_po
     return rc ? -rc : n;
 }
 
+int hda_design_temps_of(hda_design *d, hda_design_temps *dt)
+{
+    for (int t = 0; t < d->ntarget; t++) {
+        dt->n[t] = hda_design_over_temperature(d, t, dt->t, dt->hp[t], dt->ok[t]);
+        if (dt->n[t] < 0)
+            return -dt->n[t];
+    }
+    return HDA_OK;
+}
+
 /* Target t's figure of merit on model m: the figure_of_merit of the method
  * of patch p (its index in m, -1 for none) when it has one, else the
  * half-power eta of the target's peak; into hp->eta, with the response's

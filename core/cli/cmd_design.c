@@ -90,26 +90,8 @@ static void describe(const hda_patch *p, char *buf, size_t len)
         p->method->patch_describe(p->method_state, p->state, buf, len);
 }
 
-/* Each target's loss factors over the temperature range, when there is one. */
-typedef struct design_temps {
-    int n[HDA_MAX_TARGETS]; /* 0: none for that target */
-    double t[HDA_MAX_TEMPERATURES];
-    hda_half_power hp[HDA_MAX_TARGETS][HDA_MAX_TEMPERATURES];
-    unsigned char ok[HDA_MAX_TARGETS][HDA_MAX_TEMPERATURES];
-} design_temps;
-
-static int design_temps_of(hda_design *d, design_temps *dt)
-{
-    for (int t = 0; t < d->ntarget; t++) {
-        dt->n[t] = hda_design_over_temperature(d, t, dt->t, dt->hp[t], dt->ok[t]);
-        if (dt->n[t] < 0)
-            return -dt->n[t];
-    }
-    return HDA_OK;
-}
-
 /* The report of design (with choices) or verify (without). */
-static void print_design_text(FILE *out, const hda_design *d, const design_temps *dt,
+static void print_design_text(FILE *out, const hda_design *d, const hda_design_temps *dt,
                               double seconds)
 {
     const hda_config *cfg = d->cfg;
@@ -344,10 +326,10 @@ static int run_design(hda_cli *cli, int argc, char **argv, int kind)
             if ((rc = hda_document_design(out, d, seconds)) && !hda_print_refused())
                 rc = cli_fail(rc);
         } else {
-            design_temps *dt = calloc(1, sizeof *dt);
+            hda_design_temps *dt = calloc(1, sizeof *dt);
             if (!dt)
                 rc = cli_fail(hda_error(HDA_ENOMEM, "out of memory for the temperature range"));
-            else if ((rc = design_temps_of(d, dt)))
+            else if ((rc = hda_design_temps_of(d, dt)))
                 rc = cli_fail(rc);
             else
                 print_design_text(out, d, dt, seconds);

@@ -259,24 +259,6 @@ static void rules_json(FILE *out, const hda_design *d)
     fputs("]", out);
 }
 
-/* Each target's loss factors over the temperature range, when there is one. */
-typedef struct design_temps {
-    int n[HDA_MAX_TARGETS]; /* 0: none for that target */
-    double t[HDA_MAX_TEMPERATURES];
-    hda_half_power hp[HDA_MAX_TARGETS][HDA_MAX_TEMPERATURES];
-    unsigned char ok[HDA_MAX_TARGETS][HDA_MAX_TEMPERATURES];
-} design_temps;
-
-static int design_temps_of(hda_design *d, design_temps *dt)
-{
-    for (int t = 0; t < d->ntarget; t++) {
-        dt->n[t] = hda_design_over_temperature(d, t, dt->t, dt->hp[t], dt->ok[t]);
-        if (dt->n[t] < 0)
-            return -dt->n[t];
-    }
-    return HDA_OK;
-}
-
 /* One layout entry's candidates: each method's best for the target. */
 static void candidates_json(FILE *out, const hda_target_result *tr)
 {
@@ -343,7 +325,7 @@ static int layout_structure_json(FILE *out, const hda_design *d, hda_patch *p,
     return rc;
 }
 
-static int design_json(FILE *out, hda_design *d, const design_temps *dt, double seconds)
+static int design_json(FILE *out, hda_design *d, const hda_design_temps *dt, double seconds)
 {
     const double L = d->cfg->beam.length;
     int rc = HDA_OK;
@@ -418,10 +400,10 @@ static int design_json(FILE *out, hda_design *d, const design_temps *dt, double 
 
 int hda_document_design(FILE *out, hda_design *d, double seconds)
 {
-    design_temps *dt = calloc(1, sizeof *dt);
+    hda_design_temps *dt = calloc(1, sizeof *dt);
     if (!dt)
         return hda_error(HDA_ENOMEM, "out of memory for the temperature range");
-    int rc = design_temps_of(d, dt);
+    int rc = hda_design_temps_of(d, dt);
     if (!rc)
         rc = design_json(out, d, dt, seconds);
     free(dt);

@@ -254,6 +254,16 @@ int hda_design_write_layout(const hda_design *d, FILE *out);
  * temperature or no damped peak for t, or -status on failure. */
 int hda_design_over_temperature(hda_design *d, int t, double *temps, hda_half_power *hp,
                                 unsigned char *ok);
+/* Every target's hda_design_over_temperature at once: what design's text,
+ * JSON and HTML reports print.  n[t] is 0 for a target without a table. */
+typedef struct hda_design_temps {
+    int n[HDA_MAX_TARGETS];
+    double t[HDA_MAX_TEMPERATURES]; /* K */
+    hda_half_power hp[HDA_MAX_TARGETS][HDA_MAX_TEMPERATURES];
+    unsigned char ok[HDA_MAX_TARGETS][HDA_MAX_TEMPERATURES];
+} hda_design_temps;
+/* Fills *dt; HDA_OK or the first failure's status. */
+int hda_design_temps_of(hda_design *d, hda_design_temps *dt);
 
 #ifdef __cplusplus
 }
