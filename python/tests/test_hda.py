@@ -113,7 +113,7 @@ def frf_csv(*args):
 
 
 def cli_grid(lo, hi, n):
-    """The frequencies of `hda frf --points n --band lo hi`, computed as
+    """The frequencies of `hda frf --points n --band lo:hi`, computed as
     hda_frf_log_grid() does (the CSV's 9 digits are too few at a sharp peak)."""
     return np.array([lo * (hi / lo) ** (k / (n - 1)) for k in range(n)])
 
@@ -129,14 +129,14 @@ def assert_frf_matches(H, table):
 
 @pytest.mark.parametrize("name", ["paper-cantilever", "slow-amplifier", "acld-hybrid"])
 def test_frf_at_the_cli_grid(name):
-    table = frf_csv("--points", "60", "--band", "1", "1000", config(name))
+    table = frf_csv("--points", "60", "--band", "1:1000", config(name))
     f = cli_grid(1.0, 1000.0, 60)
     np.testing.assert_allclose(f, table[:, 0], rtol=1e-8)  # 9 digits
     assert_frf_matches(hda.frf(config(name), f), table)
 
 
 def test_frf_open_loop():
-    table = frf_csv("--points", "40", "--band", "2", "500", "--open", config("ad-tuned"))
+    table = frf_csv("--points", "40", "--band", "2:500", "--open", config("ad-tuned"))
     f = cli_grid(2.0, 500.0, 40)
     assert_frf_matches(hda.frf(config("ad-tuned"), f, open_loop=True), table)
     closed = hda.frf(config("ad-tuned"), f)
@@ -151,7 +151,7 @@ def test_frf_seeded_grids():
         n = rnd.randint(2, 80)
         lo = 10 ** rnd.uniform(0, 2)
         hi = lo * 10 ** rnd.uniform(0.3, 1.5)
-        table = frf_csv("--points", str(n), "--band", f"{lo:.17g}", f"{hi:.17g}",
+        table = frf_csv("--points", str(n), "--band", f"{lo:.17g}:{hi:.17g}",
                         config("paper-cantilever"))
         H = hda.frf(config("paper-cantilever"), cli_grid(lo, hi, n))
         try:
