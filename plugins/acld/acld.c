@@ -496,12 +496,17 @@ static int acld_report(void *state, hda_patch *pt, const hda_model *m, FILE *out
                  "\"energy_fraction\": %.6g, \"face\": \"%s\"}", a->hc, a->bc, creal(a->E_c),
             cimag(a->E_c) / creal(a->E_c), a->rho_c, a->mass_cons, frac[1], face);
         if (a->has_sensor) {
-            put(out, ", {\"name\": \"piezo-sensor\", \"material\": \"%s\", \"mass_kg\": %.6g, "
-                     "\"energy_fraction\": %.6g, \"face\": \"%s\"}", p->tr.name, a->mass_sensor,
-                frac[2], sface);
+            /* The sensor is the whole transducer (ceramic and covers), as
+             * piezo-ad reports its two. */
+            put(out, ", {\"name\": \"piezo-sensor\", \"material\": \"%s\", \"thickness_m\": "
+                     "%.6g, \"width_m\": %.6g, \"mass_kg\": %.6g, \"energy_fraction\": %.6g, "
+                     "\"face\": \"%s\"}", p->tr.name, p->tr.thickness, p->tr.width,
+                a->mass_sensor, frac[2], sface);
             if (a->layer_cover >= 0)
-                put(out, ", {\"name\": \"sensor-cover\", \"energy_fraction\": %.6g, "
-                         "\"face\": \"%s\"}", frac[3], sface);
+                put(out, ", {\"name\": \"sensor-cover\", \"material\": \"%s\", "
+                         "\"thickness_m\": %.6g, \"width_m\": %.6g, \"energy_fraction\": %.6g, "
+                         "\"face\": \"%s\"}", p->tr.name, p->tr.cover_thickness, p->tr.width,
+                    frac[3], sface);
         }
         fputs("]", out);
         if (a->has_sensor) {

@@ -19,6 +19,9 @@ import subprocess
 import sys
 import tempfile
 
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import schema_check  # noqa: E402  (the schemas of docs/schema/, Debian's jsonschema)
+
 BUILD = os.environ.get("BUILD", "build")
 HDA = os.path.join(BUILD, "bin", "hda")
 # The sanitizer build is several times slower: a smaller family there.
@@ -88,7 +91,7 @@ def make_case(seed):
     what = (f"seed {seed}: {left}-{right} {length * 1e3:.0f} x {width * 1e3:.0f} x "
             f"{thickness * 1e3:.2f} mm {material}, targets {targets}"
             + (f", amplitude {amplitude}" if amplitude else ""))
-    return "\n".join(text) + "\n", what
+    return "\n".join(text) + "\n", what, width
 
 
 # What keeps a target from being damped, by the words of the failing rule.
@@ -114,6 +117,13 @@ def finite_json(text):
     return json.loads(text, parse_constant=refuse)
 
 
+def check_schema(check, command, doc):
+    """The document is valid by docs/schema/COMMAND.schema.json."""
+    errs = schema_check.errors_of(command, doc)
+    check(not errs, f"{command} --json is valid by its schema"
+          + (f" ({schema_check.describe(errs)})" if errs else ""))
+
+
 def close(a, b):
     return a == b or abs(a - b) <= REL * max(abs(a), abs(b))
 
@@ -133,7 +143,7 @@ def run(args, cwd):
 
 def check_case(n):
     seed = BASE_SEED + n
-    text, what = make_case(seed)
+    text, what, width = make_case(seed)
     tmp = tempfile.mkdtemp(prefix="hda-family.")
     results = []  # (ok, message)
     outcome = None
@@ -155,6 +165,7 @@ def check_case(n):
         except ValueError as e:
             check(False, f"design --json is valid JSON with finite numbers ({e})")
             return results, ("error", str(e), [])
+        check_schema(check, "design", d)
         fails = [r for r in d["rules"] if r["status"] == "fail"]
         if rc == 1:
             check(fails and all(r["message"] for r in fails),
@@ -172,6 +183,7 @@ def check_case(n):
         check(vrc == rc, f"verify exits as design did ({vrc} against {rc}; {verr.strip()[-200:]})")
         if vrc in (0, 1):
             v = finite_json(vout)
+            check_schema(check, "verify", v)
             dl = {e["mode"]: e for e in d["layout"]}
             vl = {e["mode"]: e for e in v["layout"]}
             check(sorted(dl) == sorted(vl), f"verify serves the same modes ({sorted(vl)} "
@@ -201,12 +213,20 @@ def check_case(n):
         check(arc == 0, f"analyze accepts the layout (exit {arc}; {aerr.strip()[-200:]})")
         if arc == 0:
             a = finite_json(aout)
+            check_schema(check, "analyze", a)
             freq = {m["index"]: m["frequency_hz"] for m in a["modes"]}
             for e in d["layout"]:
                 f = freq.get(e["mode"])
                 check(f is not None and close(f, e["frequency_hz"]),
                       f"mode {e['mode']}: frequency_hz {e['frequency_hz']} in design, {f} in "
                       "analyze (both undamped)")
+        # Every layer of every patch fits the beam's width (narrow beams once
+        # got transducers wider than themselves).
+        for e in d["layout"]:
+            for layer in e.get("layers", []):
+                check(layer["width_m"] <= width * (1 + 1e-9),
+                      f"mode {e['mode']}: layer {layer['name']} is {layer['width_m']} m wide "
+                      f"on a {width} m beam")
         spans = [e["span"] for e in d["layout"]]
         for i in range(len(spans)):
             for j in range(i + 1, len(spans)):
@@ -226,7 +246,7 @@ def check_case(n):
                 eta = e.get("eta_hybrid")
                 check(eta is not None and eta >= 1.5 * bare[e["mode"]] * (1 - 1e-9),
                       f"mode {e['mode']}: eta {eta} is at least 1.5 x the bare {bare[e['mode']]}")
-                if e["method"] == "piezo-ad":
+                if e["method"] in ("piezo-ad", "acld"):
                     gm = e.get("controller", {}).get("gain_margin")
                     check(gm is not None and gm >= 2 * (1 - 1e-9),
                           f"mode {e['mode']}: the loop's gain margin {gm} is at least 2")
