@@ -20,11 +20,13 @@
 #define REACH_DECADES 1.0
 /* Node spacing (decades): fine enough for a polymer's transition, which
  * spans several decades, and on the decade grid published tables use. */
-#define NODE_STEP 0.5
-/* The widest reduced range a fit may span, and so its most nodes. */
-#define MAX_SPAN_DECADES 40.0
-#define MAX_NODES 83 /* MAX_SPAN_DECADES / NODE_STEP + 3 */
-_Static_assert(MAX_NODES >= (int)(MAX_SPAN_DECADES / NODE_STEP) + 3, "MAX_NODES too small");
+#define NODES_PER_DECADE 2
+#define NODE_STEP (1.0 / NODES_PER_DECADE)
+/* The widest reduced range a fit may span, and so its most nodes (integers,
+ * so that the check below is a constant expression for every compiler). */
+#define MAX_SPAN_DECADES 40
+#define MAX_NODES 83
+_Static_assert(MAX_NODES >= MAX_SPAN_DECADES * NODES_PER_DECADE + 3, "MAX_NODES too small");
 /* The weight of the squared second differences of the node values against
  * the squared ln residuals of the points (see docs/master-curve.md). */
 #define SMOOTHING 0.1
@@ -366,7 +368,7 @@ int hda_master_fit_points(const hda_modulus_point *p, int n, double t_ref_k,
     }
     if (!isfinite(fbest)) {
         rc = hda_error(HDA_ENUMERIC, "master curve: the least-squares fit found no shift "
-                       "that keeps the points within %g decades of reduced frequency",
+                       "that keeps the points within %d decades of reduced frequency",
                        MAX_SPAN_DECADES);
         goto done;
     }
