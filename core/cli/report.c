@@ -497,18 +497,23 @@ static void write_candidates(FILE *out, const hda_design *d, const char *ranked)
     fputs("</section>\n", out);
 }
 
-static void write_layout(FILE *out, const hda_design *d)
+/* The layout's patches as a table and their masses, inside the open
+ * section: design's (d given) with the target each serves, analyze's
+ * (d NULL) without that column. */
+static void patch_table(FILE *out, const hda_model *m, double L, const hda_design *d)
 {
-    const hda_model *m = d->layout;
-    const double L = d->cfg->beam.length;
-    fputs("<section id=\"layout\">\n<h2>Layout</h2>\n", out);
     if (!m->npatch) {
         fputs("<p>The layout has no patches.</p>\n", out);
     } else {
         fputs("<table class=\"layout\">\n", out);
         static const char *const head[] = {"patch", "method", "target", "span x/L",
                                            "span [mm]", "mass [g]", "description"};
-        th_row(out, head, 7);
+        static const char *const head_plain[] = {"patch", "method", "span x/L", "span [mm]",
+                                                 "mass [g]", "description"};
+        if (d)
+            th_row(out, head, 7);
+        else
+            th_row(out, head_plain, 6);
         fputs("<tbody>\n", out);
         for (int p = 0; p < m->npatch; p++) {
             const hda_patch *pt = &m->patch[p];
@@ -516,11 +521,13 @@ static void write_layout(FILE *out, const hda_design *d)
             describe(pt, desc, sizeof desc);
             fprintf(out, "<tr><td class=\"n\">%d</td>", p + 1);
             td_text(out, pt->method->name);
-            const int t = d->patch_target ? d->patch_target[p] : -1;
-            if (t >= 0)
-                fprintf(out, "<td class=\"n\">mode %d</td>", d->target[t].mode);
-            else
-                td_none(out);
+            if (d) {
+                const int t = d->patch_target ? d->patch_target[p] : -1;
+                if (t >= 0)
+                    fprintf(out, "<td class=\"n\">mode %d</td>", d->target[t].mode);
+                else
+                    td_none(out);
+            }
             fputs("<td class=\"n\">", out);
             hda_print(out, "%.3f\u2013%.3f</td><td class=\"n\">%.1f\u2013%.1f</td>",
                       pt->span[0], pt->span[1], 1e3 * L * pt->span[0], 1e3 * L * pt->span[1]);
@@ -534,7 +541,14 @@ static void write_layout(FILE *out, const hda_design *d)
     hda_print(out, "%.2f g", 1e3 * m->beam_mass);
     for (int p = 0; p < m->npatch; p++)
         hda_print(out, ", patch %d %.2f g", p + 1, 1e3 * m->patch[p].mass);
-    fputs(".</p>\n</section>\n", out);
+    fputs(".</p>\n", out);
+}
+
+static void write_layout(FILE *out, const hda_design *d)
+{
+    fputs("<section id=\"layout\">\n<h2>Layout</h2>\n", out);
+    patch_table(out, d->layout, d->cfg->beam.length, d);
+    fputs("</section>\n", out);
 }
 
 /* A table of loss factors over temperature: one row per mode with its
@@ -867,37 +881,9 @@ static void write_modes(FILE *out, const hda_config *cfg, const hda_analysis *an
  * analyze prints it).  Returns an hda status. */
 static int write_patches(FILE *out, const hda_config *cfg, hda_model *m)
 {
-    const double L = cfg->beam.length;
     fputs("<section id=\"layout\">\n<h2>Layout</h2>\n", out);
     int rc = HDA_OK;
-    if (!m->npatch) {
-        fputs("<p>The layout has no patches.</p>\n", out);
-    } else {
-        fputs("<table class=\"layout\">\n", out);
-        static const char *const head[] = {"patch", "method", "span x/L", "span [mm]",
-                                           "mass [g]", "description"};
-        th_row(out, head, 6);
-        fputs("<tbody>\n", out);
-        for (int p = 0; p < m->npatch; p++) {
-            const hda_patch *pt = &m->patch[p];
-            char desc[256];
-            describe(pt, desc, sizeof desc);
-            fprintf(out, "<tr><td class=\"n\">%d</td>", p + 1);
-            td_text(out, pt->method->name);
-            fputs("<td class=\"n\">", out);
-            hda_print(out, "%.3f\u2013%.3f</td><td class=\"n\">%.1f\u2013%.1f</td>",
-                      pt->span[0], pt->span[1], 1e3 * L * pt->span[0], 1e3 * L * pt->span[1]);
-            td_num(out, "patch mass", "%.2f", 1e3 * pt->mass);
-            td_text(out, desc);
-            fputs("</tr>\n", out);
-        }
-        fputs("</tbody></table>\n", out);
-    }
-    fputs("<p>Mass: beam ", out);
-    hda_print(out, "%.2f g", 1e3 * m->beam_mass);
-    for (int p = 0; p < m->npatch; p++)
-        hda_print(out, ", patch %d %.2f g", p + 1, 1e3 * m->patch[p].mass);
-    fputs(".</p>\n", out);
+    patch_table(out, m, cfg->beam.length, NULL);
     for (int p = 0; p < m->npatch && !rc; p++) {
         hda_patch *pt = &m->patch[p];
         if (!pt->method->patch_report)
