@@ -17,7 +17,7 @@ ALLCFLAGS = -std=c11 -fPIC $(COMPLEX_RANGE) $(WARN) $(CFLAGS) $(SANITIZE)
 NLOPT_CFLAGS := $(shell pkg-config --cflags nlopt 2>/dev/null)
 NLOPT_LIBS   := $(shell pkg-config --libs nlopt 2>/dev/null || echo -lnlopt)
 CPPFLAGS += $(NLOPT_CFLAGS)
-LDLIBS_CORE = -lyaml -llapacke -llapack -lblas -larpack -ldl -lm -pthread $(NLOPT_LIBS)
+LDLIBS_CORE = -lyaml -llapacke -llapack -lblas -ldl -lm -pthread $(NLOPT_LIBS)
 LDFLAGS += $(SANITIZE)
 # cairo draws the plots of the hda command only; libhda does not link it.
 # fontconfig (a dependency of cairo's) is named so that the plots can free its caches.

@@ -507,12 +507,13 @@ static int place_span(const hda_design *d, int t, const double want[2], double o
  *   LAPACK (reference LAPACK, as OpenBLAS ships it) keeps no SAVE state
  *     and LAPACKE allocates its work per call; OpenBLAS's pthread build is
  *     thread-safe and is held at one thread of its own
- *     (hda_blas_serial_begin); libm is reentrant.  ARPACK is not (SAVE
- *     variables): hda_modes_solve serialises it; without that, concurrent
- *     solves corrupted the heap (test_parallel).
+ *     (hda_blas_serial_begin); libm is reentrant.  hda_modes_solve's
+ *     Lanczos is hda's own and keeps its state per call (ARPACK, which it
+ *     replaced, kept it in SAVE variables and had to be serialised: two
+ *     solves at once corrupted the heap, test_parallel).
  *   ThreadSanitizer (gcc -fsanitize=thread) on design -j 2 and -j 4 and on
  *     test_parallel, and helgrind on design -j 2, report nothing in hda or
- *     its plugins; helgrind flags dsaup2_ when the ARPACK lock is removed. */
+ *     its plugins. */
 
 /* What evaluating one candidate alone on the beam gave. */
 typedef struct cand_eval {

@@ -1,22 +1,12 @@
-/* Lowest real eigenmodes of (Re K, M) by ARPACK's shift-invert Lanczos on a
- * banded Cholesky factorisation of K - sigma M: O(N b^2) per solve. */
-#include <arpack/arpack.h>
+/* Lowest real eigenmodes of (Re K, M) by shift-invert Lanczos on a banded
+ * Cholesky factorisation of K - sigma M: O(N b^2) per solve. */
 #include <float.h>
+#include <cblas.h>
 #include <lapacke.h>
 #include <math.h>
-#include <pthread.h>
 #include <stdlib.h>
 #include <string.h>
 #include "hda/hda.h"
-
-/* ARPACK is not reentrant: dsaupd and the routines under it (dsaup2,
- * dsaitr, dgetv0) keep a reverse-communication run's state in SAVE
- * variables and time themselves into a COMMON block (libarpack.so.2 has
- * 2.2 kB of .bss and the debug_/timing_ blocks), so two runs at once on
- * different threads (hda design -j) corrupt each other.  One run at a time,
- * process-wide; the Lanczos runs take 1.2 % of a design's time (perf on
- * the paper cantilever), so the workers seldom wait here. */
-static pthread_mutex_t arpack_lock = PTHREAD_MUTEX_INITIALIZER;
 
 const char *hda_mode_kind_name(hda_mode_kind k)
 {
@@ -104,28 +94,82 @@ static int dense_eig(const hda_band *K, const hda_band *M, double *lambda, doubl
     return info ? hda_error(HDA_ENUMERIC, "dense eigen solve failed (info %d)", info) : HDA_OK;
 }
 
-/* nev eigenpairs nearest sigma (from below), ascending, M-orthonormal.
- * *converged is 0, with no error recorded, when ARPACK stopped with fewer
- * than nev converged Ritz pairs: the caller retries with more vectors. */
+/* M q for the Lanczos vector q into Mq, and the M-norm of q. */
+static double m_norm(const hda_band *M, const double *q, double *Mq)
+{
+    hda_band_symv(M, q, Mq);
+    double s = 0;
+    for (int i = 0; i < M->n; i++)
+        s += q[i] * Mq[i];
+    return sqrt(fmax(s, 0.0));
+}
+
+/* Removes from w its M-projection on the j basis vectors Q (MQ = M Q),
+ * classical Gram-Schmidt twice (enough to keep Q M-orthonormal to round-off
+ * whatever the loss in one pass), as matrix-vector products; the
+ * coefficients of both passes summed into c (may be NULL); h holds j. */
+static void m_orthogonalise(int n, int j, const double *Q, const double *MQ, double *w, double *c,
+                            double *h)
+{
+    for (int pass = 0; pass < 2; pass++) {
+        cblas_dgemv(CblasColMajor, CblasTrans, n, j, 1.0, MQ, n, w, 1, 0.0, h, 1);
+        cblas_dgemv(CblasColMajor, CblasNoTrans, n, j, -1.0, Q, n, h, 1, 1.0, w, 1);
+        if (c)
+            for (int i = 0; i < j; i++)
+                c[i] += h[i];
+    }
+}
+
+/* The Ritz values of the j-step tridiagonal (alpha, beta) into theta
+ * (ascending) and its eigenvectors into Z (j x j); whether the nev largest
+ * have converged: each residual |beta_j z_j| within tol of theta. */
+static int ritz(int j, const double *alpha, const double *beta, double bj, int nev, double *theta,
+                double *e, double *Z, int *done)
+{
+    memcpy(theta, alpha, (size_t)j * sizeof *theta);
+    if (j > 1)
+        memcpy(e, beta, (size_t)(j - 1) * sizeof *e);
+    const int info = LAPACKE_dstev(LAPACK_COL_MAJOR, 'V', j, theta, e, Z, j);
+    if (info)
+        return hda_error(HDA_ENUMERIC, "the Lanczos tridiagonal eigenproblem failed (info %d)",
+                         info);
+    *done = j >= nev;
+    for (int k = j - nev; *done && k < j; k++)
+        *done = fabs(bj * Z[(j - 1) + (size_t)k * j]) <= 1e-14 * fabs(theta[k]);
+    return HDA_OK;
+}
+
+/* nev eigenpairs nearest sigma (from below), ascending, M-orthonormal, by
+ * Lanczos on the shift-invert operator (K - sigma M)^-1 M, M-symmetric,
+ * with full reorthogonalisation and no restart: its eigenvalues
+ * 1 / (lambda - sigma) fall off as fast as the bending modes' lambda rise
+ * (as r^4), so the lowest ones converge to round-off within a few dozen
+ * steps, and the residual test is that of ARPACK with its tolerance 0.
+ * Written out rather than calling ARPACK, which this replaced: ARPACK keeps
+ * a run's state in SAVE variables, so its runs had to be serialised on one
+ * lock, and hda design -j's and sweep's workers waited there for a sixth
+ * of their time.  This one is reentrant (LAPACK's dstev on the tridiagonal
+ * is too).  A breakdown (an invariant subspace, as with a multiple
+ * eigenvalue: a free-free beam's rigid modes) goes on from a new start
+ * vector M-orthogonal to the basis.  *converged is 0 when the whole space
+ * was spanned without nev converged pairs (it cannot happen in exact
+ * arithmetic; the caller then retries). */
 static int lanczos(const hda_band *K, const hda_band *M, double sigma, int nev, double *lambda,
                    double *vec, int *converged)
 {
     *converged = 1;
     const int n = K->n, kd = K->kd, ld = kd + 1;
     solve_ws w = {n, kd, malloc((size_t)ld * n * sizeof(double)), M, NULL};
-    /* ARPACK's recommended minimum 2 nev + 1 Lanczos vectors: more vectors
-     * cost more per restart than the restarts they save here (measured:
-     * 0.31 ms against 0.7 ms with 2 nev + 20 at 100 elements). */
-    const int ncv = n < 2 * nev + 1 ? n : 2 * nev + 1;
-    const int lworkl = ncv * (ncv + 8);
-    double *resid = calloc((size_t)n, sizeof *resid);
-    double *v = malloc((size_t)n * ncv * sizeof *v);
-    double *workd = malloc(3 * (size_t)n * sizeof *workd);
-    double *workl = malloc((size_t)lworkl * sizeof *workl);
-    double *d = malloc((size_t)ncv * sizeof *d);
-    int *select = calloc((size_t)ncv, sizeof *select);
+    /* Room for cap basis vectors (and M times each), grown as needed. */
+    int cap = 2 * nev + 30 < n ? 2 * nev + 30 : n + 1;
+    double *Q = malloc((size_t)n * cap * sizeof *Q);
+    double *MQ = malloc((size_t)n * cap * sizeof *MQ);
+    double *alpha = calloc((size_t)n, sizeof *alpha), *beta = calloc((size_t)n, sizeof *beta);
+    double *theta = malloc((size_t)n * sizeof *theta), *e = malloc((size_t)n * sizeof *e);
+    double *c = malloc((size_t)n * sizeof *c), *h = malloc((size_t)n * sizeof *h);
+    double *Z = NULL;
     int rc = HDA_OK;
-    if (!w.chol || !resid || !v || !workd || !workl || !d || !select) {
+    if (!w.chol || !Q || !MQ || !alpha || !beta || !theta || !e || !c || !h) {
         rc = hda_error(HDA_ENOMEM, "out of memory in the eigen solver");
         goto done;
     }
@@ -137,73 +181,92 @@ static int lanczos(const hda_band *K, const hda_band *M, double sigma, int nev, 
                        "stiffness is not positive semi-definite", info);
         goto done;
     }
-    /* A fixed, non-random start vector keeps runs reproducible. */
+    /* A fixed start vector keeps runs reproducible; so do the restarts'. */
     for (int i = 0; i < n; i++)
-        resid[i] = 1.0 + 0.1 * sin(1.7 * i);
-    int iparam[11] = {0}, ipntr[14] = {0};
-    iparam[0] = 1;    /* exact shifts */
-    iparam[2] = 1000; /* max iterations */
-    iparam[6] = 3;    /* shift-invert mode */
-    int ido = 0;
-    info = 1;
-    pthread_mutex_lock(&arpack_lock);
-    for (;;) {
-        dsaupd_c(&ido, "G", n, "LM", nev, 0.0, resid, ncv, v, n, iparam, ipntr, workd, workl,
-                 lworkl, &info);
-        double *x = workd + ipntr[0] - 1, *y = workd + ipntr[1] - 1;
-        if (ido == -1) {
-            hda_band_symv(M, x, y);
-            chol_solve(&w, y);
-        } else if (ido == 1) {
-            memcpy(y, workd + ipntr[2] - 1, (size_t)n * sizeof *y);
-            chol_solve(&w, y);
-        } else if (ido == 2) {
-            hda_band_symv(M, x, y);
-        } else {
-            break;
-        }
-    }
-    if (info < 0 || (info != 0 && info != 1)) {
-        pthread_mutex_unlock(&arpack_lock);
-        rc = hda_error(HDA_ENUMERIC, "ARPACK dsaupd failed (info %d)", info);
-        goto done;
-    }
-    if (iparam[4] < nev) {
-        /* A multiple eigenvalue with more copies than Ritz vectors (the
-         * three rigid modes of a free-free beam against nev = 2) defeats
-         * single-vector Lanczos; more vectors resolve the cluster. */
-        pthread_mutex_unlock(&arpack_lock);
-        *converged = 0;
-        goto done;
-    }
-    dseupd_c(1, "A", select, d, vec, n, sigma, "G", n, "LM", nev, 0.0, resid, ncv, v, n, iparam,
-             ipntr, workd, workl, lworkl, &info);
-    pthread_mutex_unlock(&arpack_lock);
-    if (info) {
-        rc = hda_error(HDA_ENUMERIC, "ARPACK dseupd failed (info %d)", info);
-        goto done;
-    }
-    /* dseupd returns ascending eigenvalues already; sort defensively. */
-    for (int i = 1; i < nev; i++)
-        for (int j = i; j > 0 && d[j] < d[j - 1]; j--) {
-            double t = d[j];
-            d[j] = d[j - 1];
-            d[j - 1] = t;
-            for (int k = 0; k < n; k++) {
-                double s = vec[k + (size_t)j * n];
-                vec[k + (size_t)j * n] = vec[k + (size_t)(j - 1) * n];
-                vec[k + (size_t)(j - 1) * n] = s;
+        Q[i] = 1.0 + 0.1 * sin(1.7 * i);
+    int restarts = 0, j = 0, done_ = 0;
+    double bj = m_norm(M, Q, MQ);
+    for (int i = 0; i < n; i++)
+        Q[i] /= bj, MQ[i] /= bj;
+    /* The first check after nev + 4 steps, then every 2. */
+    int check = nev + 4 < n ? nev + 4 : n;
+    while (!done_) {
+        if (j + 2 > cap) {
+            const int grown = cap + cap / 2 < n + 1 ? cap + cap / 2 : n + 1;
+            double *q2 = realloc(Q, (size_t)n * grown * sizeof *Q);
+            Q = q2 ? q2 : Q;
+            double *m2 = q2 ? realloc(MQ, (size_t)n * grown * sizeof *MQ) : NULL;
+            MQ = m2 ? m2 : MQ;
+            if (!m2) {
+                rc = hda_error(HDA_ENOMEM, "out of memory in the eigen solver");
+                goto done;
             }
+            cap = grown;
         }
-    memcpy(lambda, d, (size_t)nev * sizeof *lambda);
+        const double *mq = MQ + (size_t)j * n;
+        double *wn = Q + (size_t)(j + 1) * n, *mw = MQ + (size_t)(j + 1) * n;
+        memcpy(wn, mq, (size_t)n * sizeof *wn);
+        chol_solve(&w, wn);
+        memset(c, 0, (size_t)(j + 1) * sizeof *c);
+        m_orthogonalise(n, j + 1, Q, MQ, wn, c, h);
+        alpha[j] = c[j];
+        bj = m_norm(M, wn, mw);
+        j++;
+        /* Breakdown: w lies in the span of Q to round-off. */
+        const int breakdown = j < n && !(bj > 1e-10 * fabs(alpha[j - 1]));
+        if (j == check || j == n || breakdown) {
+            free(Z);
+            Z = malloc((size_t)j * j * sizeof *Z);
+            if (!Z) {
+                rc = hda_error(HDA_ENOMEM, "out of memory in the eigen solver");
+                goto done;
+            }
+            if ((rc = ritz(j, alpha, beta, breakdown ? 0.0 : bj, nev, theta, e, Z, &done_)))
+                goto done;
+            if (j == n && !done_) {
+                *converged = 0;
+                goto done;
+            }
+            check = j + 2 < n ? j + 2 : n;
+        }
+        if (done_)
+            break;
+        if (breakdown) {
+            /* A new direction, M-orthogonal to the basis: beta 0 splits T. */
+            restarts++;
+            for (int i = 0; i < n; i++)
+                wn[i] = sin(0.37 * (i + 1) * (restarts + 2)) + 0.5;
+            m_orthogonalise(n, j, Q, MQ, wn, NULL, h);
+            bj = m_norm(M, wn, mw);
+            if (!(bj > 0)) {
+                *converged = 0;
+                goto done;
+            }
+            beta[j - 1] = 0;
+        } else {
+            beta[j - 1] = bj;
+        }
+        for (int i = 0; i < n; i++)
+            wn[i] /= bj, mw[i] /= bj;
+    }
+    /* The nev largest Ritz values, largest first, are the lowest lambda. */
+    for (int k = 0; k < nev; k++) {
+        const int col = j - 1 - k;
+        cblas_dgemv(CblasColMajor, CblasNoTrans, n, j, 1.0, Q, n, Z + (size_t)col * j, 1, 0.0,
+                    vec + (size_t)k * n, 1);
+        lambda[k] = sigma + 1.0 / theta[col];
+    }
 done:
     free(w.chol);
-    free(resid);
-    free(v);
-    free(workd);
-    free(workl);
-    free(d);
-    free(select);
+    free(Q);
+    free(MQ);
+    free(alpha);
+    free(beta);
+    free(theta);
+    free(e);
+    free(c);
+    free(h);
+    free(Z);
     return rc;
 }
 

@@ -1,6 +1,6 @@
 /* The worker pool hda_parallel_for(): the outcome of the one-thread loop it
  * stands for (lowest failing index, its message, the warnings in order),
- * inline runs, ARPACK under concurrent mode solves, and design's result for
+ * inline runs, concurrent mode solves, and design's result for
  * any number of threads, with and without HDA_METHOD_CONCURRENT. */
 #include <pthread.h>
 #include <stdatomic.h>
@@ -276,10 +276,11 @@ static void test_nested(void)
         CU_ASSERT_EQUAL(inner_rc[i], HDA_OK);
 }
 
-/* ---- ARPACK under the pool -------------------------------------------------- */
+/* ---- Mode solves under the pool -------------------------------------------- */
 
-/* ARPACK keeps its state in SAVE variables: concurrent mode solves gave
- * wrong or failed results until hda_modes_solve serialised it.  Each task
+/* Concurrent mode solves share nothing: ARPACK, which hda_modes_solve once
+ * called, kept its state in SAVE variables and gave wrong or failed results
+ * here until it was serialised; its replacement runs unlocked.  Each task
  * solves a cantilever on its own mesh; the frequencies must equal those of
  * the same solves one at a time, bit for bit. */
 #define NSOLVE 24
@@ -469,7 +470,7 @@ static const unit_test tests[] = {
     {"the lowest failing task wins, as with one thread (seeded)", test_lowest_failure_wins},
     {"warnings replayed in task order", test_warnings_in_order},
     {"a pool in a task runs inline", test_nested},
-    {"concurrent mode solves equal the serial ones (ARPACK)", test_concurrent_modes},
+    {"concurrent mode solves equal the serial ones", test_concurrent_modes},
     {"design: the same for -j 1, 2, 4; a method without the flag runs serially",
      test_design_jobs},
     {NULL, NULL}};

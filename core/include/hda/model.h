@@ -278,7 +278,7 @@ typedef struct hda_modes {
 
 /* The lowest nbending elastic bending modes of (Re K(f_ref), M), together
  * with every rigid and axial mode below the highest of them, by shift-invert
- * Lanczos (ARPACK) on a banded Cholesky factorisation.  Free with
+ * Lanczos (hda's own, reentrant) on a banded Cholesky factorisation.  Free with
  * hda_modes_free(). */
 int hda_modes_solve(const hda_model *m, double f_ref, int nbending, hda_modes **out);
 void hda_modes_free(hda_modes *modes);

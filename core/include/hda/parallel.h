@@ -45,8 +45,7 @@ typedef int (*hda_task_fn)(void *data, int i);
  * A task may: read anything the caller will not change until the call
  * returns; write only to its own item (its own slot of an array, its own
  * objects); call libhda's model, solver, loss-factor and material functions
- * on objects of its own (they keep no shared mutable state; ARPACK, which
- * does, is serialised inside hda_modes_solve); record errors (hda_error and
+ * on objects of its own (they keep no shared mutable state); record errors (hda_error and
  * its message are per thread); call hda_warn().
  * A task must not: call hda_progress() (the front end's bar is not
  * thread-safe; report progress between calls); print to stdout or stderr

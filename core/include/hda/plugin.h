@@ -286,7 +286,7 @@ typedef struct hda_method {
  * method's state or to static data) and call only the host's services, all
  * of which are safe there but library_resolve (it may add to the library):
  * errors are per thread, warn is kept per candidate and printed in order,
- * modes_solve serialises ARPACK itself.  Without the flag the method's
+ * modes_solve is reentrant.  Without the flag the method's
  * candidates are evaluated one at a time. */
 #define HDA_METHOD_CONCURRENT 2u
 
