@@ -596,15 +596,12 @@ static int evaluate_candidate(void *data, int i)
     return rc;
 }
 
-/* Evaluates every candidate of method k for target t alone on the beam, each
- * fitted beside the patches chosen for higher targets, and keeps the best by
- * half-power eta within the budget; why holds the last rejection's reason.
- * The budget and the fitting depend only on the higher targets and run
- * first, in order; the models are then built on d->jobs threads when the
- * method allows it (HDA_METHOD_CONCURRENT), and the choice is made in
- * candidate order afterwards, so that the result is the same for any
- * number of threads. */
-static int evaluate_method(hda_design *d, int t, int k, hda_method_best *best)
+/* Proposes method k's candidates for target t and fits each beside the
+ * patches chosen for higher targets, within the budget; *ev (NULL when
+ * there is none) gets one entry a candidate, todo set for those whose
+ * models are to be built.  The budget and the fitting depend only on the
+ * higher targets and run in order. */
+static int method_begin(hda_design *d, int t, int k, hda_method_best *best, cand_eval **ev_out)
 {
     const hda_method *m = d->cand_method[k];
     hda_candidates *list = hda_design_cands(d, t, k);
@@ -614,6 +611,7 @@ static int evaluate_method(hda_design *d, int t, int k, hda_method_best *best)
     memset(best, 0, sizeof *best);
     best->method = m;
     best->candidate = -1;
+    *ev_out = NULL;
     int rc = m->propose(d->cand_state[k], &ctx, tg, list);
     if (rc)
         return rc;
@@ -645,10 +643,17 @@ static int evaluate_method(hda_design *d, int t, int k, hda_method_best *best)
         c->span[1] = span[1];
         e->todo = 1;
     }
-    method_eval me = {d, t, k, hda_design_min_gain_margin(d), hda_design_min_damping_ratio(d), ev};
-    rc = hda_parallel_for(list->n, m->flags & HDA_METHOD_CONCURRENT ? d->jobs : 1,
-                          evaluate_candidate, &me);
-    for (int i = 0; !rc && i < list->n; i++) {
+    *ev_out = ev;
+    return HDA_OK;
+}
+
+/* Keeps the best of method k's evaluated candidates by half-power eta (in
+ * candidate order, so that the result is the same for any number of
+ * threads); best->why holds the last rejection's reason.  Frees ev. */
+static void method_end(hda_design *d, int t, int k, hda_method_best *best, cand_eval *ev)
+{
+    const hda_candidates *list = hda_design_cands(d, t, k);
+    for (int i = 0; ev && i < list->n; i++) {
         const cand_eval *e = &ev[i];
         d->evaluated += e->built;
         best->evaluated += e->built;
@@ -670,6 +675,67 @@ static int evaluate_method(hda_design *d, int t, int k, hda_method_best *best)
         }
     }
     free(ev);
+}
+
+/* The candidates of every method for one target, as one pool's tasks:
+ * task j is candidate cand[j] of method[j] (an index into me). */
+typedef struct target_eval {
+    method_eval *me;
+    int *method, *cand;
+} target_eval;
+
+static int evaluate_task(void *data, int j)
+{
+    const target_eval *te = data;
+    return evaluate_candidate(&te->me[te->method[j]], te->cand[j]);
+}
+
+/* Evaluates every candidate of the methods in use[] for target t alone on
+ * the beam into best[] (one entry a method in use): the candidates of all
+ * of them in one pool on d->jobs threads, so that a method with fewer
+ * candidates than threads leaves none idle, the active methods' (the
+ * costlier) first so that the pool ends on short tasks.  A method without
+ * HDA_METHOD_CONCURRENT has its candidates evaluated one at a time, on the
+ * calling thread, before the pool. */
+static int evaluate_target(hda_design *d, int t, const int *use, int nuse, hda_method_best *best)
+{
+    method_eval *me = calloc((size_t)nuse, sizeof *me);
+    int ntask = 0, rc = me ? HDA_OK : hda_error(HDA_ENOMEM, "out of memory for the candidates");
+    for (int u = 0; u < nuse && !rc; u++) {
+        me[u] = (method_eval){d, t, use[u], hda_design_min_gain_margin(d),
+                              hda_design_min_damping_ratio(d), NULL};
+        rc = method_begin(d, t, use[u], &best[u], &me[u].ev);
+        if (!rc && me[u].ev && (d->cand_method[use[u]]->flags & HDA_METHOD_CONCURRENT))
+            ntask += hda_design_cands(d, t, use[u])->n;
+    }
+    target_eval te = {me, malloc((size_t)(ntask + 1) * sizeof(int)),
+                      malloc((size_t)(ntask + 1) * sizeof(int))};
+    if (!rc && (!te.method || !te.cand))
+        rc = hda_error(HDA_ENOMEM, "out of memory for the candidates");
+    int j = 0;
+    for (int pass = 0; pass < 2 && !rc; pass++)
+        for (int u = 0; u < nuse; u++) {
+            const hda_method *m = d->cand_method[use[u]];
+            if (!me[u].ev || !(m->flags & HDA_METHOD_CONCURRENT) || is_active(m) != !pass)
+                continue;
+            for (int i = 0; i < hda_design_cands(d, t, use[u])->n; i++)
+                te.method[j] = u, te.cand[j++] = i;
+        }
+    for (int u = 0; u < nuse && !rc; u++)
+        if (me[u].ev && !(d->cand_method[use[u]]->flags & HDA_METHOD_CONCURRENT))
+            rc = hda_parallel_for(hda_design_cands(d, t, use[u])->n, 1, evaluate_candidate,
+                                  &me[u]);
+    if (!rc)
+        rc = hda_parallel_for(ntask, d->jobs, evaluate_task, &te);
+    for (int u = 0; u < nuse && me; u++) {
+        if (!rc)
+            method_end(d, t, use[u], &best[u], me[u].ev);
+        else
+            free(me[u].ev);
+    }
+    free(te.method);
+    free(te.cand);
+    free(me);
     return rc;
 }
 
@@ -1025,13 +1091,17 @@ static int design_run(const hda_config *cfg, const hda_plugins *plugins, const c
     for (int t = 0; t < d->ntarget && !rc; t++) {
         hda_target_result *tr = &d->result[t];
         tr->forced_active = active_won;
-        for (int k = 0; k < d->nmethods && !rc; k++) {
-            hda_progress("design", t * d->nmethods + k, steps);
-            if (active_won && !is_active(d->cand_method[k]))
-                continue;
-            rc = evaluate_method(d, t, k, &tr->best[tr->nmethod]);
-            tr->nmethod++;
+        hda_progress("design", t * d->nmethods, steps);
+        int *use = malloc((size_t)d->nmethods * sizeof *use);
+        if (!use) {
+            rc = hda_error(HDA_ENOMEM, "out of memory for the candidates");
+            break;
         }
+        for (int k = 0; k < d->nmethods; k++)
+            if (!active_won || is_active(d->cand_method[k]))
+                use[tr->nmethod++] = k;
+        rc = evaluate_target(d, t, use, tr->nmethod, tr->best);
+        free(use);
         for (int k = 0; k < tr->nmethod; k++)
             if (tr->best[k].ok && (tr->chosen < 0 || tr->best[k].eta > tr->best[tr->chosen].eta))
                 tr->chosen = k;

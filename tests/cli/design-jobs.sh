@@ -111,8 +111,11 @@ check "the last config designed a layout" test -s "$T_TMP/j1.yaml"
 K=$T_TMP/killed
 mkdir -p "$K"
 LAST="hda design -j 4 -o, SIGTERM while evaluating candidates"
-"$HDA_BIN" -q design -j 4 -o "$K/layout.yaml" configs/examples/paper-cantilever.yaml \
-    >/dev/null 2>&1 &
+# A finer mesh than the example's, so that the design lasts well past the
+# kill (the example itself is done in a quarter of a second).
+sed 's/^  elements: 120$/  elements: 800/' configs/examples/paper-cantilever.yaml >"$T_TMP/fine.yaml"
+check "the fine-mesh copy of the example has 800 elements" grep -q "elements: 800" "$T_TMP/fine.yaml"
+"$HDA_BIN" -q design -j 4 -o "$K/layout.yaml" "$T_TMP/fine.yaml" >/dev/null 2>&1 &
 pid=$!
 n=0
 while [ -z "$(find "$K" -name '.hda-layout.yaml.*')" ] && [ $n -lt 100 ]; do
