@@ -143,8 +143,10 @@ static int ritz(int j, const double *alpha, const double *beta, double bj, int n
  * Lanczos on the shift-invert operator (K - sigma M)^-1 M, M-symmetric,
  * with full reorthogonalisation and no restart: its eigenvalues
  * 1 / (lambda - sigma) fall off as fast as the bending modes' lambda rise
- * (as r^4), so the lowest ones converge to round-off within a few dozen
- * steps, and the residual test is that of ARPACK with its tolerance 0.
+ * (as r^4), so the lowest ones converge to round-off in 2 nev + 4 to
+ * 2 nev + 6 steps (measured on the paper cantilever's design); a Ritz pair
+ * is accepted when its residual is within 1e-14 of its Ritz value, near the
+ * machine precision ARPACK's tolerance 0 asked for.
  * Written out rather than calling ARPACK, which this replaced: ARPACK keeps
  * a run's state in SAVE variables, so its runs had to be serialised on one
  * lock, and hda design -j's and sweep's workers waited there for a sixth
