@@ -2,11 +2,120 @@
  * LU (zgbtrf) and Hermitian Cholesky, but nothing that exploits the complex
  * symmetry of K* - omega^2 M, which halves storage and work. */
 #include <math.h>
+#include <stdlib.h>
 #include "hda/hda.h"
 
 static double abs2(double complex z) { return creal(z) * creal(z) + cimag(z) * cimag(z); }
 
 #define AB(i, j) ab[(size_t)kd + (size_t)(i) - (size_t)(j) + (size_t)(j) * ld]
+
+/* ---- Kernels -------------------------------------------------------------
+ * The factorisation and the solves spend their time in complex
+ * multiply-and-subtract loops of the band's length.  On a CPU with AVX two
+ * complex numbers go through one instruction: the same products, sums and
+ * differences in the same order as the scalar loop's (no fused
+ * multiply-add, no reordered sum), so both paths give the same bits and a
+ * result does not depend on the machine it was computed on. */
+#if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
+#include <immintrin.h>
+#define HDA_BAND_AVX 1
+
+/* y[i] -= t x[i], i < len. */
+__attribute__((target("avx"))) static void caxpy_avx(int len, double complex t,
+                                                     const double complex *x, double complex *y)
+{
+    const __m256d tr = _mm256_set1_pd(creal(t)), ti = _mm256_set1_pd(cimag(t));
+    int i = 0;
+    for (; i + 2 <= len; i += 2) {
+        const __m256d xv = _mm256_loadu_pd((const double *)(x + i));
+        /* (xr tr - xi ti, xi tr + xr ti): the scalar product's terms. */
+        const __m256d p = _mm256_addsub_pd(_mm256_mul_pd(xv, tr),
+                                           _mm256_mul_pd(_mm256_permute_pd(xv, 0x5), ti));
+        _mm256_storeu_pd((double *)(y + i), _mm256_sub_pd(_mm256_loadu_pd((double *)(y + i)), p));
+    }
+    for (; i < len; i++)
+        y[i] -= t * x[i];
+}
+
+/* Both passes of hda_zsbtrs on two right-hand sides at once, interleaved in
+ * xy (x0[0], x1[0], x0[1], ...): each lane runs the scalar loops' sums in
+ * their order. */
+__attribute__((target("avx"))) static void solve_pair_avx(int n, int kd,
+                                                          const double complex *ab,
+                                                          double complex *xy)
+{
+    const size_t ld = (size_t)kd + 1;
+    double *v = (double *)xy;
+    for (int j = 1; j < n; j++) {
+        const int k0 = j - kd > 0 ? j - kd : 0;
+        __m256d s = _mm256_loadu_pd(v + 4 * (size_t)j);
+        for (int k = k0; k < j; k++) {
+            const double complex a = AB(k, j);
+            const __m256d x = _mm256_loadu_pd(v + 4 * (size_t)k);
+            const __m256d p = _mm256_addsub_pd(_mm256_mul_pd(_mm256_set1_pd(creal(a)), x),
+                                               _mm256_mul_pd(_mm256_set1_pd(cimag(a)),
+                                                             _mm256_permute_pd(x, 0x5)));
+            s = _mm256_sub_pd(s, p);
+        }
+        _mm256_storeu_pd(v + 4 * (size_t)j, s);
+    }
+    for (int j = 0; j < n; j++) {
+        xy[2 * (size_t)j] /= AB(j, j);
+        xy[2 * (size_t)j + 1] /= AB(j, j);
+    }
+    for (int k = n - 2; k >= 0; k--) {
+        const int jmax = k + kd < n - 1 ? k + kd : n - 1;
+        __m256d s = _mm256_loadu_pd(v + 4 * (size_t)k);
+        for (int j = k + 1; j <= jmax; j++) {
+            const double complex a = AB(k, j);
+            const __m256d x = _mm256_loadu_pd(v + 4 * (size_t)j);
+            const __m256d p = _mm256_addsub_pd(_mm256_mul_pd(_mm256_set1_pd(creal(a)), x),
+                                               _mm256_mul_pd(_mm256_set1_pd(cimag(a)),
+                                                             _mm256_permute_pd(x, 0x5)));
+            s = _mm256_sub_pd(s, p);
+        }
+        _mm256_storeu_pd(v + 4 * (size_t)k, s);
+    }
+}
+
+static int simd = -1; /* unknown; a benign race: every thread finds the same */
+
+static int cpu_avx(void)
+{
+    __builtin_cpu_init();
+    return __builtin_cpu_supports("avx") != 0;
+}
+
+static int have_avx(void)
+{
+    if (simd < 0)
+        simd = getenv("HDA_NO_AVX") ? 0 : cpu_avx();
+    return simd;
+}
+
+int hda_band_simd(int enabled)
+{
+    if (enabled >= 0)
+        simd = enabled && cpu_avx();
+    return have_avx();
+}
+#else
+#define HDA_BAND_AVX 0
+static int have_avx(void) { return 0; }
+int hda_band_simd(int enabled) { return 0; }
+#endif
+
+static void caxpy(int len, double complex t, const double complex *x, double complex *y)
+{
+#if HDA_BAND_AVX
+    if (have_avx()) {
+        caxpy_avx(len, t, x, y);
+        return;
+    }
+#endif
+    for (int i = 0; i < len; i++)
+        y[i] -= t * x[i];
+}
 
 int hda_zsbtrf(int n, int kd, double complex *ab)
 {
@@ -18,51 +127,77 @@ int hda_zsbtrf(int n, int kd, double complex *ab)
         scale2 = fmax(scale2, abs2(AB(j, j)));
     if (!(scale2 > 0) || !isfinite(scale2))
         return hda_error(HDA_ENUMERIC, "the dynamic stiffness matrix is zero or not finite");
+    /* Row k of the band, contiguous: column j's update reads it at i <= j. */
+    double complex *row = malloc(((size_t)kd + 1) * sizeof *row);
+    if (!row)
+        return hda_error(HDA_ENOMEM, "out of memory for the band factorisation");
     for (int k = 0; k < n; k++) {
         const double complex d = AB(k, k);
         /* Without pivoting a vanishing pivot means the matrix is (nearly)
          * singular or needs pivoting; the caller falls back to banded LU.
          * |d| > 1e-13 max |a_jj|, squared. */
-        if (!(abs2(d) > 1e-26 * scale2))
+        if (!(abs2(d) > 1e-26 * scale2)) {
+            free(row);
             return hda_error(HDA_ENUMERIC, "zero pivot %d in the complex symmetric band "
                              "factorisation", k);
+        }
         const int jmax = k + kd < n - 1 ? k + kd : n - 1;
+        for (int j = k + 1; j <= jmax; j++)
+            row[j - k] = AB(k, j);
         /* One division a pivot: the row's multipliers by its reciprocal
          * (a complex quotient costs as much as the row's whole update). */
         const double complex dinv = 1.0 / d;
         for (int j = k + 1; j <= jmax; j++) {
-            const double complex t = AB(k, j) * dinv;
-            for (int i = k + 1; i <= j; i++)
-                AB(i, j) -= t * AB(k, i);
+            const double complex t = row[j - k] * dinv;
+            caxpy(j - k, t, row + 1, &AB(k + 1, j));
         }
         for (int j = k + 1; j <= jmax; j++)
             AB(k, j) *= dinv;
     }
+    free(row);
     return HDA_OK;
+}
+
+/* hda_zsbtrs on one right-hand side x. */
+static void solve_one(int n, int kd, const double complex *ab, double complex *x)
+{
+    const size_t ld = (size_t)kd + 1;
+    /* U^T y = b, where U(k, j) = AB(k, j) for j > k. */
+    for (int j = 1; j < n; j++) {
+        const int k0 = j - kd > 0 ? j - kd : 0;
+        double complex s = x[j];
+        for (int k = k0; k < j; k++)
+            s -= AB(k, j) * x[k];
+        x[j] = s;
+    }
+    for (int j = 0; j < n; j++)
+        x[j] /= AB(j, j);
+    /* U x = z */
+    for (int k = n - 2; k >= 0; k--) {
+        const int jmax = k + kd < n - 1 ? k + kd : n - 1;
+        double complex s = x[k];
+        for (int j = k + 1; j <= jmax; j++)
+            s -= AB(k, j) * x[j];
+        x[k] = s;
+    }
 }
 
 void hda_zsbtrs(int n, int kd, const double complex *ab, int nrhs, double complex *b)
 {
-    const size_t ld = (size_t)kd + 1;
-    for (int r = 0; r < nrhs; r++) {
-        double complex *x = b + (size_t)r * n;
-        /* U^T y = b, where U(k, j) = AB(k, j) for j > k. */
-        for (int j = 1; j < n; j++) {
-            const int k0 = j - kd > 0 ? j - kd : 0;
-            double complex s = x[j];
-            for (int k = k0; k < j; k++)
-                s -= AB(k, j) * x[k];
-            x[j] = s;
-        }
-        for (int j = 0; j < n; j++)
-            x[j] /= AB(j, j);
-        /* U x = z */
-        for (int k = n - 2; k >= 0; k--) {
-            const int jmax = k + kd < n - 1 ? k + kd : n - 1;
-            double complex s = x[k];
-            for (int j = k + 1; j <= jmax; j++)
-                s -= AB(k, j) * x[j];
-            x[k] = s;
-        }
+    int r = 0;
+#if HDA_BAND_AVX
+    /* Pairs of right-hand sides through the AVX kernel, interleaved. */
+    double complex *xy = nrhs >= 2 && have_avx() ? malloc(2 * (size_t)n * sizeof *xy) : NULL;
+    for (; xy && r + 2 <= nrhs; r += 2) {
+        double complex *x0 = b + (size_t)r * n, *x1 = x0 + n;
+        for (int i = 0; i < n; i++)
+            xy[2 * (size_t)i] = x0[i], xy[2 * (size_t)i + 1] = x1[i];
+        solve_pair_avx(n, kd, ab, xy);
+        for (int i = 0; i < n; i++)
+            x0[i] = xy[2 * (size_t)i], x1[i] = xy[2 * (size_t)i + 1];
     }
+    free(xy);
+#endif
+    for (; r < nrhs; r++)
+        solve_one(n, kd, ab, b + (size_t)r * n);
 }

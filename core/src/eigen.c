@@ -190,8 +190,10 @@ static int lanczos(const hda_band *K, const hda_band *M, double sigma, int nev, 
     double bj = m_norm(M, Q, MQ);
     for (int i = 0; i < n; i++)
         Q[i] /= bj, MQ[i] /= bj;
-    /* The first check after nev + 4 steps, then every 2. */
-    int check = nev + 4 < n ? nev + 4 : n;
+    /* The first check after 2 nev + 4 steps, where the wanted pairs
+     * converge (checks before it only cost tridiagonal eigenproblems), then
+     * every 2. */
+    int check = 2 * nev + 4 < n ? 2 * nev + 4 : n;
     while (!done_) {
         if (j + 2 > cap) {
             const int grown = cap + cap / 2 < n + 1 ? cap + cap / 2 : n + 1;

@@ -153,10 +153,14 @@ int hda_frf_solve(hda_frf_ws *ws, double f_hz, int closed_loop, const double com
         if (nl)
             LAPACKE_zgbtrs_work(LAPACK_COL_MAJOR, 'N', n, kd, kd, nl, (lapack_complex_double *)ws->G,
                            3 * kd + 1, ws->ipiv, (lapack_complex_double *)ws->Y, n);
+    } else if (nl) {
+        /* One call for all right-hand sides, u behind the loops' columns,
+         * so that hda_zsbtrs can take them two at a time. */
+        memcpy(ws->Y + (size_t)nl * n, u, (size_t)n * sizeof *u);
+        hda_zsbtrs(n, kd, ws->Z, nl + 1, ws->Y);
+        memcpy(u, ws->Y + (size_t)nl * n, (size_t)n * sizeof *u);
     } else {
         hda_zsbtrs(n, kd, ws->Z, 1, u);
-        if (nl)
-            hda_zsbtrs(n, kd, ws->Z, nl, ws->Y);
     }
     if (nl == 0)
         return HDA_OK;

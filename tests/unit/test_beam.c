@@ -335,6 +335,53 @@ static void test_zsbtrf_matches_zgbsv(void)
     hda_model_free(m);
 }
 
+/* The AVX kernels give the portable loops' bits: the factor, and the
+ * solutions of three right-hand sides (a pair and a single one). */
+static void test_band_simd_same_bits(void)
+{
+    hda_model *m = make_beam(HDA_BC_CLAMPED, HDA_BC_FREE, 30, 0.01);
+    const int n = m->ndof, kd = m->kd, ld = kd + 1;
+    const double w = 2 * M_PI * 400.0;
+    double complex *Z[2], *b[2];
+    const int had = hda_band_simd(-1);
+    for (int v = 0; v < 2; v++) {
+        Z[v] = malloc((size_t)ld * n * sizeof *Z[v]);
+        b[v] = malloc(3 * (size_t)n * sizeof *b[v]);
+        CU_ASSERT(hda_model_stiffness_complex(m, 400.0, Z[v]) == HDA_OK);
+        for (int k = 0; k < ld * n; k++)
+            Z[v][k] -= w * w * m->M.ab[k];
+        for (int i = 0; i < 3 * n; i++)
+            b[v][i] = cos(0.37 * i) + I * sin(0.11 * i);
+        hda_band_simd(v);
+        CU_ASSERT(hda_zsbtrf(n, kd, Z[v]) == HDA_OK);
+        hda_zsbtrs(n, kd, Z[v], 3, b[v]);
+    }
+    hda_band_simd(had);
+    CU_ASSERT(memcmp(Z[0], Z[1], (size_t)ld * n * sizeof *Z[0]) == 0);
+    CU_ASSERT(memcmp(b[0], b[1], 3 * (size_t)n * sizeof *b[0]) == 0);
+    /* The solutions solve the system: against a fresh matrix's product. */
+    double complex *A = malloc((size_t)ld * n * sizeof *A);
+    CU_ASSERT(hda_model_stiffness_complex(m, 400.0, A) == HDA_OK);
+    for (int k = 0; k < ld * n; k++)
+        A[k] -= w * w * m->M.ab[k];
+    double err = 0, nrm = 0;
+    for (int i = 0; i < n; i++) {
+        double complex s = 0;
+        for (int j = i - kd > 0 ? i - kd : 0; j < n && j <= i + kd; j++)
+            s += (j >= i ? A[kd + i - j + (size_t)j * ld] : A[kd + j - i + (size_t)i * ld]) *
+                 b[1][2 * (size_t)n + j];
+        err = fmax(err, cabs(s - (cos(0.37 * (2 * n + i)) + I * sin(0.11 * (2 * n + i)))));
+        nrm = fmax(nrm, 1.0);
+    }
+    CU_ASSERT(err < 1e-6 * nrm);
+    for (int v = 0; v < 2; v++) {
+        free(Z[v]);
+        free(b[v]);
+    }
+    free(A);
+    hda_model_free(m);
+}
+
 /* A singular pivot is reported, not divided by. */
 static void test_zsbtrf_zero_pivot(void)
 {
@@ -449,6 +496,7 @@ int main(void)
         {"static tip receptance", test_static_receptance},
         {"complex symmetric LDL^T equals zgbsv", test_zsbtrf_matches_zgbsv},
         {"zero pivot reported", test_zsbtrf_zero_pivot},
+        {"AVX band kernels give the portable loops' bits", test_band_simd_same_bits},
         {"cantilever lobes against analytic curvature", test_cantilever_lobes},
         {"mesh snaps patch ends and u_c only where used", test_mesh_snaps_patch_ends},
         {NULL, NULL}};

@@ -305,6 +305,12 @@ int hda_frf_point(const hda_model *m, int closed_loop, double x_in, double x_out
 int hda_zsbtrf(int n, int kd, double complex *ab);
 /* Solves with the factor of hda_zsbtrf, nrhs columns of b (leading dim n). */
 void hda_zsbtrs(int n, int kd, const double complex *ab, int nrhs, double complex *b);
+/* Whether hda_zsbtrf and hda_zsbtrs run their AVX kernels: on a CPU with
+ * AVX unless the environment sets HDA_NO_AVX.  They give the same bits as
+ * the portable loops (the same operations in the same order).  enabled 0
+ * or 1 sets it (1 only where the CPU has AVX), -1 only asks; returns the
+ * setting in force.  For tests and benchmarks, before any thread solves. */
+int hda_band_simd(int enabled);
 
 /* ---- Energies and peaks ----------------------------------------------- */
 
