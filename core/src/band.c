@@ -20,21 +20,33 @@ static double abs2(double complex z) { return creal(z) * creal(z) + cimag(z) * c
 #include <immintrin.h>
 #define HDA_BAND_AVX 1
 
-/* y[i] -= t x[i], i < len. */
-__attribute__((target("avx"))) static void caxpy_avx(int len, double complex t,
-                                                     const double complex *x, double complex *y)
+/* Pivot k's elimination from the columns right of it (k < j <= jmax):
+ * column j gets AB(i, j) -= t_j row[i - k] for k < i <= j, t_j its
+ * multiplier row[j - k] dinv; row holds pivot row k from offset 1. */
+__attribute__((target("avx"))) static void eliminate_avx(int k, int jmax, size_t kd,
+                                                        double complex *ab,
+                                                        const double complex *row,
+                                                        double complex dinv)
 {
-    const __m256d tr = _mm256_set1_pd(creal(t)), ti = _mm256_set1_pd(cimag(t));
-    int i = 0;
-    for (; i + 2 <= len; i += 2) {
-        const __m256d xv = _mm256_loadu_pd((const double *)(x + i));
-        /* (xr tr - xi ti, xi tr + xr ti): the scalar product's terms. */
-        const __m256d p = _mm256_addsub_pd(_mm256_mul_pd(xv, tr),
-                                           _mm256_mul_pd(_mm256_permute_pd(xv, 0x5), ti));
-        _mm256_storeu_pd((double *)(y + i), _mm256_sub_pd(_mm256_loadu_pd((double *)(y + i)), p));
+    const size_t ld = kd + 1;
+    for (int j = k + 1; j <= jmax; j++) {
+        const double complex t = row[j - k] * dinv;
+        const __m256d tr = _mm256_set1_pd(creal(t)), ti = _mm256_set1_pd(cimag(t));
+        const double complex *x = row + 1;
+        double complex *y = &AB(k + 1, j);
+        const int len = j - k;
+        int i = 0;
+        for (; i + 2 <= len; i += 2) {
+            const __m256d xv = _mm256_loadu_pd((const double *)(x + i));
+            /* (xr tr - xi ti, xi tr + xr ti): the scalar product's terms. */
+            const __m256d p = _mm256_addsub_pd(_mm256_mul_pd(xv, tr),
+                                               _mm256_mul_pd(_mm256_permute_pd(xv, 0x5), ti));
+            _mm256_storeu_pd((double *)(y + i),
+                             _mm256_sub_pd(_mm256_loadu_pd((double *)(y + i)), p));
+        }
+        for (; i < len; i++)
+            y[i] -= t * x[i];
     }
-    for (; i < len; i++)
-        y[i] -= t * x[i];
 }
 
 /* Both passes of hda_zsbtrs on two right-hand sides at once, interleaved in
@@ -105,16 +117,22 @@ static int have_avx(void) { return 0; }
 int hda_band_simd(int enabled) { return 0; }
 #endif
 
-static void caxpy(int len, double complex t, const double complex *x, double complex *y)
+/* eliminate_avx's portable loops. */
+static void eliminate(int k, int jmax, size_t kd, double complex *ab, const double complex *row,
+                      double complex dinv)
 {
 #if HDA_BAND_AVX
     if (have_avx()) {
-        caxpy_avx(len, t, x, y);
+        eliminate_avx(k, jmax, kd, ab, row, dinv);
         return;
     }
 #endif
-    for (int i = 0; i < len; i++)
-        y[i] -= t * x[i];
+    const size_t ld = kd + 1;
+    for (int j = k + 1; j <= jmax; j++) {
+        const double complex t = row[j - k] * dinv;
+        for (int i = k + 1; i <= j; i++)
+            AB(i, j) -= t * row[i - k];
+    }
 }
 
 int hda_zsbtrf(int n, int kd, double complex *ab)
@@ -147,10 +165,7 @@ int hda_zsbtrf(int n, int kd, double complex *ab)
         /* One division a pivot: the row's multipliers by its reciprocal
          * (a complex quotient costs as much as the row's whole update). */
         const double complex dinv = 1.0 / d;
-        for (int j = k + 1; j <= jmax; j++) {
-            const double complex t = row[j - k] * dinv;
-            caxpy(j - k, t, row + 1, &AB(k + 1, j));
-        }
+        eliminate(k, jmax, (size_t)kd, ab, row, dinv);
         for (int j = k + 1; j <= jmax; j++)
             AB(k, j) *= dinv;
     }
