@@ -1,7 +1,8 @@
 #!/bin/sh
 # hda design -j N: the text report, the --json document, the -o layout,
 # standard error and the exit status are the same bytes for -j 1, 2 and 4
-# (and the default) on every distinct shipped example, a clamped-clamped
+# (and the default), and with the band solver's portable loops
+# (HDA_NO_AVX), on every distinct shipped example, a clamped-clamped
 # and a free-free beam and a design whose cld checks warn from the workers;
 # bad -j values are usage errors.
 . "$(dirname "$0")/lib.sh"
@@ -90,6 +91,9 @@ for cfg in $CONFIGS; do
     design_as j4 "$cfg" --jobs=4
     same j2 j1 "$cfg"
     same j4 j1 "$cfg"
+    # The portable band loops give the AVX kernels' bits (HDA_NO_AVX).
+    HDA_NO_AVX=1 design_as noavx -j2 "$cfg"
+    same noavx j1 "$cfg"
     if [ $n -eq 0 ]; then
         design_as jdefault "$cfg"
         same jdefault j1 "$cfg"
