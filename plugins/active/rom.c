@@ -36,6 +36,43 @@ static double dot(int n, const double *a, const double *b)
     return s;
 }
 
+/* The first and last nonzero columns of A into *j0, *j1 (j0 > j1: none). */
+static void band_columns(const hda_band *A, int *j0, int *j1)
+{
+    const int n = A->n, ld = A->kd + 1;
+    *j0 = n, *j1 = -1;
+    for (int j = 0; j < n; j++)
+        for (int i = 0; i < ld; i++)
+            if (A->ab[(size_t)j * ld + i] != 0) {
+                *j0 = j < *j0 ? j : *j0;
+                *j1 = j;
+                break;
+            }
+}
+
+/* x^T A x as dot(n, x, A x) gives it, over columns j0..j1 of A alone (the
+ * others are zero): a patch's layer term covers a fraction of the beam.
+ * Leaving out zero columns and the zero entries of A x they give changes
+ * no partial sum, so the value is the same bits.  y holds n. */
+static double band_quadratic(const hda_band *A, int j0, int j1, const double *x, double *y)
+{
+    if (j0 > j1)
+        return 0;
+    const int kd = A->kd, ld = kd + 1, lo = j0 - kd > 0 ? j0 - kd : 0;
+    memset(y + lo, 0, (size_t)(j1 + 1 - lo) * sizeof *y);
+    for (int j = j0; j <= j1; j++) {
+        const double *col = &A->ab[(size_t)j * ld + kd - j];
+        const int i0 = j - kd > 0 ? j - kd : 0;
+        double s = 0;
+        for (int i = i0; i < j; i++) {
+            s += col[i] * x[i];
+            y[i] += col[i] * x[j];
+        }
+        y[j] += s + col[j] * x[j];
+    }
+    return dot(j1 + 1 - lo, x + lo, y + lo);
+}
+
 void pz_rom_free(pz_rom *rom)
 {
     if (!rom)
@@ -239,6 +276,14 @@ int pz_rom_new(const hda_model *m, double f_ref, int nb, const double *F, const 
         pz_rom_free(rom);
         return pz_host->error(HDA_ENOMEM, "out of memory for the reduced model");
     }
+    int *cols = malloc(2 * ((size_t)nt + 1) * sizeof *cols);
+    if (!cols) {
+        free(tmp);
+        pz_rom_free(rom);
+        return pz_host->error(HDA_ENOMEM, "out of memory for the reduced model");
+    }
+    for (int t = 0; t < nt; t++)
+        band_columns(&m->term[t].S, &cols[2 * t], &cols[2 * t + 1]);
     for (int k = 0; k < n; k++) {
         const double *phi = md->phi + (size_t)k * N;
         rom->w2[k] = md->lambda[k];
@@ -247,10 +292,10 @@ int pz_rom_new(const hda_model *m, double f_ref, int nb, const double *F, const 
         /* A rigid mode strains nothing: its modal stiffness is 0, not the
          * round-off of phi^T S phi, so that it responds as the mass line
          * -1 / omega^2 of a free body. */
-        for (int t = 0; t < nt; t++) {
-            band_symv(&m->term[t].S, phi, tmp);
-            rom->kt[k + (size_t)t * n] = md->kind[k] == HDA_MODE_RIGID ? 0 : dot(N, phi, tmp);
-        }
+        for (int t = 0; t < nt; t++)
+            rom->kt[k + (size_t)t * n] =
+                md->kind[k] == HDA_MODE_RIGID
+                    ? 0 : band_quadratic(&m->term[t].S, cols[2 * t], cols[2 * t + 1], phi, tmp);
         rom->pF[k] = dot(N, phi, F);
         rom->pr[k] = dot(N, phi, r);
         for (int j = 0; j < nl; j++) {
@@ -259,6 +304,7 @@ int pz_rom_new(const hda_model *m, double f_ref, int nb, const double *F, const 
         }
     }
     free(tmp);
+    free(cols);
     /* Constant terms are summed into lam0 once; a frequency step re-weights
      * only the others (the reduced model runs at thousands of them). */
     for (int t = 0; t < nt; t++) {
