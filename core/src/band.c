@@ -20,6 +20,16 @@ static double abs2(double complex z) { return creal(z) * creal(z) + cimag(z) * c
 #include <immintrin.h>
 #define HDA_BAND_AVX 1
 
+/* t x for the complex t = (tr, ti) (each broadcast) and two complex numbers
+ * x: per lane (tr xr - ti xi, tr xi + ti xr), the scalar product's terms
+ * (multiplication commutes exactly, so the order of factors is free). */
+__attribute__((target("avx"), always_inline)) static inline __m256d cmul_pair(__m256d tr,
+                                                                            __m256d ti,
+                                                                            __m256d x)
+{
+    return _mm256_addsub_pd(_mm256_mul_pd(tr, x), _mm256_mul_pd(ti, _mm256_permute_pd(x, 0x5)));
+}
+
 /* Pivot k's elimination from the columns right of it (k < j <= jmax):
  * column j gets AB(i, j) -= t_j row[i - k] for k < i <= j, t_j its
  * multiplier row[j - k] dinv; row holds pivot row k from offset 1. */
@@ -36,14 +46,10 @@ __attribute__((target("avx"))) static void eliminate_avx(int k, int jmax, size_t
         double complex *y = &AB(k + 1, j);
         const int len = j - k;
         int i = 0;
-        for (; i + 2 <= len; i += 2) {
-            const __m256d xv = _mm256_loadu_pd((const double *)(x + i));
-            /* (xr tr - xi ti, xi tr + xr ti): the scalar product's terms. */
-            const __m256d p = _mm256_addsub_pd(_mm256_mul_pd(xv, tr),
-                                               _mm256_mul_pd(_mm256_permute_pd(xv, 0x5), ti));
+        for (; i + 2 <= len; i += 2)
             _mm256_storeu_pd((double *)(y + i),
-                             _mm256_sub_pd(_mm256_loadu_pd((double *)(y + i)), p));
-        }
+                             _mm256_sub_pd(_mm256_loadu_pd((double *)(y + i)),
+                                           cmul_pair(tr, ti, _mm256_loadu_pd((const double *)(x + i)))));
         for (; i < len; i++)
             y[i] -= t * x[i];
     }
@@ -64,10 +70,7 @@ __attribute__((target("avx"))) static void solve_pair_avx(int n, int kd,
         for (int k = k0; k < j; k++) {
             const double complex a = AB(k, j);
             const __m256d x = _mm256_loadu_pd(v + 4 * (size_t)k);
-            const __m256d p = _mm256_addsub_pd(_mm256_mul_pd(_mm256_set1_pd(creal(a)), x),
-                                               _mm256_mul_pd(_mm256_set1_pd(cimag(a)),
-                                                             _mm256_permute_pd(x, 0x5)));
-            s = _mm256_sub_pd(s, p);
+            s = _mm256_sub_pd(s, cmul_pair(_mm256_set1_pd(creal(a)), _mm256_set1_pd(cimag(a)), x));
         }
         _mm256_storeu_pd(v + 4 * (size_t)j, s);
     }
@@ -81,10 +84,7 @@ __attribute__((target("avx"))) static void solve_pair_avx(int n, int kd,
         for (int j = k + 1; j <= jmax; j++) {
             const double complex a = AB(k, j);
             const __m256d x = _mm256_loadu_pd(v + 4 * (size_t)j);
-            const __m256d p = _mm256_addsub_pd(_mm256_mul_pd(_mm256_set1_pd(creal(a)), x),
-                                               _mm256_mul_pd(_mm256_set1_pd(cimag(a)),
-                                                             _mm256_permute_pd(x, 0x5)));
-            s = _mm256_sub_pd(s, p);
+            s = _mm256_sub_pd(s, cmul_pair(_mm256_set1_pd(creal(a)), _mm256_set1_pd(cimag(a)), x));
         }
         _mm256_storeu_pd(v + 4 * (size_t)k, s);
     }

@@ -11,12 +11,14 @@
 
 static size_t open_stride(const pz_rom *rom);
 
-/* y = A x for a symmetric band matrix in the core's 'U' layout. */
-static void band_symv(const hda_band *A, const double *x, double *y)
+/* y = A x over columns j0..j1 of a symmetric band matrix in the core's 'U'
+ * layout (the rows they reach, from j0 - kd to j1, are written; when the
+ * other columns are zero, that is A x there). */
+static void band_symv_columns(const hda_band *A, int j0, int j1, const double *x, double *y)
 {
-    const int n = A->n, kd = A->kd, ld = kd + 1;
-    memset(y, 0, (size_t)n * sizeof *y);
-    for (int j = 0; j < n; j++) {
+    const int kd = A->kd, ld = kd + 1, lo = j0 - kd > 0 ? j0 - kd : 0;
+    memset(y + lo, 0, (size_t)(j1 + 1 - lo) * sizeof *y);
+    for (int j = j0; j <= j1; j++) {
         const double *col = &A->ab[(size_t)j * ld + kd - j];
         const int i0 = j - kd > 0 ? j - kd : 0;
         double s = 0;
@@ -26,6 +28,12 @@ static void band_symv(const hda_band *A, const double *x, double *y)
         }
         y[j] += s + col[j] * x[j];
     }
+}
+
+/* y = A x. */
+static void band_symv(const hda_band *A, const double *x, double *y)
+{
+    band_symv_columns(A, 0, A->n - 1, x, y);
 }
 
 static double dot(int n, const double *a, const double *b)
@@ -58,18 +66,8 @@ static double band_quadratic(const hda_band *A, int j0, int j1, const double *x,
 {
     if (j0 > j1)
         return 0;
-    const int kd = A->kd, ld = kd + 1, lo = j0 - kd > 0 ? j0 - kd : 0;
-    memset(y + lo, 0, (size_t)(j1 + 1 - lo) * sizeof *y);
-    for (int j = j0; j <= j1; j++) {
-        const double *col = &A->ab[(size_t)j * ld + kd - j];
-        const int i0 = j - kd > 0 ? j - kd : 0;
-        double s = 0;
-        for (int i = i0; i < j; i++) {
-            s += col[i] * x[i];
-            y[i] += col[i] * x[j];
-        }
-        y[j] += s + col[j] * x[j];
-    }
+    const int lo = j0 - A->kd > 0 ? j0 - A->kd : 0;
+    band_symv_columns(A, j0, j1, x, y);
     return dot(j1 + 1 - lo, x + lo, y + lo);
 }
 
