@@ -335,6 +335,77 @@ static void test_zsbtrf_matches_zgbsv(void)
     hda_model_free(m);
 }
 
+/* Property: hda_modes_solve's Lanczos against a dense generalised solve
+ * (dsygv on the whole K and M), for every pair of ends on seeded meshes of
+ * 20 to 90 elements: each returned eigenvalue is one of the dense solver's
+ * to 1e-9 of itself plus 64 eps of the largest (the dense solver's own
+ * error, which on the lowest modes of a fine mesh is the larger: hda's
+ * Rayleigh quotients are the accurate ones, THEORY §10 holds them to the
+ * exact solutions), a rigid mode (returned as 0) one of the dense solver's
+ * near zero, none is missed below the highest returned, and the vectors are
+ * M-orthonormal to 1e-10.  The seed is printed on failure. */
+static void test_lanczos_against_dense(void)
+{
+    unsigned seed = 20261224u;
+    for (int left = HDA_BC_CLAMPED; left <= HDA_BC_ROLLER; left++)
+        for (int right = HDA_BC_CLAMPED; right <= HDA_BC_ROLLER; right++) {
+            seed = seed * 1103515245u + 12345u;
+            const int ne = 20 + (int)((seed >> 8) % 71);
+            hda_model *m = make_beam((hda_bc)left, (hda_bc)right, ne, 0.0);
+            const int n = m->ndof, kd = m->kd;
+            hda_modes *md = NULL;
+            CU_ASSERT_FATAL(hda_modes_solve(m, 100.0, 5, &md) == HDA_OK);
+            hda_band K = {n, kd, malloc((size_t)(kd + 1) * n * sizeof(double))};
+            CU_ASSERT_FATAL(hda_model_stiffness_real(m, 100.0, &K) == HDA_OK);
+            double *A = calloc((size_t)n * n, sizeof *A), *B = calloc((size_t)n * n, sizeof *B);
+            double *w = malloc((size_t)n * sizeof *w);
+            for (int j = 0; j < n; j++)
+                for (int i = j - kd > 0 ? j - kd : 0; i <= j; i++) {
+                    A[i + j * n] = A[j + i * n] = K.ab[kd + i - j + j * (kd + 1)];
+                    B[i + j * n] = B[j + i * n] = m->M.ab[kd + i - j + j * (kd + 1)];
+                }
+            CU_ASSERT_FATAL(LAPACKE_dsygv(LAPACK_COL_MAJOR, 1, 'N', 'U', n, A, n, B, n, w) == 0);
+            const double floor = 64 * 2.220446049250313e-16 * fabs(w[n - 1]);
+            int bad = 0, below = 0;
+            for (int i = 0; i < md->n; i++) {
+                const double lam = md->lambda[i];
+                double best = INFINITY;
+                for (int q = 0; q < n; q++)
+                    best = fmin(best, fabs(w[q] - lam));
+                bad += !(best <= 1e-9 * lam + floor);
+            }
+            /* Every dense eigenvalue up to the highest returned is returned. */
+            const double top = md->lambda[md->n - 1];
+            for (int q = 0; q < n; q++)
+                below += w[q] <= top * (1 + 1e-9);
+            double orth = 0;
+            double *y = malloc((size_t)n * sizeof *y);
+            for (int i = 0; i < md->n; i++) {
+                hda_band_symv(&m->M, md->phi + (size_t)i * n, y);
+                for (int j = 0; j < md->n; j++) {
+                    double s = 0;
+                    for (int k = 0; k < n; k++)
+                        s += md->phi[k + (size_t)j * n] * y[k];
+                    orth = fmax(orth, fabs(s - (i == j)));
+                }
+            }
+            if (bad || below != md->n || !(orth < 1e-10))
+                fprintf(stderr, "  seed %u (ends %d-%d, %d elements): %d eigenvalues off, %d "
+                        "dense ones up to the top against %d returned, orthonormal to %.2g\n",
+                        seed, left, right, ne, bad, below, md->n, orth);
+            CU_ASSERT_EQUAL(bad, 0);
+            CU_ASSERT_EQUAL(below, md->n);
+            CU_ASSERT(orth < 1e-10);
+            free(y);
+            free(A);
+            free(B);
+            free(w);
+            free(K.ab);
+            hda_modes_free(md);
+            hda_model_free(m);
+        }
+}
+
 /* The AVX kernels give the portable loops' bits: the factor, and the
  * solutions of three right-hand sides (a pair and a single one). */
 static void test_band_simd_same_bits(void)
@@ -497,6 +568,8 @@ int main(void)
         {"complex symmetric LDL^T equals zgbsv", test_zsbtrf_matches_zgbsv},
         {"zero pivot reported", test_zsbtrf_zero_pivot},
         {"AVX band kernels give the portable loops' bits", test_band_simd_same_bits},
+        {"property: Lanczos modes against a dense solve, every pair of ends",
+         test_lanczos_against_dense},
         {"cantilever lobes against analytic curvature", test_cantilever_lobes},
         {"mesh snaps patch ends and u_c only where used", test_mesh_snaps_patch_ends},
         {NULL, NULL}};
