@@ -88,6 +88,15 @@ $(BUILD)/obj/plugins/libhda-%.a: $$(addprefix $(BUILD)/obj/,$$(subst .c,.o,$$(wi
 	@mkdir -p $(dir $@)
 	rm -f $@
 	ar rcs $@ $^
+# pz_eig's QR a second time, for AVX at -O3 (plugins/active/qr_avx.c; chosen
+# at run time on a CPU with AVX): the vectoriser keeps every sum in its order
+# and no multiply-add is fused (-ffp-contract=off, explicit though the default
+# under -std=c11),
+# so it gives the portable copy's bits.  Elsewhere it is the portable code.
+QR_AVX_CFLAGS := $(if $(filter x86_64,$(shell uname -m)),-mavx -O3 -ffp-contract=off)
+$(BUILD)/obj/plugins/active/qr_avx.o: plugins/active/qr_avx.c $(HEADERS) $(PLUGIN_HEADERS)
+	@mkdir -p $(dir $@)
+	$(CC) $(CPPFLAGS) $(ALLCFLAGS) $(PLUGIN_CFLAGS) $(QR_AVX_CFLAGS) -c $< -o $@
 # Kept, so that a plugin relinks without rebuilding its archives.
 .PRECIOUS: $(BUILD)/obj/plugins/%.o $(BUILD)/obj/plugins/libhda-%.a
 $(BUILD)/lib/hda/plugins/%.so: $$(wildcard plugins/%/*.c) $(HEADERS) $(PLUGIN_HEADERS) \
@@ -120,6 +129,10 @@ $(BUILD)/tests/%: tests/unit/%.c tests/unit/unit.h $(LIBHDA) $(wildcard plugins/
 # test_master draws a master curve: the command's plotter and cairo linked in.
 $(BUILD)/tests/test_master: $(BUILD)/obj/core/cli/plot.o
 $(BUILD)/tests/test_master: TEST_EXTRA = $(BUILD)/obj/core/cli/plot.o $(CAIRO_LIBS)
+# test_piezo compiles the active code in, and links the AVX copy of the QR as
+# the plugins get it (built with its own flags), to compare the two.
+$(BUILD)/tests/test_piezo: $(BUILD)/obj/plugins/active/qr_avx.o
+$(BUILD)/tests/test_piezo: TEST_EXTRA = $(BUILD)/obj/plugins/active/qr_avx.o
 
 check: all $(UNIT_BIN) $(TPLUG_SO) python-venv
 	@sh tests/run.sh $(BUILD)
@@ -175,9 +188,11 @@ $(BUILD)/fuzz/%: tests/fuzz/%.c tests/fuzz/fuzz.h $(LIBHDA)
 # The benchmark links libhda like any client; the plugins' parts (bench_*.c)
 # call their plugin's functions compiled in, as the unit tests do.
 BENCH_SRC := $(wildcard bench/*.c)
-$(BUILD)/bench/bench: $(BENCH_SRC) bench/bench.h $(LIBHDA) $(PLUGIN_SO)
+# bench_piezo.c compiles the active code in: the QR's AVX copy is linked as
+# the plugins get it.
+$(BUILD)/bench/bench: $(BENCH_SRC) bench/bench.h $(LIBHDA) $(PLUGIN_SO) $(BUILD)/obj/plugins/active/qr_avx.o
 	@mkdir -p $(dir $@)
-	$(CC) $(CPPFLAGS) $(ALLCFLAGS) $(BENCH_SRC) -o $@ -L$(BUILD)/lib -lhda -Wl,-rpath,'$$ORIGIN/../lib' $(PLUGIN_LIBS)
+	$(CC) $(CPPFLAGS) $(ALLCFLAGS) $(BENCH_SRC) $(BUILD)/obj/plugins/active/qr_avx.o -o $@ -L$(BUILD)/lib -lhda -Wl,-rpath,'$$ORIGIN/../lib' $(PLUGIN_LIBS)
 
 bench: all $(BUILD)/bench/bench
 	$(BUILD)/bench/bench

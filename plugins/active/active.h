@@ -230,6 +230,14 @@ PZ_API int pz_add_stack(hda_build *b, const hda_patch *pt, const pz_stack *s, in
  * double-shift QR iteration (dense.c), LAPACK's dgeev should that not
  * converge.  Returns HDA_OK, or HDA_ENUMERIC when neither converges. */
 PZ_API int pz_eig(int n, double *A, double complex *lambda);
+/* pz_eig's QR as compiled for AVX (qr_avx.c): the eigenvalues of the n x n
+ * matrix A (destroyed; v holds n) into lambda, 0 or -1 unconverged. */
+PZ_API int pz_qr_avx(int n, double *A, double *v, double complex *lambda);
+/* Whether pz_eig runs that copy: on a CPU with AVX unless the environment
+ * sets HDA_NO_AVX; the same bits either way.  enabled 0 or 1 sets it (1
+ * only where the CPU has AVX), -1 only asks; returns the setting in force.
+ * For tests, before any thread solves. */
+PZ_API int pz_eig_simd(int enabled);
 /* Solves the complex n x n system A x = b in place (A column-major,
  * destroyed): inline elimination with partial pivoting up to 8 x 8,
  * LAPACK's zgesv beyond; -1 if singular. */

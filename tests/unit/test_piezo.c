@@ -719,6 +719,62 @@ static void test_eig_against_lapack(void)
             worst_dense, worst_state);
 }
 
+/* pz_eig's AVX copy of the QR (qr_avx.c, -mavx -O3) gives the portable
+ * copy's bits: seeded dense matrices of every size to 40 and closed-loop
+ * state matrices of random modal data with one to three loops. */
+static void test_eig_simd_same_bits(void)
+{
+    enum { NMAX = 64 };
+    double A[NMAX * NMAX], B[NMAX * NMAX], row[NMAX];
+    double complex got[2][NMAX];
+    const int had = pz_eig_simd(-1);
+    int differ = 0, trials = 0;
+    for (unsigned trial = 0; trial < 160; trial++) {
+        unsigned seed = 7000 + trial;
+        int n;
+        if (trial < 80) {
+            n = 1 + (int)(trial % 40);
+            for (int k = 0; k < n * n; k++)
+                A[k] = 2 * urand(&seed) - 1;
+        } else {
+            const int nm = 4 + (int)(urand(&seed) * 14), nl = 1 + (int)(urand(&seed) * 3);
+            double w[20], zeta[20], b[20 * 3], c[3 * 20], D[9];
+            pz_ctrl ctrl[3];
+            const pz_ctrl *cp[3];
+            for (int k = 0; k < nm; k++) {
+                w[k] = 2 * M_PI * 10 * pow(1e4, (k + urand(&seed)) / nm);
+                zeta[k] = 1e-5 + 1e-2 * urand(&seed);
+            }
+            for (int j = 0; j < nl; j++) {
+                for (int k = 0; k < nm; k++) {
+                    b[k + j * nm] = (2 * urand(&seed) - 1) * w[k];
+                    c[j + k * nl] = (2 * urand(&seed) - 1) * w[k];
+                }
+                for (int i = 0; i < nl; i++)
+                    D[i + j * nl] = 0.01 * (2 * urand(&seed) - 1);
+                ctrl[j] = (pz_ctrl){.mode = 1, .fc = w[j] / (2 * M_PI), .g = 0.05 * urand(&seed),
+                                    .zeta = 0.3, .polarity = 1, .amp = {1, 2000, 1, 100, 5e-5}};
+                cp[j] = &ctrl[j];
+            }
+            const pz_modal s = {nm, nl, w, zeta, b, c, D, cp};
+            n = pz_ss_size(&s);
+            CU_ASSERT_FATAL(n <= NMAX);
+            CU_ASSERT_EQUAL_FATAL(build(&s, n, A, row), HDA_OK);
+        }
+        for (int v = 0; v < 2; v++) {
+            memcpy(B, A, (size_t)n * n * sizeof *A);
+            pz_eig_simd(v);
+            CU_ASSERT_EQUAL_FATAL(pz_eig(n, B, got[v]), HDA_OK);
+        }
+        differ += memcmp(got[0], got[1], (size_t)n * sizeof got[0][0]) != 0;
+        trials++;
+    }
+    pz_eig_simd(had);
+    if (differ)
+        fprintf(stderr, "  %d of %d spectra differ between the copies\n", differ, trials);
+    CU_ASSERT_EQUAL(differ, 0);
+}
+
 /* gain_limit's root search (root_next: regula falsi on the worst pole once
  * the bracket is within a factor 2) against plain bisection to 1e-10, on
  * seeded random modal systems with one to three loops, lag and delay: the
@@ -1946,6 +2002,7 @@ static const unit_test tests[] = {
     {"amplifier lag and delay lower the limit", test_ppf_amplifier_delay},
     {"dense eigenvalues against known ones", test_eig},
     {"property: inline QR against dgeev, random and state matrices", test_eig_against_lapack},
+    {"pz_eig's AVX copy gives the portable one's bits", test_eig_simd_same_bits},
     {"property: gain_limit against bisection on random loops", test_gain_limit_against_bisection},
     {"layer element: symmetry, rigid modes, closed form", test_layer_element},
     {"layer stack offsets", test_stack},
