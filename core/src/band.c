@@ -2,6 +2,7 @@
  * LU (zgbtrf) and Hermitian Cholesky, but nothing that exploits the complex
  * symmetry of K* - omega^2 M, which halves storage and work. */
 #include <math.h>
+#include <pthread.h>
 #include <stdlib.h>
 #include "hda/hda.h"
 
@@ -90,7 +91,10 @@ __attribute__((target("avx"))) static void solve_pair_avx(int n, int kd,
     }
 }
 
-static int simd = -1; /* unknown; a benign race: every thread finds the same */
+/* Whether the AVX kernels run: found once (pthread_once, so that workers
+ * of hda design -j read it after it was written), reset only by tests. */
+static int simd;
+static pthread_once_t simd_once = PTHREAD_ONCE_INIT;
 
 static int cpu_avx(void)
 {
@@ -98,18 +102,20 @@ static int cpu_avx(void)
     return __builtin_cpu_supports("avx") != 0;
 }
 
+static void simd_init(void) { simd = !getenv("HDA_NO_AVX") && cpu_avx(); }
+
 static int have_avx(void)
 {
-    if (simd < 0)
-        simd = getenv("HDA_NO_AVX") ? 0 : cpu_avx();
+    pthread_once(&simd_once, simd_init);
     return simd;
 }
 
 int hda_band_simd(int enabled)
 {
+    pthread_once(&simd_once, simd_init);
     if (enabled >= 0)
         simd = enabled && cpu_avx();
-    return have_avx();
+    return simd;
 }
 #else
 #define HDA_BAND_AVX 0

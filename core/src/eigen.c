@@ -122,7 +122,7 @@ static void m_orthogonalise(int n, int j, const double *Q, const double *MQ, dou
 
 /* The Ritz values of the j-step tridiagonal (alpha, beta) into theta
  * (ascending) and its eigenvectors into Z (j x j); whether the nev largest
- * have converged: each residual |beta_j z_j| within tol of theta. */
+ * have converged: each residual |beta_j z_j| within 1e-14 of its theta. */
 static int ritz(int j, const double *alpha, const double *beta, double bj, int nev, double *theta,
                 double *e, double *Z, int *done)
 {

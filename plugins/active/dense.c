@@ -3,6 +3,7 @@
  * the banded Cholesky of the static correction. */
 #include <lapacke.h>
 #include <math.h>
+#include <pthread.h>
 #include <stdlib.h>
 #include <string.h>
 #include "active.h"
@@ -23,8 +24,11 @@
 #include "qr.h"
 
 /* Whether pz_eig runs qr_avx.c's copy: on a CPU with AVX unless the
- * environment sets HDA_NO_AVX. */
-static int qr_simd = -1; /* unknown; a benign race: every thread finds the same */
+ * environment sets HDA_NO_AVX; found once (pthread_once, so that the
+ * workers of hda design -j read it after it was written), reset only by
+ * tests. */
+static int qr_simd;
+static pthread_once_t qr_simd_once = PTHREAD_ONCE_INIT;
 
 static int cpu_avx(void)
 {
@@ -36,12 +40,13 @@ static int cpu_avx(void)
 #endif
 }
 
+static void qr_simd_init(void) { qr_simd = !getenv("HDA_NO_AVX") && cpu_avx(); }
+
 int pz_eig_simd(int enabled)
 {
+    pthread_once(&qr_simd_once, qr_simd_init);
     if (enabled >= 0)
         qr_simd = enabled && cpu_avx();
-    else if (qr_simd < 0)
-        qr_simd = !getenv("HDA_NO_AVX") && cpu_avx();
     return qr_simd;
 }
 
