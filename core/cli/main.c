@@ -1,5 +1,6 @@
 /* The hda command: global options, data and plugin look-up, then one
  * subcommand. */
+#include <dlfcn.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -113,6 +114,23 @@ static int take_globals(hda_cli *cli, int argc, char **argv)
     return i;
 }
 
+/* OpenBLAS's pthread build starts a worker per core as it loads, and each
+ * spins (sched_yield) for about a tenth of a second before it sleeps: that
+ * is the whole of a typical design, and it takes a core from hda design
+ * -j's own workers (measured on the paper cantilever: -j 2 in 0.25 s wall
+ * with them, 0.20 s without, and 0.09 s of system time gone).  The command
+ * holds OpenBLAS at one thread throughout (hda_blas_serial_begin), so the
+ * workers are stopped at once, before any thread of hda's exists; another
+ * BLAS, or an OpenBLAS without them, has no such symbol. */
+static void blas_workers_stop(void)
+{
+    void *sym = dlsym(RTLD_DEFAULT, "blas_thread_shutdown_");
+    int (*stop)(void) = NULL;
+    memcpy(&stop, &sym, sizeof stop);
+    if (stop)
+        stop();
+}
+
 int main(int argc, char **argv)
 {
     cli_reserve_std_fds();
@@ -161,6 +179,7 @@ int main(int argc, char **argv)
      * depend on -j), and verify, analyze and the rest then compute with the
      * same rounding, so that their numbers agree with design's. */
     hda_blas_serial_begin();
+    blas_workers_stop();
     if (cmd)
         rc = cmd->run(&cli, cmd_argc, cmd_argv);
     hda_blas_serial_end();
