@@ -89,10 +89,9 @@ $(BUILD)/obj/plugins/libhda-%.a: $$(addprefix $(BUILD)/obj/,$$(subst .c,.o,$$(wi
 	rm -f $@
 	ar rcs $@ $^
 # pz_eig's QR a second time, for AVX at -O3 (plugins/active/qr_avx.c; chosen
-# at run time on a CPU with AVX): the vectoriser keeps every sum in its order
-# and no multiply-add is fused (-ffp-contract=off, explicit though the default
-# under -std=c11),
-# so it gives the portable copy's bits.  Elsewhere it is the portable code.
+# at run time on a CPU with AVX).  The vectoriser keeps every sum in its order
+# and no multiply-add is fused (-ffp-contract=off: the default under -std=c11,
+# said here), so it gives the portable copy's bits.  Elsewhere it is portable.
 QR_AVX_CFLAGS := $(if $(filter x86_64,$(shell uname -m)),-mavx -O3 -ffp-contract=off)
 $(BUILD)/obj/plugins/active/qr_avx.o: plugins/active/qr_avx.c $(HEADERS) $(PLUGIN_HEADERS)
 	@mkdir -p $(dir $@)
