@@ -123,7 +123,8 @@ static int have_avx(void) { return 0; }
 int hda_band_simd(int enabled) { return 0; }
 #endif
 
-/* eliminate_avx's portable loops. */
+/* Pivot k's elimination (as eliminate_avx has it): by the AVX kernel on a
+ * CPU with AVX, else in the portable loops. */
 static void eliminate(int k, int jmax, size_t kd, double complex *ab, const double complex *row,
                       double complex dinv)
 {

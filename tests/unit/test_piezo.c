@@ -650,6 +650,40 @@ static double urand(unsigned *seed)
     return ((*seed >> 8) & 0xffffff) / (double)0x1000000;
 }
 
+/* Random closed-loop modal data: 4 to 17 modes with frequencies over four
+ * decades and light damping, one to three loops with random couplings, lag
+ * and delay.  The arrays live in the struct, which s points into. */
+typedef struct random_loops {
+    double w[20], zeta[20], b[20 * 3], c[3 * 20], D[9];
+    pz_ctrl ctrl[3];
+    const pz_ctrl *cp[3];
+    pz_modal s;
+} random_loops;
+
+static void random_loops_new(unsigned *seed, random_loops *r)
+{
+    const int n = 4 + (int)(urand(seed) * 14), nl = 1 + (int)(urand(seed) * 3);
+    for (int k = 0; k < n; k++) {
+        r->w[k] = 2 * M_PI * 10 * pow(1e4, (k + urand(seed)) / n);
+        r->zeta[k] = 1e-5 + 1e-2 * urand(seed);
+    }
+    for (int j = 0; j < nl; j++) {
+        for (int k = 0; k < n; k++) {
+            r->b[k + j * n] = (2 * urand(seed) - 1) * r->w[k];
+            r->c[j + k * nl] = (2 * urand(seed) - 1) * r->w[k];
+        }
+        for (int i = 0; i < nl; i++)
+            r->D[i + j * nl] = 0.01 * (2 * urand(seed) - 1);
+        r->ctrl[j] = (pz_ctrl){.mode = 1, .fc = r->w[j] / (2 * M_PI) * (0.9 + 0.3 * urand(seed)),
+                               .g = 0.05 * urand(seed), .zeta = 0.05 + urand(seed),
+                               .polarity = urand(seed) < 0.5 ? -1 : 1,
+                               .amp = {1, urand(seed) < 0.5 ? 2000 : 0, 1, 100,
+                                       urand(seed) < 0.3 ? 5e-5 : 0}};
+        r->cp[j] = &r->ctrl[j];
+    }
+    r->s = (pz_modal){n, nl, r->w, r->zeta, r->b, r->c, r->D, r->cp};
+}
+
 /* The inline QR (pz_eig) against LAPACK's dgeev (eig_lapack): seeded random
  * dense matrices of every size to 40, and closed-loop state matrices of
  * random modal data (frequencies over four decades, light damping, one to
@@ -676,29 +710,9 @@ static void test_eig_against_lapack(void)
     }
     for (unsigned trial = 0; trial < 200; trial++) {
         unsigned seed = 5000 + trial;
-        const int n = 4 + (int)(urand(&seed) * 14), nl = 1 + (int)(urand(&seed) * 3);
-        double w[20], zeta[20], b[20 * 3], c[3 * 20], D[9];
-        pz_ctrl ctrl[3];
-        const pz_ctrl *cp[3];
-        for (int k = 0; k < n; k++) {
-            w[k] = 2 * M_PI * 10 * pow(1e4, (k + urand(&seed)) / n);
-            zeta[k] = 1e-5 + 1e-2 * urand(&seed);
-        }
-        for (int j = 0; j < nl; j++) {
-            for (int k = 0; k < n; k++) {
-                b[k + j * n] = (2 * urand(&seed) - 1) * w[k];
-                c[j + k * nl] = (2 * urand(&seed) - 1) * w[k];
-            }
-            for (int i = 0; i < nl; i++)
-                D[i + j * nl] = 0.01 * (2 * urand(&seed) - 1);
-            ctrl[j] = (pz_ctrl){.mode = 1, .fc = w[j] / (2 * M_PI) * (0.9 + 0.3 * urand(&seed)),
-                                .g = 0.05 * urand(&seed), .zeta = 0.05 + urand(&seed),
-                                .polarity = urand(&seed) < 0.5 ? -1 : 1,
-                                .amp = {1, urand(&seed) < 0.5 ? 2000 : 0, 1, 100,
-                                        urand(&seed) < 0.3 ? 5e-5 : 0}};
-            cp[j] = &ctrl[j];
-        }
-        const pz_modal s = {n, nl, w, zeta, b, c, D, cp};
+        random_loops r;
+        random_loops_new(&seed, &r);
+        const pz_modal s = r.s;
         const int N = pz_ss_size(&s);
         CU_ASSERT_FATAL(N <= NMAX);
         CU_ASSERT_EQUAL_FATAL(build(&s, N, A, row), HDA_OK);
@@ -721,7 +735,7 @@ static void test_eig_against_lapack(void)
 
 /* pz_eig's AVX copy of the QR (qr_avx.c, -mavx -O3) gives the portable
  * copy's bits: seeded dense matrices of every size to 40 and closed-loop
- * state matrices of random modal data with one to three loops. */
+ * state matrices of random modal data (random_loops_new). */
 static void test_eig_simd_same_bits(void)
 {
     enum { NMAX = 64 };
@@ -737,29 +751,11 @@ static void test_eig_simd_same_bits(void)
             for (int k = 0; k < n * n; k++)
                 A[k] = 2 * urand(&seed) - 1;
         } else {
-            const int nm = 4 + (int)(urand(&seed) * 14), nl = 1 + (int)(urand(&seed) * 3);
-            double w[20], zeta[20], b[20 * 3], c[3 * 20], D[9];
-            pz_ctrl ctrl[3];
-            const pz_ctrl *cp[3];
-            for (int k = 0; k < nm; k++) {
-                w[k] = 2 * M_PI * 10 * pow(1e4, (k + urand(&seed)) / nm);
-                zeta[k] = 1e-5 + 1e-2 * urand(&seed);
-            }
-            for (int j = 0; j < nl; j++) {
-                for (int k = 0; k < nm; k++) {
-                    b[k + j * nm] = (2 * urand(&seed) - 1) * w[k];
-                    c[j + k * nl] = (2 * urand(&seed) - 1) * w[k];
-                }
-                for (int i = 0; i < nl; i++)
-                    D[i + j * nl] = 0.01 * (2 * urand(&seed) - 1);
-                ctrl[j] = (pz_ctrl){.mode = 1, .fc = w[j] / (2 * M_PI), .g = 0.05 * urand(&seed),
-                                    .zeta = 0.3, .polarity = 1, .amp = {1, 2000, 1, 100, 5e-5}};
-                cp[j] = &ctrl[j];
-            }
-            const pz_modal s = {nm, nl, w, zeta, b, c, D, cp};
-            n = pz_ss_size(&s);
+            random_loops r;
+            random_loops_new(&seed, &r);
+            n = pz_ss_size(&r.s);
             CU_ASSERT_FATAL(n <= NMAX);
-            CU_ASSERT_EQUAL_FATAL(build(&s, n, A, row), HDA_OK);
+            CU_ASSERT_EQUAL_FATAL(build(&r.s, n, A, row), HDA_OK);
         }
         for (int v = 0; v < 2; v++) {
             memcpy(B, A, (size_t)n * n * sizeof *A);
