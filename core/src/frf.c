@@ -5,7 +5,7 @@
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
-#include "hda/hda.h"
+#include "internal.h"
 
 struct hda_frf_ws {
     const hda_model *m;
@@ -80,6 +80,13 @@ static int dynamic_stiffness(hda_frf_ws *ws, double f_hz)
             ws->Z[k] += mod * tm->S.ab[k];
     }
     return HDA_OK;
+}
+
+const double complex *hda_frf_ws_constant(const hda_frf_ws *ws, const int **vary, int *nvary)
+{
+    *vary = ws->vary;
+    *nvary = ws->nvary;
+    return ws->K0;
 }
 
 void hda_frf_ws_free(hda_frf_ws *ws)

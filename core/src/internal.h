@@ -23,6 +23,31 @@ int hda_energy_terms(const hda_model *m, double f_hz, const double *u, double *U
 int hda_stiffness_form(const hda_model *m, double f_hz, const double complex *x,
                        double complex *out);
 
+/* The sum of the frequency-independent stiffness terms a workspace holds
+ * ('U' band, (kd + 1) x ndof), and the indices of the others (frf.c). */
+const double complex *hda_frf_ws_constant(const hda_frf_ws *ws, const int **vary, int *nvary);
+
+/* A reduced model of the receptance r . u, (K(f) - omega^2 M - loops) u = F
+ * (closed_loop: the model's loops included), on the span of full solutions
+ * at up to kmax frequencies: exact at each of them, and close beside them
+ * (frf_rom.c).  F and r (ndof) must outlive it. */
+typedef struct hda_frf_rom hda_frf_rom;
+int hda_frf_rom_new(const hda_model *m, int closed_loop, const double *F, const double *r,
+                    int kmax, hda_frf_rom **out);
+void hda_frf_rom_free(hda_frf_rom *rom);
+/* A full solve at f_hz: the receptance there into *h_full, and the solution
+ * into the basis (*added 0 when the basis is full or holds it already). */
+int hda_frf_rom_add(hda_frf_rom *rom, double f_hz, double complex *h_full, int *added);
+/* The reduced model's receptance at f_hz (a k x k solve). */
+int hda_frf_rom_eval(hda_frf_rom *rom, double f_hz, double complex *h);
+/* Snapshots in the basis. */
+int hda_frf_rom_size(const hda_frf_rom *rom);
+
+/* hda_loss_half_power by full solves throughout, without the reduced
+ * receptance it first tries: the reference the tests hold it to. */
+int hda_loss_half_power_full(const hda_model *m, int closed_loop, double x_in, double x_out,
+                             double f_lo, double f_hi, hda_half_power *out);
+
 /* Reads file, or standard input for "-", whole into a new NUL-terminated
  * *text (caller frees) of *len bytes, refusing what is no regular file or
  * larger than HDA_MAX_INPUT_BYTES; what names the expected content

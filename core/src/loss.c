@@ -245,24 +245,118 @@ enum { FULL_GRID = 48 };
  * below about 1e-5 in ln f, where Brent's method takes golden steps). */
 static const hda_search_tol full_tol = {1e-7, 1e-6, 1e-6};
 
+/* The reduced receptance (frf_rom.c) the search runs on first, started from
+ * ROM_START full solves log-spaced over the band, its ends included.  Each
+ * round searches it and then solves the full model at the result's
+ * frequencies (the peak and the half-power points), which join the basis.
+ * A round's result stands when the basis already held the round before's
+ * points and the reduced |H| matches the full one at its own to ROM_TOL;
+ * after ROM_ROUNDS rounds, or when the reduced search fails (no peak in the
+ * band, say), the full model's own search decides, so that its errors and
+ * messages are the full model's.  A relative error d in |H| moves eta by
+ * about 4 d of itself (2 d through the crossings' slope 1/eta in ln f, 2 d
+ * through the level), so 1e-6 keeps it inside full_tol's 1e-5.  On the
+ * paper cantilever's design this is 11 full solves a loss factor where the
+ * full search takes about 70, eta within 5e-6 of it: the reduced |H| does
+ * not get much closer than 1e-7 to 1e-6 at 20 Hz with a PPF loop closed
+ * (a full solve's own round-off there is about 1e-13, so the reduced model's
+ * conditioning sets it). */
+enum { ROM_START = 5, ROM_ROUNDS = 4, ROM_MAX = ROM_START + 3 * ROM_ROUNDS };
+#define ROM_TOL 1e-6
+
+typedef int (*search_fn)(hda_magnitude_fn, void *, double, double, int, const hda_search_tol *,
+                         hda_half_power *);
+
+static double magnitude(double complex h) { return sqrt(creal(h) * creal(h) + cimag(h) * cimag(h)); }
+
+static int rom_mag(void *data, double f, double *mag)
+{
+    double complex h;
+    int rc = hda_frf_rom_eval(data, f, &h);
+    *mag = magnitude(h);
+    return rc;
+}
+
+/* The search on the reduced receptance: 1 when its result, into out, stood
+ * the check; 0 when the full search must decide (the reduced model failed,
+ * found no peak, or did not match).  *solves counts the full solves. */
+static int rom_search(const hda_model *m, int closed_loop, const double *F, const double *r,
+                      double f_lo, double f_hi, search_fn search, int half_power,
+                      hda_half_power *out, int *solves)
+{
+    hda_frf_rom *rom;
+    *solves = 0;
+    if (!(f_lo > 0 && f_hi > f_lo) || hda_frf_rom_new(m, closed_loop, F, r, ROM_MAX, &rom)) {
+        hda_error_clear();
+        return 0;
+    }
+    int ok = 0, added;
+    double complex h;
+    for (int i = 0; i < ROM_START; i++) {
+        const double f = i == ROM_START - 1 ? f_hi : f_lo * pow(f_hi / f_lo, (double)i / (ROM_START - 1));
+        if (hda_frf_rom_add(rom, f, &h, &added))
+            goto done;
+        ++*solves;
+    }
+    for (int round = 0; round < ROM_ROUNDS; round++) {
+        hda_half_power hp;
+        if (search(rom_mag, rom, f_lo, f_hi, FULL_GRID, &full_tol, &hp))
+            goto done;
+        const double at[3] = {hp.f_peak, hp.f1, hp.f2};
+        const int np = half_power ? 3 : 1;
+        double reduced[3], err = 0;
+        for (int p = 0; p < np; p++) {
+            if (hda_frf_rom_eval(rom, at[p], &h))
+                goto done;
+            reduced[p] = magnitude(h);
+        }
+        for (int p = 0; p < np; p++) {
+            if (hda_frf_rom_add(rom, at[p], &h, &added))
+                goto done;
+            ++*solves;
+            const double full = magnitude(h);
+            err = fmax(err, full > 0 ? fabs(reduced[p] - full) / full : INFINITY);
+        }
+        if (round > 0 && err <= ROM_TOL) {
+            *out = hp;
+            ok = 1;
+            break;
+        }
+    }
+done:
+    hda_error_clear();
+    hda_frf_rom_free(rom);
+    return ok;
+}
+
 /* hda_loss_half_power() and hda_loss_peak(): search's result over the
- * full model's receptance. */
+ * full model's receptance, from the reduced receptance (with reduced set)
+ * when it stands the check of rom_search, else from full solves throughout;
+ * out->evaluations counts the full solves of both. */
 static int loss_search(const hda_model *m, int closed_loop, double x_in, double x_out,
-                       double f_lo, double f_hi, hda_half_power *out,
-                       int (*search)(hda_magnitude_fn, void *, double, double, int,
-                                     const hda_search_tol *, hda_half_power *))
+                       double f_lo, double f_hi, hda_half_power *out, search_fn search,
+                       int half_power, int reduced)
 {
     const int n = m->ndof;
     hp_ctx c = {NULL, n, closed_loop, malloc((size_t)n * sizeof(double)),
                 malloc((size_t)n * sizeof(double)), malloc((size_t)n * sizeof(double complex))};
     int rc = (!c.F || !c.r || !c.u) ? hda_error(HDA_ENOMEM, "out of memory for half-power") : 0;
-    if (!rc)
-        rc = hda_frf_ws_new(m, &c.ws);
+    int solves = 0;
     if (!rc) {
         hda_model_point_force(m, x_in, c.F);
         hda_model_point_output(m, x_out, c.r);
-        rc = search(hp_mag, &c, f_lo, f_hi, FULL_GRID, &full_tol, out);
+        if (reduced &&
+            rom_search(m, closed_loop, c.F, c.r, f_lo, f_hi, search, half_power, out, &solves)) {
+            out->evaluations = solves;
+            goto done;
+        }
+        rc = hda_frf_ws_new(m, &c.ws);
     }
+    if (!rc) {
+        rc = search(hp_mag, &c, f_lo, f_hi, FULL_GRID, &full_tol, out);
+        out->evaluations += solves;
+    }
+done:
     hda_frf_ws_free(c.ws);
     free(c.F);
     free(c.r);
@@ -273,11 +367,19 @@ static int loss_search(const hda_model *m, int closed_loop, double x_in, double 
 int hda_loss_half_power(const hda_model *m, int closed_loop, double x_in, double x_out,
                         double f_lo, double f_hi, hda_half_power *out)
 {
-    return loss_search(m, closed_loop, x_in, x_out, f_lo, f_hi, out, hda_half_power_search_tol);
+    return loss_search(m, closed_loop, x_in, x_out, f_lo, f_hi, out, hda_half_power_search_tol,
+                       1, 1);
+}
+
+int hda_loss_half_power_full(const hda_model *m, int closed_loop, double x_in, double x_out,
+                             double f_lo, double f_hi, hda_half_power *out)
+{
+    return loss_search(m, closed_loop, x_in, x_out, f_lo, f_hi, out, hda_half_power_search_tol,
+                       1, 0);
 }
 
 int hda_loss_peak(const hda_model *m, int closed_loop, double x_in, double x_out, double f_lo,
                   double f_hi, hda_half_power *out)
 {
-    return loss_search(m, closed_loop, x_in, x_out, f_lo, f_hi, out, hda_peak_search_tol);
+    return loss_search(m, closed_loop, x_in, x_out, f_lo, f_hi, out, hda_peak_search_tol, 0, 1);
 }

@@ -111,7 +111,7 @@ expect_no_stdout '[Nn]a[Nn]|inf'
 expect_status 0 hda frf --measured "$T_TMP/short.csv" --json $EX/beam.yaml
 expect_stdout_text '"measured": {"note": "0 measured points inside 199.3-465.1 Hz, too few for a peak"}}'
 expect_status 0 hda frf --measured "$T_TMP/short.csv" --csv $EX/beam.yaml
-expect_stdout_text '3,199.329786,465.101366,335.711514,,,,0.0421511,,,,"measured: 0 measured points inside 199.3-465.1 Hz, too few for a peak"'
+expect_stdout_text '3,199.329786,465.101366,335.71148,,,,0.0421511,,,,"measured: 0 measured points inside 199.3-465.1 Hz, too few for a peak"'
 
 # Units: mm/N and dB re 1 m/N give the same peaks as m/N.
 awk -F', ' '/^frequency/ {print "frequency [kHz], magnitude [dB re 1 m/N], phase [rad]"; next}

@@ -4,6 +4,7 @@
 #include <string.h>
 #include <lapacke.h>
 #include "hda/hda.h"
+#include "../../core/src/internal.h"
 #include "unit.h"
 
 static hda_model *damped_cantilever(double eta, int ne)
@@ -143,6 +144,64 @@ static void test_woodbury_equals_dense(void)
     hda_model_free(m);
 }
 
+/* The reduced receptance (core/src/frf_rom.c): exact at every snapshot,
+ * open loop and with a loop closed; a frequency already held adds
+ * nothing; a basis grown to its size adds nothing more; no snapshot, no
+ * value. */
+static void test_reduced_receptance(void)
+{
+    hda_model *m = damped_cantilever(0.02, 40);
+    const int n = m->ndof;
+    /* a loop from the deflection at 0.15 m to a force at 0.25 m */
+    double *B = calloc((size_t)n, sizeof *B), *C = calloc((size_t)n, sizeof *C);
+    hda_model_point_force(m, 0.25, B);
+    hda_model_point_output(m, 0.15, C);
+    double complex g = 300.0 + 100.0 * I;
+    CU_ASSERT_FATAL(hda_model_add_loop(m, -1, B, C, const_gain, &g) == HDA_OK);
+    double *F = calloc((size_t)n, sizeof *F), *r = calloc((size_t)n, sizeof *r);
+    hda_model_point_force(m, 0.1, F);
+    hda_model_point_output(m, 0.2868, r);
+    const double freqs[] = {12.0, 20.5, 31.0, 95.0, 20.5};
+    /* the loop matters */
+    double complex ho, hc;
+    CU_ASSERT_FATAL(hda_frf_point(m, 0, 0.1, 0.2868, 1, &freqs[1], &ho) == HDA_OK);
+    CU_ASSERT_FATAL(hda_frf_point(m, 1, 0.1, 0.2868, 1, &freqs[1], &hc) == HDA_OK);
+    CU_ASSERT(cabs(hc - ho) > 0.1 * cabs(ho));
+    for (int closed = 0; closed <= 1; closed++) {
+        hda_frf_rom *rom;
+        CU_ASSERT_FATAL(hda_frf_rom_new(m, closed, F, r, 4, &rom) == HDA_OK);
+        double complex h, hr;
+        int added;
+        CU_ASSERT_EQUAL(hda_frf_rom_eval(rom, 20.0, &h), HDA_EINPUT);
+        hda_error_clear();
+        for (int k = 0; k < 5; k++) {
+            CU_ASSERT_EQUAL_FATAL(hda_frf_rom_add(rom, freqs[k], &h, &added), HDA_OK);
+            /* the fifth repeats the second; the basis has room for four */
+            CU_ASSERT_EQUAL(added, k < 4);
+            CU_ASSERT_EQUAL(hda_frf_rom_size(rom), k < 4 ? k + 1 : 4);
+            double complex want;
+            CU_ASSERT_FATAL(hda_frf_point(m, closed, 0.1, 0.2868, 1, &freqs[k], &want) == HDA_OK);
+            CU_ASSERT(cabs(h - want) <= 1e-12 * cabs(want));
+            for (int j = 0; j <= (k < 4 ? k : 3); j++) {
+                CU_ASSERT_FATAL(hda_frf_rom_eval(rom, freqs[j], &hr) == HDA_OK);
+                CU_ASSERT_FATAL(hda_frf_point(m, closed, 0.1, 0.2868, 1, &freqs[j], &want) ==
+                                HDA_OK);
+                if (!(cabs(hr - want) <= 1e-8 * cabs(want)))
+                    fprintf(stderr, "  closed %d: snapshot %g Hz off by %.3g\n", closed,
+                            freqs[j], cabs(hr - want) / cabs(want));
+                CU_ASSERT(cabs(hr - want) <= 1e-8 * cabs(want));
+            }
+        }
+        hda_frf_rom_free(rom);
+    }
+    hda_frf_rom_free(NULL);
+    free(B);
+    free(C);
+    free(F);
+    free(r);
+    hda_model_free(m);
+}
+
 int main(void)
 {
     static const unit_test tests[] = {
@@ -150,6 +209,7 @@ int main(void)
         {"half-power errors", test_half_power_errors},
         {"energy ratio of a bare beam", test_energy_ratio_bare},
         {"Woodbury closed loop equals a dense solve", test_woodbury_equals_dense},
+        {"the reduced receptance is exact at its snapshots", test_reduced_receptance},
         {NULL, NULL}};
     return unit_run("loss", tests);
 }

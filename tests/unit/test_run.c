@@ -3,6 +3,7 @@
  * lower-level calls; every error path; its lifecycle at every stage. */
 #include <string.h>
 #include "hda/hda.h"
+#include "../../core/src/internal.h"
 #include "unit.h"
 
 static hda_plugins plugins;
@@ -304,21 +305,114 @@ static void test_lifecycle(void)
     hda_model_free(m);
 }
 
+/* The half-power search on the reduced receptance against the same search
+ * on full solves throughout (hda_loss_half_power_full, core/src/loss.c): on
+ * a seeded family of beams with every pair of ends, bare (a peak as sharp
+ * as eta = 1e-4), with a cld patch (a core whose modulus changes with
+ * frequency) or with a tuned PPF loop closed, the same status and, where
+ * both find the peak, eta and f_peak within 2e-5 of each other; and on most
+ * of them in at most 17 full solves, against some 70. */
+static void test_reduced_half_power(void)
+{
+    const unsigned long long seed = getenv("HDA_SEED") ? strtoull(getenv("HDA_SEED"), NULL, 0)
+                                                       : 20261225ull;
+    static const char *const ends[] = {"clamped", "pinned", "roller", "free", "sliding"};
+    int compared = 0, reduced = 0, statuses = 0;
+    for (int k = 0; k < 30; k++) {
+        rng_state = seed * 0x9E3779B97F4A7C15ull + (unsigned long long)k + 1;
+        const int kind = k % 3;
+        const double L = uniform(150, 600), t = uniform(1, 5), x0 = uniform(0.05, 0.5);
+        char yaml[2048];
+        int n = snprintf(yaml, sizeof yaml,
+                         "hda: 1\nname: reduced %d\nbeam: {length: %.3f mm, width: 40 mm, "
+                         "thickness: %.3f mm, material: %s, boundary: %s-%s}\nmesh: "
+                         "{elements: %d}\nanalysis: {modes: 3, temperature: 20 degC, force_at: "
+                         "%.3f, response_at: %.3f, band: [1 Hz, 8000 Hz]}\n",
+                         k, L, t, k % 4 < 2 ? "Al-6082" : "steel", ends[k % 5],
+                         ends[(k / 5 + k) % 5], 40 + 20 * (k % 4), uniform(0.02, 0.4),
+                         uniform(0.6, 1.0));
+        if (kind == 1)
+            snprintf(yaml + n, sizeof yaml - (size_t)n,
+                     "patches:\n  - {method: cld, span: [%.4f, %.4f], core: {material: ISD112, "
+                     "thickness: 0.254 mm}, constraining: {material: Al-6082, thickness: "
+                     "0.5 mm}}\n", x0, x0 + uniform(0.1, 0.4));
+        else if (kind == 2)
+            snprintf(yaml + n, sizeof yaml - (size_t)n,
+                     "patches:\n  - {method: piezo-ad, span: [%.4f, %.4f], transducer: "
+                     "P-876.A12, actuator: top, sensor: bottom, controller: {law: ppf, mode: 1, "
+                     "tune: true}, amplifier: {gain: 1, v_max: 100 V}}\n", x0, x0 + 0.2);
+        hda_config *cfg = load(yaml);
+        CU_ASSERT_PTR_NOT_NULL_FATAL(cfg);
+        hda_analysis *a = NULL;
+        hda_analysis_opts o = hda_analysis_defaults();
+        o.progress = NULL;
+        int rc = hda_analysis_new(cfg, &plugins, &o, &a);
+        if (!rc)
+            rc = hda_analysis_run(a);
+        if (rc) {
+            /* A loop the tuning cannot close on this beam: no receptance to
+             * compare, and the status says why. */
+            CU_ASSERT(kind == 2 && hda_errmsg()[0]);
+            hda_error_clear();
+            hda_analysis_free(a);
+            hda_config_free(cfg);
+            continue;
+        }
+        const hda_analysis_result *res = hda_analysis_result_of(a);
+        const hda_model *m = hda_analysis_model(a);
+        for (int r = 1; r <= res->nmodes; r++) {
+            double band[2];
+            hda_mode_band(r > 1 ? res->mode[r - 2].f : 0, res->mode[r - 1].f,
+                          r < res->nmodes ? res->mode[r].f : res->f_next, band);
+            const double xi = cfg->analysis.force_at * L * 1e-3;
+            const double xo = cfg->analysis.response_at * L * 1e-3;
+            hda_half_power hr, hf;
+            const int rr = hda_loss_half_power(m, 1, xi, xo, band[0], band[1], &hr);
+            hda_error_clear();
+            const int rf = hda_loss_half_power_full(m, 1, xi, xo, band[0], band[1], &hf);
+            hda_error_clear();
+            CU_ASSERT_EQUAL(rr, rf);
+            statuses++;
+            if (rr || rf)
+                continue;
+            const double de = fabs(hr.eta - hf.eta) / hf.eta;
+            const double dp = fabs(hr.f_peak - hf.f_peak) / hf.f_peak;
+            if (!(de <= 2e-5 && dp <= 2e-5))
+                fprintf(stderr, "  seed %llu beam %d mode %d: eta %.9g against %.9g, f_peak "
+                        "%.9g against %.9g\n", seed, k, r, hr.eta, hf.eta, hr.f_peak, hf.f_peak);
+            CU_ASSERT(de <= 2e-5 && dp <= 2e-5);
+            compared++;
+            reduced += hr.evaluations <= 17;
+        }
+        hda_analysis_free(a);
+        hda_config_free(cfg);
+    }
+    if (!(compared >= 45 && reduced >= 0.8 * compared))
+        fprintf(stderr, "  seed %llu: %d of %d statuses found a peak, %d on the reduced model\n",
+                seed, compared, statuses, reduced);
+    CU_ASSERT(compared >= 45);
+    CU_ASSERT(reduced >= 0.8 * compared);
+}
+
 static const unit_test tests[] = {
     {"a family of beams: the lower-level calls' numbers", test_family},
     {"keep arrays", test_keep},
     {"error paths", test_errors},
     {"lifecycle", test_lifecycle},
+    {"the reduced half-power search against full solves", test_reduced_half_power},
     {NULL, NULL}};
 
 int main(void)
 {
     const char *build = getenv("HDA_BUILD") ? getenv("HDA_BUILD") : "build";
     char file[512];
-    snprintf(file, sizeof file, "%s/lib/hda/plugins/cld.so", build);
-    if (hda_plugins_load_file(&plugins, file) != HDA_OK) {
-        fprintf(stderr, "test_run: %s\n", hda_errmsg());
-        return 1;
+    static const char *const names[] = {"cld", "piezo-ad", NULL};
+    for (int i = 0; names[i]; i++) {
+        snprintf(file, sizeof file, "%s/lib/hda/plugins/%s.so", build, names[i]);
+        if (hda_plugins_load_file(&plugins, file) != HDA_OK) {
+            fprintf(stderr, "test_run: %s\n", hda_errmsg());
+            return 1;
+        }
     }
     hda_set_verbosity(-1);
     int rc = unit_run("run", tests);
