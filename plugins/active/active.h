@@ -255,11 +255,20 @@ PZ_API void pz_band_solve(int n, int kd, const double *ab, double *x);
  * phi_k^T B_j), outputs c (c[j + k nl] = C_j phi_k) and static residual D
  * (nl x nl: the static flexibility of the modes left out, D[i + j nl] =
  * C_i R B_j).  Rigid modes do not enter (check.c, rigid_decoupled). */
+/* The poles pz_ss_poles found last, where the next call of a tuning's
+ * search (a setting moved a little) starts its root finder from. */
+enum { PZ_WARM_MAX = 160 };
+typedef struct pz_warm {
+    int N;
+    double complex z[PZ_WARM_MAX];
+} pz_warm;
+
 typedef struct pz_modal {
     int n, nl;
     const double *w, *zeta;
     const double *b, *c, *D;
     const pz_ctrl *const *ctrl;
+    pz_warm *warm; /* may be NULL: no warm start */
 } pz_modal;
 
 /* Number of states of the closed loop of s. */
@@ -267,6 +276,10 @@ PZ_API int pz_ss_size(const pz_modal *s);
 /* Closed-loop poles of s into lambda (pz_ss_size entries, caller's);
  * HDA_OK, HDA_ENOMEM or HDA_ENUMERIC. */
 PZ_API int pz_ss_poles(const pz_modal *s, double complex *lambda);
+/* Whether pz_ss_poles finds one loop's poles as the roots of its
+ * characteristic function (1, the default) or by the QR iteration (0);
+ * enabled < 0 only asks.  For tests. */
+PZ_API int pz_ss_char(int enabled);
 /* Largest Re lambda / |lambda| over the N poles lam of s (|lambda| floored
  * at 1e-6 of the highest modal frequency, for a pole at the origin). */
 PZ_API double pz_ss_worst(const pz_modal *s, const double complex *lam, int N);
@@ -351,6 +364,7 @@ typedef struct pz_ctx {
     int nband;               /* open-loop bending modes inside the band */
     double *w, *zeta, *b, *c, *D;
     pz_modal modal;
+    pz_warm warm;            /* modal.warm */
 } pz_ctx;
 
 /* Whether method's patches are built on this code (their state begins with

@@ -113,7 +113,7 @@ static int modal_data(pz_ctx *c)
     for (int j = 0; j < nl; j++)
         for (int i = 0; i < nl; i++)
             c->D[i + (size_t)j * nl] = rom->RCB[c->loop_of[i] + (size_t)c->loop_of[j] * rom->nl];
-    c->modal = (pz_modal){n, nl, c->w, c->zeta, c->b, c->c, c->D, c->ctrl};
+    c->modal = (pz_modal){n, nl, c->w, c->zeta, c->b, c->c, c->D, c->ctrl, &c->warm};
     return HDA_OK;
 }
 

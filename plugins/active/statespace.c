@@ -13,6 +13,17 @@ static int ctrl_states(const pz_ctrl *c)
     return 2 + (c->amp.bandwidth > 0 ? c->amp.order : 0) + (c->amp.delay > 0 ? 2 : 0);
 }
 
+/* Whether one loop's poles come from its characteristic function (below)
+ * or, as for several loops, from the QR iteration; only tests change it. */
+static int use_char = 1;
+
+int pz_ss_char(int enabled)
+{
+    if (enabled >= 0)
+        use_char = enabled != 0;
+    return use_char;
+}
+
 int pz_ss_size(const pz_modal *s)
 {
     int n = 2 * s->n;
@@ -113,6 +124,299 @@ static int build(const pz_modal *s, int N, double *A, double *row)
     return HDA_OK;
 }
 
+/* ---- One loop: the poles as the roots of its characteristic function ----
+ *
+ * With one loop the state matrix is block diagonal in the modes but for
+ * two rank-one couplings: each mode's velocity row is driven by the
+ * controller's states (row u_k), and the modes' positions drive one row r
+ * of the controller (column w_k).  By the Schur complement on the modal
+ * blocks and the matrix determinant lemma,
+ *   det(sI - A) = prod_k q_k(s) det(sI - C) (1 - sum_k t_k(s) u_k^T z(s)),
+ * q_k the mode's open-loop polynomial, t_k = A12_k w_k[r] / q_k, C the
+ * controller block and z = (sI - C)^-1 e_r.  Its logarithmic derivative
+ * costs O(n + nc^3) operations where the QR iteration costs O(N^3).  From
+ * the poles of the call before (a tuning trial moves one setting a little)
+ * Newton's iteration takes about four evaluations a root, from the open
+ * loop Aberth's simultaneous iteration about ten; on the paper cantilever's
+ * design the poles then cost 67 ms of 236 where the QR took 97 of 265.  The
+ * roots are accepted only when every one converged, their sum and the sum
+ * of their squares are the trace of A and of A^2, and the complex ones come
+ * in conjugate pairs; otherwise (about 2 % of tuning's calls), and for more
+ * loops (whose determinant is no scalar), the QR decides. */
+
+enum { CHAR_MAXC = 12, CHAR_MAXN = 160, CHAR_ITER = 60 };
+
+typedef struct charfn {
+    int n, nc, r;
+    double tr[CHAR_MAXN / 2], det[CHAR_MAXN / 2]; /* q_k = s^2 - tr_k s + det_k */
+    double cw[CHAR_MAXN / 2]; /* A12_k w_k[r] beta_k, with u_k = beta_k u */
+    double u[CHAR_MAXC];      /* the controller row all modes are driven by */
+    double C[CHAR_MAXC * CHAR_MAXC]; /* the controller block, nc x nc */
+    double complex mu[CHAR_MAXC];    /* its eigenvalues */
+} charfn;
+
+/* |re| + |im|: a pivot's size without a hypot. */
+static double norm1(double complex x) { return fabs(creal(x)) + fabs(cimag(x)); }
+
+static double norm2(double complex x) { return creal(x) * creal(x) + cimag(x) * cimag(x); }
+
+/* z = (sI - C)^-1 e_r and z2 = (sI - C)^-1 z by Gaussian elimination with
+ * partial pivoting; 0, or -1 when sI - C is singular. */
+static int controller_solve(const charfn *c, double complex s, double complex *z,
+                            double complex *z2)
+{
+    const int nc = c->nc;
+    double complex M[CHAR_MAXC * CHAR_MAXC], inv[CHAR_MAXC];
+    int piv[CHAR_MAXC];
+    for (int j = 0; j < nc; j++)
+        for (int i = 0; i < nc; i++)
+            M[i + j * nc] = (i == j ? s : 0) - c->C[i + j * nc];
+    for (int k = 0; k < nc; k++) {
+        int p = k;
+        for (int i = k + 1; i < nc; i++)
+            if (norm1(M[i + k * nc]) > norm1(M[p + k * nc]))
+                p = i;
+        if (!(norm1(M[p + k * nc]) > 0))
+            return -1;
+        piv[k] = p;
+        for (int j = 0; p != k && j < nc; j++) {
+            const double complex t = M[k + j * nc];
+            M[k + j * nc] = M[p + j * nc];
+            M[p + j * nc] = t;
+        }
+        /* The pivot's reciprocal once: divisions are the latency here. */
+        inv[k] = 1 / M[k + k * nc];
+        for (int i = k + 1; i < nc; i++) {
+            const double complex l = M[i + k * nc] * inv[k];
+            M[i + k * nc] = l;
+            for (int j = k + 1; j < nc; j++)
+                M[i + j * nc] -= l * M[k + j * nc];
+        }
+    }
+    for (int i = 0; i < nc; i++)
+        z[i] = i == c->r;
+    for (int pass = 0; pass < 2; pass++) {
+        double complex *b = pass ? z2 : z;
+        for (int i = 0; pass && i < nc; i++)
+            b[i] = z[i];
+        for (int k = 0; k < nc; k++) {
+            const double complex t = b[k];
+            b[k] = b[piv[k]];
+            b[piv[k]] = t;
+            for (int i = k + 1; i < nc; i++)
+                b[i] -= M[i + k * nc] * b[k];
+        }
+        for (int k = nc - 1; k >= 0; k--) {
+            for (int j = k + 1; j < nc; j++)
+                b[k] -= M[k + j * nc] * b[j];
+            b[k] *= inv[k];
+        }
+    }
+    return 0;
+}
+
+/* f'(s) / f(s) for f = det(sI - A) (NAN where sI - C is singular):
+ * f = prod q_k det(sI - C) (1 - P(s) h(s)), P = sum_k cw_k / q_k the
+ * plant and h = u^T z the controller. */
+static double complex log_derivative(const charfn *c, double complex s)
+{
+    double complex z[CHAR_MAXC], z2[CHAR_MAXC];
+    if (controller_solve(c, s, z, z2))
+        return NAN;
+    double complex L = 0, P = 0, dP = 0, h = 0, dh = 0;
+    for (int i = 0; i < c->nc; i++) {
+        L += 1 / (s - c->mu[i]);
+        h += c->u[i] * z[i];
+        dh -= c->u[i] * z2[i];
+    }
+    for (int k = 0; k < c->n; k++) {
+        const double complex dq = 2 * s - c->tr[k], iq = 1 / (s * s - c->tr[k] * s + c->det[k]);
+        L += dq * iq;
+        const double complex t = c->cw[k] * iq;
+        P += t;
+        dP -= t * dq * iq;
+    }
+    return L - (dP * h + P * dh) / (1 - P * h);
+}
+
+#define AA(i, j) A[(size_t)(i) + (size_t)(j) * N]
+
+/* Whether A has the structure above, filling c: no coupling between modes,
+ * none into a mode's position row or out of its velocity column, the
+ * modes' positions driving a single controller row and their velocity rows
+ * driven by multiples of one controller row. */
+static int char_setup(charfn *c, int n, int N, const double *A)
+{
+    const int nc = N - 2 * n, c0 = 2 * n;
+    if (nc < 1 || nc > CHAR_MAXC || N > CHAR_MAXN)
+        return 0;
+    c->n = n;
+    c->nc = nc;
+    c->r = -1;
+    for (int j = 0; j < N; j++)
+        for (int i = 0; i < c0; i++) {
+            const int same = i / 2 == j / 2 && j < c0;
+            const int drive = i % 2 == 1 && j >= c0; /* the velocity rows */
+            if (!same && !drive && AA(i, j) != 0)
+                return 0;
+        }
+    /* The driving row: the largest of the modes' rows, the others its
+     * multiples to round-off. */
+    int kref = 0;
+    double big = 0;
+    for (int k = 0; k < n; k++)
+        for (int j = 0; j < nc; j++)
+            if (fabs(AA(2 * k + 1, c0 + j)) > big) {
+                big = fabs(AA(2 * k + 1, c0 + j));
+                kref = k;
+            }
+    int jref = 0;
+    for (int j = 0; j < nc; j++) {
+        c->u[j] = AA(2 * kref + 1, c0 + j);
+        if (fabs(c->u[j]) > fabs(c->u[jref]))
+            jref = j;
+    }
+    for (int k = 0; k < n; k++) {
+        const int x1 = 2 * k, x2 = x1 + 1;
+        c->tr[k] = AA(x1, x1) + AA(x2, x2);
+        c->det[k] = AA(x1, x1) * AA(x2, x2) - AA(x1, x2) * AA(x2, x1);
+        double w = 0;
+        for (int i = 0; i < nc; i++) {
+            if (AA(c0 + i, x2) != 0)
+                return 0;
+            if (AA(c0 + i, x1) != 0) {
+                if (c->r >= 0 && c->r != i)
+                    return 0;
+                c->r = i;
+                w = AA(c0 + i, x1);
+            }
+        }
+        const double beta = big > 0 ? AA(x2, c0 + jref) / c->u[jref] : 0;
+        for (int j = 0; j < nc; j++)
+            if (fabs(AA(x2, c0 + j) - beta * c->u[j]) > 1e-13 * fabs(beta * c->u[j]) + 1e-300)
+                return 0;
+        c->cw[k] = AA(x1, x2) * w * beta;
+    }
+    if (c->r < 0)
+        c->r = 0; /* nothing couples: the open-loop poles */
+    for (int j = 0; j < nc; j++)
+        for (int i = 0; i < nc; i++)
+            c->C[i + j * nc] = AA(c0 + i, c0 + j);
+    double Cw[CHAR_MAXC * CHAR_MAXC];
+    memcpy(Cw, c->C, (size_t)nc * nc * sizeof *Cw);
+    return pz_eig(nc, Cw, c->mu) == HDA_OK;
+}
+
+/* The roots of s^2 - tr s + det, the larger first and the other from the
+ * product when they are real, so that neither is lost to cancellation. */
+static void quadratic_roots(double tr, double det, double complex *r1, double complex *r2)
+{
+    const double h = 0.5 * tr, disc = h * h - det;
+    if (disc >= 0) {
+        const double big = h >= 0 ? h + sqrt(disc) : h - sqrt(disc);
+        *r1 = big;
+        *r2 = big != 0 ? det / big : 0;
+    } else {
+        *r1 = h + I * sqrt(-disc);
+        *r2 = h - I * sqrt(-disc);
+    }
+}
+
+/* Aberth's iteration, from warm (N roots) when given, else from the
+ * open-loop poles, each moved by 1e-3 of its size in its own direction so
+ * that no two starts coincide and none sits on a pole of f'/f.  A root is
+ * done when its step falls below done_at; one that cannot get there (where
+ * f'/f loses digits, beside a nearly uncoupled open-loop pole) fails the
+ * call, as do roots that fail the checks below.  0 with the N roots in z,
+ * or -1. */
+static int char_roots(const charfn *c, int N, const double *A, const double complex *warm,
+                      double complex *z)
+{
+    const int n = c->n, nc = c->nc;
+    unsigned char done[CHAR_MAXN];
+    if (N < 1 || N > CHAR_MAXN)
+        return -1;
+    if (warm) {
+        memcpy(z, warm, (size_t)N * sizeof *z);
+    } else {
+        for (int k = 0; k < n; k++)
+            quadratic_roots(c->tr[k], c->det[k], &z[2 * k], &z[2 * k + 1]);
+        for (int i = 0; i < nc; i++)
+            z[2 * n + i] = c->mu[i];
+        for (int i = 0; i < N; i++) {
+            const double a = cabs(z[i]) > 0 ? cabs(z[i]) : 1;
+            z[i] += 1e-3 * a * cexp(I * (0.4 + 2.3 * i));
+        }
+    }
+    memset(done, 0, (size_t)N);
+    /* From a warm start the roots are near and apart: Newton's steps, the
+     * sums below catching two that went to one root.  From the open loop,
+     * Aberth's, whose repulsion keeps them apart. */
+    /* A step of d leaves about d^2 (Newton) or d^3 (Aberth) relative to
+     * the roots' separation: done below 1e-8 and 1e-6, squared here. */
+    const double done_at = warm ? 1e-16 : 1e-12;
+    int left = N;
+    for (int it = 0; it < CHAR_ITER && left; it++)
+        for (int i = 0; i < N; i++) {
+            if (done[i])
+                continue;
+            const double complex L = log_derivative(c, z[i]);
+            if (!(isfinite(creal(L)) && isfinite(cimag(L))) || L == 0) {
+                z[i] *= 1 + 1e-7 * cexp(I * (1.1 + i));
+                continue;
+            }
+            const double complex newton = 1 / L;
+            double complex w = newton;
+            if (!warm) {
+                double complex rep = 0;
+                for (int j = 0; j < N; j++)
+                    if (j != i)
+                        rep += 1 / (z[i] - z[j]);
+                w = newton / (1 - newton * rep);
+            }
+            z[i] -= w;
+            const double step = norm2(w) / norm2(z[i]);
+            if (step <= done_at) {
+                done[i] = 1;
+                left--;
+            }
+        }
+    if (left)
+        return -1;
+    /* The roots' sum and sum of squares against tr A and tr A^2. */
+    double complex s1 = 0, s2 = 0;
+    double a1 = 0, a2 = 0, t1 = 0, t2 = 0;
+    for (int i = 0; i < N; i++) {
+        s1 += z[i];
+        s2 += z[i] * z[i];
+        a1 += cabs(z[i]);
+        a2 += cabs(z[i]) * cabs(z[i]);
+        t1 += AA(i, i);
+        for (int j = 0; j < N; j++)
+            t2 += AA(i, j) * AA(j, i);
+    }
+    if (!(cabs(s1 - t1) <= 1e-9 * a1 && cabs(s2 - t2) <= 1e-9 * a2))
+        return -1;
+    /* A real matrix's complex roots come in conjugate pairs: one without its
+     * partner to 1e-10 did not converge where it was left. */
+    for (int i = 0; i < N; i++) {
+        if (fabs(cimag(z[i])) <= 1e-12 * cabs(z[i]))
+            continue;
+        int paired = 0;
+        for (int j = 0; j < N && !paired; j++)
+            paired = j != i && norm2(z[j] - conj(z[i])) <= 1e-20 * norm2(z[i]);
+        if (!paired)
+            return -1;
+    }
+    /* Real roots come out with round-off imaginary parts: made real, as the
+     * QR gives them. */
+    for (int i = 0; i < N; i++)
+        if (fabs(cimag(z[i])) <= 1e-12 * cabs(z[i]))
+            z[i] = creal(z[i]);
+    return 0;
+}
+#undef AA
+
 int pz_ss_poles(const pz_modal *s, double complex *lambda)
 {
     const int N = pz_ss_size(s);
@@ -120,8 +424,19 @@ int pz_ss_poles(const pz_modal *s, double complex *lambda)
     if (!A)
         return pz_host->error(HDA_ENOMEM, "out of memory for the state-space model");
     int rc = build(s, N, A, A + (size_t)N * N);
-    if (!rc)
+    charfn c;
+    pz_warm *wm = s->warm;
+    int found = 0;
+    if (!rc && s->nl == 1 && use_char && N <= PZ_WARM_MAX && char_setup(&c, s->n, N, A)) {
+        found = wm && wm->N == N && !char_roots(&c, N, A, wm->z, lambda);
+        found = found || !char_roots(&c, N, A, NULL, lambda);
+    }
+    if (!rc && !found)
         rc = pz_eig(N, A, lambda);
+    if (!rc && wm && N <= PZ_WARM_MAX) {
+        wm->N = N;
+        memcpy(wm->z, lambda, (size_t)N * sizeof *lambda);
+    }
     free(A);
     return rc;
 }

@@ -495,7 +495,7 @@ static int one_mode(double g, double complex lam[4])
     static const double w = 1, zeta = 0.01, b = 1, c = 1;
     pz_ctrl ctrl = {1, 1.0 / (2 * M_PI), g, 0.3, 1, {1, 0, 1, 100, 0}}; /* w_f = 1 rad/s */
     const pz_ctrl *cp = &ctrl;
-    pz_modal s = {1, 1, &w, &zeta, &b, &c, NULL, &cp};
+    pz_modal s = {1, 1, &w, &zeta, &b, &c, NULL, &cp, NULL};
     CU_ASSERT_EQUAL(pz_ss_size(&s), 4);
     CU_ASSERT_EQUAL(pz_ss_poles(&s, lam), HDA_OK);
     return pz_ss_stable(&s, NULL);
@@ -533,7 +533,7 @@ static void test_ppf_amplifier_delay(void)
     static const double w = 1, zeta = 0.01, b = 1, c = 1;
     const pz_ctrl ctrl = {1, 1.3 / (2 * M_PI), 0.4, 0.25, 1, {1.7, 3.0 / (2 * M_PI), 2, 100, 0.2}};
     const pz_ctrl *cp = &ctrl;
-    pz_modal s = {1, 1, &w, &zeta, &b, &c, NULL, &cp};
+    pz_modal s = {1, 1, &w, &zeta, &b, &c, NULL, &cp, NULL};
     const int N = pz_ss_size(&s);
     CU_ASSERT_EQUAL_FATAL(N, 2 + 2 + 2 + 2);
     double complex lam[8];
@@ -651,8 +651,8 @@ static double urand(unsigned *seed)
 }
 
 /* Random closed-loop modal data: 4 to 17 modes with frequencies over four
- * decades and light damping, one to three loops with random couplings, lag
- * and delay.  The arrays live in the struct, which s points into. */
+ * decades and light damping, loops (one to three when 0) with random
+ * couplings, lag and delay.  The arrays live in the struct, which s points into. */
 typedef struct random_loops {
     double w[20], zeta[20], b[20 * 3], c[3 * 20], D[9];
     pz_ctrl ctrl[3];
@@ -660,9 +660,10 @@ typedef struct random_loops {
     pz_modal s;
 } random_loops;
 
-static void random_loops_new(unsigned *seed, random_loops *r)
+static void random_loops_new(unsigned *seed, int loops, random_loops *r)
 {
-    const int n = 4 + (int)(urand(seed) * 14), nl = 1 + (int)(urand(seed) * 3);
+    const int n = 4 + (int)(urand(seed) * 14), drawn = 1 + (int)(urand(seed) * 3);
+    const int nl = loops ? loops : drawn;
     for (int k = 0; k < n; k++) {
         r->w[k] = 2 * M_PI * 10 * pow(1e4, (k + urand(seed)) / n);
         r->zeta[k] = 1e-5 + 1e-2 * urand(seed);
@@ -681,7 +682,7 @@ static void random_loops_new(unsigned *seed, random_loops *r)
                                        urand(seed) < 0.3 ? 5e-5 : 0}};
         r->cp[j] = &r->ctrl[j];
     }
-    r->s = (pz_modal){n, nl, r->w, r->zeta, r->b, r->c, r->D, r->cp};
+    r->s = (pz_modal){n, nl, r->w, r->zeta, r->b, r->c, r->D, r->cp, NULL};
 }
 
 /* The inline QR (pz_eig) against LAPACK's dgeev (eig_lapack): seeded random
@@ -711,7 +712,7 @@ static void test_eig_against_lapack(void)
     for (unsigned trial = 0; trial < 200; trial++) {
         unsigned seed = 5000 + trial;
         random_loops r;
-        random_loops_new(&seed, &r);
+        random_loops_new(&seed, 0, &r);
         const pz_modal s = r.s;
         const int N = pz_ss_size(&s);
         CU_ASSERT_FATAL(N <= NMAX);
@@ -733,6 +734,72 @@ static void test_eig_against_lapack(void)
             worst_dense, worst_state);
 }
 
+/* One loop's poles as the roots of its characteristic function
+ * (statespace.c: char_setup, char_roots) against the QR iteration, on 300
+ * seeded one-loop systems (4 to 17 modes over four decades, lag, delay):
+ * from the open loop, and warm from the poles of the same system with its
+ * gain 2 % and cut-off 1 % away, as tuning's searches call it.  Both give
+ * the QR's spectrum to 1e-9 and its stability verdict; nearly all succeed
+ * (the rest fall back to the QR in pz_ss_poles). */
+static void test_char_against_qr(void)
+{
+    enum { NMAX = 64 };
+    double A[NMAX * NMAX], B[NMAX * NMAX], row[NMAX];
+    double complex qr[NMAX], cold[NMAX], warm[NMAX];
+    int solved = 0, warmed = 0;
+    double worst = 0;
+    for (unsigned trial = 0; trial < 300; trial++) {
+        unsigned seed = 11000 + trial;
+        random_loops r;
+        random_loops_new(&seed, 1, &r);
+        const int N = pz_ss_size(&r.s);
+        CU_ASSERT_FATAL(N <= NMAX);
+        for (int pass = 0; pass < 2; pass++) {
+            if (pass) {
+                r.ctrl[0].g *= 1.02;
+                r.ctrl[0].fc *= 0.99;
+            }
+            CU_ASSERT_EQUAL_FATAL(build(&r.s, N, A, row), HDA_OK);
+            memcpy(B, A, (size_t)N * N * sizeof *A);
+            CU_ASSERT_EQUAL_FATAL(pz_eig(N, B, qr), HDA_OK);
+            charfn c;
+            CU_ASSERT_FATAL(char_setup(&c, r.s.n, N, A));
+            double complex *got = pass ? warm : cold;
+            if (char_roots(&c, N, A, pass ? cold : NULL, got))
+                break; /* pz_ss_poles would ask the QR */
+            const double d = spectra_apart(N, qr, got, 1.0);
+            const int same = (pz_ss_worst(&r.s, qr, N) <= PZ_STABLE_TOL) ==
+                             (pz_ss_worst(&r.s, got, N) <= PZ_STABLE_TOL);
+            worst = fmax(worst, d);
+            if (!(d < 1e-9) || !same)
+                fprintf(stderr, "  trial %u (N %d, %s): apart %.3g, verdicts %s\n", trial, N,
+                        pass ? "warm" : "cold", d, same ? "agree" : "differ");
+            CU_ASSERT(d < 1e-9);
+            CU_ASSERT(same);
+            solved += !pass;
+            warmed += pass;
+        }
+    }
+    if (!(solved >= 150 && warmed >= 150))
+        fprintf(stderr, "  %d of 300 solved cold, %d warm; apart at most %.3g\n", solved, warmed,
+                worst);
+    CU_ASSERT(solved >= 150);
+    CU_ASSERT(warmed >= 150);
+    /* pz_ss_poles with and without it: the same poles. */
+    double complex lam[2][NMAX];
+    unsigned seed = 11500;
+    random_loops r;
+    random_loops_new(&seed, 1, &r);
+    const int N = pz_ss_size(&r.s);
+    const int had = pz_ss_char(-1);
+    for (int v = 0; v < 2; v++) {
+        pz_ss_char(v);
+        CU_ASSERT_EQUAL_FATAL(pz_ss_poles(&r.s, lam[v]), HDA_OK);
+    }
+    pz_ss_char(had);
+    CU_ASSERT(spectra_apart(N, lam[0], lam[1], 1.0) < 1e-9);
+}
+
 /* pz_eig's AVX copy of the QR (qr_avx.c, -mavx -O3) gives the portable
  * copy's bits: seeded dense matrices of every size to 40 and closed-loop
  * state matrices of random modal data (random_loops_new). */
@@ -752,7 +819,7 @@ static void test_eig_simd_same_bits(void)
                 A[k] = 2 * urand(&seed) - 1;
         } else {
             random_loops r;
-            random_loops_new(&seed, &r);
+            random_loops_new(&seed, 0, &r);
             n = pz_ss_size(&r.s);
             CU_ASSERT_FATAL(n <= NMAX);
             CU_ASSERT_EQUAL_FATAL(build(&r.s, n, A, row), HDA_OK);
@@ -812,7 +879,7 @@ static void test_gain_limit_against_bisection(void)
         c.b = b;
         c.c = cc;
         c.D = D;
-        c.modal = (pz_modal){n, nl, w, zeta, b, cc, D, cp};
+        c.modal = (pz_modal){n, nl, w, zeta, b, cc, D, cp, NULL};
         if (dyn_stable(&c) != 1)
             continue;
         double gs, gmax;
@@ -1999,6 +2066,7 @@ static const unit_test tests[] = {
     {"dense eigenvalues against known ones", test_eig},
     {"property: inline QR against dgeev, random and state matrices", test_eig_against_lapack},
     {"pz_eig's AVX copy gives the portable one's bits", test_eig_simd_same_bits},
+    {"one loop's poles from its characteristic function equal the QR's", test_char_against_qr},
     {"property: gain_limit against bisection on random loops", test_gain_limit_against_bisection},
     {"layer element: symmetry, rigid modes, closed form", test_layer_element},
     {"layer stack offsets", test_stack},
