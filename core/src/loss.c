@@ -250,19 +250,25 @@ static const hda_search_tol full_tol = {1e-7, 1e-6, 1e-6};
  * round searches it and then solves the full model at the result's
  * frequencies (the peak and the half-power points), which join the basis.
  * A round's result stands when the basis already held the round before's
- * points and the reduced |H| matches the full one at its own to ROM_TOL;
- * after ROM_ROUNDS rounds, or when the reduced search fails (no peak in the
- * band, say), the full model's own search decides, so that its errors and
- * messages are the full model's.  A relative error d in |H| moves eta by
- * about 4 d of itself (2 d through the crossings' slope 1/eta in ln f, 2 d
- * through the level), so 1e-6 keeps it inside full_tol's 1e-5.  On the
- * paper cantilever's design this is 11 full solves a loss factor where the
- * full search takes about 70, eta within 5e-6 of it: the reduced |H| does
- * not get much closer than 1e-7 to 1e-6 at 20 Hz with a PPF loop closed
- * (a full solve's own round-off there is about 1e-13, so the reduced model's
- * conditioning sets it). */
+ * points and the error it implies for eta is below ROM_TOL; after
+ * ROM_ROUNDS rounds, or when the reduced search fails (no peak in the band,
+ * say), the full model's own search decides, so that its errors and
+ * messages are the full model's.  The error: with e_i the relative error of
+ * the reduced |H| at the peak (i = 0) and at the half-power points, and s_i
+ * the slope of ln|H| in ln f there, point i lies (e_i - e_0) / s_i off in
+ * ln f, and eta is off by their difference over ln(f2 / f1).  A shift of
+ * the whole resonance, which is most of the reduced model's error on a
+ * sharp peak (a bare beam's |H| there is off by up to 1e-4 where the full
+ * model's own round-off is 1e-13), moves both points alike and leaves eta;
+ * each e_i must stay below ROM_SHIFT for the estimate to hold.  A peak
+ * alone stands on e_0.  On the paper cantilever's design this takes 11
+ * full solves a loss factor where the full search takes about 70; on 200
+ * generated beams' designs eta came within 3.9e-5 of the full search's
+ * (a flat peak, eta 0.34, where the reduced search's peak is the higher of
+ * the two) and within 2.4e-6 in 999 of 1000 loss factors. */
 enum { ROM_START = 5, ROM_ROUNDS = 4, ROM_MAX = ROM_START + 3 * ROM_ROUNDS };
 #define ROM_TOL 1e-6
+#define ROM_SHIFT 1e-3
 
 typedef int (*search_fn)(hda_magnitude_fn, void *, double, double, int, const hda_search_tol *,
                          hda_half_power *);
@@ -304,18 +310,33 @@ static int rom_search(const hda_model *m, int closed_loop, const double *F, cons
             goto done;
         const double at[3] = {hp.f_peak, hp.f1, hp.f2};
         const int np = half_power ? 3 : 1;
-        double reduced[3], err = 0;
+        double e[3], slope[3] = {0}, err = 0;
         for (int p = 0; p < np; p++) {
-            if (hda_frf_rom_eval(rom, at[p], &h))
+            if (rom_mag(rom, at[p], &e[p]))
                 goto done;
-            reduced[p] = magnitude(h);
+            /* The slope of ln|H| in ln f at a half-power point. */
+            double up, dn;
+            const double du = 1e-4 * log(hp.f2 / hp.f1);
+            if (p && (rom_mag(rom, at[p] * exp(du), &up) || rom_mag(rom, at[p] * exp(-du), &dn)))
+                goto done;
+            if (p)
+                slope[p] = log(up / dn) / (2 * du);
         }
         for (int p = 0; p < np; p++) {
             if (hda_frf_rom_add(rom, at[p], &h, &added))
                 goto done;
             ++*solves;
             const double full = magnitude(h);
-            err = fmax(err, full > 0 ? fabs(reduced[p] - full) / full : INFINITY);
+            e[p] = full > 0 ? (e[p] - full) / full : INFINITY; /* ln|H| reduced - full */
+            err = fmax(err, fabs(e[p]));
+        }
+        if (half_power) {
+            /* eta's own error: each half-power point moves by (e_i - e_0) /
+             * slope_i in ln f, e_0 moving the level; a shift of the whole
+             * resonance (what the reduced model mostly gets wrong on a sharp
+             * peak) moves both alike and leaves eta. */
+            const double du1 = (e[1] - e[0]) / slope[1], du2 = (e[2] - e[0]) / slope[2];
+            err = err <= ROM_SHIFT ? fabs(du2 - du1) / log(hp.f2 / hp.f1) : INFINITY;
         }
         if (round > 0 && err <= ROM_TOL) {
             *out = hp;

@@ -96,8 +96,9 @@ void hda_mode_band(double f_below, double f, double f_above, double band[2]);
  * hda_half_power_search on a 48-point grid, the peak to 1e-7 in ln f and the
  * half-power points to 1e-6 (eta to about 1e-5).  The search runs on a
  * reduced model of the receptance built from about 11 full-model solves
- * and checked against full solves at the result's frequencies to 1e-6 in
- * |H|; where that check fails, on full-model solves throughout (about 70). */
+ * and checked against full solves at the result's frequencies (the error
+ * they imply for eta below 1e-6 of it); where that check fails, on
+ * full-model solves throughout (about 70). */
 int hda_loss_half_power(const hda_model *m, int closed_loop, double x_in, double x_out,
                         double f_lo, double f_hi, hda_half_power *out);
 /* The largest |H| of the same receptance in [f_lo, f_hi] by hda_peak_search
