@@ -250,22 +250,27 @@ static const hda_search_tol full_tol = {1e-7, 1e-6, 1e-6};
  * round searches it and then solves the full model at the result's
  * frequencies (the peak and the half-power points), which join the basis.
  * A round's result stands when the basis already held the round before's
- * points and the error it implies for eta is below ROM_TOL; after
- * ROM_ROUNDS rounds, or when the reduced search fails (no peak in the band,
- * say), the full model's own search decides, so that its errors and
- * messages are the full model's.  The error: with e_i the relative error of
- * the reduced |H| at the peak (i = 0) and at the half-power points, and s_i
- * the slope of ln|H| in ln f there, point i lies (e_i - e_0) / s_i off in
- * ln f, and eta is off by their difference over ln(f2 / f1).  A shift of
- * the whole resonance, which is most of the reduced model's error on a
- * sharp peak (a bare beam's |H| there is off by up to 1e-4 where the full
- * model's own round-off is 1e-13), moves both points alike and leaves eta;
- * each e_i must stay below ROM_SHIFT for the estimate to hold.  A peak
- * alone stands on e_0.  On the paper cantilever's design this takes 11
- * full solves a loss factor where the full search takes about 70; on 200
- * generated beams' designs eta came within 3.9e-5 of the full search's
- * (a flat peak, eta 0.34, where the reduced search's peak is the higher of
- * the two) and within 2.4e-6 in 999 of 1000 loss factors. */
+ * points and the error it implies for eta is below ROM_TOL.  The full
+ * model's own search decides after ROM_ROUNDS rounds, after a round whose
+ * solutions the basis held already (another would find the same), or when
+ * the reduced search fails (no peak in the band, say), so that its errors
+ * and messages are the full model's.
+ *
+ * The error: with e_i the relative error of the reduced |H| at the peak
+ * (i = 0) and at the half-power points, and s_i the slope of ln|H| in ln f
+ * there, point i lies (e_i - e_0) / s_i off in ln f, and eta is off by
+ * their difference over ln(f2 / f1); each e_i must stay below ROM_SHIFT for
+ * that estimate to hold.  A shift of the whole resonance moves both points
+ * alike and leaves eta.  A peak alone stands on e_0.  On a peak as sharp as
+ * a bare beam's (eta 1e-4) the reduced |H| gets no closer than about 1e-5
+ * at the half-power points, as the projection's conditioning allows, and
+ * the full search decides about half of them.
+ *
+ * On the paper cantilever's design this takes 11 full solves a loss factor
+ * where the full search takes about 70; on 200 generated beams' designs
+ * eta came within 2.4e-6 of the full search's in 999 of 1000 loss factors
+ * and within 3.9e-5 in all (a flat peak, eta 0.34, where the reduced
+ * search's peak is the higher of the two). */
 enum { ROM_START = 5, ROM_ROUNDS = 4, ROM_MAX = ROM_START + 3 * ROM_ROUNDS };
 #define ROM_TOL 1e-6
 #define ROM_SHIFT 1e-3
@@ -322,6 +327,7 @@ static int rom_search(const hda_model *m, int closed_loop, const double *F, cons
             if (p)
                 slope[p] = log(up / dn) / (2 * du);
         }
+        const int held = hda_frf_rom_size(rom);
         for (int p = 0; p < np; p++) {
             if (hda_frf_rom_add(rom, at[p], &h, &added))
                 goto done;
@@ -343,6 +349,11 @@ static int rom_search(const hda_model *m, int closed_loop, const double *F, cons
             ok = 1;
             break;
         }
+        /* The basis held this round's solutions already: another round
+         * would find the same (a sharp peak's reduced receptance does not
+         * get closer than its conditioning allows). */
+        if (round > 0 && hda_frf_rom_size(rom) == held)
+            break;
     }
 done:
     hda_error_clear();
