@@ -278,7 +278,10 @@ enum { ROM_START = 5, ROM_ROUNDS = 4, ROM_MAX = ROM_START + 3 * ROM_ROUNDS };
 typedef int (*search_fn)(hda_magnitude_fn, void *, double, double, int, const hda_search_tol *,
                          hda_half_power *);
 
-static double magnitude(double complex h) { return sqrt(creal(h) * creal(h) + cimag(h) * cimag(h)); }
+static double magnitude(double complex h)
+{
+    return sqrt(creal(h) * creal(h) + cimag(h) * cimag(h));
+}
 
 static int rom_mag(void *data, double f, double *mag)
 {
@@ -304,7 +307,8 @@ static int rom_search(const hda_model *m, int closed_loop, const double *F, cons
     int ok = 0, added;
     double complex h;
     for (int i = 0; i < ROM_START; i++) {
-        const double f = i == ROM_START - 1 ? f_hi : f_lo * pow(f_hi / f_lo, (double)i / (ROM_START - 1));
+        const double f =
+            i == ROM_START - 1 ? f_hi : f_lo * pow(f_hi / f_lo, (double)i / (ROM_START - 1));
         if (hda_frf_rom_add(rom, f, &h, &added))
             goto done;
         ++*solves;
@@ -333,14 +337,12 @@ static int rom_search(const hda_model *m, int closed_loop, const double *F, cons
                 goto done;
             ++*solves;
             const double full = magnitude(h);
-            e[p] = full > 0 ? (e[p] - full) / full : INFINITY; /* ln|H| reduced - full */
+            e[p] = full > 0 ? (e[p] - full) / full : INFINITY; /* the reduced |H|'s error */
             err = fmax(err, fabs(e[p]));
         }
         if (half_power) {
             /* eta's own error: each half-power point moves by (e_i - e_0) /
-             * slope_i in ln f, e_0 moving the level; a shift of the whole
-             * resonance (what the reduced model mostly gets wrong on a sharp
-             * peak) moves both alike and leaves eta. */
+             * slope_i in ln f, e_0 moving the level. */
             const double du1 = (e[1] - e[0]) / slope[1], du2 = (e[2] - e[0]) / slope[2];
             err = err <= ROM_SHIFT ? fabs(du2 - du1) / log(hp.f2 / hp.f1) : INFINITY;
         }

@@ -136,7 +136,7 @@ static int build(const pz_modal *s, int N, double *A, double *row)
  * controller block and z = (sI - C)^-1 e_r.  Its logarithmic derivative
  * costs O(n + nc^3) operations where the QR iteration costs O(N^3).  From
  * the poles of the call before (a tuning trial moves one setting a little)
- * Newton's iteration takes about four evaluations a root, from the open
+ * Newton's iteration takes three to four evaluations a root, from the open
  * loop Aberth's simultaneous iteration about ten; on the paper cantilever's
  * design the poles then cost 67 ms of 236 where the QR took 97 of 265.  The
  * roots are accepted only when every one converged, their sum and the sum
@@ -322,13 +322,15 @@ static void quadratic_roots(double tr, double det, double complex *r1, double co
     }
 }
 
-/* Aberth's iteration, from warm (N roots) when given, else from the
+/* The N roots of f: by Newton's iteration from warm (N roots) when given,
+ * as they are near and apart (the checks below catch two that went to one
+ * root); else by Aberth's, whose repulsion keeps them apart, from the
  * open-loop poles, each moved by 1e-3 of its size in its own direction so
  * that no two starts coincide and none sits on a pole of f'/f.  A root is
  * done when its step falls below done_at; one that cannot get there (where
  * f'/f loses digits, beside a nearly uncoupled open-loop pole) fails the
- * call, as do roots that fail the checks below.  0 with the N roots in z,
- * or -1. */
+ * call, as do roots that fail the checks below.  0 with the roots in z, or
+ * -1. */
 static int char_roots(const charfn *c, int N, const double *A, const double complex *warm,
                       double complex *z)
 {
@@ -349,9 +351,6 @@ static int char_roots(const charfn *c, int N, const double *A, const double comp
         }
     }
     memset(done, 0, (size_t)N);
-    /* From a warm start the roots are near and apart: Newton's steps, the
-     * sums below catching two that went to one root.  From the open loop,
-     * Aberth's, whose repulsion keeps them apart. */
     /* A step of d leaves about d^2 (Newton) or d^3 (Aberth) relative to
      * the roots' separation: done below 1e-8 and 1e-6, squared here. */
     const double done_at = warm ? 1e-16 : 1e-12;

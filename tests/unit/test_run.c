@@ -29,6 +29,17 @@ static hda_config *load(const char *yaml)
     return cfg;
 }
 
+/* The analysis of cfg with the default options and no progress bar, run:
+ * its status, the analysis in *a either way (NULL when it could not be
+ * made). */
+static int analyse(const hda_config *cfg, hda_analysis **a)
+{
+    hda_analysis_opts o = hda_analysis_defaults();
+    o.progress = NULL;
+    int rc = hda_analysis_new(cfg, &plugins, &o, a);
+    return rc ? rc : hda_analysis_run(*a);
+}
+
 /* Beam k of the family of seed: length, thickness, supports, mesh and,
  * for odd k, a cld patch somewhere along it. */
 static void family_beam(unsigned long long seed, int k, char *buf, size_t len)
@@ -67,11 +78,7 @@ static void test_family(void)
         hda_config *cfg = load(yaml);
         CU_ASSERT_PTR_NOT_NULL_FATAL(cfg);
         hda_analysis *a = NULL;
-        hda_analysis_opts o = hda_analysis_defaults();
-        o.progress = NULL;
-        int rc = hda_analysis_new(cfg, &plugins, &o, &a);
-        if (!rc)
-            rc = hda_analysis_run(a);
+        int rc = analyse(cfg, &a);
         if (rc)
             fprintf(stderr, "  seed %llu beam %d: %s\n", seed, k, hda_errmsg());
         CU_ASSERT_EQUAL_FATAL(rc, HDA_OK);
@@ -344,11 +351,7 @@ static void test_reduced_half_power(void)
         hda_config *cfg = load(yaml);
         CU_ASSERT_PTR_NOT_NULL_FATAL(cfg);
         hda_analysis *a = NULL;
-        hda_analysis_opts o = hda_analysis_defaults();
-        o.progress = NULL;
-        int rc = hda_analysis_new(cfg, &plugins, &o, &a);
-        if (!rc)
-            rc = hda_analysis_run(a);
+        int rc = analyse(cfg, &a);
         if (rc) {
             /* A loop the tuning cannot close on this beam: no receptance to
              * compare, and the status says why. */
