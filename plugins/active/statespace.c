@@ -141,7 +141,7 @@ static int build(const pz_modal *s, int N, double *A, double *row)
  * design the poles then cost 67 ms of 236 where the QR took 97 of 265.  The
  * roots are accepted only when every one converged, their sum and the sum
  * of their squares are the trace of A and of A^2, and the complex ones come
- * in conjugate pairs; otherwise (about 2 % of tuning's calls), and for more
+ * in conjugate pairs; otherwise (about 4 % of tuning's calls), and for more
  * loops (whose determinant is no scalar), the QR decides. */
 
 enum { CHAR_MAXC = 12, CHAR_MAXN = 160, CHAR_ITER = 60 };
