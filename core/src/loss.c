@@ -2,6 +2,7 @@
  * complex eigenvalues by Rayleigh-quotient iteration, and the half-power
  * bandwidth of the frequency response located by refinement. */
 #include <math.h>
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 #include "internal.h"
@@ -293,19 +294,22 @@ static int rom_mag(void *data, double f, double *mag)
 
 /* The search on the reduced receptance: 1 when its result, into out, stood
  * the check; 0 when the full search must decide (the reduced model failed,
- * found no peak, or did not match).  *solves counts the full solves. */
+ * found no peak, or did not match).  *solves counts the full solves.  The
+ * thread's error state is left as it was found: what failed here is no
+ * failure of the caller's. */
 static int rom_search(const hda_model *m, int closed_loop, const double *F, const double *r,
                       double f_lo, double f_hi, search_fn search, int half_power,
                       hda_half_power *out, int *solves)
 {
-    hda_frf_rom *rom;
-    *solves = 0;
-    if (!(f_lo > 0 && f_hi > f_lo) || hda_frf_rom_new(m, closed_loop, F, r, ROM_MAX, &rom)) {
-        hda_error_clear();
-        return 0;
-    }
+    char was[2048];
+    const int was_status = hda_errstatus();
+    snprintf(was, sizeof was, "%s", hda_errmsg());
+    hda_frf_rom *rom = NULL;
     int ok = 0, added;
     double complex h;
+    *solves = 0;
+    if (!(f_lo > 0 && f_hi > f_lo) || hda_frf_rom_new(m, closed_loop, F, r, ROM_MAX, &rom))
+        goto done;
     for (int i = 0; i < ROM_START; i++) {
         const double f =
             i == ROM_START - 1 ? f_hi : f_lo * pow(f_hi / f_lo, (double)i / (ROM_START - 1));
@@ -358,7 +362,10 @@ static int rom_search(const hda_model *m, int closed_loop, const double *F, cons
             break;
     }
 done:
-    hda_error_clear();
+    if (was_status)
+        hda_error(was_status, "%s", was);
+    else
+        hda_error_clear();
     hda_frf_rom_free(rom);
     return ok;
 }

@@ -57,6 +57,29 @@ static void test_half_power_errors(void)
     hda_model_free(m);
 }
 
+/* A loss factor found leaves the caller's error state alone, whether the
+ * reduced search stood or the full one decided (a sharp peak's); a band
+ * without a peak reports the full search's sentence. */
+static void test_half_power_keeps_error_state(void)
+{
+    const double etas[] = {0.02, 1e-4};
+    for (int k = 0; k < 2; k++) {
+        hda_model *m = damped_cantilever(etas[k], 30);
+        double *phi = malloc((size_t)m->ndof * sizeof *phi), f;
+        CU_ASSERT_FATAL(hda_mode_at_own_frequency(m, 1, 0, &f, phi) == HDA_OK);
+        hda_half_power hp;
+        hda_error(HDA_EINPUT, "an earlier failure");
+        CU_ASSERT_EQUAL(hda_loss_half_power(m, 0, 0.0057, 0.2868, f / 1.5, f * 1.5, &hp), HDA_OK);
+        CU_ASSERT_STRING_EQUAL(hda_errmsg(), "an earlier failure");
+        CU_ASSERT_EQUAL(hda_errstatus(), HDA_EINPUT);
+        hda_error_clear();
+        CU_ASSERT_EQUAL(hda_loss_half_power(m, 0, 0.0057, 0.2868, 40, 90, &hp), HDA_ENUMERIC);
+        CU_ASSERT(strstr(hda_errmsg(), "no resonance peak inside 40-90 Hz") != NULL);
+        free(phi);
+        hda_model_free(m);
+    }
+}
+
 static void test_energy_ratio_bare(void)
 {
     hda_model *m = damped_cantilever(0.01, 20);
@@ -207,6 +230,7 @@ int main(void)
     static const unit_test tests[] = {
         {"MSE, complex and half-power equal eta_b", test_three_ways_agree},
         {"half-power errors", test_half_power_errors},
+        {"a loss factor found keeps the error state", test_half_power_keeps_error_state},
         {"energy ratio of a bare beam", test_energy_ratio_bare},
         {"Woodbury closed loop equals a dense solve", test_woodbury_equals_dense},
         {"the reduced receptance is exact at its snapshots", test_reduced_receptance},
