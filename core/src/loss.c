@@ -214,6 +214,11 @@ typedef struct hp_ctx {
     double complex *u;
 } hp_ctx;
 
+static double magnitude(double complex h)
+{
+    return sqrt(creal(h) * creal(h) + cimag(h) * cimag(h));
+}
+
 /* |w(x_out)| for the unit force at x_in, one banded solve. */
 static int hp_mag(void *data, double f, double *mag)
 {
@@ -226,7 +231,7 @@ static int hp_mag(void *data, double f, double *mag)
     double complex h = 0;
     for (int i = 0; i < c->n; i++)
         h += c->r[i] * c->u[i];
-    *mag = sqrt(creal(h) * creal(h) + cimag(h) * cimag(h));
+    *mag = magnitude(h);
     return HDA_OK;
 }
 
@@ -279,11 +284,6 @@ enum { ROM_START = 5, ROM_ROUNDS = 4, ROM_MAX = ROM_START + 3 * ROM_ROUNDS };
 typedef int (*search_fn)(hda_magnitude_fn, void *, double, double, int, const hda_search_tol *,
                          hda_half_power *);
 
-static double magnitude(double complex h)
-{
-    return sqrt(creal(h) * creal(h) + cimag(h) * cimag(h));
-}
-
 static int rom_mag(void *data, double f, double *mag)
 {
     double complex h;
@@ -324,16 +324,16 @@ static int rom_search(const hda_model *m, int closed_loop, const double *F, cons
         const double at[3] = {hp.f_peak, hp.f1, hp.f2};
         const int np = half_power ? 3 : 1;
         double e[3], slope[3] = {0}, err = 0;
-        for (int p = 0; p < np; p++) {
+        for (int p = 0; p < np; p++)
             if (rom_mag(rom, at[p], &e[p]))
                 goto done;
-            /* The slope of ln|H| in ln f at a half-power point. */
+        /* The slope of ln|H| in ln f at each half-power point. */
+        const double du = half_power ? 1e-4 * log(hp.f2 / hp.f1) : 0;
+        for (int p = 1; p < np; p++) {
             double up, dn;
-            const double du = 1e-4 * log(hp.f2 / hp.f1);
-            if (p && (rom_mag(rom, at[p] * exp(du), &up) || rom_mag(rom, at[p] * exp(-du), &dn)))
+            if (rom_mag(rom, at[p] * exp(du), &up) || rom_mag(rom, at[p] * exp(-du), &dn))
                 goto done;
-            if (p)
-                slope[p] = log(up / dn) / (2 * du);
+            slope[p] = log(up / dn) / (2 * du);
         }
         const int held = hda_frf_rom_size(rom);
         for (int p = 0; p < np; p++) {

@@ -257,6 +257,13 @@ PZ_API void pz_band_solve(int n, int kd, const double *ab, double *x);
  * C_i R B_j).  Rigid modes do not enter (check.c, rigid_decoupled). */
 /* The poles pz_ss_poles found last, where the next call of a tuning's
  * search (a setting moved a little) starts its root finder from. */
+/* |z|^2: a complex number's size for pivoting and convergence tests,
+ * without the hypot of cabs. */
+static inline double pz_abs2(double complex z)
+{
+    return creal(z) * creal(z) + cimag(z) * cimag(z);
+}
+
 enum { PZ_WARM_MAX = 160 };
 typedef struct pz_warm {
     int N;

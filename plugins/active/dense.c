@@ -88,17 +88,15 @@ int pz_eig(int n, double *A, double complex *lambda)
  * than the arithmetic. */
 enum { ZSOLVE_INLINE = 8 };
 
-static double abs2(double complex z) { return creal(z) * creal(z) + cimag(z) * cimag(z); }
-
 /* Gaussian elimination with partial pivoting, as zgesv does it unblocked. */
 static int zsolve_small(int n, double complex *A, double complex *b)
 {
     for (int k = 0; k < n; k++) {
         int p = k;
         for (int i = k + 1; i < n; i++)
-            if (abs2(A[i + k * n]) > abs2(A[p + k * n]))
+            if (pz_abs2(A[i + k * n]) > pz_abs2(A[p + k * n]))
                 p = i;
-        if (!(abs2(A[p + k * n]) > 0))
+        if (!(pz_abs2(A[p + k * n]) > 0))
             return -1;
         if (p != k) {
             for (int j = k; j < n; j++) {

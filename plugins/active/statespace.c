@@ -144,7 +144,7 @@ static int build(const pz_modal *s, int N, double *A, double *row)
  * in conjugate pairs; otherwise (about 4 % of tuning's calls), and for more
  * loops (whose determinant is no scalar), the QR decides. */
 
-enum { CHAR_MAXC = 12, CHAR_MAXN = 160, CHAR_ITER = 60 };
+enum { CHAR_MAXC = 12, CHAR_MAXN = PZ_WARM_MAX, CHAR_ITER = 60 };
 
 typedef struct charfn {
     int n, nc, r;
@@ -155,10 +155,9 @@ typedef struct charfn {
     double complex mu[CHAR_MAXC];    /* its eigenvalues */
 } charfn;
 
-/* |re| + |im|: a pivot's size without a hypot. */
-static double norm1(double complex x) { return fabs(creal(x)) + fabs(cimag(x)); }
-
-static double norm2(double complex x) { return creal(x) * creal(x) + cimag(x) * cimag(x); }
+/* |re| + |im|: a pivot's size.  (Pivoting on pz_abs2 instead left 36 more
+ * of test_piezo's 300 systems to the QR.) */
+static double cabs1(double complex x) { return fabs(creal(x)) + fabs(cimag(x)); }
 
 /* z = (sI - C)^-1 e_r and z2 = (sI - C)^-1 z by Gaussian elimination with
  * partial pivoting; 0, or -1 when sI - C is singular. */
@@ -174,9 +173,9 @@ static int controller_solve(const charfn *c, double complex s, double complex *z
     for (int k = 0; k < nc; k++) {
         int p = k;
         for (int i = k + 1; i < nc; i++)
-            if (norm1(M[i + k * nc]) > norm1(M[p + k * nc]))
+            if (cabs1(M[i + k * nc]) > cabs1(M[p + k * nc]))
                 p = i;
-        if (!(norm1(M[p + k * nc]) > 0))
+        if (!(cabs1(M[p + k * nc]) > 0))
             return -1;
         piv[k] = p;
         for (int j = 0; p != k && j < nc; j++) {
@@ -374,7 +373,7 @@ static int char_roots(const charfn *c, int N, const double *A, const double comp
                 w = newton / (1 - newton * rep);
             }
             z[i] -= w;
-            const double step = norm2(w) / norm2(z[i]);
+            const double step = pz_abs2(w) / pz_abs2(z[i]);
             if (step <= done_at) {
                 done[i] = 1;
                 left--;
@@ -403,7 +402,7 @@ static int char_roots(const charfn *c, int N, const double *A, const double comp
             continue;
         int paired = 0;
         for (int j = 0; j < N && !paired; j++)
-            paired = j != i && norm2(z[j] - conj(z[i])) <= 1e-20 * norm2(z[i]);
+            paired = j != i && pz_abs2(z[j] - conj(z[i])) <= 1e-20 * pz_abs2(z[i]);
         if (!paired)
             return -1;
     }
