@@ -321,11 +321,19 @@ static void quadratic_roots(double tr, double det, double complex *r1, double co
     }
 }
 
+/* Whether z is real to round-off: what the QR would give as real. */
+static int is_real(double complex z) { return fabs(cimag(z)) <= 1e-12 * cabs(z); }
+
 /* The N roots of f: by Newton's iteration from warm (N roots) when given,
  * as they are near and apart (the checks below catch two that went to one
- * root); else by Aberth's, whose repulsion keeps them apart, from the
- * open-loop poles, each moved by 1e-3 of its size in its own direction so
- * that no two starts coincide and none sits on a pole of f'/f.  A root is
+ * root); a real matrix's roots are real or come in conjugate pairs, and
+ * Newton moves each root alone, so from a warm start that is so only the
+ * roots on and above the real axis are iterated and the others are their
+ * conjugates (half the work; a pair that meets on the real axis leaves the
+ * count short and fails the call).  Else by Aberth's, whose repulsion keeps
+ * them apart, from the open-loop poles, each moved by 1e-3 of its size in
+ * its own direction so that no two starts coincide and none sits on a pole
+ * of f'/f.  A root is
  * done when its step falls below done_at; one that cannot get there (where
  * f'/f loses digits, beside a nearly uncoupled open-loop pole) fails the
  * call, as do roots that fail the checks below.  0 with the roots in z, or
@@ -337,8 +345,21 @@ static int char_roots(const charfn *c, int N, const double *A, const double comp
     unsigned char done[CHAR_MAXN];
     if (N < 1 || N > CHAR_MAXN)
         return -1;
+    int m = N; /* the roots iterated: z[0..m) */
     if (warm) {
-        memcpy(z, warm, (size_t)N * sizeof *z);
+        int up = 0, real = 0;
+        for (int i = 0; i < N; i++) {
+            real += is_real(warm[i]);
+            up += !is_real(warm[i]) && cimag(warm[i]) > 0;
+        }
+        if (2 * up + real == N) {
+            m = 0;
+            for (int i = 0; i < N; i++)
+                if (is_real(warm[i]) || cimag(warm[i]) > 0)
+                    z[m++] = warm[i];
+        } else {
+            memcpy(z, warm, (size_t)N * sizeof *z);
+        }
     } else {
         for (int k = 0; k < n; k++)
             quadratic_roots(c->tr[k], c->det[k], &z[2 * k], &z[2 * k + 1]);
@@ -353,9 +374,9 @@ static int char_roots(const charfn *c, int N, const double *A, const double comp
     /* A step of d leaves about d^2 (Newton) or d^3 (Aberth) relative to
      * the roots' separation: done below 1e-8 and 1e-6, squared here. */
     const double done_at = warm ? 1e-16 : 1e-12;
-    int left = N;
+    int left = m;
     for (int it = 0; it < CHAR_ITER && left; it++)
-        for (int i = 0; i < N; i++) {
+        for (int i = 0; i < m; i++) {
             if (done[i])
                 continue;
             const double complex L = log_derivative(c, z[i]);
@@ -381,6 +402,14 @@ static int char_roots(const charfn *c, int N, const double *A, const double comp
         }
     if (left)
         return -1;
+    if (m < N) {
+        int k = m;
+        for (int i = 0; i < m && k <= N; i++)
+            if (!is_real(z[i]) && k++ < N)
+                z[k - 1] = conj(z[i]);
+        if (k != N)
+            return -1;
+    }
     /* The roots' sum and sum of squares against tr A and tr A^2. */
     double complex s1 = 0, s2 = 0;
     double a1 = 0, a2 = 0, t1 = 0, t2 = 0;
@@ -398,7 +427,7 @@ static int char_roots(const charfn *c, int N, const double *A, const double comp
     /* A real matrix's complex roots come in conjugate pairs: one without its
      * partner to 1e-10 did not converge where it was left. */
     for (int i = 0; i < N; i++) {
-        if (fabs(cimag(z[i])) <= 1e-12 * cabs(z[i]))
+        if (is_real(z[i]))
             continue;
         int paired = 0;
         for (int j = 0; j < N && !paired; j++)
@@ -409,7 +438,7 @@ static int char_roots(const charfn *c, int N, const double *A, const double comp
     /* Real roots come out with round-off imaginary parts: made real, as the
      * QR gives them. */
     for (int i = 0; i < N; i++)
-        if (fabs(cimag(z[i])) <= 1e-12 * cabs(z[i]))
+        if (is_real(z[i]))
             z[i] = creal(z[i]);
     return 0;
 }

@@ -800,6 +800,63 @@ static void test_char_against_qr(void)
     CU_ASSERT(spectra_apart(N, lam[0], lam[1], 1.0) < 1e-9);
 }
 
+/* The warm start iterates only the roots on and above the real axis and
+ * takes the others as their conjugates (char_roots).  From the poles of a
+ * filter damped 0.5 (a complex pair) to the same system damped 1.6 (two
+ * real filter poles), back, and to 0.55, on 100 seeded systems: a pair that
+ * meets the real axis must not be taken as a pair, so each call either gives
+ * the QR's spectrum or refuses; both must happen (each path is exercised).
+ * A halved result's complex roots are exact conjugate pairs. */
+static void test_char_warm_crossing(void)
+{
+    enum { NMAX = 64 };
+    double A[NMAX * NMAX], B[NMAX * NMAX], row[NMAX];
+    double complex qr[NMAX], from[NMAX], got[NMAX];
+    int refused = 0, solved = 0;
+    for (unsigned trial = 0; trial < 100; trial++) {
+        unsigned seed = 12000 + trial;
+        random_loops r;
+        random_loops_new(&seed, 1, &r);
+        const int N = pz_ss_size(&r.s);
+        CU_ASSERT_FATAL(N <= NMAX);
+        charfn c;
+        /* Across the real axis both ways, and a step that stays off it. */
+        static const double zeta[3][2] = {{0.5, 1.6}, {1.6, 0.5}, {0.5, 0.55}};
+        for (int leg = 0; leg < 3; leg++) {
+            r.ctrl[0].zeta = zeta[leg][0];
+            CU_ASSERT_EQUAL_FATAL(build(&r.s, N, A, row), HDA_OK);
+            memcpy(B, A, (size_t)N * N * sizeof *A);
+            CU_ASSERT_EQUAL_FATAL(pz_eig(N, B, from), HDA_OK);
+            r.ctrl[0].zeta = zeta[leg][1];
+            CU_ASSERT_EQUAL_FATAL(build(&r.s, N, A, row), HDA_OK);
+            memcpy(B, A, (size_t)N * N * sizeof *A);
+            CU_ASSERT_EQUAL_FATAL(pz_eig(N, B, qr), HDA_OK);
+            CU_ASSERT_FATAL(char_setup(&c, r.s.n, N, A));
+            if (char_roots(&c, N, A, from, got)) {
+                refused++;
+                continue;
+            }
+            solved++;
+            const double d = spectra_apart(N, qr, got, 1.0);
+            if (!(d < 1e-9))
+                fprintf(stderr, "  trial %u leg %d (N %d): apart %.3g\n", trial, leg, N, d);
+            CU_ASSERT(d < 1e-9);
+            for (int i = 0; i < N; i++) {
+                if (cimag(got[i]) == 0)
+                    continue;
+                int exact = 0;
+                for (int j = 0; j < N; j++)
+                    exact |= j != i && got[j] == conj(got[i]);
+                CU_ASSERT(exact);
+            }
+        }
+    }
+    if (!(refused > 0 && solved > 0))
+        fprintf(stderr, "  %d warm calls refused, %d solved\n", refused, solved);
+    CU_ASSERT(refused > 0);
+    CU_ASSERT(solved > 0);
+}
+
 /* pz_eig's AVX copy of the QR (qr_avx.c, -mavx -O3) gives the portable
  * copy's bits: seeded dense matrices of every size to 40 and closed-loop
  * state matrices of random modal data (random_loops_new). */
@@ -2067,6 +2124,7 @@ static const unit_test tests[] = {
     {"property: inline QR against dgeev, random and state matrices", test_eig_against_lapack},
     {"pz_eig's AVX copy gives the portable one's bits", test_eig_simd_same_bits},
     {"one loop's poles from its characteristic function equal the QR's", test_char_against_qr},
+    {"a warm start whose filter poles cross the real axis is solved or refused", test_char_warm_crossing},
     {"property: gain_limit against bisection on random loops", test_gain_limit_against_bisection},
     {"layer element: symmetry, rigid modes, closed form", test_layer_element},
     {"layer stack offsets", test_stack},
