@@ -444,8 +444,73 @@ static int char_roots(const charfn *c, int N, const double *A, const double comp
 }
 #undef AA
 
+/* Whether loop j feeds nothing back: its PPF output gain g is 0, as for a
+ * controller not yet tuned while those above it are (pz_prepare). */
+static int idle(const pz_ctrl *c) { return c->amp.gain * c->g == 0; }
+
+/* pz_ss_poles of s with its idle loops taken out.  With g = 0 nothing
+ * drives an idle loop's amplifier, and its filter drives nothing, so the
+ * state matrix is block triangular: the poles are those of the loops that
+ * act (one alone gets the characteristic function) and, in closed form,
+ * each idle loop's own: its filter's pair, its low-pass stages' -omega_a
+ * (a Jordan block, which the QR would spread by eps^(1/order)) and its
+ * delay's pair. */
+static int poles_without_idle(const pz_modal *s, double complex *lambda)
+{
+    const int n = s->n, nl = s->nl;
+    double *b = malloc(((size_t)2 * n * nl + (size_t)nl * nl) * sizeof *b);
+    const pz_ctrl **ctrl = malloc((size_t)nl * sizeof *ctrl);
+    int *act = malloc((size_t)nl * sizeof *act), na = 0;
+    if (!b || !ctrl || !act) {
+        free(b);
+        free(ctrl);
+        free(act);
+        return pz_host->error(HDA_ENOMEM, "out of memory for the state-space model");
+    }
+    double *c = b + (size_t)n * nl, *D = c + (size_t)n * nl;
+    for (int j = 0; j < nl; j++)
+        if (!idle(s->ctrl[j]))
+            act[na++] = j;
+    for (int a = 0; a < na; a++) {
+        ctrl[a] = s->ctrl[act[a]];
+        for (int k = 0; k < n; k++) {
+            b[k + (size_t)a * n] = s->b[k + (size_t)act[a] * n];
+            c[a + (size_t)k * na] = s->c[act[a] + (size_t)k * nl];
+        }
+        for (int e = 0; s->D && e < na; e++)
+            D[a + (size_t)e * na] = s->D[act[a] + (size_t)act[e] * nl];
+    }
+    const pz_modal r = {n, na, s->w, s->zeta, b, c, s->D ? D : NULL, ctrl, s->warm};
+    int rc = pz_ss_poles(&r, lambda);
+    int k = pz_ss_size(&r);
+    for (int j = 0; !rc && j < nl; j++) {
+        const pz_ctrl *q = s->ctrl[j];
+        if (!idle(q))
+            continue;
+        const double wc = 2 * M_PI * q->fc;
+        quadratic_roots(-2 * q->zeta * wc, wc * wc, &lambda[k], &lambda[k + 1]);
+        k += 2;
+        for (int st = 0; q->amp.bandwidth > 0 && st < q->amp.order; st++)
+            lambda[k++] = -2 * M_PI * q->amp.bandwidth;
+        if (q->amp.delay > 0) {
+            const double wd = sqrt(12.0) / q->amp.delay, zd = 3.0 / sqrt(12.0);
+            quadratic_roots(-2 * zd * wd, wd * wd, &lambda[k], &lambda[k + 1]);
+            k += 2;
+        }
+    }
+    free(b);
+    free(ctrl);
+    free(act);
+    return rc;
+}
+
 int pz_ss_poles(const pz_modal *s, double complex *lambda)
 {
+    int nidle = 0;
+    for (int j = 0; j < s->nl; j++)
+        nidle += idle(s->ctrl[j]);
+    if (nidle > 0 && s->nl > 1)
+        return poles_without_idle(s, lambda);
     const int N = pz_ss_size(s);
     double *A = malloc(((size_t)N * N + N) * sizeof *A);
     if (!A)

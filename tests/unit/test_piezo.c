@@ -800,6 +800,51 @@ static void test_char_against_qr(void)
     CU_ASSERT(spectra_apart(N, lam[0], lam[1], 1.0) < 1e-9);
 }
 
+/* A loop with g = 0 feeds nothing back, and pz_ss_poles takes it out
+ * (poles_without_idle): the loops that act get their own poles, the idle
+ * ones their filter's, low-pass stages' and delay's in closed form.  On 200
+ * seeded systems of two and three loops, some or all of them idle, with one
+ * or two low-pass stages: the QR's spectrum of the whole state matrix and
+ * its stability verdict.  (Two stages are a Jordan block, which the QR
+ * spreads by about sqrt(eps): there 1e-6.) */
+static void test_idle_loops_against_qr(void)
+{
+    enum { NMAX = 64 };
+    double A[NMAX * NMAX], row[NMAX];
+    double complex qr[NMAX], got[NMAX];
+    int cases = 0;
+    for (unsigned trial = 0; trial < 200; trial++) {
+        unsigned seed = 13000 + trial;
+        random_loops r;
+        random_loops_new(&seed, 2 + (int)(trial % 2), &r);
+        const int nl = r.s.nl, order = 1 + (int)(trial / 2 % 2);
+        /* Idle loops: a nonempty subset, all of them one time in eight. */
+        int mask = 1 + (int)(urand(&seed) * ((1 << nl) - 1));
+        if (trial % 8 == 7)
+            mask = (1 << nl) - 1;
+        for (int j = 0; j < nl; j++) {
+            r.ctrl[j].amp.order = order;
+            if (mask >> j & 1)
+                r.ctrl[j].g = 0;
+        }
+        const int N = pz_ss_size(&r.s);
+        CU_ASSERT_FATAL(N <= NMAX);
+        CU_ASSERT_EQUAL_FATAL(build(&r.s, N, A, row), HDA_OK);
+        CU_ASSERT_EQUAL_FATAL(pz_eig(N, A, qr), HDA_OK);
+        CU_ASSERT_EQUAL_FATAL(pz_ss_poles(&r.s, got), HDA_OK);
+        const double d = spectra_apart(N, qr, got, 1.0), tol = order > 1 ? 1e-6 : 1e-9;
+        const int same = (pz_ss_worst(&r.s, qr, N) <= PZ_STABLE_TOL) ==
+                         (pz_ss_worst(&r.s, got, N) <= PZ_STABLE_TOL);
+        if (!(d < tol) || !same)
+            fprintf(stderr, "  trial %u (N %d, %d loops, idle mask %d): apart %.3g, verdicts %s\n",
+                    trial, N, nl, mask, d, same ? "agree" : "differ");
+        CU_ASSERT(d < tol);
+        CU_ASSERT(same);
+        cases++;
+    }
+    CU_ASSERT_EQUAL(cases, 200);
+}
+
 /* The warm start iterates only the roots on and above the real axis and
  * takes the others as their conjugates (char_roots).  From the poles of a
  * filter damped 0.5 (a complex pair) to the same system damped 1.6 (two
@@ -2125,6 +2170,7 @@ static const unit_test tests[] = {
     {"pz_eig's AVX copy gives the portable one's bits", test_eig_simd_same_bits},
     {"one loop's poles from its characteristic function equal the QR's", test_char_against_qr},
     {"a warm start whose filter poles cross the real axis is solved or refused", test_char_warm_crossing},
+    {"idle loops (g = 0) come out of the poles as the QR of the whole system gives them", test_idle_loops_against_qr},
     {"property: gain_limit against bisection on random loops", test_gain_limit_against_bisection},
     {"layer element: symmetry, rigid modes, closed form", test_layer_element},
     {"layer stack offsets", test_stack},
