@@ -811,44 +811,68 @@ static int verify_targets(hda_design *d)
  * measures the combination against, the same in design (which reports this
  * verification) and in verify.  A patch that cannot be evaluated alone (no
  * peak, unstable) leaves eta_alone at 0, and the rule does without it. */
+typedef struct alone_run {
+    hda_design *d;
+    const hda_plugins *plugins;
+} alone_run;
+
+static int alone_target(void *data, int t)
+{
+    const alone_run *a = data;
+    hda_design *d = a->d;
+    hda_target_result *tr = &d->result[t];
+    tr->eta_alone = 0;
+    if (tr->patch < 0)
+        return HDA_OK;
+    hda_model *m = NULL;
+    unsigned char *keep = calloc((size_t)d->cfg->npatch + 1, 1);
+    int rc = keep ? HDA_OK : hda_error(HDA_ENOMEM, "out of memory verifying");
+    if (keep) {
+        keep[tr->patch] = 1;
+        rc = hda_model_from_config_subset(d->cfg, a->plugins, keep, 1, &m);
+        free(keep);
+    }
+    hda_modes *md = NULL;
+    if (!rc)
+        rc = hda_modes_solve(m, 100.0, tr->mode + 1, &md);
+    if (!rc) {
+        hda_design_target probe = d->target[t];
+        hda_target_band(md, tr->mode, probe.band);
+        hda_half_power hp;
+        if (!(rc = target_merit(m, 0, &probe, &hp)))
+            tr->eta_alone = hp.eta;
+    }
+    hda_modes_free(md);
+    hda_model_free(m);
+    if (rc == HDA_ENUMERIC) {
+        hda_error_clear();
+        rc = HDA_OK;
+    }
+    return rc;
+}
+
+/* alone_target for every target: one at a time with a progress step each
+ * (steps > 0, hda verify's bar), else on d->jobs threads when every
+ * patch's method allows it (HDA_METHOD_CONCURRENT). */
 static int alone_targets(hda_design *d, const hda_plugins *plugins, int steps)
 {
     const int np = d->layout->npatch;
     if (np < 2)
         return HDA_OK; /* alone is the layout itself: set in design_finish */
-    for (int t = 0, done = 0; t < d->ntarget; t++) {
-        hda_target_result *tr = &d->result[t];
-        tr->eta_alone = 0;
-        if (tr->patch < 0)
-            continue;
-        if (steps)
+    alone_run a = {d, plugins};
+    int jobs = d->jobs;
+    for (int p = 0; p < np; p++)
+        if (!(d->layout->patch[p].method->flags & HDA_METHOD_CONCURRENT))
+            jobs = 1;
+    if (!steps)
+        return hda_parallel_for(d->ntarget, jobs, alone_target, &a);
+    int rc = HDA_OK;
+    for (int t = 0, done = 0; t < d->ntarget && !rc; t++) {
+        if (d->result[t].patch >= 0)
             hda_progress("verify", np + done++, steps);
-        hda_model *m = NULL;
-        unsigned char *keep = calloc((size_t)d->cfg->npatch + 1, 1);
-        int rc = keep ? HDA_OK : hda_error(HDA_ENOMEM, "out of memory verifying");
-        if (keep) {
-            keep[tr->patch] = 1;
-            rc = hda_model_from_config_subset(d->cfg, plugins, keep, 1, &m);
-            free(keep);
-        }
-        hda_modes *md = NULL;
-        if (!rc)
-            rc = hda_modes_solve(m, 100.0, tr->mode + 1, &md);
-        if (!rc) {
-            hda_design_target probe = d->target[t];
-            hda_target_band(md, tr->mode, probe.band);
-            hda_half_power hp;
-            if (!(rc = target_merit(m, 0, &probe, &hp)))
-                tr->eta_alone = hp.eta;
-        }
-        hda_modes_free(md);
-        hda_model_free(m);
-        if (rc == HDA_ENUMERIC)
-            hda_error_clear();
-        else if (rc)
-            return rc;
+        rc = alone_target(&a, t);
     }
-    return HDA_OK;
+    return rc;
 }
 
 /* Common end of design and verify: each target's damping on the layout, then
@@ -960,7 +984,7 @@ static int combine(hda_design *d, int *dropped)
 }
 
 static int verify_run(const hda_config *cfg, const hda_plugins *plugins, const char *datadir,
-                      int progress, int rules, hda_design **out);
+                      int progress, int rules, int jobs, hda_design **out);
 
 /* Writes the combined layout as hda design -o does, loads it back and runs
  * hda verify on it; the design then reports that verification's numbers, so
@@ -987,7 +1011,7 @@ static int verify_written(hda_design *d, const hda_plugins *plugins, const char 
     if (!rc)
         rc = hda_config_load_string(text, name, datadir, &cfg);
     if (!rc)
-        rc = verify_run(cfg, plugins, datadir, 0, 0, &v); /* design applies the rules */
+        rc = verify_run(cfg, plugins, datadir, 0, 0, d->jobs, &v); /* design applies the rules */
     if (rc) {
         /* The engine wrote a layout its own model refuses: a defect of the
          * engine or a plugin, not of the user's input. */
@@ -1132,15 +1156,17 @@ static int design_run(const hda_config *cfg, const hda_plugins *plugins, const c
 }
 
 /* hda_verify_run, with a progress bar when progress is set (not when design
- * verifies its own layout under its own bar).  Steps: each patch's check,
- * each patch alone (with two or more), the targets and rules. */
+ * verifies its own layout under its own bar), on jobs threads where the
+ * work allows.  Steps: each patch's check, each patch alone (with two or
+ * more), the targets and rules. */
 static int verify_run(const hda_config *cfg, const hda_plugins *plugins, const char *datadir,
-                      int progress, int rules, hda_design **out)
+                      int progress, int rules, int jobs, hda_design **out)
 {
     hda_design *d;
     int rc = design_begin(cfg, plugins, datadir, 1, &d);
     if (rc)
         return rc;
+    d->jobs = jobs;
     if (cfg->npatch > 64) {
         hda_design_free(d);
         return hda_error(HDA_EINPUT, "at most 64 patches can be verified");
@@ -1195,7 +1221,7 @@ static int verify_run(const hda_config *cfg, const hda_plugins *plugins, const c
 int hda_verify_run(const hda_config *cfg, const hda_plugins *plugins, const char *datadir,
                    hda_design **out)
 {
-    return verify_run(cfg, plugins, datadir, 1, 1, out);
+    return verify_run(cfg, plugins, datadir, 1, 1, 1, out);
 }
 
 int hda_recommend_run(const hda_config *cfg, const hda_plugins *plugins, const char *datadir,
