@@ -110,7 +110,9 @@ void pz_rom_free(pz_rom *rom)
  * sigma / (omega^2 + sigma).  The modes left out all lie above the kept ones,
  * so sigma a thousandth of the highest kept omega^2 gains three digits a pass.
  * A mode the mode solve missed below them would stall the iteration: that is
- * reported, not hidden. */
+ * reported, not hidden.  Without a rigid mode among the kept ones (a beam
+ * held against rigid motion) K itself is positive definite and sigma is 0:
+ * x = Q K^-1 Q^T g is then R g in one pass, not six. */
 typedef struct resid_ws {
     const hda_model *m;
     const hda_modes *md;
@@ -158,7 +160,8 @@ static int residual_flexibility(resid_ws *w, const double *g, double *x)
         return pz_host->error(HDA_ENOMEM, "out of memory for the static correction");
     double *Mx = u + N;
     memset(x, 0, (size_t)N * sizeof *x);
-    for (int it = 0; it < 40; it++) {
+    const int passes = w->sigma > 0 ? 40 : 1;
+    for (int it = 0; it < passes; it++) {
         band_symv(&m->M, x, Mx);
         for (int i = 0; i < N; i++)
             u[i] = g[i] + w->sigma * Mx[i];
@@ -171,7 +174,7 @@ static int residual_flexibility(resid_ws *w, const double *g, double *x)
             size = fmax(size, fabs(u[i]));
         }
         memcpy(x, u, (size_t)N * sizeof *x);
-        if (change <= 1e-15 * size) {
+        if (change <= 1e-15 * size || passes == 1) {
             free(u);
             return HDA_OK;
         }
@@ -188,9 +191,12 @@ static int static_residuals(pz_rom *rom, const double *F, const double *r)
     const int N = m->ndof, kd = m->kd, nl = rom->nl, n = rom->n;
     const size_t len = (size_t)(kd + 1) * N;
     double top = 0;
-    for (int k = 0; k < n; k++)
+    int rigid = 0;
+    for (int k = 0; k < n; k++) {
         top = fmax(top, rom->w2[k]);
-    resid_ws w = {m, rom->modes, 1e-3 * top, calloc(len, sizeof(double)),
+        rigid |= rom->modes->kind[k] == HDA_MODE_RIGID;
+    }
+    resid_ws w = {m, rom->modes, rigid ? 1e-3 * top : 0, calloc(len, sizeof(double)),
                   malloc((size_t)N * sizeof(double)), malloc((size_t)N * sizeof(double)),
                   malloc(((size_t)n + 1) * sizeof(double))};
     double *X = malloc((size_t)N * (nl + 1) * sizeof *X);
@@ -199,17 +205,29 @@ static int static_residuals(pz_rom *rom, const double *F, const double *r)
         rc = pz_host->error(HDA_ENOMEM, "out of memory for the static correction");
     if (!rc && !(top > 0))
         rc = pz_host->error(HDA_ENUMERIC, "the reduced model has no elastic mode");
-    for (int t = 0; t < m->nterm && !rc; t++) {
-        double complex mod;
-        rc = m->term[t].modulus(m->term[t].data, rom->f_ref, m->temperature, &mod);
+    /* K + sigma M; should K refuse its factorisation with no rigid mode
+     * kept (a mechanism the mode solve did not call rigid), the shift. */
+    for (int again = 1; again && !rc; ) {
+        again = 0;
+        memset(w.ab, 0, len * sizeof *w.ab);
+        for (int t = 0; t < m->nterm && !rc; t++) {
+            double complex mod;
+            rc = m->term[t].modulus(m->term[t].data, rom->f_ref, m->temperature, &mod);
+            for (size_t k = 0; k < len && !rc; k++)
+                w.ab[k] += creal(mod) * m->term[t].S.ab[k];
+        }
         for (size_t k = 0; k < len && !rc; k++)
-            w.ab[k] += creal(mod) * m->term[t].S.ab[k];
+            w.ab[k] += w.sigma * m->M.ab[k];
+        if (!rc && pz_band_ldlt(N, kd, w.ab)) {
+            if (w.sigma == 0) {
+                w.sigma = 1e-3 * top;
+                again = 1;
+            } else {
+                rc = pz_host->error(HDA_ENUMERIC, "K + sigma M is not positive definite: the "
+                                    "stiffness at %.4g Hz has a negative eigenvalue", rom->f_ref);
+            }
+        }
     }
-    for (size_t k = 0; k < len && !rc; k++)
-        w.ab[k] += w.sigma * m->M.ab[k];
-    if (!rc && pz_band_ldlt(N, kd, w.ab))
-        rc = pz_host->error(HDA_ENUMERIC, "K + sigma M is not positive definite: the stiffness "
-                            "at %.4g Hz has a negative eigenvalue", rom->f_ref);
     if (!rc)
         rc = residual_flexibility(&w, F, X);
     for (int j = 0; j < nl && !rc; j++)

@@ -395,6 +395,117 @@ static void test_rigid_contract(void)
     done(m, cfg);
 }
 
+/* r^T R g for the residual flexibility R of the modes md leaves out, from
+ * its definition: the sum of r^T phi phi^T g / lambda over the modes above
+ * the md->n kept, all of them from LAPACK's dense dsygv on (K at f_ref, M).
+ * (K^-1 less the kept modes would do in exact arithmetic, but the solve's
+ * error along mode 1 is cond(K) eps, 1e-6 of the residual on a cantilever.) */
+static double spectral_residual(const hda_model *m, const hda_modes *md, double f_ref,
+                                const double *g, const double *r)
+{
+    const int N = m->ndof, kd = m->kd;
+    hda_band K = {N, kd, malloc((size_t)(kd + 1) * N * sizeof(double))};
+    double *A = calloc((size_t)N * N, sizeof *A), *B = calloc((size_t)N * N, sizeof *B);
+    double *lam = malloc((size_t)N * sizeof *lam);
+    CU_ASSERT_FATAL(K.ab && A && B && lam);
+    CU_ASSERT_EQUAL_FATAL(hda_model_stiffness_real(m, f_ref, &K), HDA_OK);
+    for (int j = 0; j < N; j++)
+        for (int i = j - kd > 0 ? j - kd : 0; i <= j; i++) {
+            const size_t at = (size_t)kd + i - j + (size_t)j * (kd + 1);
+            A[i + (size_t)j * N] = A[j + (size_t)i * N] = K.ab[at];
+            B[i + (size_t)j * N] = B[j + (size_t)i * N] = m->M.ab[at];
+        }
+    CU_ASSERT_EQUAL_FATAL(LAPACKE_dsygv(LAPACK_COL_MAJOR, 1, 'V', 'U', N, A, N, B, N, lam), 0);
+    /* The same modes are kept.  (The dense solve's lowest eigenvalues are
+     * good to cond(K) eps, about 1e-6; the ones summed lie far above.) */
+    for (int k = 0; k < md->n; k++)
+        UNIT_REL(lam[k], md->lambda[k], 1e-4);
+    double s = 0;
+    for (int k = md->n; k < N; k++) {
+        const double *phi = A + (size_t)k * N;
+        double pg = 0, pr = 0;
+        for (int i = 0; i < N; i++) {
+            pg += phi[i] * g[i];
+            pr += phi[i] * r[i];
+        }
+        s += pr * pg / lam[k];
+    }
+    free(K.ab);
+    free(A);
+    free(B);
+    free(lam);
+    return s;
+}
+
+/* The static correction of a beam held against rigid motion comes from K
+ * itself in one pass (static_residuals with sigma 0): r^T R F, r^T R B,
+ * C^T R F and C^T R B against spectral_residual, on a cantilever and a
+ * clamped-clamped beam with a patch in two places.  And when K refuses its
+ * factorisation though no kept mode is called rigid (provoked: a free bar's
+ * rigid modes relabelled), the shifted iteration takes over and gives what
+ * it gives with the labels right. */
+static void test_static_residuals_one_pass(void)
+{
+    static const char *const ends[2] = {"clamped-free", "clamped-clamped"};
+    static const double at[2][2] = {{0.06, 0.26}, {0.40, 0.55}};
+    for (int e = 0; e < 2; e++)
+        for (int q = 0; q < 2; q++) {
+            hda_config *cfg;
+            const double x_out = e ? 0.7 : 1.0;
+            char *y = beam_yaml_at(286.8, 40, 2, "Al-6082", ends[e], 120, "PIC255-plate",
+                                   at[q][0], at[q][1], "{law: ppf, mode: 1, tune: true}", x_out);
+            hda_model *m = checked(y, &cfg);
+            const int N = m->ndof;
+            double *F = calloc(2 * (size_t)N, sizeof *F), *r = F + N;
+            hda_model_point_force(m, 0.02 * m->beam.length, F);
+            hda_model_point_output(m, x_out * m->beam.length, r);
+            pz_rom *rom;
+            CU_ASSERT_EQUAL_FATAL(pz_rom_new(m, 1000, 6, F, r, &rom), HDA_OK);
+            for (int k = 0; k < rom->n; k++)
+                CU_ASSERT(rom->modes->kind[k] != HDA_MODE_RIGID);
+            const double *B = m->loop[0].B, *C = m->loop[0].C;
+            const double want[4] = {spectral_residual(m, rom->modes, 1000, F, r),
+                                    spectral_residual(m, rom->modes, 1000, B, r),
+                                    spectral_residual(m, rom->modes, 1000, F, C),
+                                    spectral_residual(m, rom->modes, 1000, B, C)};
+            const double got[4] = {rom->RrF, rom->RrB[0], rom->RCF[0], rom->RCB[0]};
+            for (int k = 0; k < 4; k++) {
+                if (!(fabs(got[k] - want[k]) <= 1e-9 * fabs(want[k])))
+                    fprintf(stderr, "  %s, x/L %.2f: residual %d is %.12g, spectrally %.12g\n",
+                            ends[e], at[q][0], k, got[k], want[k]);
+                UNIT_REL(got[k], want[k], 1e-9);
+            }
+            pz_rom_free(rom);
+            free(F);
+            free(y);
+            done(m, cfg);
+        }
+    /* The fallback: a free bar whose rigid modes are labelled elastic. */
+    hda_config *cfg;
+    char *y = ff_yaml("free-free", 60, ff_ctrl);
+    hda_model *m = checked(y, &cfg);
+    const int N = m->ndof;
+    double *F = calloc(2 * (size_t)N, sizeof *F), *r = F + N;
+    hda_model_point_force(m, 0.02 * m->beam.length, F);
+    hda_model_point_output(m, m->beam.length, r);
+    pz_rom *rom;
+    CU_ASSERT_EQUAL_FATAL(pz_rom_new(m, 1000, 6, F, r, &rom), HDA_OK);
+    const double RrF = rom->RrF;
+    int relabelled = 0;
+    for (int k = 0; k < rom->n; k++)
+        if (rom->modes->kind[k] == HDA_MODE_RIGID) {
+            rom->modes->kind[k] = HDA_MODE_BENDING;
+            relabelled++;
+        }
+    CU_ASSERT(relabelled >= 2);
+    CU_ASSERT_EQUAL(static_residuals(rom, F, r), HDA_OK);
+    UNIT_REL(rom->RrF, RrF, 1e-9);
+    pz_rom_free(rom);
+    free(F);
+    free(y);
+    done(m, cfg);
+}
+
 /* The reduced model of a free beam against the full solve: with the rigid
  * modes as mass lines and the elastic residual, the receptance agrees as it
  * does on the cantilever. */
@@ -2162,6 +2273,7 @@ static const unit_test tests[] = {
     {"free-sliding static limit: the free-clamped compliance", test_free_sliding_static_limit},
     {"rigid modes: loop contract and a missing rigid mode", test_rigid_contract},
     {"free-free reduced model against the full solve", test_free_free_reduced_model},
+    {"a beam held against rigid motion gets its static correction from K in one pass", test_static_residuals_one_pass},
     {"authority threshold independent of the modes kept", test_authority_independent_of_modes},
     {"PPF on one mode: poles and stability (THEORY 10)", test_ppf_one_mode},
     {"amplifier lag and delay lower the limit", test_ppf_amplifier_delay},
