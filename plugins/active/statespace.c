@@ -136,13 +136,16 @@ static int build(const pz_modal *s, int N, double *A, double *row)
  * controller block and z = (sI - C)^-1 e_r.  Its logarithmic derivative
  * costs O(n + nc^3) operations where the QR iteration costs O(N^3).  From
  * the poles of the call before (a tuning trial moves one setting a little)
- * Newton's iteration takes three to four evaluations a root, from the open
- * loop Aberth's simultaneous iteration about ten; on the paper cantilever's
- * design the poles then cost 67 ms of 236 where the QR took 97 of 265.  The
+ * Newton's iteration takes about three evaluations a root, on half of them
+ * (warm_roots), from the open loop Aberth's simultaneous iteration about
+ * ten; on the paper cantilever's design the poles then cost 16 % of its
+ * time where the QR took 37 %.  Of the one-loop calls there, 83 % settle
+ * from the warm start, 11 % after its repair, 2 % from the open loop, and
+ * 4 % go to the QR.  The
  * roots are accepted only when every one converged, their sum and the sum
  * of their squares are the trace of A and of A^2, and the complex ones come
- * in conjugate pairs; otherwise (about 4 % of tuning's calls), and for more
- * loops (whose determinant is no scalar), the QR decides. */
+ * in conjugate pairs; otherwise, and for more loops (whose determinant is
+ * no scalar), the QR decides. */
 
 enum { CHAR_MAXC = 12, CHAR_MAXN = PZ_WARM_MAX, CHAR_ITER = 60 };
 
@@ -324,90 +327,162 @@ static void quadratic_roots(double tr, double det, double complex *r1, double co
 /* Whether z is real to round-off: what the QR would give as real. */
 static int is_real(double complex z) { return fabs(cimag(z)) <= 1e-12 * cabs(z); }
 
-/* The N roots of f: by Newton's iteration from warm (N roots) when given,
- * as they are near and apart (the checks below catch two that went to one
- * root); a real matrix's roots are real or come in conjugate pairs, and
- * Newton moves each root alone, so from a warm start that is so only the
- * roots on and above the real axis are iterated and the others are their
- * conjugates (half the work; a pair that meets on the real axis leaves the
- * count short and fails the call).  Else by Aberth's, whose repulsion keeps
- * them apart, from the open-loop poles, each moved by 1e-3 of its size in
- * its own direction so that no two starts coincide and none sits on a pole
- * of f'/f.  A root is
- * done when its step falls below done_at; one that cannot get there (where
- * f'/f loses digits, beside a nearly uncoupled open-loop pole) fails the
- * call, as do roots that fail the checks below.  0 with the roots in z, or
- * -1. */
-static int char_roots(const charfn *c, int N, const double *A, const double complex *warm,
-                      double complex *z)
+/* One step for root i of f from z[i]: Newton's, f / f', or with the other
+ * roots' repulsion (rep, Aberth's, which keeps two roots off one root);
+ * 0 with the step in *w, -1 where f'/f is not finite. */
+static int root_step(const charfn *c, const double complex *z, int N, int i, int repel,
+                     double complex *w)
 {
-    const int n = c->n, nc = c->nc;
-    unsigned char done[CHAR_MAXN];
-    if (N < 1 || N > CHAR_MAXN)
+    const double complex L = log_derivative(c, z[i]);
+    if (!(isfinite(creal(L)) && isfinite(cimag(L))) || L == 0)
         return -1;
-    int m = N; /* the roots iterated: z[0..m) */
-    if (warm) {
-        int up = 0, real = 0;
-        for (int i = 0; i < N; i++) {
-            real += is_real(warm[i]);
-            up += !is_real(warm[i]) && cimag(warm[i]) > 0;
-        }
-        if (2 * up + real == N) {
-            m = 0;
-            for (int i = 0; i < N; i++)
-                if (is_real(warm[i]) || cimag(warm[i]) > 0)
-                    z[m++] = warm[i];
-        } else {
-            memcpy(z, warm, (size_t)N * sizeof *z);
-        }
-    } else {
-        for (int k = 0; k < n; k++)
-            quadratic_roots(c->tr[k], c->det[k], &z[2 * k], &z[2 * k + 1]);
-        for (int i = 0; i < nc; i++)
-            z[2 * n + i] = c->mu[i];
-        for (int i = 0; i < N; i++) {
-            const double a = cabs(z[i]) > 0 ? cabs(z[i]) : 1;
-            z[i] += 1e-3 * a * cexp(I * (0.4 + 2.3 * i));
-        }
+    const double complex newton = 1 / L;
+    *w = newton;
+    if (repel) {
+        double complex rep = 0;
+        for (int j = 0; j < N; j++)
+            if (j != i)
+                rep += 1 / (z[i] - z[j]);
+        *w = newton / (1 - newton * rep);
     }
-    memset(done, 0, (size_t)N);
-    /* A step of d leaves about d^2 (Newton) or d^3 (Aberth) relative to
-     * the roots' separation: done below 1e-8 and 1e-6, squared here. */
-    const double done_at = warm ? 1e-16 : 1e-12;
-    int left = m;
-    for (int it = 0; it < CHAR_ITER && left; it++)
+    return 0;
+}
+
+/* Iterates the roots z[0..m) not marked done (each alone, or with the
+ * repulsion of all N roots of z when repel) until every step falls below
+ * done_at (squared, relative) or after iters sweeps; the roots left. */
+static int iterate_roots(const charfn *c, double complex *z, int m, int N, unsigned char *done,
+                         int repel, double done_at, int iters)
+{
+    int left = 0;
+    for (int i = 0; i < m; i++)
+        left += !done[i];
+    for (int it = 0; it < iters && left; it++)
         for (int i = 0; i < m; i++) {
             if (done[i])
                 continue;
-            const double complex L = log_derivative(c, z[i]);
-            if (!(isfinite(creal(L)) && isfinite(cimag(L))) || L == 0) {
+            double complex w;
+            if (root_step(c, z, N, i, repel, &w)) {
                 z[i] *= 1 + 1e-7 * cexp(I * (1.1 + i));
                 continue;
             }
-            const double complex newton = 1 / L;
-            double complex w = newton;
-            if (!warm) {
-                double complex rep = 0;
-                for (int j = 0; j < N; j++)
-                    if (j != i)
-                        rep += 1 / (z[i] - z[j]);
-                w = newton / (1 - newton * rep);
-            }
             z[i] -= w;
-            const double step = pz_abs2(w) / pz_abs2(z[i]);
-            if (step <= done_at) {
+            if (pz_abs2(w) / pz_abs2(z[i]) <= done_at) {
                 done[i] = 1;
                 left--;
             }
         }
-    if (left)
+    return left;
+}
+
+/* Moves each start z[k] (k in free) by 1e-3 of its size in its own
+ * direction, so that no two coincide, none sits on a pole of f'/f and a
+ * real one can leave the real axis. */
+static void kick(double complex *z, const int *idx, int n)
+{
+    for (int k = 0; k < n; k++) {
+        double complex *x = &z[idx[k]];
+        const double a = cabs(*x) > 0 ? cabs(*x) : 1;
+        *x += 1e-3 * a * cexp(I * (0.4 + 2.3 * idx[k]));
+    }
+}
+
+/* Newton's iteration from warm, on and above the real axis only: a real
+ * matrix's roots are real or come in conjugate pairs, and Newton moves each
+ * root alone, so the others are the conjugates (half the work).  Where
+ * that fails (a root that does not settle in WARM_ITER sweeps: two real
+ * filter poles that must become a pair; two roots that went to one: a mode
+ * and the filter it couples with, after a large step of the setting), the
+ * roots that settled, one of each coincident pair, are kept as they are,
+ * the others start again from the warm roots none of them took, and
+ * Aberth's iteration moves those alone against all.  The N roots into z;
+ * 0, or -1 when that too fails. */
+static int warm_roots(const charfn *c, int N, const double complex *warm, double complex *z)
+{
+    enum { WARM_ITER = 12 };
+    unsigned char done[CHAR_MAXN] = {0};
+    double complex h[CHAR_MAXN];
+    int m = 0, up = 0, real = 0;
+    for (int i = 0; i < N; i++) {
+        real += is_real(warm[i]);
+        up += !is_real(warm[i]) && cimag(warm[i]) > 0;
+    }
+    if (2 * up + real != N)
         return -1;
-    if (m < N) {
-        int k = m;
-        for (int i = 0; i < m && k <= N; i++)
-            if (!is_real(z[i]) && k++ < N)
-                z[k - 1] = conj(z[i]);
-        if (k != N)
+    for (int i = 0; i < N; i++)
+        if (is_real(warm[i]) || cimag(warm[i]) > 0)
+            h[m++] = warm[i];
+    const int stuck = iterate_roots(c, h, m, m, done, 0, 1e-16, WARM_ITER);
+    /* The settled roots and their conjugates, apart from one another. */
+    int k = 0;
+    for (int i = 0; i < m; i++) {
+        if (!done[i])
+            continue;
+        const int pair = !is_real(h[i]);
+        int seen = 0;
+        for (int j = 0; j < k && !seen; j++)
+            seen = pz_abs2(z[j] - h[i]) <= 1e-12 * pz_abs2(h[i]);
+        if (seen || k + 1 + pair > N)
+            continue;
+        z[k++] = h[i];
+        if (pair)
+            z[k++] = conj(h[i]);
+    }
+    if (!stuck && k == N)
+        return 0;
+    /* The rest start from the warm roots the settled ones did not take
+     * (each settled root takes its nearest). */
+    unsigned char taken[CHAR_MAXN] = {0};
+    for (int j = 0; j < k; j++) {
+        int best = -1;
+        double bd = INFINITY;
+        for (int i = 0; i < N; i++)
+            if (!taken[i] && pz_abs2(warm[i] - z[j]) < bd) {
+                bd = pz_abs2(warm[i] - z[j]);
+                best = i;
+            }
+        taken[best] = 1;
+    }
+    int idx[CHAR_MAXN], nfree = 0;
+    memset(done, 1, (size_t)k);
+    for (int i = 0; i < N; i++)
+        if (!taken[i]) {
+            done[k] = 0;
+            idx[nfree++] = k;
+            z[k++] = warm[i];
+        }
+    kick(z, idx, nfree);
+    return iterate_roots(c, z, N, N, done, 1, 1e-12, CHAR_ITER) ? -1 : 0;
+}
+
+/* The N roots of f: from warm (N roots) when given, by warm_roots; else by
+ * Aberth's iteration, whose repulsion keeps them apart, from the open-loop
+ * poles, kicked.  A root is done when its step falls below 1e-8 (Newton)
+ * or 1e-6 (Aberth) of its size, which leaves about the step squared or
+ * cubed relative to the roots' separation; one that cannot get there
+ * (where f'/f loses digits, beside a nearly uncoupled open-loop pole) fails
+ * the call, as do roots that fail the checks below.  0 with the roots in
+ * z, or -1. */
+static int char_roots(const charfn *c, int N, const double *A, const double complex *warm,
+                      double complex *z)
+{
+    const int n = c->n, nc = c->nc;
+    if (N < 1 || N > CHAR_MAXN)
+        return -1;
+    if (warm) {
+        if (warm_roots(c, N, warm, z))
+            return -1;
+    } else {
+        unsigned char done[CHAR_MAXN] = {0};
+        int idx[CHAR_MAXN];
+        for (int k = 0; k < n; k++)
+            quadratic_roots(c->tr[k], c->det[k], &z[2 * k], &z[2 * k + 1]);
+        for (int i = 0; i < nc; i++)
+            z[2 * n + i] = c->mu[i];
+        for (int i = 0; i < N; i++)
+            idx[i] = i;
+        kick(z, idx, N);
+        if (iterate_roots(c, z, N, N, done, 1, 1e-12, CHAR_ITER))
             return -1;
     }
     /* The roots' sum and sum of squares against tr A and tr A^2. */
@@ -425,15 +500,18 @@ static int char_roots(const charfn *c, int N, const double *A, const double comp
     if (!(cabs(s1 - t1) <= 1e-9 * a1 && cabs(s2 - t2) <= 1e-9 * a2))
         return -1;
     /* A real matrix's complex roots come in conjugate pairs: one without its
-     * partner to 1e-10 did not converge where it was left. */
+     * partner to 1e-10 did not converge where it was left.  The partner is
+     * then made the exact conjugate, as the QR gives it. */
     for (int i = 0; i < N; i++) {
         if (is_real(z[i]))
             continue;
-        int paired = 0;
-        for (int j = 0; j < N && !paired; j++)
-            paired = j != i && pz_abs2(z[j] - conj(z[i])) <= 1e-20 * pz_abs2(z[i]);
-        if (!paired)
+        int j = 0;
+        while (j < N && !(j != i && pz_abs2(z[j] - conj(z[i])) <= 1e-20 * pz_abs2(z[i])))
+            j++;
+        if (j == N)
             return -1;
+        if (cimag(z[i]) > 0)
+            z[j] = conj(z[i]);
     }
     /* Real roots come out with round-off imaginary parts: made real, as the
      * QR gives them. */

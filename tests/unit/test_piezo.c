@@ -957,18 +957,21 @@ static void test_idle_loops_against_qr(void)
 }
 
 /* The warm start iterates only the roots on and above the real axis and
- * takes the others as their conjugates (char_roots).  From the poles of a
- * filter damped 0.5 (a complex pair) to the same system damped 1.6 (two
- * real filter poles), back, and to 0.55, on 100 seeded systems: a pair that
- * meets the real axis must not be taken as a pair, so each call either gives
- * the QR's spectrum or refuses; both must happen (each path is exercised).
- * A halved result's complex roots are exact conjugate pairs. */
+ * takes the others as their conjugates, and repairs what that leaves
+ * (char_roots, warm_roots).  On 100 seeded systems, from the poles of one
+ * setting to another: a filter damped 0.5 (a complex pair) to 1.6 (two
+ * real filter poles) and back, where a pair must meet or leave the real
+ * axis; 0.5 to 0.55, a tuning step; and a jump of the gain by 3 and the
+ * cut-off by 0.8, a grid step, where Newton sends a mode and its filter to
+ * one root.  Each call either gives the QR's spectrum, with exact conjugate
+ * pairs, or refuses (the QR then decides); the repair must solve a good
+ * share of the crossings, and some calls must refuse. */
 static void test_char_warm_crossing(void)
 {
     enum { NMAX = 64 };
     double A[NMAX * NMAX], B[NMAX * NMAX], row[NMAX];
     double complex qr[NMAX], from[NMAX], got[NMAX];
-    int refused = 0, solved = 0;
+    int refused = 0, solved_leg[4] = {0};
     for (unsigned trial = 0; trial < 100; trial++) {
         unsigned seed = 12000 + trial;
         random_loops r;
@@ -976,14 +979,21 @@ static void test_char_warm_crossing(void)
         const int N = pz_ss_size(&r.s);
         CU_ASSERT_FATAL(N <= NMAX);
         charfn c;
-        /* Across the real axis both ways, and a step that stays off it. */
-        static const double zeta[3][2] = {{0.5, 1.6}, {1.6, 0.5}, {0.5, 0.55}};
-        for (int leg = 0; leg < 3; leg++) {
+        /* Across the real axis both ways, a step, a jump (g and fc). */
+        static const double zeta[4][2] = {{0.5, 1.6}, {1.6, 0.5}, {0.5, 0.55}, {0.5, 0.5}};
+        const double g0 = r.ctrl[0].g, fc0 = r.ctrl[0].fc;
+        for (int leg = 0; leg < 4; leg++) {
             r.ctrl[0].zeta = zeta[leg][0];
+            r.ctrl[0].g = g0;
+            r.ctrl[0].fc = fc0;
             CU_ASSERT_EQUAL_FATAL(build(&r.s, N, A, row), HDA_OK);
             memcpy(B, A, (size_t)N * N * sizeof *A);
             CU_ASSERT_EQUAL_FATAL(pz_eig(N, B, from), HDA_OK);
             r.ctrl[0].zeta = zeta[leg][1];
+            if (leg == 3) {
+                r.ctrl[0].g = 3 * g0;
+                r.ctrl[0].fc = 0.8 * fc0;
+            }
             CU_ASSERT_EQUAL_FATAL(build(&r.s, N, A, row), HDA_OK);
             memcpy(B, A, (size_t)N * N * sizeof *A);
             CU_ASSERT_EQUAL_FATAL(pz_eig(N, B, qr), HDA_OK);
@@ -992,7 +1002,7 @@ static void test_char_warm_crossing(void)
                 refused++;
                 continue;
             }
-            solved++;
+            solved_leg[leg]++;
             const double d = spectra_apart(N, qr, got, 1.0);
             if (!(d < 1e-9))
                 fprintf(stderr, "  trial %u leg %d (N %d): apart %.3g\n", trial, leg, N, d);
@@ -1007,10 +1017,15 @@ static void test_char_warm_crossing(void)
             }
         }
     }
-    if (!(refused > 0 && solved > 0))
-        fprintf(stderr, "  %d warm calls refused, %d solved\n", refused, solved);
+    /* Measured: 41, 67, 67 and 73 (without the repair 0, 0, 67 and 73: the
+     * rest are systems whose roots f'/f cannot place, left to the QR). */
+    const int most = solved_leg[0] >= 30 && solved_leg[1] >= 50 && solved_leg[2] >= 55 &&
+                     solved_leg[3] >= 60;
+    if (!(refused > 0 && most) || getenv("PZ_VERBOSE"))
+        fprintf(stderr, "  %d warm calls refused; solved of 100: %d, %d, %d, %d\n", refused,
+                solved_leg[0], solved_leg[1], solved_leg[2], solved_leg[3]);
     CU_ASSERT(refused > 0);
-    CU_ASSERT(solved > 0);
+    CU_ASSERT(most);
 }
 
 /* pz_eig's AVX copy of the QR (qr_avx.c, -mavx -O3) gives the portable
