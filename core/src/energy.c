@@ -73,10 +73,17 @@ static int energy(const hda_model *m, double f_hz, const double *u_re, const dou
             }
             if (npos)
                 a[0] = b[0] = 0.0;
+            /* A real vector's b is 0, and a[i] a[j] + 0 is a[i] a[j] to the
+             * bit: the form without it gives the same sum in half the work. */
             double s = 0.0;
-            for (int i = 0; i < n; i++)
-                for (int j = 0; j < n; j++)
-                    s += rec->local[i * n + j] * (a[i] * a[j] + b[i] * b[j]);
+            if (u_im)
+                for (int i = 0; i < n; i++)
+                    for (int j = 0; j < n; j++)
+                        s += rec->local[i * n + j] * (a[i] * a[j] + b[i] * b[j]);
+            else
+                for (int i = 0; i < n; i++)
+                    for (int j = 0; j < n; j++)
+                        s += rec->local[i * n + j] * (a[i] * a[j]);
             if (U)
                 U[rec->element * m->nlayer + tm->layer] += 0.5 * creal(mod) * s;
             if (Ut)
