@@ -851,38 +851,49 @@ static int alone_target(void *data, int t)
     return rc;
 }
 
-/* alone_target for every target: one at a time with a progress step each
- * (steps > 0, hda verify's bar), else on d->jobs threads when every
- * patch's method allows it (HDA_METHOD_CONCURRENT). */
-static int alone_targets(hda_design *d, const hda_plugins *plugins, int steps)
+/* The verification's tasks: 0 is the layout (its model from the config,
+ * each patch's check, with a progress step each when steps > 0, and the
+ * targets' damping on it), i > 0 target i - 1's patch alone. */
+typedef struct verify_pool {
+    hda_design *d;
+    const hda_config *cfg;
+    const hda_plugins *plugins;
+    int steps;
+} verify_pool;
+
+static int verify_task(void *data, int i)
 {
-    const int np = d->layout->npatch;
-    if (np < 2)
-        return HDA_OK; /* alone is the layout itself: set in design_finish */
-    alone_run a = {d, plugins};
-    int jobs = d->jobs;
-    for (int p = 0; p < np; p++)
-        if (!(d->layout->patch[p].method->flags & HDA_METHOD_CONCURRENT))
-            jobs = 1;
-    if (!steps)
-        return hda_parallel_for(d->ntarget, jobs, alone_target, &a);
-    int rc = HDA_OK;
-    for (int t = 0, done = 0; t < d->ntarget && !rc; t++) {
-        if (d->result[t].patch >= 0)
-            hda_progress("verify", np + done++, steps);
-        rc = alone_target(&a, t);
+    const verify_pool *v = data;
+    hda_design *d = v->d;
+    if (i > 0) {
+        if (v->steps && d->result[i - 1].patch >= 0) {
+            int done = 0;
+            for (int t = 0; t < i - 1; t++)
+                done += d->result[t].patch >= 0;
+            hda_progress("verify", v->cfg->npatch + done, v->steps);
+        }
+        const alone_run a = {d, v->plugins};
+        return alone_target((void *)&a, i - 1);
     }
-    return rc;
+    int rc = hda_model_from_config(v->cfg, v->plugins, &d->layout);
+    for (int p = 0; !rc && p < d->layout->npatch; p++) {
+        hda_patch *pt = &d->layout->patch[p];
+        if (pt->method->patch_check)
+            rc = pt->method->patch_check(pt->method_state, pt, d->layout);
+        if (v->steps)
+            hda_progress("verify", p + 1, v->steps);
+    }
+    return rc ? rc : verify_targets(d);
 }
 
-/* Common end of design and verify: each target's damping on the layout, then
- * every rule unless rules is 0; hands d to *out, or frees it when anything
- * failed (rc).  A design's numbers already come from the verification of its
- * written layout. */
-static int design_finish(hda_design *d, const hda_plugins *plugins, int rc, int rules,
-                         hda_design **out)
+/* Common end of design and verify: each target's damping on the layout
+ * unless targets is 0 (done already), then every rule unless rules is 0;
+ * hands d to *out, or frees it when anything failed (rc).  A design's
+ * numbers already come from the verification of its written layout. */
+static int design_finish(hda_design *d, const hda_plugins *plugins, int rc, int targets,
+                         int rules, hda_design **out)
 {
-    if (!rc && !d->verified)
+    if (!rc && targets)
         rc = verify_targets(d);
     if (!rc && d->kind == 1 && d->layout->npatch == 1)
         for (int t = 0; t < d->ntarget; t++)
@@ -1152,7 +1163,7 @@ static int design_run(const hda_config *cfg, const hda_plugins *plugins, const c
         if (*d->result[t].dropped)
             hda_warn("design: mode %d's %s patch is %s", d->result[t].mode,
                      d->result[t].best[d->result[t].chosen].method->name, d->result[t].dropped);
-    return design_finish(d, plugins, rc, 1, out);
+    return design_finish(d, plugins, rc, !d->verified, 1, out);
 }
 
 /* hda_verify_run, with a progress bar when progress is set (not when design
@@ -1174,21 +1185,12 @@ static int verify_run(const hda_config *cfg, const hda_plugins *plugins, const c
     const int steps = cfg->npatch + (cfg->npatch > 1 ? cfg->npatch : 0) + 1;
     if (progress)
         hda_progress("verify", 0, steps);
-    rc = hda_model_from_config(cfg, plugins, &d->layout);
-    for (int p = 0; !rc && p < d->layout->npatch; p++) {
-        hda_patch *pt = &d->layout->patch[p];
-        if (pt->method->patch_check)
-            rc = pt->method->patch_check(pt->method_state, pt, d->layout);
-        if (progress)
-            hda_progress("verify", p + 1, steps);
-    }
     /* Each patch serves its `target:`; without one, the target whose peak
      * it overlaps most. */
-    if (!rc && d->layout->npatch > 0 &&
-        !(d->patch_target = calloc((size_t)d->layout->npatch, sizeof *d->patch_target)))
+    if (cfg->npatch > 0 && !(d->patch_target = calloc((size_t)cfg->npatch, sizeof *d->patch_target)))
         rc = hda_error(HDA_ENOMEM, "out of memory for the layout");
-    for (int p = 0; !rc && p < d->layout->npatch; p++) {
-        const hda_patch *pt = &d->layout->patch[p];
+    for (int p = 0; !rc && p < cfg->npatch; p++) {
+        const hda_patch_cfg *pt = &cfg->patch[p];
         int best = -1;
         double most = 0;
         for (int t = 0; t < d->ntarget; t++) {
@@ -1210,9 +1212,22 @@ static int verify_run(const hda_config *cfg, const hda_plugins *plugins, const c
             d->result[best].chosen = -1;
         }
     }
+    /* The layout (its model, each patch's check, the targets' damping on
+     * it) and, with two patches or more, each patch alone on the bare beam
+     * are independent: one pool on d->jobs threads when every patch's
+     * method allows it (HDA_METHOD_CONCURRENT), else in order, with
+     * hda verify's progress steps between them. */
+    verify_pool v = {d, cfg, plugins, progress ? steps : 0};
+    const int nalone = cfg->npatch > 1 ? d->ntarget : 0;
+    int threads = progress ? 1 : jobs;
+    for (int p = 0; p < cfg->npatch; p++) {
+        const hda_method *m = hda_plugins_find(plugins, cfg->patch[p].method);
+        if (!m || !(m->flags & HDA_METHOD_CONCURRENT))
+            threads = 1;
+    }
     if (!rc)
-        rc = alone_targets(d, plugins, progress ? steps : 0);
-    rc = design_finish(d, plugins, rc, rules, out);
+        rc = hda_parallel_for(1 + nalone, threads, verify_task, &v);
+    rc = design_finish(d, plugins, rc, 0, rules, out);
     if (progress)
         hda_progress(rc ? NULL : "verify", steps, steps);
     return rc;
