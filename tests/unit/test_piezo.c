@@ -349,6 +349,22 @@ static void test_free_sliding_static_limit(void)
     done(m1, c1);
 }
 
+/* The reduced model of m (at 1000 Hz, 6 bending modes) for the force at
+ * x/L 0.02 and the response at x/L x_out; *Fr receives F and r after it
+ * (ndof each, one block the caller frees). */
+static pz_rom *rom_of(hda_model *m, double x_out, double **Fr)
+{
+    const int N = m->ndof;
+    double *F = calloc(2 * (size_t)N, sizeof *F);
+    CU_ASSERT_FATAL(F != NULL);
+    hda_model_point_force(m, 0.02 * m->beam.length, F);
+    hda_model_point_output(m, x_out * m->beam.length, F + N);
+    pz_rom *rom = NULL;
+    CU_ASSERT_EQUAL_FATAL(pz_rom_new(m, 1000, 6, F, F + N, &rom), HDA_OK);
+    *Fr = F;
+    return rom;
+}
+
 /* A loop vector that is not self-equilibrated drives the rigid modes: the
  * checks refuse it rather than leave a free body under feedback; and a
  * static correction missing a rigid mode stalls instead of returning
@@ -372,11 +388,9 @@ static void test_rigid_contract(void)
     B[dw] -= 1e-3 * bmax;
     /* The reduced model without its first rigid mode. */
     const int N = m->ndof;
-    double *F = calloc(2 * (size_t)N, sizeof *F), *r = F + N;
-    hda_model_point_force(m, 0.02 * m->beam.length, F);
-    hda_model_point_output(m, m->beam.length, r);
-    pz_rom *rom;
-    CU_ASSERT_EQUAL_FATAL(pz_rom_new(m, 1000, 6, F, r, &rom), HDA_OK);
+    double *F;
+    pz_rom *rom = rom_of(m, 1.0, &F);
+    const double *r = F + N;
     CU_ASSERT_EQUAL_FATAL(rom->modes->kind[0], HDA_MODE_RIGID);
     hda_modes *md = rom->modes;
     md->phi += N;
@@ -455,12 +469,9 @@ static void test_static_residuals_one_pass(void)
             char *y = beam_yaml_at(286.8, 40, 2, "Al-6082", ends[e], 120, "PIC255-plate",
                                    at[q][0], at[q][1], "{law: ppf, mode: 1, tune: true}", x_out);
             hda_model *m = checked(y, &cfg);
-            const int N = m->ndof;
-            double *F = calloc(2 * (size_t)N, sizeof *F), *r = F + N;
-            hda_model_point_force(m, 0.02 * m->beam.length, F);
-            hda_model_point_output(m, x_out * m->beam.length, r);
-            pz_rom *rom;
-            CU_ASSERT_EQUAL_FATAL(pz_rom_new(m, 1000, 6, F, r, &rom), HDA_OK);
+            double *F;
+            pz_rom *rom = rom_of(m, x_out, &F);
+            const double *r = F + m->ndof;
             for (int k = 0; k < rom->n; k++)
                 CU_ASSERT(rom->modes->kind[k] != HDA_MODE_RIGID);
             const double *B = m->loop[0].B, *C = m->loop[0].C;
@@ -484,12 +495,9 @@ static void test_static_residuals_one_pass(void)
     hda_config *cfg;
     char *y = ff_yaml("free-free", 60, ff_ctrl);
     hda_model *m = checked(y, &cfg);
-    const int N = m->ndof;
-    double *F = calloc(2 * (size_t)N, sizeof *F), *r = F + N;
-    hda_model_point_force(m, 0.02 * m->beam.length, F);
-    hda_model_point_output(m, m->beam.length, r);
-    pz_rom *rom;
-    CU_ASSERT_EQUAL_FATAL(pz_rom_new(m, 1000, 6, F, r, &rom), HDA_OK);
+    double *F;
+    pz_rom *rom = rom_of(m, 1.0, &F);
+    const double *r = F + m->ndof;
     const double RrF = rom->RrF;
     int relabelled = 0;
     for (int k = 0; k < rom->n; k++)
