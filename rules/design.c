@@ -806,20 +806,13 @@ static int verify_targets(hda_design *d)
     return rc;
 }
 
-/* Each served target's loss factor with its patch alone on the bare beam, as
+/* Target t's loss factor with its patch alone on the bare beam (if served), as
  * the layout gives it (controller settings included): what VERIFY-COMBINED
  * measures the combination against, the same in design (which reports this
  * verification) and in verify.  A patch that cannot be evaluated alone (no
  * peak, unstable) leaves eta_alone at 0, and the rule does without it. */
-typedef struct alone_run {
-    hda_design *d;
-    const hda_plugins *plugins;
-} alone_run;
-
-static int alone_target(void *data, int t)
+static int alone_target(hda_design *d, const hda_plugins *plugins, int t)
 {
-    const alone_run *a = data;
-    hda_design *d = a->d;
     hda_target_result *tr = &d->result[t];
     tr->eta_alone = 0;
     if (tr->patch < 0)
@@ -829,7 +822,7 @@ static int alone_target(void *data, int t)
     int rc = keep ? HDA_OK : hda_error(HDA_ENOMEM, "out of memory verifying");
     if (keep) {
         keep[tr->patch] = 1;
-        rc = hda_model_from_config_subset(d->cfg, a->plugins, keep, 1, &m);
+        rc = hda_model_from_config_subset(d->cfg, plugins, keep, 1, &m);
         free(keep);
     }
     hda_modes *md = NULL;
@@ -872,8 +865,7 @@ static int verify_task(void *data, int i)
                 done += d->result[t].patch >= 0;
             hda_progress("verify", v->cfg->npatch + done, v->steps);
         }
-        const alone_run a = {d, v->plugins};
-        return alone_target((void *)&a, i - 1);
+        return alone_target(d, v->plugins, i - 1);
     }
     int rc = hda_model_from_config(v->cfg, v->plugins, &d->layout);
     for (int p = 0; !rc && p < d->layout->npatch; p++) {

@@ -375,8 +375,8 @@ static int iterate_roots(const charfn *c, double complex *z, int m, int N, unsig
     return left;
 }
 
-/* Moves each start z[k] (k in free) by 1e-3 of its size in its own
- * direction, so that no two coincide, none sits on a pole of f'/f and a
+/* Moves each start z[idx[k]], k < n, by 1e-3 of its size in a direction
+ * of its own, so that no two coincide, none sits on a pole of f'/f and a
  * real one can leave the real axis. */
 static void kick(double complex *z, const int *idx, int n)
 {
