@@ -19,15 +19,17 @@ NLOPT_LIBS   := $(shell pkg-config --libs nlopt 2>/dev/null || echo -lnlopt)
 CPPFLAGS += $(NLOPT_CFLAGS)
 LDLIBS_CORE = -lyaml -llapacke -llapack -lblas -ldl -lm -pthread $(NLOPT_LIBS)
 LDFLAGS += $(SANITIZE)
-# cairo draws the plots of the hda command only; libhda does not link it.
-# fontconfig (a dependency of cairo's) is named so that the plots can free its caches.
+# cairo draws the plots of the hda command only, in the plotter lib/hda/hda-plot.so
+# (core/cli/plot.c) that the command loads the first time it draws; neither libhda
+# nor the hda executable links it.  fontconfig (a dependency of cairo's) is named so
+# that the plots can free its caches.
 CAIRO_CFLAGS := $(shell pkg-config --cflags cairo fontconfig 2>/dev/null)
 CAIRO_LIBS   := $(shell pkg-config --libs cairo fontconfig 2>/dev/null || echo -lcairo -lfontconfig)
 # nettle hashes the config for the HTML report's provenance (hda --report).
 NETTLE_LIBS  := $(shell pkg-config --libs nettle 2>/dev/null || echo -lnettle)
 
 CORE_SRC := $(wildcard core/src/*.c) $(wildcard rules/*.c)
-CLI_SRC  := $(wildcard core/cli/*.c)
+CLI_SRC  := $(filter-out core/cli/plot.c,$(wildcard core/cli/*.c))
 # plugins/active and plugins/sandwich are no plugins: code that several
 # plugins share, as static archives linked into each (PLUGIN_ARCHIVES_*).
 PLUGIN_SHARED := active sandwich
@@ -40,6 +42,7 @@ CORE_OBJ := $(CORE_SRC:%.c=$(BUILD)/obj/%.o)
 CLI_OBJ  := $(CLI_SRC:%.c=$(BUILD)/obj/%.o)
 LIBHDA   := $(BUILD)/lib/libhda.so
 HDA      := $(BUILD)/bin/hda
+PLOT_SO  := $(BUILD)/lib/hda/hda-plot.so
 PLUGIN_SO := $(PLUGINS:%=$(BUILD)/lib/hda/plugins/%.so)
 UNIT_BIN := $(UNIT_SRC:tests/unit/%.c=$(BUILD)/tests/%)
 TPLUG_SO := $(TPLUG_SRC:tests/plugins/%.c=$(BUILD)/tests/plugins/%.so) $(BUILD)/tests/plugins/not-elf.so \
@@ -48,7 +51,7 @@ DATA_OUT := $(addprefix $(BUILD)/share/hda/,$(notdir $(DATA)))
 HEADERS  := $(wildcard core/include/hda/*.h)
 
 .PHONY: all deps run check check-asan check-valgrind bench install clean fuzz fuzz-build
-all: $(LIBHDA) $(HDA) $(PLUGIN_SO) $(DATA_OUT)
+all: $(LIBHDA) $(HDA) $(PLOT_SO) $(PLUGIN_SO) $(DATA_OUT)
 
 deps:
 	@sh scripts/install-deps
@@ -67,8 +70,12 @@ $(LIBHDA): $(CORE_OBJ)
 
 $(HDA): $(CLI_OBJ) $(LIBHDA)
 	@mkdir -p $(dir $@)
-	$(CC) $(LDFLAGS) $(CLI_OBJ) -o $@ -L$(BUILD)/lib -lhda -Wl,-rpath,'$$ORIGIN/../lib' $(CAIRO_LIBS) $(NETTLE_LIBS) -lm
+	$(CC) $(LDFLAGS) $(CLI_OBJ) -o $@ -L$(BUILD)/lib -lhda -Wl,-rpath,'$$ORIGIN/../lib' $(NETTLE_LIBS) -ldl -lm
 $(BUILD)/obj/core/cli/plot.o: CPPFLAGS += $(CAIRO_CFLAGS)
+# The plotter takes libhda's symbols from the hda process that loads it.
+$(PLOT_SO): $(BUILD)/obj/core/cli/plot.o
+	@mkdir -p $(dir $@)
+	$(CC) -shared $(LDFLAGS) $< -o $@ $(CAIRO_LIBS) -lm
 
 # Each plugin is every .c in its directory, linked as one shared object that
 # needs nothing from the host but the table it is handed (LAPACKE is there for
@@ -209,6 +216,7 @@ install: all
 	  $(INST)/share/hda $(INST)/share/man/man1
 	$(INSTALL) -m 755 $(HDA) $(INST)/bin/hda
 	$(INSTALL) -m 755 $(LIBHDA) $(INST)/lib/libhda.so
+	$(INSTALL) -m 755 $(PLOT_SO) $(INST)/lib/hda/hda-plot.so
 	$(INSTALL) -m 644 $(HEADERS) $(INST)/include/hda/
 	$(INSTALL) -m 755 $(PLUGIN_SO) $(INST)/lib/hda/plugins/
 	$(INSTALL) -m 644 $(DATA_OUT) $(INST)/share/hda/
@@ -217,7 +225,7 @@ install: all
 	  > $(INST)/lib/pkgconfig/hda.pc
 
 uninstall:
-	rm -f $(INST)/bin/hda $(INST)/lib/libhda.so $(INST)/lib/pkgconfig/hda.pc \
+	rm -f $(INST)/bin/hda $(INST)/lib/libhda.so $(INST)/lib/hda/hda-plot.so $(INST)/lib/pkgconfig/hda.pc \
 	  $(INST)/share/man/man1/hda.1 $(addprefix $(INST)/include/hda/,$(notdir $(HEADERS))) \
 	  $(addprefix $(INST)/lib/hda/plugins/,$(notdir $(PLUGIN_SO))) \
 	  $(addprefix $(INST)/share/hda/,$(notdir $(DATA_OUT)))

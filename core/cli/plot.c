@@ -39,12 +39,6 @@ static void set_color(cairo_t *cr, int c, double alpha)
     cairo_set_source_rgba(cr, palette[c][0], palette[c][1], palette[c][2], alpha);
 }
 
-int plot_method_color(int k)
-{
-    /* Grey and black stay the bare beam's and the text's. */
-    return k < 0 ? PLOT_BLACK : k % PLOT_NCOLOR_CYCLE;
-}
-
 void plot_cleanup(void)
 {
     /* cairo's font caches hold fontconfig patterns: release them first. */

@@ -115,8 +115,9 @@ void plot_cleanup(void);
 
 /* The palette colour of the k-th (0-based) loaded method: the loader's
  * order (file names, sorted) gives each method its colour, so a layout's
- * colours name no method. */
-int plot_method_color(int k);
+ * colours name no method.  Grey and black stay the bare beam's and the
+ * text's. */
+static inline int plot_method_color(int k) { return k < 0 ? PLOT_BLACK : k % PLOT_NCOLOR_CYCLE; }
 
 /* Writes the master curve of fit to file (.svg or .png, 960 x 600): G' (left
  * axis) and eta (right axis, dashed) against reduced frequency f a_T, both

@@ -14,7 +14,7 @@ IHDA="env -u HDA_DATADIR -u HDA_PLUGIN_PATH $HDA_RUN $PREFIX_DIR/bin/hda"
 
 # ---- make install ------------------------------------------------------------
 expect_status 0 $MK install BUILD="$BUILD" PREFIX="$PREFIX_DIR"
-for f in bin/hda lib/libhda.so lib/pkgconfig/hda.pc lib/hda/plugins/cld.so \
+for f in bin/hda lib/libhda.so lib/hda/hda-plot.so lib/pkgconfig/hda.pc lib/hda/plugins/cld.so \
     share/hda/materials.yaml share/hda/transducers.yaml share/man/man1/hda.1; do
     check "installed $f" test -s "$PREFIX_DIR/$f"
 done
@@ -110,6 +110,16 @@ sed 's/face: top/face: bottom/' docs/examples/fld/beam.yaml >"$T_TMP/bottom.yaml
 expect_status 0 $IHDA plot --only layout --format svg --dir "$T_TMP/plots" "$T_TMP/bottom.yaml"
 expect_stdout 'layout, 1 patch: fld, 0\.0.+143\.4 mm, bottom face$'
 
+# The plotter is loaded only by a command that draws: without lib/hda/hda-plot.so
+# the rest works, and a plot fails with the path and the loader's reason (exit 4).
+check "the hda executable does not link cairo" sh -c "! ldd '$PREFIX_DIR/bin/hda' | grep -q cairo"
+mv "$PREFIX_DIR/lib/hda/hda-plot.so" "$T_TMP/hda-plot.so"
+expect_status 0 $IHDA analyze docs/examples/fld/beam.yaml
+expect_status 4 $IHDA plot --only layout --format svg --dir "$T_TMP/noplot" "$T_TMP/bottom.yaml"
+expect_stderr "cannot load the plotter: $PREFIX_DIR/lib/hda/hda-plot\\.so: cannot open shared object file"
+check "no plot was written" test ! -e "$T_TMP/noplot/layout.svg"
+mv "$T_TMP/hda-plot.so" "$PREFIX_DIR/lib/hda/hda-plot.so"
+
 # Bad fld blocks are located input errors, exit 2.
 sed 's/thickness: 0.5 mm/thickness: -0.5 mm/' docs/examples/fld/beam.yaml >"$T_TMP/bad.yaml"
 expect_status 2 $IHDA analyze "$T_TMP/bad.yaml"
@@ -126,5 +136,6 @@ check "DESTDIR: hda.pc names the final prefix" grep -qx 'prefix=/opt/hda' \
 expect_status 0 $MK uninstall BUILD="$BUILD" DESTDIR="$T_TMP/stage" PREFIX=/opt/hda
 check "uninstall: bin/hda removed" test ! -e "$T_TMP/stage/opt/hda/bin/hda"
 check "uninstall: plugins removed" test ! -e "$T_TMP/stage/opt/hda/lib/hda/plugins/cld.so"
+check "uninstall: the plotter removed" test ! -e "$T_TMP/stage/opt/hda/lib/hda/hda-plot.so"
 
 done_testing
