@@ -849,7 +849,6 @@ static int alone_target(hda_design *d, const hda_plugins *plugins, int t)
  * targets' damping on it), i > 0 target i - 1's patch alone. */
 typedef struct verify_pool {
     hda_design *d;
-    const hda_config *cfg;
     const hda_plugins *plugins;
     int steps;
 } verify_pool;
@@ -863,11 +862,11 @@ static int verify_task(void *data, int i)
             int done = 0;
             for (int t = 0; t < i - 1; t++)
                 done += d->result[t].patch >= 0;
-            hda_progress("verify", v->cfg->npatch + done, v->steps);
+            hda_progress("verify", d->cfg->npatch + done, v->steps);
         }
         return alone_target(d, v->plugins, i - 1);
     }
-    int rc = hda_model_from_config(v->cfg, v->plugins, &d->layout);
+    int rc = hda_model_from_config(d->cfg, v->plugins, &d->layout);
     for (int p = 0; !rc && p < d->layout->npatch; p++) {
         hda_patch *pt = &d->layout->patch[p];
         if (pt->method->patch_check)
@@ -1160,7 +1159,7 @@ static int design_run(const hda_config *cfg, const hda_plugins *plugins, const c
 
 /* hda_verify_run, with a progress bar when progress is set (not when design
  * verifies its own layout under its own bar), on jobs threads where the
- * work allows.  Steps: each patch's check, each patch alone (with two or
+ * work allows (the progress bar takes one).  Steps: each patch's check, each patch alone (with two or
  * more), the targets and rules. */
 static int verify_run(const hda_config *cfg, const hda_plugins *plugins, const char *datadir,
                       int progress, int rules, int jobs, hda_design **out)
@@ -1169,7 +1168,6 @@ static int verify_run(const hda_config *cfg, const hda_plugins *plugins, const c
     int rc = design_begin(cfg, plugins, datadir, 1, &d);
     if (rc)
         return rc;
-    d->jobs = jobs;
     if (cfg->npatch > 64) {
         hda_design_free(d);
         return hda_error(HDA_EINPUT, "at most 64 patches can be verified");
@@ -1206,10 +1204,10 @@ static int verify_run(const hda_config *cfg, const hda_plugins *plugins, const c
     }
     /* The layout (its model, each patch's check, the targets' damping on
      * it) and, with two patches or more, each patch alone on the bare beam
-     * are independent: one pool on d->jobs threads when every patch's
+     * are independent: one pool on jobs threads when every patch's
      * method allows it (HDA_METHOD_CONCURRENT), else in order, with
      * hda verify's progress steps between them. */
-    verify_pool v = {d, cfg, plugins, progress ? steps : 0};
+    verify_pool v = {d, plugins, progress ? steps : 0};
     const int nalone = cfg->npatch > 1 ? d->ntarget : 0;
     int threads = progress ? 1 : jobs;
     for (int p = 0; p < cfg->npatch; p++) {

@@ -250,13 +250,6 @@ PZ_API void pz_band_solve(int n, int kd, const double *ab, double *x);
 
 /* ---- Modal state space (THEORY §5 stability) ---------------------------- */
 
-/* Modal data of a closed loop: n elastic modes (w > 0, zeta), nl
- * controllers with modal inputs b (n x nl, column-major: b[k + j n] =
- * phi_k^T B_j), outputs c (c[j + k nl] = C_j phi_k) and static residual D
- * (nl x nl: the static flexibility of the modes left out, D[i + j nl] =
- * C_i R B_j).  Rigid modes do not enter (check.c, rigid_decoupled). */
-/* The poles pz_ss_poles found last, where the next call of a tuning's
- * search (a setting moved a little) starts its root finder from. */
 /* |z|^2: a complex number's size for pivoting and convergence tests,
  * without the hypot of cabs. */
 static inline double pz_abs2(double complex z)
@@ -264,12 +257,19 @@ static inline double pz_abs2(double complex z)
     return creal(z) * creal(z) + cimag(z) * cimag(z);
 }
 
+/* The poles pz_ss_poles found last, where the next call of a tuning's
+ * search (a setting moved a little) starts its root finder from. */
 enum { PZ_WARM_MAX = 160 };
 typedef struct pz_warm {
     int N;
     double complex z[PZ_WARM_MAX];
 } pz_warm;
 
+/* Modal data of a closed loop: n elastic modes (w > 0, zeta), nl
+ * controllers with modal inputs b (n x nl, column-major: b[k + j n] =
+ * phi_k^T B_j), outputs c (c[j + k nl] = C_j phi_k) and static residual D
+ * (nl x nl: the static flexibility of the modes left out, D[i + j nl] =
+ * C_i R B_j).  Rigid modes do not enter (check.c, rigid_decoupled). */
 typedef struct pz_modal {
     int n, nl;
     const double *w, *zeta;

@@ -184,6 +184,26 @@ static int residual_flexibility(resid_ws *w, const double *g, double *x)
                           "converge: a mode below the %d kept ones is missing", w->md->n);
 }
 
+/* K at the reduced model's frequency plus sigma M into ab ('U' band),
+ * factored by pz_band_ldlt: 0, or nonzero when the factorisation is
+ * refused; *rc receives a modulus function's failure. */
+static int shifted_factor(const pz_rom *rom, double sigma, double *ab, int *rc)
+{
+    const hda_model *m = rom->m;
+    const size_t len = (size_t)(m->kd + 1) * m->ndof;
+    memset(ab, 0, len * sizeof *ab);
+    for (int t = 0; t < m->nterm; t++) {
+        double complex mod;
+        if ((*rc = m->term[t].modulus(m->term[t].data, rom->f_ref, m->temperature, &mod)))
+            return 0;
+        for (size_t k = 0; k < len; k++)
+            ab[k] += creal(mod) * m->term[t].S.ab[k];
+    }
+    for (size_t k = 0; k < len; k++)
+        ab[k] += sigma * m->M.ab[k];
+    return pz_band_ldlt(m->ndof, m->kd, ab);
+}
+
 /* Static residuals x^T R y of the vectors F, r, B_j, C_j. */
 static int static_residuals(pz_rom *rom, const double *F, const double *r)
 {
@@ -207,27 +227,14 @@ static int static_residuals(pz_rom *rom, const double *F, const double *r)
         rc = pz_host->error(HDA_ENUMERIC, "the reduced model has no elastic mode");
     /* K + sigma M; should K refuse its factorisation with no rigid mode
      * kept (a mechanism the mode solve did not call rigid), the shift. */
-    for (int again = 1; again && !rc; ) {
-        again = 0;
-        memset(w.ab, 0, len * sizeof *w.ab);
-        for (int t = 0; t < m->nterm && !rc; t++) {
-            double complex mod;
-            rc = m->term[t].modulus(m->term[t].data, rom->f_ref, m->temperature, &mod);
-            for (size_t k = 0; k < len && !rc; k++)
-                w.ab[k] += creal(mod) * m->term[t].S.ab[k];
-        }
-        for (size_t k = 0; k < len && !rc; k++)
-            w.ab[k] += w.sigma * m->M.ab[k];
-        if (!rc && pz_band_ldlt(N, kd, w.ab)) {
-            if (w.sigma == 0) {
-                w.sigma = 1e-3 * top;
-                again = 1;
-            } else {
-                rc = pz_host->error(HDA_ENUMERIC, "K + sigma M is not positive definite: the "
-                                    "stiffness at %.4g Hz has a negative eigenvalue", rom->f_ref);
-            }
-        }
+    int refused = !rc ? shifted_factor(rom, w.sigma, w.ab, &rc) : 0;
+    if (!rc && refused && w.sigma == 0) {
+        w.sigma = 1e-3 * top;
+        refused = shifted_factor(rom, w.sigma, w.ab, &rc);
     }
+    if (!rc && refused)
+        rc = pz_host->error(HDA_ENUMERIC, "K + sigma M is not positive definite: the stiffness "
+                            "at %.4g Hz has a negative eigenvalue", rom->f_ref);
     if (!rc)
         rc = residual_flexibility(&w, F, X);
     for (int j = 0; j < nl && !rc; j++)
